@@ -1,0 +1,155 @@
+//! Garment categories and the names of their landmarks.
+//!
+//! This crate is the single definition of the vocabulary that the simulator (which places
+//! landmarks on garments), the recognizer (whose polygonal models have one vertex per landmark,
+//! Stria et al. 2014, Sec. 3.1, Fig. 4) and the data sets (COCO keypoint names) share.
+//!
+//! Conventions, fixed once:
+//! - Landmarks are listed **clockwise in image coordinates** (x right, y down), i.e. clockwise as
+//!   seen on the screen, with the garment in its canonical pose: towel upright, pants with the
+//!   waist at the top, shirts with the neck at the top, lying face up and seen from above.
+//! - `left` and `right` are the image's left and right in that canonical pose.
+//! - The model polygon (the COCO skeleton) joins landmark `i` to landmark `i + 1` and the last to
+//!   the first.
+
+use std::fmt;
+use std::str::FromStr;
+
+use serde::{Deserialize, Serialize};
+
+/// A garment category of the paper (Sec. 3.1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Category {
+    Towel,
+    Pants,
+    ShortSleeved,
+    LongSleeved,
+}
+
+const TOWEL_LANDMARKS: [&str; 4] = ["top_left", "top_right", "bottom_right", "bottom_left"];
+
+const PANTS_LANDMARKS: [&str; 7] = [
+    "left_waist",
+    "right_waist",
+    "right_hem_outer",
+    "right_hem_inner",
+    "crotch",
+    "left_hem_inner",
+    "left_hem_outer",
+];
+
+const SHIRT_LANDMARKS: [&str; 10] = [
+    "left_shoulder",
+    "right_shoulder",
+    "right_sleeve_outer",
+    "right_sleeve_inner",
+    "right_armpit",
+    "right_bottom",
+    "left_bottom",
+    "left_armpit",
+    "left_sleeve_inner",
+    "left_sleeve_outer",
+];
+
+impl Category {
+    /// Every category, in a fixed order (the order of reports and confusion matrices).
+    pub const ALL: [Category; 4] = [
+        Category::Towel,
+        Category::Pants,
+        Category::ShortSleeved,
+        Category::LongSleeved,
+    ];
+
+    /// The landmark names, clockwise in image coordinates (see the crate doc).
+    pub fn landmark_names(self) -> &'static [&'static str] {
+        match self {
+            Category::Towel => &TOWEL_LANDMARKS,
+            Category::Pants => &PANTS_LANDMARKS,
+            Category::ShortSleeved | Category::LongSleeved => &SHIRT_LANDMARKS,
+        }
+    }
+
+    /// M, the number of vertices of the category's polygonal model.
+    pub fn landmark_count(self) -> usize {
+        self.landmark_names().len()
+    }
+
+    /// The index of a landmark by name.
+    pub fn landmark_index(self, name: &str) -> Option<usize> {
+        self.landmark_names().iter().position(|n| *n == name)
+    }
+
+    /// The snake_case name used in files (`short_sleeved`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Category::Towel => "towel",
+            Category::Pants => "pants",
+            Category::ShortSleeved => "short_sleeved",
+            Category::LongSleeved => "long_sleeved",
+        }
+    }
+}
+
+impl fmt::Display for Category {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// A category name that is none of the four.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown garment category {0:?}: expected towel, pants, short-sleeved or long-sleeved")]
+pub struct UnknownCategory(pub String);
+
+impl FromStr for Category {
+    type Err = UnknownCategory;
+
+    /// Accepts the file names (`short_sleeved`) and the command-line spelling (`short-sleeved`).
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s.to_ascii_lowercase().replace('-', "_").as_str() {
+            "towel" => Ok(Category::Towel),
+            "pants" => Ok(Category::Pants),
+            "short_sleeved" => Ok(Category::ShortSleeved),
+            "long_sleeved" => Ok(Category::LongSleeved),
+            _ => Err(UnknownCategory(s.to_owned())),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn landmark_counts_are_the_papers_model_sizes() {
+        assert_eq!(Category::Towel.landmark_count(), 4);
+        assert_eq!(Category::Pants.landmark_count(), 7);
+        assert_eq!(Category::ShortSleeved.landmark_count(), 10);
+        assert_eq!(Category::LongSleeved.landmark_count(), 10);
+    }
+
+    #[test]
+    fn names_are_unique_within_a_category() {
+        for c in Category::ALL {
+            let names = c.landmark_names();
+            for (i, a) in names.iter().enumerate() {
+                assert_eq!(c.landmark_index(a), Some(i), "{c}: {a}");
+            }
+        }
+    }
+
+    #[test]
+    fn parsing_round_trips_and_rejects_unknown_names() {
+        for c in Category::ALL {
+            assert_eq!(c.as_str().parse::<Category>(), Ok(c));
+            assert_eq!(c.as_str().replace('_', "-").parse::<Category>(), Ok(c));
+            let json = serde_json::to_string(&c).unwrap();
+            assert_eq!(json, format!("\"{}\"", c.as_str()));
+        }
+        assert_eq!(
+            "sock".parse::<Category>(),
+            Err(UnknownCategory("sock".into()))
+        );
+    }
+}

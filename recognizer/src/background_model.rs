@@ -1,0 +1,265 @@
+//! The background colour model and the automatic trimap (Stria et al. 2014, Sec. 2.1–2.2, Eq. 3).
+//!
+//! A K-component [`ColorGmm`] is learned from background pixels; the thresholds are percentiles
+//! of the training pixels' own densities: P_F is the 3rd percentile (3 % of training pixels have
+//! p < P_F) and P_B the 20th (80 % have p > P_B). Both are kept as log-densities, since a
+//! full-covariance density over [0, 1]^3 can exceed 1.
+//!
+//! Sources of background pixels: the ground-truth background of training images (the paper),
+//! an image of the empty table, or, beyond the paper, a border strip of the input image itself
+//! (`auto`), which assumes the garment lies inside the view with a margin.
+//!
+//! Cost: learning O(K·|Z| + |Z| log |Z|) (the percentiles sort the densities); the trimap O(K·W·H).
+
+use serde::{Deserialize, Serialize};
+
+use crate::color_gmm::{ColorGmm, GmmError};
+use crate::color_image::{ColorImage, Rgb};
+
+/// The share of training pixels below P_F (Eq. 3).
+pub const FOREGROUND_FRACTION: f64 = 0.03;
+/// The share of training pixels at or below P_B: 80 % lie above it (Eq. 3).
+pub const BACKGROUND_FRACTION: f64 = 0.20;
+
+/// Why a background model could not be learned.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum BackgroundError {
+    #[error("background colour model: {0}")]
+    Gmm(#[from] GmmError),
+    #[error("the background model's thresholds are not ordered: ln P_F = {log_p_f} must not exceed ln P_B = {log_p_b}")]
+    Thresholds { log_p_f: f64, log_p_b: f64 },
+    #[error("the image is {width}×{height} px: too small for a border strip")]
+    TooSmall { width: usize, height: usize },
+}
+
+/// One trimap label (Eq. 3).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum TrimapLabel {
+    /// p(z) < P_F: surely garment, a hard constraint.
+    Foreground,
+    /// P_F ≤ p(z) ≤ P_B: left to the graph cut.
+    Unknown,
+    /// p(z) > P_B: surely table, a hard constraint.
+    Background,
+}
+
+/// A trimap over an image, row-major.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trimap {
+    width: usize,
+    height: usize,
+    labels: Vec<TrimapLabel>,
+}
+
+impl Trimap {
+    /// `None` unless `labels.len() == width * height`.
+    pub fn new(width: usize, height: usize, labels: Vec<TrimapLabel>) -> Option<Self> {
+        (labels.len() == width * height).then_some(Self {
+            width,
+            height,
+            labels,
+        })
+    }
+
+    pub fn width(&self) -> usize {
+        self.width
+    }
+
+    pub fn height(&self) -> usize {
+        self.height
+    }
+
+    pub fn labels(&self) -> &[TrimapLabel] {
+        &self.labels
+    }
+
+    pub fn count(&self, label: TrimapLabel) -> usize {
+        self.labels.iter().filter(|l| **l == label).count()
+    }
+}
+
+/// The learned background model: the GMM and the two thresholds of Eq. 3.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "BackgroundFile", into = "BackgroundFile")]
+pub struct BackgroundModel {
+    gmm: ColorGmm,
+    log_p_f: f64,
+    log_p_b: f64,
+}
+
+impl BackgroundModel {
+    /// A model from its parts; the thresholds must be finite with ln P_F ≤ ln P_B.
+    pub fn new(gmm: ColorGmm, log_p_f: f64, log_p_b: f64) -> Result<Self, BackgroundError> {
+        if !(log_p_f.is_finite() && log_p_b.is_finite() && log_p_f <= log_p_b) {
+            return Err(BackgroundError::Thresholds { log_p_f, log_p_b });
+        }
+        Ok(Self {
+            gmm,
+            log_p_f,
+            log_p_b,
+        })
+    }
+
+    /// Learns the GMM with `components` components from background pixels and sets the
+    /// thresholds from the same pixels' densities (Sec. 2.1, 2.2).
+    pub fn learn(samples: &[Rgb], components: usize) -> Result<Self, BackgroundError> {
+        let gmm = ColorGmm::fit_binary_tree(samples, components)?;
+        let mut log_densities: Vec<f64> = samples.iter().map(|&z| gmm.log_density(z)).collect();
+        log_densities.sort_by(f64::total_cmp);
+        let log_p_f = percentile(&log_densities, FOREGROUND_FRACTION);
+        let log_p_b = percentile(&log_densities, BACKGROUND_FRACTION);
+        Self::new(gmm, log_p_f, log_p_b)
+    }
+
+    /// Learns from every pixel of an image of the empty table.
+    pub fn learn_from_table(table: &ColorImage, components: usize) -> Result<Self, BackgroundError> {
+        Self::learn(table.pixels(), components)
+    }
+
+    /// Learns from a strip along the image border, `strip_fraction` of the shorter side wide
+    /// (at least one pixel): the `auto` background.
+    pub fn learn_from_border(
+        image: &ColorImage,
+        strip_fraction: f64,
+        components: usize,
+    ) -> Result<Self, BackgroundError> {
+        let (w, h) = (image.width(), image.height());
+        if w < 3 || h < 3 {
+            return Err(BackgroundError::TooSmall {
+                width: w,
+                height: h,
+            });
+        }
+        let strip = ((w.min(h) as f64 * strip_fraction).round() as usize).clamp(1, w.min(h) / 2);
+        let samples: Vec<Rgb> = (0..h)
+            .flat_map(|y| (0..w).map(move |x| (x, y)))
+            .filter(|&(x, y)| x < strip || y < strip || x >= w - strip || y >= h - strip)
+            .map(|(x, y)| image.get(x, y))
+            .collect();
+        Self::learn(&samples, components)
+    }
+
+    pub fn gmm(&self) -> &ColorGmm {
+        &self.gmm
+    }
+
+    pub fn log_p_f(&self) -> f64 {
+        self.log_p_f
+    }
+
+    pub fn log_p_b(&self) -> f64 {
+        self.log_p_b
+    }
+
+    /// Eq. 3 for one colour.
+    pub fn label(&self, z: Rgb) -> TrimapLabel {
+        let l = self.gmm.log_density(z);
+        if l < self.log_p_f {
+            TrimapLabel::Foreground
+        } else if l > self.log_p_b {
+            TrimapLabel::Background
+        } else {
+            TrimapLabel::Unknown
+        }
+    }
+
+    /// Eq. 3 for every pixel.
+    pub fn trimap(&self, image: &ColorImage) -> Trimap {
+        Trimap {
+            width: image.width(),
+            height: image.height(),
+            labels: image.pixels().iter().map(|&z| self.label(z)).collect(),
+        }
+    }
+}
+
+/// The value below which `fraction` of the sorted values lie (nearest rank).
+fn percentile(sorted: &[f64], fraction: f64) -> f64 {
+    let index = ((sorted.len() as f64 * fraction).floor() as usize).min(sorted.len() - 1);
+    sorted[index]
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct BackgroundFile {
+    gmm: ColorGmm,
+    log_p_f: f64,
+    log_p_b: f64,
+}
+
+impl TryFrom<BackgroundFile> for BackgroundModel {
+    type Error = BackgroundError;
+    fn try_from(f: BackgroundFile) -> Result<Self, Self::Error> {
+        BackgroundModel::new(f.gmm, f.log_p_f, f.log_p_b)
+    }
+}
+
+impl From<BackgroundModel> for BackgroundFile {
+    fn from(m: BackgroundModel) -> Self {
+        BackgroundFile {
+            gmm: m.gmm,
+            log_p_f: m.log_p_f,
+            log_p_b: m.log_p_b,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    fn noisy_table(rng: &mut ChaCha8Rng, n: usize) -> Vec<Rgb> {
+        (0..n)
+            .map(|i| {
+                let tone = if i % 3 == 0 { [0.55, 0.35, 0.2] } else { [0.7, 0.5, 0.3] };
+                std::array::from_fn(|c| tone[c] + rng.random_range(-0.05..0.05))
+            })
+            .collect()
+    }
+
+    #[test]
+    fn thresholds_split_the_training_pixels_three_and_eighty_percent() {
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let samples = noisy_table(&mut rng, 20_000);
+        let model = BackgroundModel::learn(&samples, 3).unwrap();
+        let trimap: Vec<TrimapLabel> = samples.iter().map(|&z| model.label(z)).collect();
+        let share = |l| trimap.iter().filter(|t| **t == l).count() as f64 / samples.len() as f64;
+        assert!((share(TrimapLabel::Foreground) - 0.03).abs() < 0.002);
+        assert!((share(TrimapLabel::Background) - 0.80).abs() < 0.002);
+        assert!(model.log_p_f() < model.log_p_b());
+    }
+
+    #[test]
+    fn a_garment_colour_is_foreground() {
+        let mut rng = ChaCha8Rng::seed_from_u64(2);
+        let model = BackgroundModel::learn(&noisy_table(&mut rng, 5000), 3).unwrap();
+        assert_eq!(model.label([0.1, 0.2, 0.8]), TrimapLabel::Foreground);
+        assert_eq!(model.label([0.7, 0.5, 0.3]), TrimapLabel::Background);
+    }
+
+    #[test]
+    fn border_strip_learns_the_table_not_the_centre() {
+        let (w, h) = (40, 30);
+        let pixels = (0..w * h)
+            .map(|i| {
+                let (x, y) = (i % w, i / w);
+                if (10..30).contains(&x) && (8..22).contains(&y) {
+                    [0.1, 0.1, 0.9]
+                } else {
+                    [0.6 + 0.01 * (x % 3) as f32, 0.4, 0.2 + 0.01 * (y % 2) as f32]
+                }
+            })
+            .collect();
+        let image = ColorImage::new(w, h, pixels).unwrap();
+        let model = BackgroundModel::learn_from_border(&image, 0.1, 3).unwrap();
+        assert_eq!(model.label([0.1, 0.1, 0.9]), TrimapLabel::Foreground);
+        assert_eq!(model.label([0.61, 0.4, 0.2]), TrimapLabel::Background);
+        let tiny = ColorImage::new(1, 1, vec![[0.0; 3]]).unwrap();
+        assert!(matches!(
+            BackgroundModel::learn_from_border(&tiny, 0.1, 3),
+            Err(BackgroundError::TooSmall { .. })
+        ));
+    }
+}

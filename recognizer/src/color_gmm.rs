@@ -1,0 +1,444 @@
+//! Gaussian mixture models of RGB colour (Stria et al. 2014, Eq. 1–2), fitted by the binary-tree
+//! palette algorithm of Orchard and Bouman (1991) followed by maximum-likelihood estimates.
+//!
+//! Binary tree: all samples start in one cluster; K − 1 times, the cluster whose covariance has
+//! the largest eigenvalue (the paper's "greatest variance", i.e. the variance along the principal
+//! direction; not that eigenvalue times the cluster size) is split by the plane through its mean
+//! normal to its principal eigenvector. A cluster with fewer than two samples or with no spread is
+//! never split, so a flat colour gives fewer than K components instead of degenerate ones.
+//! Each cluster C_k then gives π_k = |C_k|/|Z|, μ_k and Σ_k (Eq. 2); Σ_k is regularised by
+//! [`COVARIANCE_FLOOR`]·I so that flat and quantised colours have finite densities.
+//!
+//! Cost: fitting is O(K·|Z|) (one pass per split plus one for the first statistics, 3×3
+//! eigen-decompositions aside); one log-density is O(K), with inverses and log-determinants
+//! precomputed.
+
+use nalgebra::{Matrix3, SymmetricEigen, Vector3};
+use serde::{Deserialize, Serialize};
+
+use crate::color_image::Rgb;
+
+/// Added to every covariance diagonal: a standard deviation of 0.01 (2.55 grey levels), which is
+/// about the quantisation and noise floor of an 8-bit camera.
+pub const COVARIANCE_FLOOR: f64 = 1.0e-4;
+
+const LN_2PI: f64 = 1.837_877_066_409_345_5;
+
+/// Why a mixture could not be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum GmmError {
+    #[error("cannot fit a colour model to no samples")]
+    NoSamples,
+    #[error("a colour model needs at least one component, got {0}")]
+    NoComponents(usize),
+    #[error("colour model component {index} is invalid: {reason}")]
+    InvalidComponent { index: usize, reason: &'static str },
+}
+
+/// One component of a mixture, with its inverse covariance and normaliser precomputed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Gaussian {
+    weight: f64,
+    mean: Vector3<f64>,
+    covariance: Matrix3<f64>,
+    inverse: Matrix3<f64>,
+    /// ln π_k − ½ (3 ln 2π + ln |Σ_k|).
+    log_normaliser: f64,
+}
+
+impl Gaussian {
+    /// `None` unless the weight is positive and the covariance symmetric positive definite.
+    pub fn new(weight: f64, mean: Vector3<f64>, covariance: Matrix3<f64>) -> Option<Self> {
+        if !(weight > 0.0 && weight.is_finite()) || !mean.iter().all(|v| v.is_finite()) {
+            return None;
+        }
+        if (covariance - covariance.transpose()).abs().max() > 1e-9 {
+            return None;
+        }
+        let cholesky = covariance.cholesky()?;
+        let log_det = 2.0 * cholesky.l().diagonal().iter().map(|d| d.ln()).sum::<f64>();
+        let inverse = cholesky.inverse();
+        Some(Self {
+            weight,
+            mean,
+            covariance,
+            inverse,
+            log_normaliser: weight.ln() - 0.5 * (3.0 * LN_2PI + log_det),
+        })
+    }
+
+    pub fn weight(&self) -> f64 {
+        self.weight
+    }
+
+    pub fn mean(&self) -> &Vector3<f64> {
+        &self.mean
+    }
+
+    pub fn covariance(&self) -> &Matrix3<f64> {
+        &self.covariance
+    }
+
+    /// ln(π_k N(z; μ_k, Σ_k)).
+    fn weighted_log_density(&self, z: Rgb) -> f64 {
+        let d = Vector3::new(
+            f64::from(z[0]) - self.mean.x,
+            f64::from(z[1]) - self.mean.y,
+            f64::from(z[2]) - self.mean.z,
+        );
+        self.log_normaliser - 0.5 * d.dot(&(self.inverse * d))
+    }
+}
+
+/// A mixture of full-covariance Gaussians over RGB (Eq. 1).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "GmmFile", into = "GmmFile")]
+pub struct ColorGmm {
+    components: Vec<Gaussian>,
+}
+
+impl ColorGmm {
+    /// A mixture from its components; the weights are renormalised to sum to one.
+    pub fn from_components(components: Vec<Gaussian>) -> Result<Self, GmmError> {
+        if components.is_empty() {
+            return Err(GmmError::NoComponents(0));
+        }
+        let total: f64 = components.iter().map(|c| c.weight).sum();
+        let components = components
+            .into_iter()
+            .enumerate()
+            .map(|(index, c)| {
+                Gaussian::new(c.weight / total, c.mean, c.covariance).ok_or(
+                    GmmError::InvalidComponent {
+                        index,
+                        reason: "weight not positive",
+                    },
+                )
+            })
+            .collect::<Result<_, _>>()?;
+        Ok(Self { components })
+    }
+
+    /// Fits at most `k` components to `samples` by the binary-tree split and ML estimates.
+    pub fn fit_binary_tree(samples: &[Rgb], k: usize) -> Result<Self, GmmError> {
+        if k == 0 {
+            return Err(GmmError::NoComponents(0));
+        }
+        let clusters = binary_tree_clusters(samples, k)?;
+        let total = samples.len() as f64;
+        let components = clusters
+            .iter()
+            .map(|s| {
+                let covariance = s.covariance() + Matrix3::identity() * COVARIANCE_FLOOR;
+                Gaussian::new(s.count / total, s.mean(), covariance)
+                    .expect("a regularised sample covariance is positive definite")
+            })
+            .collect();
+        Ok(Self { components })
+    }
+
+    pub fn components(&self) -> &[Gaussian] {
+        &self.components
+    }
+
+    /// ln p(z), computed stably as a log-sum-exp.
+    pub fn log_density(&self, z: Rgb) -> f64 {
+        // One-pass log-sum-exp: `sum` is Σ exp(l_k − best) over the components seen so far.
+        let mut best = f64::NEG_INFINITY;
+        let mut sum = 0.0;
+        for c in &self.components {
+            let l = c.weighted_log_density(z);
+            if l > best {
+                sum = sum * (best - l).exp() + 1.0;
+                best = l;
+            } else {
+                sum += (l - best).exp();
+            }
+        }
+        best + sum.ln()
+    }
+}
+
+/// Sufficient statistics of one cluster.
+#[derive(Debug, Clone, Copy, Default)]
+struct ClusterStats {
+    count: f64,
+    sum: Vector3<f64>,
+    outer: Matrix3<f64>,
+}
+
+impl ClusterStats {
+    fn add(&mut self, z: Rgb) {
+        let v = Vector3::new(f64::from(z[0]), f64::from(z[1]), f64::from(z[2]));
+        self.count += 1.0;
+        self.sum += v;
+        self.outer += v * v.transpose();
+    }
+
+    fn mean(&self) -> Vector3<f64> {
+        self.sum / self.count
+    }
+
+    /// The ML (biased) covariance of Eq. 2, symmetrised against rounding.
+    fn covariance(&self) -> Matrix3<f64> {
+        let m = self.mean();
+        let c = self.outer / self.count - m * m.transpose();
+        (c + c.transpose()) * 0.5
+    }
+
+    /// The largest eigenvalue of the covariance and its eigenvector.
+    fn principal_axis(&self) -> (f64, Vector3<f64>) {
+        let eigen = SymmetricEigen::new(self.covariance());
+        let (i, &value) = eigen
+            .eigenvalues
+            .iter()
+            .enumerate()
+            .max_by(|a, b| a.1.total_cmp(b.1))
+            .expect("three eigenvalues");
+        (value, eigen.eigenvectors.column(i).into_owned())
+    }
+}
+
+/// The binary-tree clusters' statistics (at most `k`, each non-empty).
+fn binary_tree_clusters(samples: &[Rgb], k: usize) -> Result<Vec<ClusterStats>, GmmError> {
+    if samples.is_empty() {
+        return Err(GmmError::NoSamples);
+    }
+    let mut labels = vec![0u8; samples.len()];
+    let mut all = ClusterStats::default();
+    samples.iter().for_each(|&z| all.add(z));
+    let mut clusters = vec![all];
+    let k = k.min(u8::MAX as usize);
+    while clusters.len() < k {
+        let candidate = clusters
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| s.count >= 2.0)
+            .map(|(i, s)| (i, s.principal_axis()))
+            .filter(|(_, (value, _))| *value > 1e-12)
+            .max_by(|a, b| a.1.0.total_cmp(&b.1.0));
+        let Some((split, (_, axis))) = candidate else {
+            break;
+        };
+        let mean = clusters[split].mean();
+        let threshold = axis.dot(&mean);
+        let new_label = clusters.len() as u8;
+        let (mut kept, mut moved) = (ClusterStats::default(), ClusterStats::default());
+        for (label, &z) in labels.iter_mut().zip(samples) {
+            if *label as usize != split {
+                continue;
+            }
+            let projection = axis.x * f64::from(z[0])
+                + axis.y * f64::from(z[1])
+                + axis.z * f64::from(z[2]);
+            if projection > threshold {
+                *label = new_label;
+                moved.add(z);
+            } else {
+                kept.add(z);
+            }
+        }
+        if kept.count == 0.0 || moved.count == 0.0 {
+            // All samples on one side of the plane through the mean: only possible by rounding
+            // for a cluster with no real spread. Stop splitting.
+            for label in labels.iter_mut().filter(|l| **l == new_label) {
+                *label = split as u8;
+            }
+            break;
+        }
+        clusters[split] = kept;
+        clusters.push(moved);
+    }
+    Ok(clusters)
+}
+
+/// The file form of a mixture: only what Eq. 1 needs.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct GmmFile {
+    components: Vec<GaussianFile>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct GaussianFile {
+    weight: f64,
+    mean: [f64; 3],
+    covariance: [[f64; 3]; 3],
+}
+
+impl TryFrom<GmmFile> for ColorGmm {
+    type Error = GmmError;
+
+    fn try_from(file: GmmFile) -> Result<Self, Self::Error> {
+        let components = file
+            .components
+            .into_iter()
+            .enumerate()
+            .map(|(index, c)| {
+                let covariance = Matrix3::from_fn(|r, k| c.covariance[r][k]);
+                Gaussian::new(c.weight, Vector3::from(c.mean), covariance).ok_or(
+                    GmmError::InvalidComponent {
+                        index,
+                        reason: "needs a positive weight, a finite mean and a symmetric positive definite covariance",
+                    },
+                )
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        ColorGmm::from_components(components)
+    }
+}
+
+impl From<ColorGmm> for GmmFile {
+    fn from(gmm: ColorGmm) -> Self {
+        GmmFile {
+            components: gmm
+                .components
+                .iter()
+                .map(|c| GaussianFile {
+                    weight: c.weight,
+                    mean: [c.mean.x, c.mean.y, c.mean.z],
+                    covariance: std::array::from_fn(|r| std::array::from_fn(|k| c.covariance[(r, k)])),
+                })
+                .collect(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+    use rand_distr::{Distribution, StandardNormal};
+
+    fn sample_gaussian(
+        rng: &mut ChaCha8Rng,
+        mean: [f64; 3],
+        sigma: [f64; 3],
+        n: usize,
+    ) -> Vec<Rgb> {
+        (0..n)
+            .map(|_| {
+                std::array::from_fn(|c| {
+                    let e: f64 = StandardNormal.sample(rng);
+                    (mean[c] + sigma[c] * e) as f32
+                })
+            })
+            .collect()
+    }
+
+    #[test]
+    fn recovers_the_parameters_of_a_sampled_three_component_mixture() {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        // Two close clusters and a far one: the plane of each split falls between clusters,
+        // the configuration in which the binary tree alone (no EM, as in the paper) is exact.
+        let truth = [
+            ([0.2, 0.2, 0.6], [0.03, 0.02, 0.04], 3000),
+            ([0.2, 0.5, 0.6], [0.02, 0.03, 0.02], 3000),
+            ([0.85, 0.7, 0.2], [0.04, 0.02, 0.03], 4000),
+        ];
+        let mut samples = Vec::new();
+        for (mean, sigma, n) in truth {
+            samples.extend(sample_gaussian(&mut rng, mean, sigma, n));
+        }
+        let gmm = ColorGmm::fit_binary_tree(&samples, 3).unwrap();
+        assert_eq!(gmm.components().len(), 3);
+        for (mean, sigma, n) in truth {
+            let c = gmm
+                .components()
+                .iter()
+                .min_by(|a, b| {
+                    let da = (a.mean() - Vector3::from(mean)).norm();
+                    let db = (b.mean() - Vector3::from(mean)).norm();
+                    da.total_cmp(&db)
+                })
+                .unwrap();
+            assert!((c.mean() - Vector3::from(mean)).norm() < 0.005, "{:?}", c.mean());
+            assert!((c.weight() - n as f64 / 10_000.0).abs() < 0.005);
+            for d in 0..3 {
+                let var = sigma[d] * sigma[d] + COVARIANCE_FLOOR;
+                assert!((c.covariance()[(d, d)] - var).abs() < 0.15 * var);
+            }
+        }
+    }
+
+    #[test]
+    fn hand_computed_binary_tree_split() {
+        // Points on a line along red: {0, 0.1} and {0.9, 1.0}, plus a near-constant green.
+        // The principal axis is red, the mean is 0.5: the split separates the pairs.
+        let samples: Vec<Rgb> = vec![
+            [0.0, 0.5, 0.5],
+            [0.1, 0.5, 0.5],
+            [0.9, 0.5, 0.5],
+            [1.0, 0.5, 0.5],
+        ];
+        let clusters = binary_tree_clusters(&samples, 2).unwrap();
+        assert_eq!(clusters.len(), 2);
+        let mut means: Vec<f64> = clusters.iter().map(|c| c.mean().x).collect();
+        means.sort_by(f64::total_cmp);
+        assert!((means[0] - 0.05).abs() < 1e-6 && (means[1] - 0.95).abs() < 1e-6);
+        // Each half has variance 0.05² = 0.0025 along red (ML, divided by 2).
+        for c in &clusters {
+            assert!((c.covariance()[(0, 0)] - 0.0025).abs() < 1e-7, "f32 inputs");
+        }
+        // A third split takes one of the two (equal-variance) pairs apart.
+        let clusters = binary_tree_clusters(&samples, 3).unwrap();
+        let mut counts: Vec<f64> = clusters.iter().map(|c| c.count).collect();
+        counts.sort_by(f64::total_cmp);
+        assert_eq!(counts, vec![1.0, 1.0, 2.0]);
+    }
+
+    #[test]
+    fn a_flat_colour_gives_one_finite_component() {
+        let samples = vec![[0.4f32, 0.4, 0.4]; 500];
+        let gmm = ColorGmm::fit_binary_tree(&samples, 3).unwrap();
+        assert_eq!(gmm.components().len(), 1);
+        let at_mean = gmm.log_density([0.4, 0.4, 0.4]);
+        // N(0; 0, 1e-4 I) in 3-D: −1.5 ln(2π·1e-4).
+        let expected = -1.5 * (2.0 * std::f64::consts::PI * COVARIANCE_FLOOR).ln();
+        assert!((at_mean - expected).abs() < 1e-3, "{at_mean} vs {expected}");
+        assert!(gmm.log_density([0.9, 0.1, 0.1]).is_finite());
+    }
+
+    #[test]
+    fn log_density_matches_eq1_by_direct_sum() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let mut samples = sample_gaussian(&mut rng, [0.3, 0.3, 0.3], [0.1, 0.05, 0.08], 400);
+        samples.extend(sample_gaussian(&mut rng, [0.7, 0.2, 0.6], [0.05, 0.1, 0.05], 400));
+        let gmm = ColorGmm::fit_binary_tree(&samples, 2).unwrap();
+        for z in [[0.3f32, 0.3, 0.3], [0.5, 0.25, 0.45], [0.0, 1.0, 0.0]] {
+            let v = Vector3::new(f64::from(z[0]), f64::from(z[1]), f64::from(z[2]));
+            let direct: f64 = gmm
+                .components()
+                .iter()
+                .map(|c| {
+                    let d = v - c.mean();
+                    let det = c.covariance().determinant();
+                    let q = d.dot(&(c.covariance().try_inverse().unwrap() * d));
+                    c.weight() * (-0.5 * q).exp()
+                        / ((2.0 * std::f64::consts::PI).powi(3) * det).sqrt()
+                })
+                .sum();
+            let ours = gmm.log_density(z);
+            assert!((ours - direct.ln()).abs() < 1e-9 * ours.abs().max(1.0), "{ours} {direct}");
+        }
+    }
+
+    #[test]
+    fn serde_round_trip_and_rejection_of_a_bad_covariance() {
+        let samples: Vec<Rgb> = (0..100).map(|i| [i as f32 / 100.0, 0.5, 0.2]).collect();
+        let gmm = ColorGmm::fit_binary_tree(&samples, 2).unwrap();
+        let json = serde_json::to_string(&gmm).unwrap();
+        let back: ColorGmm = serde_json::from_str(&json).unwrap();
+        for (a, b) in gmm.components().iter().zip(back.components()) {
+            assert!((a.mean() - b.mean()).norm() < 1e-12);
+        }
+        let bad = r#"{"components":[{"weight":1.0,"mean":[0,0,0],"covariance":[[1,0,0],[0,-1,0],[0,0,1]]}]}"#;
+        assert!(serde_json::from_str::<ColorGmm>(bad).is_err());
+        assert!(matches!(
+            ColorGmm::fit_binary_tree(&[], 3),
+            Err(GmmError::NoSamples)
+        ));
+    }
+}
