@@ -1,4 +1,9 @@
 pub mod background_model;
 pub mod color_gmm;
 pub mod color_image;
+pub mod connected_components;
 pub mod max_flow;
+pub mod moore_tracing;
+pub mod grabcut;
+#[cfg(test)]
+mod test_scene;

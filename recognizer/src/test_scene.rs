@@ -1,0 +1,106 @@
+//! Drawn test scenes with exact masks: a textured two-tone table and a noisy coloured polygon,
+//! anti-aliased by 4×4 supersampling. For the crate's own tests only.
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+
+use crate::color_image::{ColorImage, Rgb};
+
+#[derive(Debug)]
+pub struct Scene {
+    pub image: ColorImage,
+    /// Pixel centres inside the polygon.
+    pub mask: Vec<bool>,
+    pub polygon: Vec<[f64; 2]>,
+    seed: u64,
+}
+
+/// Whether `p` lies inside the polygon (crossing number).
+pub fn inside(polygon: &[[f64; 2]], p: [f64; 2]) -> bool {
+    let mut inside = false;
+    let mut j = polygon.len() - 1;
+    for i in 0..polygon.len() {
+        let (a, b) = (polygon[i], polygon[j]);
+        if (a[1] > p[1]) != (b[1] > p[1]) && p[0] < (b[0] - a[0]) * (p[1] - a[1]) / (b[1] - a[1]) + a[0] {
+            inside = !inside;
+        }
+        j = i;
+    }
+    inside
+}
+
+fn table_colour(x: f64, y: f64, seed: u64) -> Rgb {
+    // Grain along a slanted direction; two tones in bands.
+    let angle = 0.3 + (seed % 7) as f64 * 0.1;
+    let u = x * angle.cos() + y * angle.sin();
+    let band = ((u / 23.0).sin() + 0.4 * (u / 5.3 + y / 50.0).sin()) > 0.2;
+    let (light, dark) = ([0.72, 0.55, 0.36], [0.58, 0.40, 0.24]);
+    if band { dark } else { light }
+}
+
+impl Scene {
+    /// A star-shaped polygon of 6–10 vertices covering about half of a `width`×`height` table.
+    pub fn random_polygon(seed: u64, width: usize, height: usize) -> Self {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let vertices = rng.random_range(6..=10);
+        let (cx, cy) = (width as f64 / 2.0, height as f64 / 2.0);
+        let radius = width.min(height) as f64 * 0.4;
+        let polygon: Vec<[f64; 2]> = (0..vertices)
+            .map(|k| {
+                let t = k as f64 / vertices as f64 * std::f64::consts::TAU + rng.random_range(-0.2..0.2);
+                let r = radius * rng.random_range(0.7..1.0);
+                [cx + r * t.cos(), cy + r * t.sin()]
+            })
+            .collect();
+        let colour = [rng.random_range(0.05..0.3), rng.random_range(0.3..0.8), rng.random_range(0.5..0.9)];
+        Self::draw(seed, seed, width, height, polygon, colour)
+    }
+
+    /// The polygon in `colour` on the table, with sensor noise.
+    pub fn draw(
+        seed: u64,
+        noise_seed: u64,
+        width: usize,
+        height: usize,
+        polygon: Vec<[f64; 2]>,
+        colour: Rgb,
+    ) -> Self {
+        let mut rng = ChaCha8Rng::seed_from_u64(noise_seed ^ 0x5eed);
+        let noise = Normal::new(0.0, 0.02).unwrap();
+        let mut pixels = Vec::with_capacity(width * height);
+        let mut mask = Vec::with_capacity(width * height);
+        for y in 0..height {
+            for x in 0..width {
+                let mut coverage = 0.0;
+                for sy in 0..4 {
+                    for sx in 0..4 {
+                        let p = [x as f64 + (sx as f64 + 0.5) / 4.0, y as f64 + (sy as f64 + 0.5) / 4.0];
+                        if inside(&polygon, p) {
+                            coverage += 1.0 / 16.0;
+                        }
+                    }
+                }
+                mask.push(inside(&polygon, [x as f64 + 0.5, y as f64 + 0.5]));
+                let table = table_colour(x as f64, y as f64, seed);
+                pixels.push(std::array::from_fn(|c| {
+                    let v = coverage * f64::from(colour[c]) + (1.0 - coverage) * f64::from(table[c]);
+                    (v + noise.sample(&mut rng) as f64).clamp(0.0, 1.0) as f32
+                }));
+            }
+        }
+        Self {
+            image: ColorImage::new(width, height, pixels).unwrap(),
+            mask,
+            polygon,
+            seed,
+        }
+    }
+
+    /// The same table with no polygon and fresh noise.
+    pub fn empty_table(&self) -> ColorImage {
+        let outside = vec![[-5.0, -5.0], [-4.0, -5.0], [-4.0, -4.0]];
+        let (w, h) = (self.image.width(), self.image.height());
+        Self::draw(self.seed, self.seed + 1000, w, h, outside, [0.0; 3]).image
+    }
+}
