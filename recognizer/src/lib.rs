@@ -4,6 +4,7 @@ pub mod color_image;
 pub mod connected_components;
 pub mod max_flow;
 pub mod moore_tracing;
+pub mod polygon_approximation;
 pub mod grabcut;
 #[cfg(test)]
 mod test_scene;

@@ -1,0 +1,438 @@
+//! Optimal polygonal approximation of a contour by dynamic programming (Perez and Vidal 1994;
+//! Kolesnikov and Fränti 2007; Stria et al. 2014, Sec. 2.3, Fig. 3).
+//!
+//! Criterion: the sum over the original points of the **squared** Euclidean distance to the line
+//! through the two approximation vertices that span them (the integral square error). The paper
+//! says "sum of Euclidean distances"; the squared form is the one with an O(1) segment cost from
+//! prefix sums of x, y, x², y², xy, which the paper's O(L²N) bound needs (its first author's
+//! public `dp_poly` code uses it too). Repeated points (a spur's tip and back) are measured to the
+//! point itself.
+//!
+//! - [`approximate_open_curve`]: exact. D[n][i] = min_j D[n−1][j] + c(j, i), O(L²N).
+//! - [`approximate_closed_curve`]: the closed curve, in two stages, for all requested N at once.
+//!   1. Coarse: the contour is decimated to at most [`MAX_COARSE_POINTS`] points, and the open DP
+//!      is run from three cycle-breaking starts: the point farthest from the centroid, the point
+//!      farthest from that one, and the point farthest from the line through both. These are
+//!      extreme points of the shape, so they are vertices of any good approximation (the choice
+//!      Kolesnikov and Fränti recommend over arbitrary starts). Each start's DP yields every N.
+//!   2. Fine: on the full contour, each vertex moves within a window around its coarse position
+//!      while the others are held, by an exact banded DP with one vertex pinned; the pinned vertex
+//!      rotates until nothing moves. This recovers full-resolution precision at O(N·w²) a round.
+//!
+//! Cost: coarse O(3·C²·N) with C ≤ 400; fine O(R·N·w²) with w the decimation step and R ≤ 8.
+
+/// A contour point in pixel coordinates.
+pub type Point = [f64; 2];
+
+/// Decimated length at which the coarse closed-curve DP runs.
+pub const MAX_COARSE_POINTS: usize = 400;
+
+/// Prefix sums over a point sequence for O(1) segment costs.
+#[derive(Debug)]
+struct SegmentCosts {
+    points: Vec<Point>,
+    /// Prefix sums of x, y, x², y², xy: entry k sums points 0..k.
+    sums: Vec<[f64; 5]>,
+}
+
+impl SegmentCosts {
+    fn new(points: Vec<Point>) -> Self {
+        let mut sums = Vec::with_capacity(points.len() + 1);
+        let mut acc = [0.0; 5];
+        sums.push(acc);
+        for p in &points {
+            acc[0] += p[0];
+            acc[1] += p[1];
+            acc[2] += p[0] * p[0];
+            acc[3] += p[1] * p[1];
+            acc[4] += p[0] * p[1];
+            sums.push(acc);
+        }
+        Self { points, sums }
+    }
+
+    /// Σ over a < k < b of the squared distance of point k to the line through points a and b.
+    fn cost(&self, a: usize, b: usize) -> f64 {
+        if b <= a + 1 {
+            return 0.0;
+        }
+        let (pa, pb) = (self.points[a], self.points[b]);
+        let (lo, hi) = (&self.sums[a + 1], &self.sums[b]);
+        let n = (b - a - 1) as f64;
+        let sx = hi[0] - lo[0];
+        let sy = hi[1] - lo[1];
+        let sxx = hi[2] - lo[2];
+        let syy = hi[3] - lo[3];
+        let sxy = hi[4] - lo[4];
+        // u = x − x_a, v = y − y_a.
+        let suu = sxx - 2.0 * pa[0] * sx + n * pa[0] * pa[0];
+        let svv = syy - 2.0 * pa[1] * sy + n * pa[1] * pa[1];
+        let suv = sxy - pa[0] * sy - pa[1] * sx + n * pa[0] * pa[1];
+        let (dx, dy) = (pb[0] - pa[0], pb[1] - pa[1]);
+        let length2 = dx * dx + dy * dy;
+        let cost = if length2 > 1e-12 {
+            (dx * dx * svv - 2.0 * dx * dy * suv + dy * dy * suu) / length2
+        } else {
+            suu + svv
+        };
+        cost.max(0.0)
+    }
+}
+
+/// An approximation: vertex indices into the curve, in curve order, and its total cost.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Approximation {
+    pub indices: Vec<usize>,
+    pub cost: f64,
+}
+
+/// DP tables of the open-curve problem for every vertex count up to `max_vertices`.
+struct Layers {
+    /// best[n − 1][i]: cost of approximating points 0..=i with n vertices, the last at i.
+    best: Vec<Vec<f64>>,
+    back: Vec<Vec<u32>>,
+}
+
+fn dp_layers(len: usize, max_vertices: usize, cost: impl Fn(usize, usize) -> f64) -> Layers {
+    let mut best = vec![vec![f64::INFINITY; len]; max_vertices];
+    let mut back = vec![vec![u32::MAX; len]; max_vertices];
+    best[0][0] = 0.0;
+    for n in 1..max_vertices {
+        let (done, rest) = best.split_at_mut(n);
+        let previous = &done[n - 1];
+        let current = &mut rest[0];
+        for i in n..len {
+            let mut min = f64::INFINITY;
+            let mut arg = u32::MAX;
+            for j in (n - 1)..i {
+                let candidate = previous[j] + cost(j, i);
+                if candidate < min {
+                    min = candidate;
+                    arg = j as u32;
+                }
+            }
+            current[i] = min;
+            back[n][i] = arg;
+        }
+    }
+    Layers { best, back }
+}
+
+impl Layers {
+    fn backtrack(&self, vertices: usize, end: usize) -> Approximation {
+        let mut indices = vec![end];
+        let mut i = end;
+        for n in (1..vertices).rev() {
+            i = self.back[n][i] as usize;
+            indices.push(i);
+        }
+        indices.reverse();
+        Approximation {
+            indices,
+            cost: self.best[vertices - 1][end],
+        }
+    }
+}
+
+/// The exact optimal approximation of an open curve by `vertices` of its points, including both
+/// end points; `None` unless 2 ≤ vertices ≤ points.len().
+pub fn approximate_open_curve(points: &[Point], vertices: usize) -> Option<Approximation> {
+    if vertices < 2 || vertices > points.len() {
+        return None;
+    }
+    let costs = SegmentCosts::new(points.to_vec());
+    let layers = dp_layers(points.len(), vertices, |a, b| costs.cost(a, b));
+    Some(layers.backtrack(vertices, points.len() - 1))
+}
+
+/// The cost of a closed polygon through the given (cyclically increasing) contour indices.
+pub fn closed_cost(points: &[Point], indices: &[usize]) -> f64 {
+    let len = points.len();
+    let costs = SegmentCosts::new(points.iter().chain(points).copied().collect());
+    (0..indices.len())
+        .map(|k| {
+            let a = indices[k];
+            let mut b = indices[(k + 1) % indices.len()];
+            if b <= a {
+                b += len;
+            }
+            costs.cost(a, b)
+        })
+        .sum()
+}
+
+/// Approximations of a closed contour by each of `vertex_counts` vertices (each at least 3 and
+/// at most the contour length), indices sorted increasingly. See the module doc.
+pub fn approximate_closed_curve(points: &[Point], vertex_counts: &[usize]) -> Option<Vec<Approximation>> {
+    let len = points.len();
+    let max_vertices = *vertex_counts.iter().max()?;
+    if vertex_counts.iter().any(|&n| n < 3) || max_vertices > len {
+        return None;
+    }
+    let step = len.div_ceil(MAX_COARSE_POINTS).max(1);
+    let coarse_len = len.div_ceil(step);
+    // Too few coarse points for the largest N: no decimation.
+    let step = if coarse_len < 2 * max_vertices { 1 } else { step };
+    let coarse: Vec<Point> = points.iter().step_by(step).copied().collect();
+    let coarse_len = coarse.len();
+
+    let mut best: Vec<Option<Approximation>> = vec![None; vertex_counts.len()];
+    for start in cycle_breaking_starts(&coarse) {
+        let rotated: Vec<Point> = (0..=coarse_len).map(|k| coarse[(start + k) % coarse_len]).collect();
+        let costs = SegmentCosts::new(rotated);
+        let layers = dp_layers(coarse_len + 1, max_vertices + 1, |a, b| costs.cost(a, b));
+        for (slot, &n) in best.iter_mut().zip(vertex_counts) {
+            let open = layers.backtrack(n + 1, coarse_len);
+            if slot.as_ref().is_none_or(|b| open.cost < b.cost) {
+                let mut indices: Vec<usize> =
+                    open.indices[..n].iter().map(|&k| ((start + k) % coarse_len) * step).collect();
+                indices.sort_unstable();
+                *slot = Some(Approximation { indices, cost: open.cost });
+            }
+        }
+    }
+    let fine = SegmentCosts::new(points.iter().chain(points).chain(points).copied().collect());
+    Some(
+        best.into_iter()
+            .map(|coarse| {
+                let coarse = coarse.expect("at least one start");
+                let indices = if step > 1 {
+                    refine_in_windows(&fine, len, coarse.indices, step)
+                } else {
+                    coarse.indices
+                };
+                let cost = closed_cost(points, &indices);
+                Approximation { indices, cost }
+            })
+            .collect(),
+    )
+}
+
+/// The three extreme points used as cycle-breaking starts (distinct, at least one).
+fn cycle_breaking_starts(points: &[Point]) -> Vec<usize> {
+    let n = points.len() as f64;
+    let centroid = [
+        points.iter().map(|p| p[0]).sum::<f64>() / n,
+        points.iter().map(|p| p[1]).sum::<f64>() / n,
+    ];
+    let d2 = |a: Point, b: Point| (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2);
+    let farthest = |score: &dyn Fn(Point) -> f64| {
+        (0..points.len())
+            .max_by(|&a, &b| score(points[a]).total_cmp(&score(points[b])).then(b.cmp(&a)))
+            .expect("non-empty")
+    };
+    let first = farthest(&|p| d2(p, centroid));
+    let second = farthest(&|p| d2(p, points[first]));
+    let (a, b) = (points[first], points[second]);
+    let third = farthest(&|p| ((b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0])).abs());
+    let mut starts = vec![first, second, third];
+    starts.dedup();
+    starts.sort_unstable();
+    starts.dedup();
+    starts
+}
+
+/// Local refinement on the full contour: each round pins one vertex and moves every other one
+/// within ±`window` of its position by an exact banded DP (positions strictly increasing).
+fn refine_in_windows(costs: &SegmentCosts, len: usize, mut indices: Vec<usize>, step: usize) -> Vec<usize> {
+    let n = indices.len();
+    let window = step.div_ceil(2) + 1;
+    // Unwrapped positions in the tripled sequence: index + len, increasing from the first.
+    let mut pins = [0, n / 2, n / 4, 3 * n / 4].into_iter().cycle();
+    let mut quiet_rounds = 0;
+    for _ in 0..8 {
+        let pin = pins.next().expect("cycle");
+        let before = indices.clone();
+        // Rotate so that the pinned vertex comes first, at position base.
+        let order: Vec<usize> = (0..n).map(|k| indices[(pin + k) % n]).collect();
+        let base = order[0] + len;
+        let unwrapped: Vec<usize> = order
+            .iter()
+            .map(|&i| if i + len >= base { i + len } else { i + 2 * len })
+            .collect();
+        let end = base + len;
+        // candidates[k]: positions allowed for vertex k (k = 0 is pinned).
+        let candidates: Vec<Vec<usize>> = unwrapped
+            .iter()
+            .enumerate()
+            .map(|(k, &p)| {
+                if k == 0 {
+                    vec![p]
+                } else {
+                    (p.saturating_sub(window).max(base + 1)..=(p + window).min(end - 1)).collect()
+                }
+            })
+            .collect();
+        let mut cost: Vec<Vec<f64>> = candidates.iter().map(|c| vec![f64::INFINITY; c.len()]).collect();
+        let mut back: Vec<Vec<usize>> = candidates.iter().map(|c| vec![usize::MAX; c.len()]).collect();
+        cost[0][0] = 0.0;
+        for k in 1..n {
+            for (ci, &p) in candidates[k].iter().enumerate() {
+                for (pi, &q) in candidates[k - 1].iter().enumerate() {
+                    if q >= p || cost[k - 1][pi].is_infinite() {
+                        continue;
+                    }
+                    let c = cost[k - 1][pi] + costs.cost(q, p);
+                    if c < cost[k][ci] {
+                        cost[k][ci] = c;
+                        back[k][ci] = pi;
+                    }
+                }
+            }
+        }
+        let Some((mut ci, _)) = candidates[n - 1]
+            .iter()
+            .enumerate()
+            .map(|(ci, &p)| (ci, cost[n - 1][ci] + costs.cost(p, end)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+        else {
+            break;
+        };
+        if cost[n - 1][ci].is_infinite() {
+            break;
+        }
+        let mut chosen = vec![0; n];
+        for k in (1..n).rev() {
+            chosen[k] = candidates[k][ci] % len;
+            ci = back[k][ci];
+        }
+        chosen[0] = order[0];
+        chosen.sort_unstable();
+        indices = chosen;
+        if indices == before {
+            quiet_rounds += 1;
+            if quiet_rounds >= 2 {
+                break;
+            }
+        } else {
+            quiet_rounds = 0;
+        }
+    }
+    indices
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// Direct point-to-line distances, no prefix sums.
+    fn direct_cost(points: &[Point], a: usize, b: usize) -> f64 {
+        let (pa, pb) = (points[a], points[b]);
+        let (dx, dy) = (pb[0] - pa[0], pb[1] - pa[1]);
+        let l = (dx * dx + dy * dy).sqrt();
+        (a + 1..b)
+            .map(|k| {
+                let (u, v) = (points[k][0] - pa[0], points[k][1] - pa[1]);
+                if l > 1e-9 { ((dx * v - dy * u) / l).powi(2) } else { u * u + v * v }
+            })
+            .sum()
+    }
+
+    fn exhaustive(points: &[Point], vertices: usize) -> f64 {
+        let l = points.len();
+        let inner = l - 2;
+        let mut best = f64::INFINITY;
+        for bits in 0u32..(1 << inner) {
+            if bits.count_ones() as usize != vertices - 2 {
+                continue;
+            }
+            let mut idx = vec![0];
+            idx.extend((0..inner).filter(|k| bits >> k & 1 == 1).map(|k| k + 1));
+            idx.push(l - 1);
+            let c: f64 = idx.windows(2).map(|w| direct_cost(points, w[0], w[1])).sum();
+            best = best.min(c);
+        }
+        best
+    }
+
+    #[test]
+    fn open_curve_equals_exhaustive_search() {
+        let mut rng = ChaCha8Rng::seed_from_u64(23);
+        for _ in 0..200 {
+            let l = rng.random_range(2..=14);
+            let mut p = [0.0, 0.0];
+            let points: Vec<Point> = (0..l)
+                .map(|_| {
+                    p = [p[0] + rng.random_range(-3.0..5.0), p[1] + rng.random_range(-4.0..4.0)];
+                    p
+                })
+                .collect();
+            for vertices in 2..=l {
+                let dp = approximate_open_curve(&points, vertices).unwrap();
+                let truth = exhaustive(&points, vertices);
+                assert!((dp.cost - truth).abs() < 1e-7 * truth.max(1.0), "L={l} N={vertices}: {} vs {truth}", dp.cost);
+                let recomputed: f64 = dp.indices.windows(2).map(|w| direct_cost(&points, w[0], w[1])).sum();
+                assert!((recomputed - dp.cost).abs() < 1e-7 * truth.max(1.0));
+                assert_eq!(dp.indices.len(), vertices);
+                assert_eq!((dp.indices[0], *dp.indices.last().unwrap()), (0, l - 1));
+            }
+        }
+        assert!(approximate_open_curve(&[[0.0, 0.0]], 2).is_none());
+    }
+
+    /// Integer points along the edges of a polygon, like a traced contour.
+    fn dense_polygon(corners: &[Point], spacing: f64) -> (Vec<Point>, Vec<usize>) {
+        let mut points = Vec::new();
+        let mut corner_indices = Vec::new();
+        for k in 0..corners.len() {
+            let (a, b) = (corners[k], corners[(k + 1) % corners.len()]);
+            corner_indices.push(points.len());
+            let steps = (((b[0] - a[0]).hypot(b[1] - a[1])) / spacing).ceil() as usize;
+            for s in 0..steps {
+                let t = s as f64 / steps as f64;
+                points.push([(a[0] + t * (b[0] - a[0])).round(), (a[1] + t * (b[1] - a[1])).round()]);
+            }
+        }
+        (points, corner_indices)
+    }
+
+    #[test]
+    fn closed_curve_recovers_the_corners_of_a_long_polygonal_contour() {
+        // A shirt-like 10-gon of ~3000 points: decimated, then refined at full resolution.
+        let corners: Vec<Point> = vec![
+            [400.0, 100.0], [600.0, 100.0], [900.0, 300.0], [820.0, 420.0], [640.0, 330.0],
+            [650.0, 800.0], [350.0, 800.0], [360.0, 330.0], [180.0, 420.0], [100.0, 300.0],
+        ];
+        let (points, truth) = dense_polygon(&corners, 1.0);
+        assert!(points.len() > 2 * MAX_COARSE_POINTS);
+        let result = &approximate_closed_curve(&points, &[10]).unwrap()[0];
+        let mut found: Vec<usize> = result.indices.clone();
+        found.sort_unstable();
+        for (&f, &t) in found.iter().zip(&truth) {
+            let (a, b) = (points[f], points[t]);
+            assert!((a[0] - b[0]).hypot(a[1] - b[1]) <= 1.5, "{a:?} vs corner {b:?}");
+        }
+        assert!(result.cost < 0.5 * points.len() as f64, "cost {}", result.cost);
+    }
+
+    #[test]
+    fn closed_curve_is_no_worse_than_the_best_rotation_of_a_random_small_contour() {
+        // Exhaustive optimum over every cycle-breaking point (the open DP from each start).
+        let mut rng = ChaCha8Rng::seed_from_u64(4);
+        for _ in 0..50 {
+            let l = rng.random_range(8..30);
+            let points: Vec<Point> = (0..l)
+                .map(|k| {
+                    let t = k as f64 / l as f64 * std::f64::consts::TAU;
+                    let r = 50.0 + rng.random_range(-8.0..8.0);
+                    [r * t.cos(), r * t.sin()]
+                })
+                .collect();
+            let n = rng.random_range(3..8);
+            let ours = &approximate_closed_curve(&points, &[n]).unwrap()[0];
+            assert_eq!(ours.indices.len(), n);
+            assert!((closed_cost(&points, &ours.indices) - ours.cost).abs() < 1e-9);
+            let optimum = (0..l)
+                .map(|s| {
+                    let rotated: Vec<Point> = (0..=l).map(|k| points[(s + k) % l]).collect();
+                    approximate_open_curve(&rotated, n + 1).unwrap().cost
+                })
+                .fold(f64::INFINITY, f64::min);
+            // No decimation at this size: three starts give the optimum within 25 %.
+            assert!(ours.cost >= optimum - 1e-9);
+            assert!(ours.cost <= 1.25 * optimum + 1e-9, "{} vs {optimum}", ours.cost);
+        }
+    }
+}
