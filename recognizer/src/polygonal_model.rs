@@ -1,0 +1,262 @@
+//! Polygonal garment models (Stria et al. 2014, Sec. 3.1, Fig. 4): one vertex per landmark of
+//! [`garment::Category`], each with a normal distribution of the inner angle of the
+//! approximating polygon, shared by symmetric vertices; plus each model's global condition.
+//!
+//! Inner angles φ ∈ (0, 2π) are measured inside the garment. Polygons are clockwise on the
+//! screen (image coordinates, y down), so a convex corner (a towel corner) has φ < π and a
+//! reflex one (the pants' crotch, a shirt's armpit) φ > π.
+//!
+//! Conditions (evaluated on whole candidate mappings, Sec. 3.1):
+//! - towel: height ≥ width, height being the distance between the midpoints of the top and the
+//!   bottom edge, width between those of the left and the right edge;
+//! - short-sleeved shirt: armpit→inner sleeve corner ≤ 50 % of armpit→bottom corner, and
+//!   long-sleeved ≥ 50 %, both sides summed: (|a_l s_l| + |a_r s_r|) / (|a_l b_l| + |a_r b_r|).
+//!
+//! Cost: an inner angle O(1); a condition O(M).
+
+use std::f64::consts::PI;
+
+use garment::Category;
+use serde::{Deserialize, Serialize};
+
+use crate::polygon_approximation::Point;
+
+/// A normal distribution of an inner angle, in radians.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "AngleFile", into = "AngleFile")]
+pub struct AngleDistribution {
+    mean_rad: f64,
+    variance_rad2: f64,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct AngleFile {
+    mean_rad: f64,
+    variance_rad2: f64,
+}
+
+impl TryFrom<AngleFile> for AngleDistribution {
+    type Error = String;
+    fn try_from(f: AngleFile) -> Result<Self, Self::Error> {
+        AngleDistribution::new(f.mean_rad, f.variance_rad2).ok_or_else(|| {
+            format!(
+                "angle distribution needs a mean in [0, 2π] and a positive finite variance, got mean {} and variance {}",
+                f.mean_rad, f.variance_rad2
+            )
+        })
+    }
+}
+
+impl From<AngleDistribution> for AngleFile {
+    fn from(d: AngleDistribution) -> Self {
+        AngleFile {
+            mean_rad: d.mean_rad,
+            variance_rad2: d.variance_rad2,
+        }
+    }
+}
+
+impl AngleDistribution {
+    /// The distribution of unmatched points, N(π, π²/16) (Eq. 5).
+    pub const SEGMENT: AngleDistribution = AngleDistribution {
+        mean_rad: PI,
+        variance_rad2: PI * PI / 16.0,
+    };
+
+    /// `None` unless the mean is in [0, 2π] and the variance positive and finite.
+    pub fn new(mean_rad: f64, variance_rad2: f64) -> Option<Self> {
+        ((0.0..=2.0 * PI).contains(&mean_rad) && variance_rad2 > 0.0 && variance_rad2.is_finite())
+            .then_some(Self {
+                mean_rad,
+                variance_rad2,
+            })
+    }
+
+    /// From a mean and a standard deviation in degrees.
+    pub fn from_degrees(mean_deg: f64, std_deg: f64) -> Option<Self> {
+        Self::new(mean_deg.to_radians(), std_deg.to_radians().powi(2))
+    }
+
+    /// The maximum-likelihood estimate from observed angles (Sec. 3.1, as Eq. 2); `None` for
+    /// fewer than two samples or no spread.
+    pub fn learn(angles_rad: &[f64]) -> Option<Self> {
+        if angles_rad.len() < 2 {
+            return None;
+        }
+        let n = angles_rad.len() as f64;
+        let mean = angles_rad.iter().sum::<f64>() / n;
+        let variance = angles_rad.iter().map(|a| (a - mean).powi(2)).sum::<f64>() / n;
+        Self::new(mean, variance)
+    }
+
+    pub fn mean_rad(&self) -> f64 {
+        self.mean_rad
+    }
+
+    pub fn variance_rad2(&self) -> f64 {
+        self.variance_rad2
+    }
+
+    /// −ln N(φ; μ, σ²).
+    pub fn neg_log_density(&self, angle_rad: f64) -> f64 {
+        0.5 * (2.0 * PI * self.variance_rad2).ln() + (angle_rad - self.mean_rad).powi(2) / (2.0 * self.variance_rad2)
+    }
+}
+
+/// The inner angle at `p` of a clockwise polygon (image coordinates) coming from `prev` and
+/// going to `next`, in (0, 2π).
+pub fn inner_angle(prev: Point, p: Point, next: Point) -> f64 {
+    let e1 = [p[0] - prev[0], p[1] - prev[1]];
+    let e2 = [next[0] - p[0], next[1] - p[1]];
+    let cross = e1[0] * e2[1] - e1[1] * e2[0];
+    let dot = e1[0] * e2[0] + e1[1] * e2[1];
+    PI - cross.atan2(dot)
+}
+
+/// The inner angle at every vertex of a clockwise polygon.
+pub fn inner_angles(polygon: &[Point]) -> Vec<f64> {
+    let n = polygon.len();
+    (0..n)
+        .map(|i| inner_angle(polygon[(i + n - 1) % n], polygon[i], polygon[(i + 1) % n]))
+        .collect()
+}
+
+/// The angle class (shared distribution) of each landmark, in landmark order.
+pub fn vertex_classes(category: Category) -> &'static [usize] {
+    match category {
+        Category::Towel => &[0, 0, 0, 0],
+        // waist, hem, crotch
+        Category::Pants => &[0, 0, 1, 1, 2, 1, 1],
+        // shoulder, sleeve corner, armpit, bottom corner
+        Category::ShortSleeved | Category::LongSleeved => &[0, 0, 1, 1, 2, 3, 3, 2, 1, 1],
+    }
+}
+
+/// Names of the angle classes, for reports and the Fig. 5 plot.
+pub fn class_names(category: Category) -> &'static [&'static str] {
+    match category {
+        Category::Towel => &["corner"],
+        Category::Pants => &["waist", "hem", "crotch"],
+        Category::ShortSleeved | Category::LongSleeved => &["shoulder", "sleeve", "armpit", "bottom"],
+    }
+}
+
+/// Default angle distributions (mean, standard deviation in degrees) per class, for the embedded
+/// model: the angles of garments spread flat with moderate deformation. `train` replaces them.
+pub fn default_distributions(category: Category) -> Vec<AngleDistribution> {
+    let d = |mean, std| AngleDistribution::from_degrees(mean, std).expect("valid default");
+    match category {
+        Category::Towel => vec![d(90.0, 12.0)],
+        Category::Pants => vec![d(95.0, 15.0), d(95.0, 15.0), d(330.0, 20.0)],
+        Category::ShortSleeved | Category::LongSleeved => {
+            vec![d(140.0, 25.0), d(95.0, 20.0), d(300.0, 25.0), d(90.0, 15.0)]
+        }
+    }
+}
+
+fn distance(a: Point, b: Point) -> f64 {
+    (a[0] - b[0]).hypot(a[1] - b[1])
+}
+
+fn midpoint(a: Point, b: Point) -> Point {
+    [(a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0]
+}
+
+/// The armpit→inner sleeve corner over armpit→bottom corner ratio of a shirt's landmarks.
+pub fn sleeve_ratio(landmarks: &[Point]) -> f64 {
+    let idx = |n| Category::ShortSleeved.landmark_index(n).expect("shirt landmark");
+    let [la, ls, lb, ra, rs, rb] = [
+        "left_armpit",
+        "left_sleeve_inner",
+        "left_bottom",
+        "right_armpit",
+        "right_sleeve_inner",
+        "right_bottom",
+    ]
+    .map(|n| landmarks[idx(n)]);
+    (distance(la, ls) + distance(ra, rs)) / (distance(la, lb) + distance(ra, rb))
+}
+
+/// Whether the landmarks (in landmark order) satisfy the category's global condition.
+pub fn satisfies_condition(category: Category, landmarks: &[Point]) -> bool {
+    match category {
+        Category::Towel => {
+            let [tl, tr, br, bl] = [landmarks[0], landmarks[1], landmarks[2], landmarks[3]];
+            let height = distance(midpoint(tl, tr), midpoint(bl, br));
+            let width = distance(midpoint(tl, bl), midpoint(tr, br));
+            height >= width
+        }
+        Category::Pants => true,
+        Category::ShortSleeved => sleeve_ratio(landmarks) <= 0.5,
+        Category::LongSleeved => sleeve_ratio(landmarks) >= 0.5,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn inner_angles_of_a_clockwise_l_shape() {
+        // Clockwise on the screen (y down): convex corners 90°, the notch 270°.
+        let l: Vec<Point> = vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [2.0, 1.0], [2.0, 2.0], [0.0, 2.0]];
+        let deg: Vec<f64> = inner_angles(&l).iter().map(|a| a.to_degrees().round()).collect();
+        assert_eq!(deg, vec![90.0, 90.0, 270.0, 90.0, 90.0, 90.0]);
+        // The angles of a simple n-gon sum to (n − 2)π.
+        let sum: f64 = inner_angles(&l).iter().sum();
+        assert!((sum - 4.0 * PI).abs() < 1e-12);
+    }
+
+    #[test]
+    fn neg_log_density_is_the_normal_formula() {
+        let d = AngleDistribution::new(1.0, 0.25).unwrap();
+        let at = 1.5f64;
+        let direct = -((-(at - 1.0).powi(2) / 0.5).exp() / (2.0 * PI * 0.25).sqrt()).ln();
+        assert!((d.neg_log_density(at) - direct).abs() < 1e-12);
+        assert!(AngleDistribution::new(1.0, 0.0).is_none());
+        assert!(AngleDistribution::new(7.0, 1.0).is_none());
+    }
+
+    #[test]
+    fn learning_recovers_mean_and_ml_variance() {
+        let d = AngleDistribution::learn(&[1.0, 2.0, 3.0]).unwrap();
+        assert!((d.mean_rad() - 2.0).abs() < 1e-12);
+        assert!((d.variance_rad2() - 2.0 / 3.0).abs() < 1e-12);
+        assert!(AngleDistribution::learn(&[1.0]).is_none());
+    }
+
+    #[test]
+    fn towel_condition_picks_the_upright_labelling() {
+        // A tall rectangle: 2 wide, 4 high.
+        let upright = [[0.0, 0.0], [2.0, 0.0], [2.0, 4.0], [0.0, 4.0]];
+        let rotated = [[2.0, 0.0], [2.0, 4.0], [0.0, 4.0], [0.0, 0.0]];
+        assert!(satisfies_condition(Category::Towel, &upright));
+        assert!(!satisfies_condition(Category::Towel, &rotated));
+    }
+
+    #[test]
+    fn sleeve_ratio_separates_short_from_long_sleeves() {
+        let mut shirt = [[0.0, 0.0]; 10];
+        let set = |s: &mut [Point; 10], name: &str, p: Point| s[Category::LongSleeved.landmark_index(name).unwrap()] = p;
+        for (side, sign) in [("left", -1.0), ("right", 1.0)] {
+            set(&mut shirt, &format!("{side}_armpit"), [sign * 10.0, 10.0]);
+            set(&mut shirt, &format!("{side}_bottom"), [sign * 10.0, 40.0]);
+            set(&mut shirt, &format!("{side}_sleeve_inner"), [sign * 18.0, 16.0]); // 10 from the armpit
+        }
+        assert!((sleeve_ratio(&shirt) - 10.0 / 30.0).abs() < 1e-12);
+        assert!(satisfies_condition(Category::ShortSleeved, &shirt));
+        assert!(!satisfies_condition(Category::LongSleeved, &shirt));
+    }
+
+    #[test]
+    fn classes_cover_every_landmark_and_every_distribution() {
+        for c in Category::ALL {
+            let classes = vertex_classes(c);
+            assert_eq!(classes.len(), c.landmark_count());
+            let count = default_distributions(c).len();
+            assert_eq!(count, class_names(c).len());
+            assert!((0..count).all(|k| classes.contains(&k)));
+        }
+    }
+}
