@@ -1,12 +1,20 @@
 pub mod background_model;
+pub mod boundary_refinement;
 pub mod color_gmm;
 pub mod color_image;
 pub mod connected_components;
+pub mod grabcut;
 pub mod max_flow;
+pub mod model;
 pub mod model_matching;
 pub mod moore_tracing;
 pub mod polygon_approximation;
 pub mod polygonal_model;
-pub mod grabcut;
+pub mod segmentation;
 #[cfg(test)]
 mod test_scene;
+pub mod recognition;
+
+pub use garment::Category;
+pub use model::{MODEL_VERSION, Model, ModelError};
+pub use recognition::{CategoryChoice, CategoryScore, Flag, Landmark, Recognition, RecognizeError, Recognizer, StageTimings};

@@ -1,0 +1,115 @@
+//! Full-resolution refinement of a low-resolution segmentation (beyond the paper).
+//!
+//! The paper segments at 320×256 (Sec. 4), which quantises a 1280×1024 contour to 4 px, about
+//! 0.36 cm on the table: as large as the landmark errors it reports. Here the low-resolution
+//! mask is lifted to full resolution as a trimap: pixels whose low-resolution cell and all eight
+//! neighbouring cells agree keep that label as a hard constraint; the band where cells disagree
+//! (the boundary, ±1 cell) is unknown. Fresh foreground and background GMMs are fitted to the
+//! hard-labelled full-resolution pixels (every second pixel each way), β is taken over the band,
+//! and one GrabCut graph cut (the same energy, [`crate::grabcut::graph_cut`]) labels the band.
+//! Everything runs inside the garment's bounding box grown by two cells.
+//!
+//! Cost: O(W·H) over the box for the trimap and the GMM fit, and one max-flow over the band,
+//! O(perimeter × band width) nodes.
+
+use crate::background_model::{Trimap, TrimapLabel};
+use crate::color_gmm::{ColorGmm, GmmError};
+use crate::color_image::ColorImage;
+use crate::grabcut::{graph_cut, smoothness_beta};
+
+/// A rectangle of pixels `[x0, x1) × [y0, y1)`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PixelBox {
+    pub x0: usize,
+    pub y0: usize,
+    pub x1: usize,
+    pub y1: usize,
+}
+
+impl PixelBox {
+    pub fn width(&self) -> usize {
+        self.x1 - self.x0
+    }
+
+    pub fn height(&self) -> usize {
+        self.y1 - self.y0
+    }
+}
+
+/// The refined mask of the box `region` of the full image (row-major over the box).
+pub fn refine_boundary(
+    full: &ColorImage,
+    low_mask: &[bool],
+    low_width: usize,
+    low_height: usize,
+    region: PixelBox,
+    components: usize,
+    gamma: f64,
+) -> Result<Vec<bool>, GmmError> {
+    let (sx, sy) = (full.width() as f64 / low_width as f64, full.height() as f64 / low_height as f64);
+    let cell_of = |x: usize, y: usize| {
+        (
+            ((x as f64 / sx) as usize).min(low_width - 1),
+            ((y as f64 / sy) as usize).min(low_height - 1),
+        )
+    };
+    let low = |cx: usize, cy: usize| low_mask[cy * low_width + cx];
+    let (w, h) = (region.width(), region.height());
+    let mut labels = Vec::with_capacity(w * h);
+    let mut pixels = Vec::with_capacity(w * h);
+    for y in region.y0..region.y1 {
+        for x in region.x0..region.x1 {
+            pixels.push(full.get(x, y));
+            let (cx, cy) = cell_of(x, y);
+            let own = low(cx, cy);
+            let mixed = (cy.saturating_sub(1)..=(cy + 1).min(low_height - 1))
+                .any(|ny| (cx.saturating_sub(1)..=(cx + 1).min(low_width - 1)).any(|nx| low(nx, ny) != own));
+            labels.push(match (mixed, own) {
+                (true, _) => TrimapLabel::Unknown,
+                (false, true) => TrimapLabel::Foreground,
+                (false, false) => TrimapLabel::Background,
+            });
+        }
+    }
+    let image = ColorImage::new(w, h, pixels).expect("sizes agree");
+    let trimap = Trimap::new(w, h, labels).expect("sizes agree");
+    let (mut fg, mut bg) = (Vec::new(), Vec::new());
+    for y in (0..h).step_by(2) {
+        for x in (0..w).step_by(2) {
+            match trimap.labels()[y * w + x] {
+                TrimapLabel::Foreground => fg.push(image.get(x, y)),
+                TrimapLabel::Background => bg.push(image.get(x, y)),
+                TrimapLabel::Unknown => {}
+            }
+        }
+    }
+    let foreground = ColorGmm::fit_binary_tree(&fg, components)?;
+    let background = ColorGmm::fit_binary_tree(&bg, components)?;
+    let beta = smoothness_beta(&image, Some(&trimap));
+    Ok(graph_cut(&image, &trimap, &foreground, &background, gamma, beta))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_scene::Scene;
+
+    #[test]
+    fn refinement_is_more_accurate_than_the_upsampled_mask() {
+        let scene = Scene::random_polygon(3, 640, 512);
+        let low = scene.image.area_downsample(160, 128);
+        // The low-resolution truth: cell centres inside the polygon (scaled by 4).
+        let low_mask: Vec<bool> = (0..160 * 128)
+            .map(|i| {
+                let (x, y) = ((i % 160) as f64 * 4.0 + 2.0, (i / 160) as f64 * 4.0 + 2.0);
+                crate::test_scene::inside(&scene.polygon, [x, y])
+            })
+            .collect();
+        let region = PixelBox { x0: 0, y0: 0, x1: 640, y1: 512 };
+        let refined = refine_boundary(&scene.image, &low_mask, low.width(), low.height(), region, 3, 50.0).unwrap();
+        let upsampled: Vec<bool> = (0..640 * 512).map(|i| low_mask[(i / 640 / 4) * 160 + (i % 640) / 4]).collect();
+        let errors = |m: &[bool]| m.iter().zip(&scene.mask).filter(|(a, b)| a != b).count();
+        let (before, after) = (errors(&upsampled), errors(&refined));
+        assert!(after * 4 < before, "refined {after} wrong pixels vs upsampled {before}");
+    }
+}

@@ -1,0 +1,228 @@
+//! The recognizer's model: everything learned or chosen, as one versioned, serialisable value.
+//!
+//! A [`Model`] holds the background colour model (or none, for `auto`: learned from each input
+//! image's border), the segmentation parameters, and per category the number N of approximation
+//! vertices and the angle distributions of the model's vertex classes. Files are parsed, then
+//! validated into a `Model`; [`Model::default`] is the embedded model that works untrained.
+
+use std::collections::BTreeMap;
+
+use garment::Category;
+use serde::{Deserialize, Serialize};
+
+use crate::background_model::BackgroundModel;
+use crate::grabcut::GrabCutParams;
+use crate::polygonal_model::{AngleDistribution, class_names, default_distributions};
+
+/// The model file format version this build reads and writes.
+pub const MODEL_VERSION: u32 = 1;
+
+/// Why a model file was rejected.
+#[derive(Debug, thiserror::Error)]
+pub enum ModelError {
+    #[error("the model file is not valid JSON of a model: {0}")]
+    Parse(#[from] serde_json::Error),
+    #[error("the model file has version {found}; this build reads version {expected}")]
+    Version { found: u64, expected: u32 },
+    #[error("the model file has no `version` number")]
+    NoVersion,
+    #[error("invalid model: {field}: {reason}")]
+    Invalid { field: String, reason: String },
+}
+
+/// Segmentation knobs (Sec. 2.2 and 4), with the paper's values by default.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SegmentationParams {
+    /// The image is area-averaged to fit this size for segmentation (320×256 in the paper).
+    pub width_px: usize,
+    pub height_px: usize,
+    pub grabcut: GrabCutParams,
+    /// Components of the background GMM (K = 3 for the wooden table).
+    pub background_components: usize,
+    /// Width of the border strip the `auto` background learns from, as a fraction of the
+    /// shorter side of the segmentation image.
+    pub border_strip_fraction: f64,
+    /// Re-cut a band around the boundary at full resolution (beyond the paper: segmenting at
+    /// 320×256 alone quantises the contour to 4 px of a 1280×1024 input).
+    pub refine_full_resolution: bool,
+    /// The garment must cover at least this fraction of the image, else it is "no garment".
+    pub min_garment_fraction: f64,
+    /// A second component at least this fraction of the largest means two garments.
+    pub second_garment_fraction: f64,
+}
+
+impl Default for SegmentationParams {
+    fn default() -> Self {
+        Self {
+            width_px: 320,
+            height_px: 256,
+            grabcut: GrabCutParams::default(),
+            background_components: 3,
+            border_strip_fraction: 0.04,
+            refine_full_resolution: true,
+            min_garment_fraction: 0.01,
+            second_garment_fraction: 0.25,
+        }
+    }
+}
+
+/// One category's part of the model.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GarmentParams {
+    /// N, the number of approximation vertices (Sec. 2.3).
+    pub polygon_vertices: usize,
+    /// One distribution per vertex class (see [`crate::polygonal_model::class_names`]).
+    pub angles: Vec<AngleDistribution>,
+}
+
+/// The recognizer's model.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Model {
+    pub version: u32,
+    /// `None`: learn the background from each image's border strip (`auto`).
+    pub background: Option<BackgroundModel>,
+    pub segmentation: SegmentationParams,
+    pub garments: BTreeMap<Category, GarmentParams>,
+}
+
+impl Default for Model {
+    /// The embedded model: `auto` background, N = 2M + 4, default angle distributions.
+    fn default() -> Self {
+        Self {
+            version: MODEL_VERSION,
+            background: None,
+            segmentation: SegmentationParams::default(),
+            garments: Category::ALL
+                .iter()
+                .map(|&c| {
+                    let params = GarmentParams {
+                        polygon_vertices: 2 * c.landmark_count() + 4,
+                        angles: default_distributions(c),
+                    };
+                    (c, params)
+                })
+                .collect(),
+        }
+    }
+}
+
+impl Model {
+    /// Parses and validates a model file's text.
+    pub fn from_json(text: &str) -> Result<Self, ModelError> {
+        let value: serde_json::Value = serde_json::from_str(text)?;
+        match value.get("version").and_then(serde_json::Value::as_u64) {
+            None => return Err(ModelError::NoVersion),
+            Some(v) if v != u64::from(MODEL_VERSION) => {
+                return Err(ModelError::Version {
+                    found: v,
+                    expected: MODEL_VERSION,
+                });
+            }
+            Some(_) => {}
+        }
+        let model: Model = serde_json::from_value(value)?;
+        model.validate()?;
+        Ok(model)
+    }
+
+    /// The model as pretty JSON.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).expect("a model serialises")
+    }
+
+    /// The parameters of one category (every validated model has all four).
+    pub fn garment(&self, category: Category) -> &GarmentParams {
+        &self.garments[&category]
+    }
+
+    /// Checks what the types cannot: ranges and counts.
+    pub fn validate(&self) -> Result<(), ModelError> {
+        let invalid = |field: &str, reason: String| {
+            Err(ModelError::Invalid {
+                field: field.to_owned(),
+                reason,
+            })
+        };
+        let s = &self.segmentation;
+        if s.width_px < 8 || s.height_px < 8 {
+            return invalid("segmentation.width_px/height_px", format!("must be at least 8, got {}×{}", s.width_px, s.height_px));
+        }
+        if !(1..=8).contains(&s.grabcut.components) || !(1..=8).contains(&s.background_components) {
+            return invalid("segmentation.grabcut.components/background_components", "must be 1 to 8".into());
+        }
+        if s.grabcut.iterations == 0 || s.grabcut.iterations > 100 {
+            return invalid("segmentation.grabcut.iterations", format!("must be 1 to 100, got {}", s.grabcut.iterations));
+        }
+        if !(s.grabcut.gamma >= 0.0 && s.grabcut.gamma.is_finite()) {
+            return invalid("segmentation.grabcut.gamma", format!("must be finite and non-negative, got {}", s.grabcut.gamma));
+        }
+        for (field, v) in [
+            ("segmentation.border_strip_fraction", s.border_strip_fraction),
+            ("segmentation.min_garment_fraction", s.min_garment_fraction),
+            ("segmentation.second_garment_fraction", s.second_garment_fraction),
+        ] {
+            if !(v > 0.0 && v < 1.0) {
+                return invalid(field, format!("must be in (0, 1), got {v}"));
+            }
+        }
+        for c in Category::ALL {
+            let field = format!("garments.{c}");
+            let Some(g) = self.garments.get(&c) else {
+                return invalid(&field, "missing".into());
+            };
+            let m = c.landmark_count();
+            if g.polygon_vertices < m || g.polygon_vertices > 200 {
+                return invalid(
+                    &format!("{field}.polygon_vertices"),
+                    format!("must be between the model's {m} vertices and 200, got {}", g.polygon_vertices),
+                );
+            }
+            let classes = class_names(c).len();
+            if g.angles.len() != classes {
+                return invalid(
+                    &format!("{field}.angles"),
+                    format!("needs {classes} distributions ({}), got {}", class_names(c).join(", "), g.angles.len()),
+                );
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_default_model_round_trips_through_json() {
+        let model = Model::default();
+        model.validate().unwrap();
+        let back = Model::from_json(&model.to_json()).unwrap();
+        assert_eq!(back, model);
+    }
+
+    #[test]
+    fn corrupt_versioned_and_invalid_files_are_rejected_with_reasons() {
+        assert!(matches!(Model::from_json("{not json"), Err(ModelError::Parse(_))));
+        assert!(matches!(Model::from_json("{}"), Err(ModelError::NoVersion)));
+        let mut value: serde_json::Value = serde_json::from_str(&Model::default().to_json()).unwrap();
+        value["version"] = 2.into();
+        assert!(matches!(
+            Model::from_json(&value.to_string()),
+            Err(ModelError::Version { found: 2, expected: 1 })
+        ));
+        let mut value: serde_json::Value = serde_json::from_str(&Model::default().to_json()).unwrap();
+        value["garments"]["towel"]["polygon_vertices"] = 3.into();
+        let err = Model::from_json(&value.to_string()).unwrap_err().to_string();
+        assert!(err.contains("garments.towel.polygon_vertices"), "{err}");
+        let mut value: serde_json::Value = serde_json::from_str(&Model::default().to_json()).unwrap();
+        value["garments"]["pants"]["angles"][0]["variance_rad2"] = (-1.0).into();
+        assert!(matches!(Model::from_json(&value.to_string()), Err(ModelError::Parse(_))));
+        let mut value: serde_json::Value = serde_json::from_str(&Model::default().to_json()).unwrap();
+        value["surprise"] = 1.into();
+        assert!(matches!(Model::from_json(&value.to_string()), Err(ModelError::Parse(_))));
+    }
+}

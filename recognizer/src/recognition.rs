@@ -1,0 +1,292 @@
+//! The whole pipeline (Stria et al. 2014, Sec. 1): image → segmentation → Moore contour →
+//! polygon approximation → model matching → named landmarks; plus, beyond the paper, automatic
+//! category choice.
+//!
+//! `Auto` fits all four models, each with its own N and condition, and picks the lowest energy
+//! per approximation point (E / N): Eq. 5 sums one −ln density per point, so dividing by N puts
+//! models with different N on one scale. Ties go to the earlier category in [`Category::ALL`].
+//!
+//! Coordinates: continuous pixel coordinates of the input image, origin at the top-left corner
+//! of the top-left pixel, so pixel (i, j) has its centre at (i + 0.5, j + 0.5). Contour points
+//! are pixel centres.
+
+use std::time::Instant;
+
+use garment::Category;
+use image::RgbImage;
+
+use crate::color_image::ColorImage;
+use crate::model::Model;
+use crate::model_matching::{MatchError, match_model};
+use crate::moore_tracing::trace_outer_contour;
+use crate::polygon_approximation::{Point, approximate_closed_curve};
+use crate::polygonal_model::{inner_angles, satisfies_condition, vertex_classes};
+use crate::segmentation::{GarmentMask, GarmentMaskError, segment_garment};
+
+pub use crate::background_model::Trimap;
+
+/// The smallest image side the pipeline accepts.
+pub const MIN_IMAGE_SIDE_PX: u32 = 16;
+
+/// Which model to fit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CategoryChoice {
+    Known(Category),
+    Auto,
+}
+
+/// Why an image could not be recognised.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RecognizeError {
+    #[error("the image is {width}×{height} px; at least {min}×{min} is needed")]
+    ImageTooSmall { width: u32, height: u32, min: u32 },
+    #[error("segmentation: {0}")]
+    Segmentation(#[from] GarmentMaskError),
+    #[error("the garment contour has {points} points, fewer than the {needed} approximation vertices of the {category} model")]
+    ContourTooShort { category: Category, points: usize, needed: usize },
+    #[error("matching the {category} model: {source}")]
+    Match { category: Category, source: MatchError },
+}
+
+/// One landmark: a model vertex name and its position.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Landmark {
+    pub name: &'static str,
+    pub x: f64,
+    pub y: f64,
+}
+
+/// One category's fit, for `auto` and for reports.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct CategoryScore {
+    pub category: Category,
+    /// Eq. 5 energy of the best valid mapping.
+    pub energy: f64,
+    /// Energy per approximation point, the comparable score.
+    pub score: f64,
+}
+
+/// Something the caller should know about a result that is still returned.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Flag {
+    /// The garment touches the image border: it may be cut off, landmarks there may be wrong.
+    TouchesBorder,
+}
+
+/// Milliseconds spent in each stage (Table 1).
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+pub struct StageTimings {
+    pub segmentation: f64,
+    pub contour: f64,
+    pub simplification: f64,
+    pub matching: f64,
+    pub total: f64,
+}
+
+/// A recognised garment.
+#[derive(Debug, Clone)]
+pub struct Recognition {
+    pub category: Category,
+    pub landmarks: Vec<Landmark>,
+    pub energy: f64,
+    /// Every fitted category's score, in [`Category::ALL`] order (one entry when the category
+    /// was given).
+    pub scores: Vec<CategoryScore>,
+    pub flags: Vec<Flag>,
+    pub mask: GarmentMask,
+    /// The outer contour, pixel centres, clockwise.
+    pub contour: Vec<Point>,
+    /// The chosen category's approximating polygon, clockwise.
+    pub polygon: Vec<Point>,
+    pub timings_ms: StageTimings,
+}
+
+/// The recognizer: a validated model and the pipeline.
+#[derive(Debug, Clone)]
+pub struct Recognizer {
+    model: Model,
+}
+
+fn ms_since(t: Instant) -> f64 {
+    t.elapsed().as_secs_f64() * 1000.0
+}
+
+impl Recognizer {
+    /// A recognizer for a validated model.
+    pub fn new(model: Model) -> Result<Self, crate::model::ModelError> {
+        model.validate()?;
+        Ok(Self { model })
+    }
+
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// Recognises the garment in one bird's-eye RGB image.
+    pub fn recognize(&self, image: &RgbImage, choice: CategoryChoice) -> Result<Recognition, RecognizeError> {
+        let start = Instant::now();
+        let (width, height) = image.dimensions();
+        if width < MIN_IMAGE_SIDE_PX || height < MIN_IMAGE_SIDE_PX {
+            return Err(RecognizeError::ImageTooSmall {
+                width,
+                height,
+                min: MIN_IMAGE_SIDE_PX,
+            });
+        }
+        let mut timings = StageTimings::default();
+        let t = Instant::now();
+        let full = ColorImage::from_rgb8(image);
+        let mask = segment_garment(&full, self.model.background.as_ref(), &self.model.segmentation)?;
+        timings.segmentation = ms_since(t);
+
+        let t = Instant::now();
+        let contour: Vec<Point> = trace_outer_contour(&mask.mask, mask.width, mask.height)
+            .expect("a segmented garment has pixels")
+            .iter()
+            .map(|p| [f64::from(p[0]) + 0.5, f64::from(p[1]) + 0.5])
+            .collect();
+        timings.contour = ms_since(t);
+
+        let categories: Vec<Category> = match choice {
+            CategoryChoice::Known(c) => vec![c],
+            CategoryChoice::Auto => Category::ALL.to_vec(),
+        };
+        let t = Instant::now();
+        let counts: Vec<usize> = categories.iter().map(|&c| self.model.garment(c).polygon_vertices).collect();
+        let needed = *counts.iter().max().expect("one category");
+        if contour.len() < needed {
+            let category = categories[counts.iter().position(|&n| n == needed).expect("max")];
+            return Err(RecognizeError::ContourTooShort {
+                category,
+                points: contour.len(),
+                needed,
+            });
+        }
+        let approximations = approximate_closed_curve(&contour, &counts).expect("checked lengths");
+        timings.simplification = ms_since(t);
+
+        let t = Instant::now();
+        let mut fits = Vec::new();
+        let mut first_error = None;
+        for (&category, approximation) in categories.iter().zip(&approximations) {
+            let polygon: Vec<Point> = approximation.indices.iter().map(|&i| contour[i]).collect();
+            match self.fit(category, &polygon) {
+                Ok((landmarks, energy)) => fits.push((category, polygon, landmarks, energy)),
+                Err(e) => {
+                    first_error.get_or_insert(e);
+                }
+            }
+        }
+        timings.matching = ms_since(t);
+        let scores: Vec<CategoryScore> = fits
+            .iter()
+            .map(|(category, polygon, _, energy)| CategoryScore {
+                category: *category,
+                energy: *energy,
+                score: energy / polygon.len() as f64,
+            })
+            .collect();
+        let best = scores
+            .iter()
+            .enumerate()
+            .min_by(|a, b| a.1.score.total_cmp(&b.1.score).then(a.0.cmp(&b.0)))
+            .map(|(i, _)| i);
+        let Some(best) = best else {
+            return Err(first_error.expect("every category failed"));
+        };
+        let (category, polygon, landmarks, energy) = fits.swap_remove(best);
+        let flags = if mask.touches_border { vec![Flag::TouchesBorder] } else { vec![] };
+        timings.total = ms_since(start);
+        Ok(Recognition {
+            category,
+            landmarks,
+            energy,
+            scores,
+            flags,
+            mask,
+            contour,
+            polygon,
+            timings_ms: timings,
+        })
+    }
+
+    /// Matches one category's model to its approximating polygon.
+    fn fit(&self, category: Category, polygon: &[Point]) -> Result<(Vec<Landmark>, f64), RecognizeError> {
+        let params = self.model.garment(category);
+        let vertices: Vec<_> = vertex_classes(category).iter().map(|&k| params.angles[k]).collect();
+        let angles = inner_angles(polygon);
+        let matching = match_model(&angles, &vertices, |points| {
+            let landmarks: Vec<Point> = points.iter().map(|&i| polygon[i]).collect();
+            satisfies_condition(category, &landmarks)
+        })
+        .map_err(|source| RecognizeError::Match { category, source })?;
+        let landmarks = category
+            .landmark_names()
+            .iter()
+            .zip(&matching.points)
+            .map(|(&name, &i)| Landmark {
+                name,
+                x: polygon[i][0],
+                y: polygon[i][1],
+            })
+            .collect();
+        Ok((landmarks, matching.energy))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_scene::Scene;
+
+    fn rgb8(image: &ColorImage) -> RgbImage {
+        let (w, h) = (image.width() as u32, image.height() as u32);
+        RgbImage::from_fn(w, h, |x, y| {
+            let p = image.get(x as usize, y as usize);
+            image::Rgb(p.map(|c| (c * 255.0).round() as u8))
+        })
+    }
+
+    #[test]
+    fn a_drawn_towel_gives_its_four_corners() {
+        // A tall rectangle rotated by 20°, 640×512.
+        let (c, s) = (20f64.to_radians().cos(), 20f64.to_radians().sin());
+        let corners: Vec<Point> = [[-90.0, -150.0], [90.0, -150.0], [90.0, 150.0], [-90.0, 150.0]]
+            .iter()
+            .map(|p| [320.0 + c * p[0] - s * p[1], 256.0 + s * p[0] + c * p[1]])
+            .collect();
+        let scene = Scene::draw(4, 4, 640, 512, corners.clone(), [0.2, 0.5, 0.8]);
+        let recognizer = Recognizer::new(Model::default()).unwrap();
+        let r = recognizer.recognize(&rgb8(&scene.image), CategoryChoice::Known(Category::Towel)).unwrap();
+        assert_eq!(r.landmarks.len(), 4);
+        for (landmark, truth) in r.landmarks.iter().zip(&corners) {
+            let d = (landmark.x - truth[0]).hypot(landmark.y - truth[1]);
+            assert!(d < 2.0, "{} at ({:.1}, {:.1}), drawn at {truth:?}", landmark.name, landmark.x, landmark.y);
+        }
+        assert!(r.flags.is_empty());
+        assert!(r.timings_ms.total >= r.timings_ms.segmentation);
+    }
+
+    #[test]
+    fn tiny_images_are_rejected() {
+        let recognizer = Recognizer::new(Model::default()).unwrap();
+        for (w, h) in [(0, 0), (1, 1), (15, 200)] {
+            let err = recognizer.recognize(&RgbImage::new(w, h), CategoryChoice::Auto).unwrap_err();
+            assert!(matches!(err, RecognizeError::ImageTooSmall { .. }));
+        }
+    }
+
+    #[test]
+    fn a_contour_shorter_than_n_is_an_error() {
+        // A 12×12 px garment: about 44 contour points, fewer than N = 60.
+        let square = vec![[60.0, 60.0], [72.0, 60.0], [72.0, 72.0], [60.0, 72.0]];
+        let scene = Scene::draw(2, 2, 128, 128, square, [0.1, 0.2, 0.9]);
+        let mut model = Model::default();
+        model.segmentation.min_garment_fraction = 0.005;
+        model.garments.get_mut(&Category::Towel).unwrap().polygon_vertices = 60;
+        let recognizer = Recognizer::new(model).unwrap();
+        let err = recognizer.recognize(&rgb8(&scene.image), CategoryChoice::Known(Category::Towel)).unwrap_err();
+        assert!(matches!(err, RecognizeError::ContourTooShort { points, needed: 60, .. } if (40..60).contains(&points)), "{err}");
+    }
+}

@@ -1,0 +1,218 @@
+//! Garment segmentation, the first stage of the pipeline (Stria et al. 2014, Sec. 2.1–2.2, 4):
+//! area-average the image to the segmentation size, build the trimap from the background model
+//! (given, or learned from the border strip), run unsupervised GrabCut, keep the largest
+//! 8-connected component and fill its holes, then refine the boundary at full resolution.
+//!
+//! It decides the failure cases of a real table: no garment (nothing unlike the table, or only
+//! specks), two garments (a second large component), and flags a garment touching the border.
+//!
+//! Cost: dominated by GrabCut at the segmentation size and by the band cut at full resolution.
+
+use crate::background_model::{BackgroundError, BackgroundModel, Trimap};
+use crate::boundary_refinement::{PixelBox, refine_boundary};
+use crate::color_gmm::GmmError;
+use crate::color_image::ColorImage;
+use crate::connected_components::{Components, fill_holes};
+use crate::grabcut::{SegmentationError, grabcut};
+use crate::model::SegmentationParams;
+
+/// Why no garment mask could be produced.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum GarmentMaskError {
+    #[error("background model: {0}")]
+    Background(#[from] BackgroundError),
+    #[error("{0}")]
+    GrabCut(#[from] SegmentationError),
+    #[error("no garment: the largest region unlike the background covers {percent:.2} % of the image (at least {min_percent:.2} % expected)")]
+    NoGarment { percent: f64, min_percent: f64 },
+    #[error("two garments: a second region covers {second_percent:.2} % of the image beside the largest's {first_percent:.2} %")]
+    MultipleGarments { first_percent: f64, second_percent: f64 },
+    #[error("full-resolution refinement: {0}")]
+    Refinement(#[from] GmmError),
+}
+
+/// A segmented garment.
+#[derive(Debug, Clone)]
+pub struct GarmentMask {
+    /// Full-resolution mask, row-major, `true` on the garment.
+    pub mask: Vec<bool>,
+    pub width: usize,
+    pub height: usize,
+    /// The automatic trimap at the segmentation size (Fig. 2b).
+    pub trimap: Trimap,
+    /// Whether the garment touches the image border (it may be cut off).
+    pub touches_border: bool,
+}
+
+/// The segmentation size for an image: fits `params`' box, keeps the aspect ratio, never
+/// upsamples.
+pub fn segmentation_size(width: usize, height: usize, params: &SegmentationParams) -> (usize, usize) {
+    let scale = (width as f64 / params.width_px as f64)
+        .max(height as f64 / params.height_px as f64)
+        .max(1.0);
+    (
+        ((width as f64 / scale).round() as usize).clamp(1, width),
+        ((height as f64 / scale).round() as usize).clamp(1, height),
+    )
+}
+
+/// Segments the garment in a full-resolution image.
+pub fn segment_garment(
+    full: &ColorImage,
+    background: Option<&BackgroundModel>,
+    params: &SegmentationParams,
+) -> Result<GarmentMask, GarmentMaskError> {
+    let (w, h) = segmentation_size(full.width(), full.height(), params);
+    let small = full.area_downsample(w, h);
+    let learned;
+    let background = match background {
+        Some(b) => b,
+        None => {
+            learned = BackgroundModel::learn_from_border(&small, params.border_strip_fraction, params.background_components)?;
+            &learned
+        }
+    };
+    let trimap = background.trimap(&small);
+    let segmentation = grabcut(&small, &trimap, &params.grabcut)?;
+    let low_mask = garment_component(&segmentation.mask, w, h, params)?;
+
+    let (full_w, full_h) = (full.width(), full.height());
+    let mask = if params.refine_full_resolution && (full_w > w || full_h > h) {
+        let region = grown_bounding_box(&low_mask, w, h, full_w, full_h);
+        let refined = refine_boundary(full, &low_mask, w, h, region, params.grabcut.components, params.grabcut.gamma)?;
+        let refined = Components::label(&refined, region.width(), region.height())
+            .largest()
+            .unwrap_or_default();
+        let mut mask = vec![false; full_w * full_h];
+        if !refined.is_empty() {
+            let mut refined = refined;
+            fill_holes(&mut refined, region.width(), region.height());
+            for y in 0..region.height() {
+                let row = (region.y0 + y) * full_w + region.x0;
+                mask[row..row + region.width()].copy_from_slice(&refined[y * region.width()..(y + 1) * region.width()]);
+            }
+        }
+        mask
+    } else {
+        // Nearest-cell upsampling (the identity when no downsampling happened).
+        (0..full_w * full_h)
+            .map(|i| {
+                let (x, y) = (i % full_w, i / full_w);
+                low_mask[(y * h / full_h) * w + x * w / full_w]
+            })
+            .collect()
+    };
+    if !mask.contains(&true) {
+        return Err(GarmentMaskError::NoGarment {
+            percent: 0.0,
+            min_percent: 100.0 * params.min_garment_fraction,
+        });
+    }
+    let touches_border = (0..full_w).any(|x| mask[x] || mask[(full_h - 1) * full_w + x])
+        || (0..full_h).any(|y| mask[y * full_w] || mask[y * full_w + full_w - 1]);
+    Ok(GarmentMask {
+        mask,
+        width: full_w,
+        height: full_h,
+        trimap,
+        touches_border,
+    })
+}
+
+/// The largest component with holes filled, after the no-garment and two-garment checks.
+fn garment_component(mask: &[bool], w: usize, h: usize, params: &SegmentationParams) -> Result<Vec<bool>, GarmentMaskError> {
+    let components = Components::label(mask, w, h);
+    let sizes = components.sizes_descending();
+    let total = (w * h) as f64;
+    let first = sizes.first().copied().unwrap_or(0) as f64;
+    if first < params.min_garment_fraction * total {
+        return Err(GarmentMaskError::NoGarment {
+            percent: 100.0 * first / total,
+            min_percent: 100.0 * params.min_garment_fraction,
+        });
+    }
+    if let Some(&second) = sizes.get(1) {
+        let second = second as f64;
+        if second >= params.second_garment_fraction * first && second >= params.min_garment_fraction * total {
+            return Err(GarmentMaskError::MultipleGarments {
+                first_percent: 100.0 * first / total,
+                second_percent: 100.0 * second / total,
+            });
+        }
+    }
+    let mut largest = components.largest().expect("a component exists");
+    fill_holes(&mut largest, w, h);
+    Ok(largest)
+}
+
+/// The low-resolution mask's bounding box, grown by two cells, in full-resolution pixels.
+fn grown_bounding_box(low: &[bool], w: usize, h: usize, full_w: usize, full_h: usize) -> PixelBox {
+    let (mut x0, mut y0, mut x1, mut y1) = (w, h, 0, 0);
+    for (i, _) in low.iter().enumerate().filter(|(_, m)| **m) {
+        let (x, y) = (i % w, i / w);
+        x0 = x0.min(x);
+        y0 = y0.min(y);
+        x1 = x1.max(x + 1);
+        y1 = y1.max(y + 1);
+    }
+    let (sx, sy) = (full_w as f64 / w as f64, full_h as f64 / h as f64);
+    PixelBox {
+        x0: ((x0.saturating_sub(2)) as f64 * sx).floor() as usize,
+        y0: ((y0.saturating_sub(2)) as f64 * sy).floor() as usize,
+        x1: (((x1 + 2).min(w)) as f64 * sx).ceil().min(full_w as f64) as usize,
+        y1: (((y1 + 2).min(h)) as f64 * sy).ceil().min(full_h as f64) as usize,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_scene::Scene;
+
+    fn iou(a: &[bool], b: &[bool]) -> f64 {
+        let inter = a.iter().zip(b).filter(|(x, y)| **x && **y).count();
+        let union = a.iter().zip(b).filter(|(x, y)| **x || **y).count();
+        inter as f64 / union as f64
+    }
+
+    #[test]
+    fn segments_at_full_resolution_with_the_auto_background() {
+        let scene = Scene::random_polygon(5, 640, 512);
+        let params = SegmentationParams::default();
+        let garment = segment_garment(&scene.image, None, &params).unwrap();
+        let score = iou(&garment.mask, &scene.mask);
+        assert!(score > 0.99, "IoU {score}");
+        assert!(!garment.touches_border);
+        assert_eq!(segmentation_size(640, 512, &params), (320, 256));
+        assert_eq!(segmentation_size(100, 50, &params), (100, 50));
+        assert_eq!(segmentation_size(1000, 1000, &params), (256, 256));
+    }
+
+    #[test]
+    fn an_empty_table_is_no_garment() {
+        let scene = Scene::random_polygon(6, 320, 256);
+        let err = segment_garment(&scene.empty_table(), None, &SegmentationParams::default()).unwrap_err();
+        assert!(matches!(err, GarmentMaskError::NoGarment { .. }), "{err}");
+    }
+
+    #[test]
+    fn two_garments_are_an_error_and_a_cut_garment_is_flagged() {
+        let two = vec![[40.0, 40.0], [120.0, 40.0], [120.0, 200.0], [40.0, 200.0]];
+        let scene = Scene::draw(1, 1, 320, 256, two, [0.1, 0.3, 0.8]);
+        let mut image = scene.image.clone();
+        let other = Scene::draw(1, 2, 320, 256, vec![[180.0, 40.0], [280.0, 40.0], [280.0, 200.0], [180.0, 200.0]], [0.8, 0.1, 0.1]);
+        let pixels: Vec<_> = image.pixels().iter().zip(other.image.pixels()).zip(&other.mask).map(|((a, b), m)| if *m { *b } else { *a }).collect();
+        image = ColorImage::new(320, 256, pixels).unwrap();
+        let err = segment_garment(&image, None, &SegmentationParams::default()).unwrap_err();
+        assert!(matches!(err, GarmentMaskError::MultipleGarments { .. }), "{err}");
+
+        // A garment cut by the border, with the table learned from an empty-table image (the
+        // `auto` background assumes the border strip is table).
+        let cut = vec![[200.0, 40.0], [330.0, 40.0], [330.0, 200.0], [200.0, 200.0]];
+        let scene = Scene::draw(1, 3, 320, 256, cut, [0.1, 0.3, 0.8]);
+        let table = BackgroundModel::learn_from_table(&scene.empty_table(), 3).unwrap();
+        let garment = segment_garment(&scene.image, Some(&table), &SegmentationParams::default()).unwrap();
+        assert!(garment.touches_border);
+        assert!(iou(&garment.mask, &scene.mask) > 0.98);
+    }
+}
