@@ -1,1 +1,7 @@
+//! The simulator: garments spread on a textured table, seen by a bird's-eye camera, with exact
+//! ground truth. See `ARCHITECTURE.md` for the world frame and the pixel convention.
 
+pub mod camera;
+pub mod flat_scene;
+pub mod table_texture;
+pub mod template;

@@ -1,0 +1,307 @@
+//! Parametric garment templates: flat outlines in centimetres with the paper's landmarks at exact
+//! vertices (Stria et al. 2014, Fig. 4; names from [`garment::Category`]).
+//!
+//! Outlines are in the table plane as (X, Z), which the untilted camera shows as image (x, y):
+//! canonical pose upright (waist or neck towards −Z, the top of the image), clockwise on the
+//! screen, centred near the origin. Sizes span children's to adult garments that fit the paper's
+//! 115×92 cm view (1280×1024 px at 0.09 cm/px); poses vary by sleeve angle and leg spread.
+//!
+//! Cost: building an outline is O(vertices).
+
+use std::f64::consts::PI;
+
+use garment::Category;
+use rand::Rng;
+use serde::{Deserialize, Serialize};
+
+/// A closed interval to sample from.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Range {
+    pub min: f64,
+    pub max: f64,
+}
+
+impl Range {
+    pub const fn new(min: f64, max: f64) -> Self {
+        Self { min, max }
+    }
+
+    pub fn sample(&self, rng: &mut impl Rng) -> f64 {
+        if self.max > self.min { rng.random_range(self.min..=self.max) } else { self.min }
+    }
+
+    pub fn contains(&self, v: f64) -> bool {
+        (self.min..=self.max).contains(&v)
+    }
+}
+
+/// Size and pose ranges of every category, in cm and degrees.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShapeRanges {
+    pub towel_short_side_cm: Range,
+    pub towel_long_side_cm: Range,
+    pub pants_waist_cm: Range,
+    pub pants_length_cm: Range,
+    pub pants_crotch_depth_fraction: Range,
+    pub pants_hem_fraction: Range,
+    pub pants_leg_spread_deg: Range,
+    pub shirt_body_width_cm: Range,
+    pub shirt_body_length_fraction: Range,
+    /// Sleeve underside (armpit → inner cuff corner) over the body side (armpit → bottom).
+    pub short_sleeve_fraction: Range,
+    pub long_sleeve_fraction: Range,
+    pub short_sleeve_angle_deg: Range,
+    pub long_sleeve_angle_deg: Range,
+}
+
+impl Default for ShapeRanges {
+    fn default() -> Self {
+        Self {
+            // Hand towel to a small bath towel.
+            towel_short_side_cm: Range::new(30.0, 55.0),
+            towel_long_side_cm: Range::new(45.0, 80.0),
+            pants_waist_cm: Range::new(26.0, 42.0),
+            pants_length_cm: Range::new(55.0, 82.0),
+            pants_crotch_depth_fraction: Range::new(0.28, 0.36),
+            pants_hem_fraction: Range::new(0.38, 0.5),
+            pants_leg_spread_deg: Range::new(2.0, 14.0),
+            shirt_body_width_cm: Range::new(32.0, 50.0),
+            shirt_body_length_fraction: Range::new(1.2, 1.45),
+            short_sleeve_fraction: Range::new(0.12, 0.4),
+            long_sleeve_fraction: Range::new(0.85, 1.1),
+            short_sleeve_angle_deg: Range::new(15.0, 45.0),
+            long_sleeve_angle_deg: Range::new(55.0, 75.0),
+        }
+    }
+}
+
+/// A garment's flat outline and where its landmarks are on it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GarmentTemplate {
+    pub category: Category,
+    /// Closed outline, clockwise on the screen, (X, Z) in cm.
+    pub outline_cm: Vec<[f64; 2]>,
+    /// The outline vertex of each landmark, in landmark order.
+    pub landmark_vertices: Vec<usize>,
+}
+
+impl GarmentTemplate {
+    /// The landmarks' positions, in landmark order.
+    pub fn landmarks_cm(&self) -> Vec<[f64; 2]> {
+        self.landmark_vertices.iter().map(|&i| self.outline_cm[i]).collect()
+    }
+
+    /// The template rotated by `angle_rad` (clockwise on the screen) about the origin, then
+    /// moved by `offset_cm`.
+    pub fn placed(&self, angle_rad: f64, offset_cm: [f64; 2]) -> Self {
+        let (s, c) = angle_rad.sin_cos();
+        Self {
+            category: self.category,
+            outline_cm: self
+                .outline_cm
+                .iter()
+                .map(|p| [c * p[0] - s * p[1] + offset_cm[0], s * p[0] + c * p[1] + offset_cm[1]])
+                .collect(),
+            landmark_vertices: self.landmark_vertices.clone(),
+        }
+    }
+
+    /// Twice the signed area, positive when clockwise on the screen.
+    pub fn doubled_signed_area(&self) -> f64 {
+        let p = &self.outline_cm;
+        (0..p.len()).map(|i| {
+            let (a, b) = (p[i], p[(i + 1) % p.len()]);
+            a[0] * b[1] - b[0] * a[1]
+        })
+        .sum()
+    }
+
+    /// Samples a template of `category` from the ranges.
+    pub fn sample(category: Category, ranges: &ShapeRanges, rng: &mut impl Rng) -> Self {
+        match category {
+            Category::Towel => {
+                let short = ranges.towel_short_side_cm.sample(rng);
+                let long = ranges.towel_long_side_cm.sample(rng).max(short);
+                towel(short, long)
+            }
+            Category::Pants => {
+                let waist = ranges.pants_waist_cm.sample(rng);
+                let length = ranges.pants_length_cm.sample(rng);
+                pants(
+                    waist,
+                    length,
+                    ranges.pants_crotch_depth_fraction.sample(rng) * length,
+                    ranges.pants_hem_fraction.sample(rng) * waist,
+                    ranges.pants_leg_spread_deg.sample(rng).to_radians(),
+                )
+            }
+            Category::ShortSleeved | Category::LongSleeved => {
+                let body_width = ranges.shirt_body_width_cm.sample(rng);
+                let body_length = ranges.shirt_body_length_fraction.sample(rng) * body_width;
+                let (fraction, angle, cuff) = if category == Category::LongSleeved {
+                    (ranges.long_sleeve_fraction, ranges.long_sleeve_angle_deg, 0.2)
+                } else {
+                    (ranges.short_sleeve_fraction, ranges.short_sleeve_angle_deg, 0.32)
+                };
+                let fraction = fraction.sample(rng);
+                let angle = angle.sample(rng).to_radians();
+                shirt(category, body_width, body_length, fraction, angle, cuff * body_width)
+            }
+        }
+    }
+}
+
+/// A `width`×`height` rectangle, corners as landmarks.
+pub fn towel(width_cm: f64, height_cm: f64) -> GarmentTemplate {
+    let (w, h) = (width_cm / 2.0, height_cm / 2.0);
+    GarmentTemplate {
+        category: Category::Towel,
+        outline_cm: vec![[-w, -h], [w, -h], [w, h], [-w, h]],
+        landmark_vertices: vec![0, 1, 2, 3],
+    }
+}
+
+/// Pants: waist at Z = −length/2, each leg turned outwards by `spread_rad` about its top.
+pub fn pants(waist_cm: f64, length_cm: f64, crotch_depth_cm: f64, hem_cm: f64, spread_rad: f64) -> GarmentTemplate {
+    let top = -length_cm / 2.0;
+    let leg_top = [waist_cm / 4.0, top + crotch_depth_cm];
+    let leg = length_cm - crotch_depth_cm;
+    let (s, c) = spread_rad.sin_cos();
+    let hem_centre = [leg_top[0] + leg * s, leg_top[1] + leg * c];
+    let half = hem_cm / 2.0;
+    let hem_outer = [hem_centre[0] + half * c, hem_centre[1] - half * s];
+    let hem_inner = [hem_centre[0] - half * c, hem_centre[1] + half * s];
+    let mirror = |p: [f64; 2]| [-p[0], p[1]];
+    GarmentTemplate {
+        category: Category::Pants,
+        outline_cm: vec![
+            [-waist_cm / 2.0, top],
+            [waist_cm / 2.0, top],
+            hem_outer,
+            hem_inner,
+            [0.0, top + crotch_depth_cm],
+            mirror(hem_inner),
+            mirror(hem_outer),
+        ],
+        landmark_vertices: (0..7).collect(),
+    }
+}
+
+/// A shirt with a curved neckline. Sleeves point `sleeve_angle_rad` below the horizontal; the
+/// sleeve underside (armpit → inner cuff corner) is `sleeve_fraction` of the body side
+/// (armpit → bottom corner), the quantity of the paper's 50 % condition.
+pub fn shirt(
+    category: Category,
+    body_width_cm: f64,
+    body_length_cm: f64,
+    sleeve_fraction: f64,
+    sleeve_angle_rad: f64,
+    cuff_cm: f64,
+) -> GarmentTemplate {
+    let top = -body_length_cm / 2.0;
+    let half = body_width_cm / 2.0;
+    let neck_half = 0.19 * body_width_cm;
+    let neck_depth = 0.16 * body_width_cm;
+    let shoulder_drop = 0.07 * body_width_cm;
+    let armhole = 0.5 * body_width_cm;
+    let shoulder = [half, top + shoulder_drop];
+    let armpit = [half, shoulder[1] + armhole];
+    let bottom = [half, top + body_length_cm];
+    let underside = sleeve_fraction * (bottom[1] - armpit[1]);
+    let (s, c) = sleeve_angle_rad.sin_cos();
+    let inner = [armpit[0] + underside * c, armpit[1] + underside * s];
+    let outer = [inner[0] + cuff_cm * s, inner[1] - cuff_cm * c];
+    let mirror = |p: [f64; 2]| [-p[0], p[1]];
+    let mut outline = vec![mirror(shoulder)];
+    const NECK_POINTS: usize = 9;
+    for k in 0..NECK_POINTS {
+        let t = k as f64 / (NECK_POINTS - 1) as f64 * PI;
+        outline.push([-neck_half * t.cos(), top + neck_depth * t.sin()]);
+    }
+    let right_shoulder = outline.len();
+    outline.extend([shoulder, outer, inner, armpit, bottom]);
+    outline.extend([mirror(bottom), mirror(armpit), mirror(inner), mirror(outer)]);
+    let landmark_vertices = std::iter::once(0).chain(right_shoulder..right_shoulder + 9).collect();
+    GarmentTemplate {
+        category,
+        outline_cm: outline,
+        landmark_vertices,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    fn segments_cross(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> bool {
+        let orient = |p: [f64; 2], q: [f64; 2], r: [f64; 2]| (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0]);
+        let (d1, d2) = (orient(c, d, a), orient(c, d, b));
+        let (d3, d4) = (orient(a, b, c), orient(a, b, d));
+        d1 * d2 < 0.0 && d3 * d4 < 0.0
+    }
+
+    #[test]
+    fn sampled_templates_are_simple_clockwise_polygons_with_named_landmarks() {
+        let ranges = ShapeRanges::default();
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        for category in Category::ALL {
+            for _ in 0..200 {
+                let t = GarmentTemplate::sample(category, &ranges, &mut rng);
+                assert!(t.doubled_signed_area() > 0.0, "{category} not clockwise");
+                assert_eq!(t.landmark_vertices.len(), category.landmark_count());
+                let n = t.outline_cm.len();
+                for i in 0..n {
+                    for j in i + 2..n {
+                        if i == 0 && j == n - 1 {
+                            continue;
+                        }
+                        let (a, b) = (t.outline_cm[i], t.outline_cm[(i + 1) % n]);
+                        let (c, d) = (t.outline_cm[j], t.outline_cm[(j + 1) % n]);
+                        assert!(!segments_cross(a, b, c, d), "{category}: edges {i} and {j} cross");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn towels_are_upright_and_sizes_stay_in_their_ranges() {
+        let ranges = ShapeRanges::default();
+        let mut rng = ChaCha8Rng::seed_from_u64(2);
+        for _ in 0..100 {
+            let t = GarmentTemplate::sample(Category::Towel, &ranges, &mut rng);
+            let [tl, tr, br, _] = [t.outline_cm[0], t.outline_cm[1], t.outline_cm[2], t.outline_cm[3]];
+            let (w, h) = (tr[0] - tl[0], br[1] - tr[1]);
+            assert!(h >= w && ranges.towel_short_side_cm.contains(w));
+            let p = GarmentTemplate::sample(Category::Pants, &ranges, &mut rng);
+            assert!(ranges.pants_waist_cm.contains(p.outline_cm[1][0] - p.outline_cm[0][0]));
+        }
+    }
+
+    #[test]
+    fn sleeve_lengths_satisfy_the_models_fifty_percent_condition() {
+        // armpit → inner sleeve corner against armpit → bottom corner (Sec. 3.1).
+        let ranges = ShapeRanges::default();
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let d = |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).hypot(a[1] - b[1]);
+        for (category, long) in [(Category::ShortSleeved, false), (Category::LongSleeved, true)] {
+            for _ in 0..200 {
+                let l = GarmentTemplate::sample(category, &ranges, &mut rng).landmarks_cm();
+                let idx = |n| category.landmark_index(n).unwrap();
+                let ratio = d(l[idx("right_armpit")], l[idx("right_sleeve_inner")]) / d(l[idx("right_armpit")], l[idx("right_bottom")]);
+                assert_eq!(ratio >= 0.5, long, "{category}: ratio {ratio}");
+            }
+        }
+    }
+
+    #[test]
+    fn placing_rotates_clockwise_and_keeps_orientation() {
+        let t = towel(2.0, 4.0).placed(PI / 2.0, [10.0, 0.0]);
+        // (1, −2) turned a quarter clockwise on the screen (y down) is (2, 1).
+        assert!((t.outline_cm[1][0] - 12.0).abs() < 1e-12 && (t.outline_cm[1][1] - 1.0).abs() < 1e-12);
+        assert!(t.doubled_signed_area() > 0.0);
+    }
+}
