@@ -1,1 +1,53 @@
-fn main() {}
+//! `foldbench`: the command line over the `sim` and `recognizer` crates.
+
+mod demo;
+mod files;
+mod overlay;
+mod recognize_cmd;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Perceive and fold spread garments: "Polygonal Models for Clothing" (Stria, Průša, Hlaváč 2014)
+/// in a simulation-backed evaluation harness.
+#[derive(Debug, Parser)]
+#[command(version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Recognise the garment in one bird's-eye image and print its landmarks as JSON.
+    Recognize(recognize_cmd::Args),
+    /// Draw a flat garment on the table: image, ground-truth mask and annotation.
+    Draw(demo::DrawArgs),
+    /// Draw one garment of each category, recognise each with `auto`, report the errors.
+    Demo {
+        /// Folder for the images, overlays and `demo.json`.
+        #[arg(long, default_value = "demo")]
+        out: PathBuf,
+        /// Seed of the first scene.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Recognize(args) => recognize_cmd::run(&args),
+        Command::Draw(args) => demo::draw(&args),
+        Command::Demo { out, seed } => demo::demo(&out, seed),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -76,6 +76,58 @@ impl Trimap {
     pub fn count(&self, label: TrimapLabel) -> usize {
         self.labels.iter().filter(|l| **l == label).count()
     }
+
+    /// The trimap with every hard label (F or B) kept only where the whole (2r+1)×(2r+1) square
+    /// around the pixel has that label; elsewhere the pixel becomes unknown. Thin runs of table
+    /// texture that Eq. 3 calls foreground (seams, rings, a vignetted corner) stop being hard
+    /// constraints, while a garment's interior stays one. Cost: O(W·H) (separable run lengths).
+    pub fn eroded(&self, radius: usize) -> Trimap {
+        if radius == 0 {
+            return self.clone();
+        }
+        let (w, h) = (self.width, self.height);
+        let mut labels = self.labels.clone();
+        for hard in [TrimapLabel::Foreground, TrimapLabel::Background] {
+            let mask: Vec<bool> = self.labels.iter().map(|l| *l == hard).collect();
+            let kept = erode_square(&mask, w, h, radius);
+            for (l, (&was, &keep)) in labels.iter_mut().zip(mask.iter().zip(&kept)) {
+                if was && !keep {
+                    *l = TrimapLabel::Unknown;
+                }
+            }
+        }
+        Trimap { width: w, height: h, labels }
+    }
+}
+
+/// Binary erosion by a (2r+1)² square; pixels outside the image count as set.
+fn erode_square(mask: &[bool], w: usize, h: usize, r: usize) -> Vec<bool> {
+    // Along one axis: a pixel survives if no unset pixel lies within r of it.
+    let pass = |src: &[bool], len: usize, lines: usize, at: &dyn Fn(usize, usize) -> usize| {
+        let mut out = vec![false; src.len()];
+        for line in 0..lines {
+            let mut last_unset: Option<usize> = None;
+            let mut next_unset = vec![usize::MAX; len];
+            let mut next = usize::MAX;
+            for k in (0..len).rev() {
+                if !src[at(line, k)] {
+                    next = k;
+                }
+                next_unset[k] = next;
+            }
+            for k in 0..len {
+                if !src[at(line, k)] {
+                    last_unset = Some(k);
+                }
+                let behind = last_unset.is_some_and(|u| k - u <= r);
+                let ahead = next_unset[k] != usize::MAX && next_unset[k] - k <= r;
+                out[at(line, k)] = !behind && !ahead;
+            }
+        }
+        out
+    };
+    let horizontal = pass(mask, w, h, &|y, x| y * w + x);
+    pass(&horizontal, h, w, &|x, y| y * w + x)
 }
 
 /// The learned background model: the GMM and the two thresholds of Eq. 3.
@@ -237,6 +289,34 @@ mod tests {
         let model = BackgroundModel::learn(&noisy_table(&mut rng, 5000), 3).unwrap();
         assert_eq!(model.label([0.1, 0.2, 0.8]), TrimapLabel::Foreground);
         assert_eq!(model.label([0.7, 0.5, 0.3]), TrimapLabel::Background);
+    }
+
+    #[test]
+    fn erosion_keeps_hard_labels_only_inside_full_squares() {
+        use TrimapLabel::{Background as B, Foreground as F};
+        // A 7×5 trimap: a 5×3 block of F in B, and one stray F pixel.
+        let mut labels = vec![B; 35];
+        for y in 1..4 {
+            for x in 1..6 {
+                labels[y * 7 + x] = F;
+            }
+        }
+        labels[6] = F;
+        let original = Trimap::new(7, 5, labels).unwrap();
+        let t = original.eroded(1);
+        // Brute force: a hard label survives iff its 3×3 neighbourhood (clipped) agrees.
+        for y in 0..5i64 {
+            for x in 0..7i64 {
+                let own = original.labels()[(y * 7 + x) as usize];
+                let agree = (-1..=1).all(|dy| (-1..=1).all(|dx| {
+                    let (nx, ny) = (x + dx, y + dy);
+                    !(0..7).contains(&nx) || !(0..5).contains(&ny) || original.labels()[(ny * 7 + nx) as usize] == own
+                }));
+                let expected = if agree { own } else { TrimapLabel::Unknown };
+                assert_eq!(t.labels()[(y * 7 + x) as usize], expected, "({x}, {y})");
+            }
+        }
+        assert_eq!(t.count(F), 3);
     }
 
     #[test]

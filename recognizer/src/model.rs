@@ -43,6 +43,9 @@ pub struct SegmentationParams {
     /// Width of the border strip the `auto` background learns from, as a fraction of the
     /// shorter side of the segmentation image.
     pub border_strip_fraction: f64,
+    /// Hard trimap labels are kept only inside a full square of this radius (beyond the paper,
+    /// see [`crate::background_model::Trimap::eroded`]); 0 is the paper's per-pixel trimap.
+    pub trimap_erosion_px: usize,
     /// Re-cut a band around the boundary at full resolution (beyond the paper: segmenting at
     /// 320×256 alone quantises the contour to 4 px of a 1280×1024 input).
     pub refine_full_resolution: bool,
@@ -60,6 +63,7 @@ impl Default for SegmentationParams {
             grabcut: GrabCutParams::default(),
             background_components: 3,
             border_strip_fraction: 0.04,
+            trimap_erosion_px: 2,
             refine_full_resolution: true,
             min_garment_fraction: 0.01,
             second_garment_fraction: 0.25,

@@ -283,7 +283,7 @@ mod tests {
         let square = vec![[60.0, 60.0], [72.0, 60.0], [72.0, 72.0], [60.0, 72.0]];
         let scene = Scene::draw(2, 2, 128, 128, square, [0.1, 0.2, 0.9]);
         let mut model = Model::default();
-        model.segmentation.min_garment_fraction = 0.005;
+        model.segmentation.min_garment_fraction = 0.002;
         model.garments.get_mut(&Category::Towel).unwrap().polygon_vertices = 60;
         let recognizer = Recognizer::new(model).unwrap();
         let err = recognizer.recognize(&rgb8(&scene.image), CategoryChoice::Known(Category::Towel)).unwrap_err();

@@ -8,7 +8,7 @@
 //!
 //! Cost: dominated by GrabCut at the segmentation size and by the band cut at full resolution.
 
-use crate::background_model::{BackgroundError, BackgroundModel, Trimap};
+use crate::background_model::{BackgroundError, BackgroundModel, Trimap, TrimapLabel};
 use crate::boundary_refinement::{PixelBox, refine_boundary};
 use crate::color_gmm::GmmError;
 use crate::color_image::ColorImage;
@@ -56,6 +56,58 @@ pub fn segmentation_size(width: usize, height: usize, params: &SegmentationParam
     )
 }
 
+/// Learns the background model from an image of the empty table, at the segmentation size
+/// (the thresholds of Eq. 3 depend on the resolution through the averaging of noise).
+pub fn learn_table_background(table: &ColorImage, params: &SegmentationParams) -> Result<BackgroundModel, BackgroundError> {
+    let (w, h) = segmentation_size(table.width(), table.height(), params);
+    BackgroundModel::learn_from_table(&table.area_downsample(w, h), params.background_components)
+}
+
+/// The automatic trimap (Eq. 3) with two guards beyond the paper: hard labels are eroded
+/// ([`Trimap::eroded`]), and only the largest 8-connected region of hard foreground stays hard,
+/// since one garment is one region: foreground blobs elsewhere (table texture unlike the
+/// learned table) are left to the graph cut instead of forcing themselves and their colours
+/// into the garment. The regions also decide "no garment" (the largest is too small) and "two
+/// garments" (the second is large too).
+pub fn garment_trimap(background: &BackgroundModel, small: &ColorImage, params: &SegmentationParams) -> Result<Trimap, GarmentMaskError> {
+    let trimap = background.trimap(small).eroded(params.trimap_erosion_px);
+    let (w, h) = (trimap.width(), trimap.height());
+    let foreground: Vec<bool> = trimap.labels().iter().map(|l| *l == TrimapLabel::Foreground).collect();
+    let components = Components::label(&foreground, w, h);
+    check_garment_count(&components.sizes_descending(), w * h, params)?;
+    let largest = components.largest().expect("checked: a garment region exists");
+    let labels = trimap
+        .labels()
+        .iter()
+        .zip(&largest)
+        .map(|(&l, &keep)| if l == TrimapLabel::Foreground && !keep { TrimapLabel::Unknown } else { l })
+        .collect();
+    Ok(Trimap::new(w, h, labels).expect("same size"))
+}
+
+/// "No garment" unless the largest region covers the minimum fraction of the image; "two
+/// garments" if the second covers it too and is not much smaller than the first.
+fn check_garment_count(sizes_descending: &[usize], pixels: usize, params: &SegmentationParams) -> Result<(), GarmentMaskError> {
+    let total = pixels as f64;
+    let first = sizes_descending.first().copied().unwrap_or(0) as f64;
+    if first < params.min_garment_fraction * total {
+        return Err(GarmentMaskError::NoGarment {
+            percent: 100.0 * first / total,
+            min_percent: 100.0 * params.min_garment_fraction,
+        });
+    }
+    if let Some(&second) = sizes_descending.get(1) {
+        let second = second as f64;
+        if second >= params.second_garment_fraction * first && second >= params.min_garment_fraction * total {
+            return Err(GarmentMaskError::MultipleGarments {
+                first_percent: 100.0 * first / total,
+                second_percent: 100.0 * second / total,
+            });
+        }
+    }
+    Ok(())
+}
+
 /// Segments the garment in a full-resolution image.
 pub fn segment_garment(
     full: &ColorImage,
@@ -72,7 +124,7 @@ pub fn segment_garment(
             &learned
         }
     };
-    let trimap = background.trimap(&small);
+    let trimap = garment_trimap(background, &small, params)?;
     let segmentation = grabcut(&small, &trimap, &params.grabcut)?;
     let low_mask = garment_component(&segmentation.mask, w, h, params)?;
 
@@ -122,25 +174,8 @@ pub fn segment_garment(
 /// The largest component with holes filled, after the no-garment and two-garment checks.
 fn garment_component(mask: &[bool], w: usize, h: usize, params: &SegmentationParams) -> Result<Vec<bool>, GarmentMaskError> {
     let components = Components::label(mask, w, h);
-    let sizes = components.sizes_descending();
-    let total = (w * h) as f64;
-    let first = sizes.first().copied().unwrap_or(0) as f64;
-    if first < params.min_garment_fraction * total {
-        return Err(GarmentMaskError::NoGarment {
-            percent: 100.0 * first / total,
-            min_percent: 100.0 * params.min_garment_fraction,
-        });
-    }
-    if let Some(&second) = sizes.get(1) {
-        let second = second as f64;
-        if second >= params.second_garment_fraction * first && second >= params.min_garment_fraction * total {
-            return Err(GarmentMaskError::MultipleGarments {
-                first_percent: 100.0 * first / total,
-                second_percent: 100.0 * second / total,
-            });
-        }
-    }
-    let mut largest = components.largest().expect("a component exists");
+    check_garment_count(&components.sizes_descending(), w * h, params)?;
+    let mut largest = components.largest().expect("checked: a garment region exists");
     fill_holes(&mut largest, w, h);
     Ok(largest)
 }

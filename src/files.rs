@@ -1,0 +1,52 @@
+//! File input and output for the binary: images in, atomic writes out.
+//!
+//! Every output is written to a temporary file in its destination folder and renamed over the
+//! destination, so a reader never sees half a file and an interrupted run leaves the old one.
+
+use std::io::Write;
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use image::{ImageEncoder, RgbImage};
+
+/// Writes `bytes` to `path` atomically, creating the parent folder.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    std::fs::create_dir_all(dir).with_context(|| format!("creating folder {}", dir.display()))?;
+    let mut file = tempfile::NamedTempFile::new_in(dir).with_context(|| format!("creating a temporary file in {}", dir.display()))?;
+    file.write_all(bytes).with_context(|| format!("writing {}", path.display()))?;
+    file.as_file().sync_all().with_context(|| format!("flushing {}", path.display()))?;
+    file.persist(path).with_context(|| format!("renaming the temporary file to {}", path.display()))?;
+    Ok(())
+}
+
+/// PNG bytes of an 8-bit image.
+pub fn png_bytes(image: &image::DynamicImage) -> Result<Vec<u8>> {
+    let mut out = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut out)
+        .write_image(image.as_bytes(), image.width(), image.height(), image.color().into())
+        .context("encoding PNG")?;
+    Ok(out)
+}
+
+/// Writes an RGB image as PNG, atomically.
+pub fn write_png(path: &Path, image: &RgbImage) -> Result<()> {
+    write_atomic(path, &png_bytes(&image::DynamicImage::ImageRgb8(image.clone()))?)
+}
+
+/// Reads an image file as 8-bit RGB, with the file named in any error.
+pub fn read_rgb(path: &Path) -> Result<RgbImage> {
+    let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
+    let image = image::load_from_memory(&bytes).with_context(|| format!("{} is not a readable image (PNG or JPEG)", path.display()))?;
+    Ok(image.to_rgb8())
+}
+
+/// Writes a value as pretty JSON, atomically.
+pub fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<()> {
+    let mut text = serde_json::to_string_pretty(value).context("serialising JSON")?;
+    text.push('\n');
+    write_atomic(path, text.as_bytes())
+}

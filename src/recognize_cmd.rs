@@ -1,0 +1,101 @@
+//! `foldbench recognize`: one image in, one JSON object out.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use garment::Category;
+use recognizer::color_image::ColorImage;
+use recognizer::segmentation::learn_table_background;
+use recognizer::{CategoryChoice, CategoryScore, Flag, Landmark, Model, Recognition, Recognizer, StageTimings};
+use serde::Serialize;
+
+use crate::files;
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The bird's-eye image (PNG or JPEG).
+    image: PathBuf,
+    /// A model file written by `foldbench train`; the embedded default otherwise.
+    #[arg(long)]
+    model: Option<PathBuf>,
+    /// `auto` learns the table from the image's border strip; a path learns it from an image of
+    /// the empty table. Default: the model's background, or `auto` if it has none.
+    #[arg(long)]
+    background: Option<String>,
+    /// towel, pants, short-sleeved, long-sleeved, or auto.
+    #[arg(long, default_value = "auto")]
+    category: String,
+    /// Write the Fig. 2 overlay (trimap, contour, polygon, landmarks) to this PNG.
+    #[arg(long)]
+    overlay: Option<PathBuf>,
+}
+
+/// The printed result.
+#[derive(Debug, Serialize)]
+pub struct Output<'a> {
+    pub category: Category,
+    pub landmarks: &'a [Landmark],
+    pub energy: f64,
+    pub scores: &'a [CategoryScore],
+    pub flags: &'a [Flag],
+    pub timings_ms: StageTimings,
+}
+
+impl<'a> From<&'a Recognition> for Output<'a> {
+    fn from(r: &'a Recognition) -> Self {
+        Self {
+            category: r.category,
+            landmarks: &r.landmarks,
+            energy: r.energy,
+            scores: &r.scores,
+            flags: &r.flags,
+            timings_ms: r.timings_ms,
+        }
+    }
+}
+
+/// Parses `--category`.
+pub fn parse_choice(text: &str) -> Result<CategoryChoice> {
+    if text.eq_ignore_ascii_case("auto") {
+        return Ok(CategoryChoice::Auto);
+    }
+    Ok(CategoryChoice::Known(text.parse::<Category>()?))
+}
+
+/// Reads and validates a model file.
+pub fn load_model(path: &Path) -> Result<Model> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("reading model {}", path.display()))?;
+    Model::from_json(&text).with_context(|| format!("model {}", path.display()))
+}
+
+pub fn run(args: &Args) -> Result<()> {
+    let choice = parse_choice(&args.category)?;
+    let mut model = match &args.model {
+        Some(path) => load_model(path)?,
+        None => Model::default(),
+    };
+    match args.background.as_deref() {
+        None => {}
+        Some(a) if a.eq_ignore_ascii_case("auto") => model.background = None,
+        Some(path) => {
+            let table = files::read_rgb(Path::new(path))?;
+            let background = learn_table_background(&ColorImage::from_rgb8(&table), &model.segmentation)
+                .with_context(|| format!("learning the table from {path}"))?;
+            model.background = Some(background);
+        }
+    }
+    let image = files::read_rgb(&args.image)?;
+    let recognizer = Recognizer::new(model)?;
+    let recognition = recognizer
+        .recognize(&image, choice)
+        .with_context(|| format!("recognising {}", args.image.display()))?;
+    if let Some(path) = &args.overlay {
+        files::write_png(path, &crate::overlay::draw(&image, &recognition))?;
+    }
+    let text = serde_json::to_string(&Output::from(&recognition))?;
+    #[allow(clippy::print_stdout)]
+    {
+        println!("{text}");
+    }
+    Ok(())
+}
