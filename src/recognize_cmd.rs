@@ -28,6 +28,9 @@ pub struct Args {
     /// Write the Fig. 2 overlay (trimap, contour, polygon, landmarks) to this PNG.
     #[arg(long)]
     overlay: Option<PathBuf>,
+    /// Write the garment mask (255 on the garment) to this PNG.
+    #[arg(long)]
+    mask: Option<PathBuf>,
 }
 
 /// The printed result.
@@ -91,6 +94,13 @@ pub fn run(args: &Args) -> Result<()> {
         .with_context(|| format!("recognising {}", args.image.display()))?;
     if let Some(path) = &args.overlay {
         files::write_png(path, &crate::overlay::draw(&image, &recognition))?;
+    }
+    if let Some(path) = &args.mask {
+        let m = &recognition.mask;
+        let gray = image::GrayImage::from_fn(m.width as u32, m.height as u32, |x, y| {
+            image::Luma([if m.mask[y as usize * m.width + x as usize] { 255 } else { 0 }])
+        });
+        files::write_atomic(path, &files::png_bytes(&image::DynamicImage::ImageLuma8(gray))?)?;
     }
     let text = serde_json::to_string(&Output::from(&recognition))?;
     #[allow(clippy::print_stdout)]

@@ -15,6 +15,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::color_gmm::{ColorGmm, GmmError};
 use crate::color_image::{ColorImage, Rgb};
+use crate::morphology::erode_square;
 
 /// The share of training pixels below P_F (Eq. 3).
 pub const FOREGROUND_FRACTION: f64 = 0.03;
@@ -98,36 +99,6 @@ impl Trimap {
         }
         Trimap { width: w, height: h, labels }
     }
-}
-
-/// Binary erosion by a (2r+1)² square; pixels outside the image count as set.
-fn erode_square(mask: &[bool], w: usize, h: usize, r: usize) -> Vec<bool> {
-    // Along one axis: a pixel survives if no unset pixel lies within r of it.
-    let pass = |src: &[bool], len: usize, lines: usize, at: &dyn Fn(usize, usize) -> usize| {
-        let mut out = vec![false; src.len()];
-        for line in 0..lines {
-            let mut last_unset: Option<usize> = None;
-            let mut next_unset = vec![usize::MAX; len];
-            let mut next = usize::MAX;
-            for k in (0..len).rev() {
-                if !src[at(line, k)] {
-                    next = k;
-                }
-                next_unset[k] = next;
-            }
-            for k in 0..len {
-                if !src[at(line, k)] {
-                    last_unset = Some(k);
-                }
-                let behind = last_unset.is_some_and(|u| k - u <= r);
-                let ahead = next_unset[k] != usize::MAX && next_unset[k] - k <= r;
-                out[at(line, k)] = !behind && !ahead;
-            }
-        }
-        out
-    };
-    let horizontal = pass(mask, w, h, &|y, x| y * w + x);
-    pass(&horizontal, h, w, &|x, y| y * w + x)
 }
 
 /// The learned background model: the GMM and the two thresholds of Eq. 3.

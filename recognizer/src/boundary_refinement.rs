@@ -2,12 +2,13 @@
 //!
 //! The paper segments at 320×256 (Sec. 4), which quantises a 1280×1024 contour to 4 px, about
 //! 0.36 cm on the table: as large as the landmark errors it reports. Here the low-resolution
-//! mask is lifted to full resolution as a trimap: pixels whose low-resolution cell and all eight
-//! neighbouring cells agree keep that label as a hard constraint; the band where cells disagree
-//! (the boundary, ±1 cell) is unknown. Fresh foreground and background GMMs are fitted to the
-//! hard-labelled full-resolution pixels (every second pixel each way), β is taken over the band,
+//! mask is lifted to full resolution as a trimap: pixels whose low-resolution cell lies farther
+//! than `band_cells` cells from a cell of the other label keep its label as a hard constraint;
+//! the band along the boundary is unknown. Fresh foreground and background GMMs are fitted to the
+//! full-resolution pixels as the low-resolution mask labels them (every second pixel each way,
+//! the band included), β is taken over the band,
 //! and one GrabCut graph cut (the same energy, [`crate::grabcut::graph_cut`]) labels the band.
-//! Everything runs inside the garment's bounding box grown by two cells.
+//! Everything runs inside the garment's bounding box grown by one cell more than the band.
 //!
 //! Cost: O(W·H) over the box for the trimap and the GMM fit, and one max-flow over the band,
 //! O(perimeter × band width) nodes.
@@ -16,6 +17,7 @@ use crate::background_model::{Trimap, TrimapLabel};
 use crate::color_gmm::{ColorGmm, GmmError};
 use crate::color_image::ColorImage;
 use crate::grabcut::{graph_cut, smoothness_beta};
+use crate::morphology::erode_square;
 
 /// A rectangle of pixels `[x0, x1) × [y0, y1)`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -43,6 +45,7 @@ pub fn refine_boundary(
     low_width: usize,
     low_height: usize,
     region: PixelBox,
+    band_cells: usize,
     components: usize,
     gamma: f64,
 ) -> Result<Vec<bool>, GmmError> {
@@ -53,7 +56,10 @@ pub fn refine_boundary(
             ((y as f64 / sy) as usize).min(low_height - 1),
         )
     };
-    let low = |cx: usize, cy: usize| low_mask[cy * low_width + cx];
+    // Cells within `band_cells` of a cell of the other label are unknown.
+    let inside = erode_square(low_mask, low_width, low_height, band_cells);
+    let outside_mask: Vec<bool> = low_mask.iter().map(|m| !m).collect();
+    let outside = erode_square(&outside_mask, low_width, low_height, band_cells);
     let (w, h) = (region.width(), region.height());
     let mut labels = Vec::with_capacity(w * h);
     let mut pixels = Vec::with_capacity(w * h);
@@ -61,25 +67,28 @@ pub fn refine_boundary(
         for x in region.x0..region.x1 {
             pixels.push(full.get(x, y));
             let (cx, cy) = cell_of(x, y);
-            let own = low(cx, cy);
-            let mixed = (cy.saturating_sub(1)..=(cy + 1).min(low_height - 1))
-                .any(|ny| (cx.saturating_sub(1)..=(cx + 1).min(low_width - 1)).any(|nx| low(nx, ny) != own));
-            labels.push(match (mixed, own) {
-                (true, _) => TrimapLabel::Unknown,
-                (false, true) => TrimapLabel::Foreground,
-                (false, false) => TrimapLabel::Background,
+            let cell = cy * low_width + cx;
+            labels.push(if inside[cell] {
+                TrimapLabel::Foreground
+            } else if outside[cell] {
+                TrimapLabel::Background
+            } else {
+                TrimapLabel::Unknown
             });
         }
     }
     let image = ColorImage::new(w, h, pixels).expect("sizes agree");
     let trimap = Trimap::new(w, h, labels).expect("sizes agree");
+    // Colour models from the low-resolution labelling of every pixel, the band included: the
+    // table right beside the garment (its contact shadow) is background the models must know.
     let (mut fg, mut bg) = (Vec::new(), Vec::new());
-    for y in (0..h).step_by(2) {
-        for x in (0..w).step_by(2) {
-            match trimap.labels()[y * w + x] {
-                TrimapLabel::Foreground => fg.push(image.get(x, y)),
-                TrimapLabel::Background => bg.push(image.get(x, y)),
-                TrimapLabel::Unknown => {}
+    for y in (region.y0..region.y1).step_by(2) {
+        for x in (region.x0..region.x1).step_by(2) {
+            let (cx, cy) = cell_of(x, y);
+            if low_mask[cy * low_width + cx] {
+                fg.push(full.get(x, y));
+            } else {
+                bg.push(full.get(x, y));
             }
         }
     }
@@ -106,7 +115,7 @@ mod tests {
             })
             .collect();
         let region = PixelBox { x0: 0, y0: 0, x1: 640, y1: 512 };
-        let refined = refine_boundary(&scene.image, &low_mask, low.width(), low.height(), region, 3, 50.0).unwrap();
+        let refined = refine_boundary(&scene.image, &low_mask, low.width(), low.height(), region, 1, 3, 50.0).unwrap();
         let upsampled: Vec<bool> = (0..640 * 512).map(|i| low_mask[(i / 640 / 4) * 160 + (i % 640) / 4]).collect();
         let errors = |m: &[bool]| m.iter().zip(&scene.mask).filter(|(a, b)| a != b).count();
         let (before, after) = (errors(&upsampled), errors(&refined));

@@ -49,6 +49,9 @@ pub struct SegmentationParams {
     /// Re-cut a band around the boundary at full resolution (beyond the paper: segmenting at
     /// 320×256 alone quantises the contour to 4 px of a 1280×1024 input).
     pub refine_full_resolution: bool,
+    /// Half-width of the refined band, in segmentation cells (thin gaps such as an armpit's
+    /// wedge need more than one).
+    pub refinement_band_cells: usize,
     /// The garment must cover at least this fraction of the image, else it is "no garment".
     pub min_garment_fraction: f64,
     /// A second component at least this fraction of the largest means two garments.
@@ -65,6 +68,7 @@ impl Default for SegmentationParams {
             border_strip_fraction: 0.04,
             trimap_erosion_px: 2,
             refine_full_resolution: true,
+            refinement_band_cells: 4,
             min_garment_fraction: 0.01,
             second_garment_fraction: 0.25,
         }

@@ -143,15 +143,16 @@ pub fn class_names(category: Category) -> &'static [&'static str] {
 }
 
 /// Default angle distributions (mean, standard deviation in degrees) per class, for the embedded
-/// model: the angles of garments spread flat with moderate deformation. `train` replaces them.
+/// model: the means were measured on the simulator's garment templates lying flat (500 samples
+/// of its default size and pose ranges per category), the deviations widened for the
+/// deformation of real cloth. `train` replaces them with ML estimates.
 pub fn default_distributions(category: Category) -> Vec<AngleDistribution> {
     let d = |mean, std| AngleDistribution::from_degrees(mean, std).expect("valid default");
     match category {
-        Category::Towel => vec![d(90.0, 12.0)],
-        Category::Pants => vec![d(95.0, 15.0), d(95.0, 15.0), d(330.0, 20.0)],
-        Category::ShortSleeved | Category::LongSleeved => {
-            vec![d(140.0, 25.0), d(95.0, 20.0), d(300.0, 25.0), d(90.0, 15.0)]
-        }
+        Category::Towel => vec![d(90.0, 10.0)],
+        Category::Pants => vec![d(94.0, 8.0), d(92.0, 8.0), d(342.0, 12.0)],
+        Category::ShortSleeved => vec![d(165.0, 12.0), d(105.0, 18.0), d(263.0, 18.0), d(90.0, 8.0)],
+        Category::LongSleeved => vec![d(128.0, 12.0), d(90.0, 10.0), d(335.0, 12.0), d(90.0, 8.0)],
     }
 }
 

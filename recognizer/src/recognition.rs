@@ -16,6 +16,7 @@ use garment::Category;
 use image::RgbImage;
 
 use crate::color_image::ColorImage;
+use crate::corner_refinement::refine_landmark;
 use crate::model::Model;
 use crate::model_matching::{MatchError, match_model};
 use crate::moore_tracing::trace_outer_contour;
@@ -171,7 +172,7 @@ impl Recognizer {
         let mut first_error = None;
         for (&category, approximation) in categories.iter().zip(&approximations) {
             let polygon: Vec<Point> = approximation.indices.iter().map(|&i| contour[i]).collect();
-            match self.fit(category, &polygon) {
+            match self.fit(category, &contour, &approximation.indices) {
                 Ok((landmarks, energy)) => fits.push((category, polygon, landmarks, energy)),
                 Err(e) => {
                     first_error.get_or_insert(e);
@@ -211,11 +212,13 @@ impl Recognizer {
         })
     }
 
-    /// Matches one category's model to its approximating polygon.
-    fn fit(&self, category: Category, polygon: &[Point]) -> Result<(Vec<Landmark>, f64), RecognizeError> {
+    /// Matches one category's model to its approximating polygon (contour indices), and refines
+    /// the matched vertices into landmarks ([`refine_landmark`]).
+    fn fit(&self, category: Category, contour: &[Point], indices: &[usize]) -> Result<(Vec<Landmark>, f64), RecognizeError> {
         let params = self.model.garment(category);
+        let polygon: Vec<Point> = indices.iter().map(|&i| contour[i]).collect();
         let vertices: Vec<_> = vertex_classes(category).iter().map(|&k| params.angles[k]).collect();
-        let angles = inner_angles(polygon);
+        let angles = inner_angles(&polygon);
         let matching = match_model(&angles, &vertices, |points| {
             let landmarks: Vec<Point> = points.iter().map(|&i| polygon[i]).collect();
             satisfies_condition(category, &landmarks)
@@ -225,10 +228,9 @@ impl Recognizer {
             .landmark_names()
             .iter()
             .zip(&matching.points)
-            .map(|(&name, &i)| Landmark {
-                name,
-                x: polygon[i][0],
-                y: polygon[i][1],
+            .map(|(&name, &i)| {
+                let [x, y] = refine_landmark(contour, indices, i);
+                Landmark { name, x, y }
             })
             .collect();
         Ok((landmarks, matching.energy))

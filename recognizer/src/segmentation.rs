@@ -130,8 +130,8 @@ pub fn segment_garment(
 
     let (full_w, full_h) = (full.width(), full.height());
     let mask = if params.refine_full_resolution && (full_w > w || full_h > h) {
-        let region = grown_bounding_box(&low_mask, w, h, full_w, full_h);
-        let refined = refine_boundary(full, &low_mask, w, h, region, params.grabcut.components, params.grabcut.gamma)?;
+        let region = grown_bounding_box(&low_mask, w, h, full_w, full_h, params.refinement_band_cells + 1);
+        let refined = refine_boundary(full, &low_mask, w, h, region, params.refinement_band_cells, params.grabcut.components, params.grabcut.gamma)?;
         let refined = Components::label(&refined, region.width(), region.height())
             .largest()
             .unwrap_or_default();
@@ -180,8 +180,8 @@ fn garment_component(mask: &[bool], w: usize, h: usize, params: &SegmentationPar
     Ok(largest)
 }
 
-/// The low-resolution mask's bounding box, grown by two cells, in full-resolution pixels.
-fn grown_bounding_box(low: &[bool], w: usize, h: usize, full_w: usize, full_h: usize) -> PixelBox {
+/// The low-resolution mask's bounding box, grown by `cells`, in full-resolution pixels.
+fn grown_bounding_box(low: &[bool], w: usize, h: usize, full_w: usize, full_h: usize, cells: usize) -> PixelBox {
     let (mut x0, mut y0, mut x1, mut y1) = (w, h, 0, 0);
     for (i, _) in low.iter().enumerate().filter(|(_, m)| **m) {
         let (x, y) = (i % w, i / w);
@@ -192,10 +192,10 @@ fn grown_bounding_box(low: &[bool], w: usize, h: usize, full_w: usize, full_h: u
     }
     let (sx, sy) = (full_w as f64 / w as f64, full_h as f64 / h as f64);
     PixelBox {
-        x0: ((x0.saturating_sub(2)) as f64 * sx).floor() as usize,
-        y0: ((y0.saturating_sub(2)) as f64 * sy).floor() as usize,
-        x1: (((x1 + 2).min(w)) as f64 * sx).ceil().min(full_w as f64) as usize,
-        y1: (((y1 + 2).min(h)) as f64 * sy).ceil().min(full_h as f64) as usize,
+        x0: ((x0.saturating_sub(cells)) as f64 * sx).floor() as usize,
+        y0: ((y0.saturating_sub(cells)) as f64 * sy).floor() as usize,
+        x1: (((x1 + cells).min(w)) as f64 * sx).ceil().min(full_w as f64) as usize,
+        y1: (((y1 + cells).min(h)) as f64 * sy).ceil().min(full_h as f64) as usize,
     }
 }
 

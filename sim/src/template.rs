@@ -48,8 +48,10 @@ pub struct ShapeRanges {
     pub pants_leg_spread_deg: Range,
     pub shirt_body_width_cm: Range,
     pub shirt_body_length_fraction: Range,
-    /// Sleeve underside (armpit → inner cuff corner) over the body side (armpit → bottom).
-    pub short_sleeve_fraction: Range,
+    /// How far a short sleeve's inner cuff corner reaches beyond the body side, over the body
+    /// width.
+    pub short_sleeve_overhang_fraction: Range,
+    /// A long sleeve's top edge (shoulder → outer cuff corner) over the body length.
     pub long_sleeve_fraction: Range,
     pub short_sleeve_angle_deg: Range,
     pub long_sleeve_angle_deg: Range,
@@ -67,10 +69,10 @@ impl Default for ShapeRanges {
             pants_hem_fraction: Range::new(0.38, 0.5),
             pants_leg_spread_deg: Range::new(2.0, 14.0),
             shirt_body_width_cm: Range::new(32.0, 50.0),
-            shirt_body_length_fraction: Range::new(1.2, 1.45),
-            short_sleeve_fraction: Range::new(0.12, 0.4),
+            shirt_body_length_fraction: Range::new(1.25, 1.45),
+            short_sleeve_overhang_fraction: Range::new(0.12, 0.3),
             long_sleeve_fraction: Range::new(0.85, 1.1),
-            short_sleeve_angle_deg: Range::new(15.0, 45.0),
+            short_sleeve_angle_deg: Range::new(15.0, 35.0),
             long_sleeve_angle_deg: Range::new(55.0, 75.0),
         }
     }
@@ -139,14 +141,17 @@ impl GarmentTemplate {
             Category::ShortSleeved | Category::LongSleeved => {
                 let body_width = ranges.shirt_body_width_cm.sample(rng);
                 let body_length = ranges.shirt_body_length_fraction.sample(rng) * body_width;
-                let (fraction, angle, cuff) = if category == Category::LongSleeved {
-                    (ranges.long_sleeve_fraction, ranges.long_sleeve_angle_deg, 0.2)
+                let (angle, cuff, sleeve_length) = if category == Category::LongSleeved {
+                    let angle = ranges.long_sleeve_angle_deg.sample(rng).to_radians();
+                    (angle, 0.2 * body_width, ranges.long_sleeve_fraction.sample(rng) * body_length)
                 } else {
-                    (ranges.short_sleeve_fraction, ranges.short_sleeve_angle_deg, 0.32)
+                    // The top edge that puts the inner cuff corner `overhang` beyond the side.
+                    let angle = ranges.short_sleeve_angle_deg.sample(rng).to_radians();
+                    let cuff = 0.34 * body_width;
+                    let overhang = ranges.short_sleeve_overhang_fraction.sample(rng) * body_width;
+                    (angle, cuff, (overhang + cuff * angle.sin()) / angle.cos())
                 };
-                let fraction = fraction.sample(rng);
-                let angle = angle.sample(rng).to_radians();
-                shirt(category, body_width, body_length, fraction, angle, cuff * body_width)
+                shirt(category, body_width, body_length, sleeve_length, angle, cuff)
             }
         }
     }
@@ -188,14 +193,13 @@ pub fn pants(waist_cm: f64, length_cm: f64, crotch_depth_cm: f64, hem_cm: f64, s
     }
 }
 
-/// A shirt with a curved neckline. Sleeves point `sleeve_angle_rad` below the horizontal; the
-/// sleeve underside (armpit → inner cuff corner) is `sleeve_fraction` of the body side
-/// (armpit → bottom corner), the quantity of the paper's 50 % condition.
+/// A shirt with a curved neckline. Sleeves point `sleeve_angle_rad` below the horizontal, with a
+/// top edge (shoulder → outer cuff corner) of `sleeve_length_cm` and a cuff perpendicular to it.
 pub fn shirt(
     category: Category,
     body_width_cm: f64,
     body_length_cm: f64,
-    sleeve_fraction: f64,
+    sleeve_length_cm: f64,
     sleeve_angle_rad: f64,
     cuff_cm: f64,
 ) -> GarmentTemplate {
@@ -208,10 +212,9 @@ pub fn shirt(
     let shoulder = [half, top + shoulder_drop];
     let armpit = [half, shoulder[1] + armhole];
     let bottom = [half, top + body_length_cm];
-    let underside = sleeve_fraction * (bottom[1] - armpit[1]);
     let (s, c) = sleeve_angle_rad.sin_cos();
-    let inner = [armpit[0] + underside * c, armpit[1] + underside * s];
-    let outer = [inner[0] + cuff_cm * s, inner[1] - cuff_cm * c];
+    let outer = [shoulder[0] + sleeve_length_cm * c, shoulder[1] + sleeve_length_cm * s];
+    let inner = [outer[0] - cuff_cm * s, outer[1] + cuff_cm * c];
     let mirror = |p: [f64; 2]| [-p[0], p[1]];
     let mut outline = vec![mirror(shoulder)];
     const NECK_POINTS: usize = 9;
