@@ -78,25 +78,22 @@ impl Trimap {
         self.labels.iter().filter(|l| **l == label).count()
     }
 
-    /// The trimap with every hard label (F or B) kept only where the whole (2r+1)×(2r+1) square
-    /// around the pixel has that label; elsewhere the pixel becomes unknown. Thin runs of table
-    /// texture that Eq. 3 calls foreground (seams, rings, a vignetted corner) stop being hard
-    /// constraints, while a garment's interior stays one. Cost: O(W·H) (separable run lengths).
-    pub fn eroded(&self, radius: usize) -> Trimap {
-        if radius == 0 {
-            return self.clone();
-        }
+    /// The trimap with each foreground pixel kept hard only where the whole (2r+1)×(2r+1) square
+    /// around it is foreground; elsewhere it becomes unknown. Thin runs of table texture that
+    /// Eq. 3 calls foreground (seams, rings, a vignetted corner) stop being hard constraints,
+    /// while a garment's interior stays one. Background stays as it is: 20 % of table pixels are
+    /// not background by construction, so an eroded background would vanish.
+    /// Cost: O(W·H) (separable passes).
+    pub fn with_eroded_foreground(&self, radius: usize) -> Trimap {
         let (w, h) = (self.width, self.height);
-        let mut labels = self.labels.clone();
-        for hard in [TrimapLabel::Foreground, TrimapLabel::Background] {
-            let mask: Vec<bool> = self.labels.iter().map(|l| *l == hard).collect();
-            let kept = erode_square(&mask, w, h, radius);
-            for (l, (&was, &keep)) in labels.iter_mut().zip(mask.iter().zip(&kept)) {
-                if was && !keep {
-                    *l = TrimapLabel::Unknown;
-                }
-            }
-        }
+        let mask: Vec<bool> = self.labels.iter().map(|l| *l == TrimapLabel::Foreground).collect();
+        let kept = erode_square(&mask, w, h, radius);
+        let labels = self
+            .labels
+            .iter()
+            .zip(mask.iter().zip(&kept))
+            .map(|(&l, (&was, &keep))| if was && !keep { TrimapLabel::Unknown } else { l })
+            .collect();
         Trimap { width: w, height: h, labels }
     }
 }
@@ -263,7 +260,7 @@ mod tests {
     }
 
     #[test]
-    fn erosion_keeps_hard_labels_only_inside_full_squares() {
+    fn erosion_keeps_foreground_only_inside_full_squares() {
         use TrimapLabel::{Background as B, Foreground as F};
         // A 7×5 trimap: a 5×3 block of F in B, and one stray F pixel.
         let mut labels = vec![B; 35];
@@ -274,8 +271,8 @@ mod tests {
         }
         labels[6] = F;
         let original = Trimap::new(7, 5, labels).unwrap();
-        let t = original.eroded(1);
-        // Brute force: a hard label survives iff its 3×3 neighbourhood (clipped) agrees.
+        let t = original.with_eroded_foreground(1);
+        // Brute force: F survives iff its 3×3 neighbourhood (clipped) is F; B always survives.
         for y in 0..5i64 {
             for x in 0..7i64 {
                 let own = original.labels()[(y * 7 + x) as usize];
@@ -283,7 +280,7 @@ mod tests {
                     let (nx, ny) = (x + dx, y + dy);
                     !(0..7).contains(&nx) || !(0..5).contains(&ny) || original.labels()[(ny * 7 + nx) as usize] == own
                 }));
-                let expected = if agree { own } else { TrimapLabel::Unknown };
+                let expected = if agree || own == B { own } else { TrimapLabel::Unknown };
                 assert_eq!(t.labels()[(y * 7 + x) as usize], expected, "({x}, {y})");
             }
         }

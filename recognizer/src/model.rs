@@ -43,8 +43,8 @@ pub struct SegmentationParams {
     /// Width of the border strip the `auto` background learns from, as a fraction of the
     /// shorter side of the segmentation image.
     pub border_strip_fraction: f64,
-    /// Hard trimap labels are kept only inside a full square of this radius (beyond the paper,
-    /// see [`crate::background_model::Trimap::eroded`]); 0 is the paper's per-pixel trimap.
+    /// Hard foreground is kept only inside a full square of this radius (beyond the paper, see
+    /// [`crate::background_model::Trimap::with_eroded_foreground`]); 0 is the paper's trimap.
     pub trimap_erosion_px: usize,
     /// Re-cut a band around the boundary at full resolution (beyond the paper: segmenting at
     /// 320×256 alone quantises the contour to 4 px of a 1280×1024 input).

@@ -63,14 +63,14 @@ pub fn learn_table_background(table: &ColorImage, params: &SegmentationParams) -
     BackgroundModel::learn_from_table(&table.area_downsample(w, h), params.background_components)
 }
 
-/// The automatic trimap (Eq. 3) with two guards beyond the paper: hard labels are eroded
-/// ([`Trimap::eroded`]), and only the largest 8-connected region of hard foreground stays hard,
+/// The automatic trimap (Eq. 3) with two guards beyond the paper: hard foreground is eroded
+/// ([`Trimap::with_eroded_foreground`]), and only the largest 8-connected region of hard foreground stays hard,
 /// since one garment is one region: foreground blobs elsewhere (table texture unlike the
 /// learned table) are left to the graph cut instead of forcing themselves and their colours
 /// into the garment. The regions also decide "no garment" (the largest is too small) and "two
 /// garments" (the second is large too).
 pub fn garment_trimap(background: &BackgroundModel, small: &ColorImage, params: &SegmentationParams) -> Result<Trimap, GarmentMaskError> {
-    let trimap = background.trimap(small).eroded(params.trimap_erosion_px);
+    let trimap = background.trimap(small).with_eroded_foreground(params.trimap_erosion_px);
     let (w, h) = (trimap.width(), trimap.height());
     let foreground: Vec<bool> = trimap.labels().iter().map(|l| *l == TrimapLabel::Foreground).collect();
     let components = Components::label(&foreground, w, h);
