@@ -4,7 +4,6 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use garment::Category;
-use recognizer::color_image::ColorImage;
 use recognizer::segmentation::learn_table_background;
 use recognizer::{CategoryChoice, CategoryScore, Flag, Landmark, Model, Recognition, Recognizer, StageTimings};
 use serde::Serialize;
@@ -82,7 +81,7 @@ pub fn run(args: &Args) -> Result<()> {
         Some(a) if a.eq_ignore_ascii_case("auto") => model.background = None,
         Some(path) => {
             let table = files::read_rgb(Path::new(path))?;
-            let background = learn_table_background(&ColorImage::from_rgb8(&table), &model.segmentation)
+            let background = learn_table_background(&table, &model.segmentation)
                 .with_context(|| format!("learning the table from {path}"))?;
             model.background = Some(background);
         }

@@ -80,6 +80,18 @@ impl Category {
         self.landmark_names().iter().position(|n| *n == name)
     }
 
+    /// The relabelings of the landmarks that describe the same garment: landmark `i` of the
+    /// relabeled garment is landmark `perm[i]` of the original. A towel's model is symmetric
+    /// under a half turn (its top and bottom edges are alike), so its corners are only defined
+    /// up to that; every other model has the identity alone. Scoring takes the best of them.
+    pub fn equivalent_labelings(self) -> &'static [&'static [usize]] {
+        match self {
+            Category::Towel => &[&[0, 1, 2, 3], &[2, 3, 0, 1]],
+            Category::Pants => &[&[0, 1, 2, 3, 4, 5, 6]],
+            Category::ShortSleeved | Category::LongSleeved => &[&[0, 1, 2, 3, 4, 5, 6, 7, 8, 9]],
+        }
+    }
+
     /// The snake_case name used in files (`short_sleeved`).
     pub fn as_str(self) -> &'static str {
         match self {
@@ -135,6 +147,20 @@ mod tests {
             let names = c.landmark_names();
             for (i, a) in names.iter().enumerate() {
                 assert_eq!(c.landmark_index(a), Some(i), "{c}: {a}");
+            }
+        }
+    }
+
+    #[test]
+    fn equivalent_labelings_are_permutations_starting_with_the_identity() {
+        for c in Category::ALL {
+            let m = c.landmark_count();
+            let labelings = c.equivalent_labelings();
+            assert_eq!(labelings[0], (0..m).collect::<Vec<_>>().as_slice());
+            for perm in labelings {
+                let mut sorted = perm.to_vec();
+                sorted.sort_unstable();
+                assert_eq!(sorted, (0..m).collect::<Vec<_>>());
             }
         }
     }

@@ -3,7 +3,6 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use garment::Category;
-use recognizer::color_image::ColorImage;
 use recognizer::model_matching::match_model;
 use recognizer::moore_tracing::trace_outer_contour;
 use recognizer::polygon_approximation::{Point, approximate_closed_curve};
@@ -18,8 +17,7 @@ fn stages(c: &mut Criterion) {
     let image = FlatScene::sample(category, 3, &ShapeRanges::default()).render().image;
     let model = Model::default();
     let params = model.segmentation;
-    let full = ColorImage::from_rgb8(&image);
-    let mask = segment_garment(&full, None, &params).expect("segments");
+    let mask = segment_garment(&image, None, &params).expect("segments");
     let contour: Vec<Point> = trace_outer_contour(&mask.mask, mask.width, mask.height)
         .expect("a garment")
         .iter()
@@ -38,7 +36,7 @@ fn stages(c: &mut Criterion) {
 
     let mut group = c.benchmark_group("long_sleeved_1280x1024");
     group.sample_size(30);
-    group.bench_function("segmentation", |b| b.iter(|| segment_garment(&ColorImage::from_rgb8(&image), None, &params)));
+    group.bench_function("segmentation", |b| b.iter(|| segment_garment(&image, None, &params)));
     group.bench_function("contour", |b| b.iter(|| trace_outer_contour(&mask.mask, mask.width, mask.height)));
     group.bench_function("simplification", |b| b.iter(|| approximate_closed_curve(&contour, &[n])));
     group.bench_function("matching", |b| {

@@ -7,7 +7,8 @@
 //! the band along the boundary is unknown. Fresh foreground and background GMMs are fitted to the
 //! full-resolution pixels as the low-resolution mask labels them (every second pixel each way,
 //! the band included), β is taken over the band,
-//! and one GrabCut graph cut (the same energy, [`crate::grabcut::graph_cut`]) labels the band.
+//! band pixels whose colour decides them by more than [`CONFIDENT_NATS`] are labelled by it, and
+//! one GrabCut graph cut (the same energy, [`crate::grabcut::graph_cut`]) labels the rest.
 //! Everything runs inside the garment's bounding box grown by one cell more than the band.
 //!
 //! Cost: O(W·H) over the box for the trimap and the GMM fit, and one max-flow over the band,
@@ -15,9 +16,13 @@
 
 use crate::background_model::{Trimap, TrimapLabel};
 use crate::color_gmm::{ColorGmm, GmmError};
-use crate::color_image::ColorImage;
+use crate::color_image::{ColorImage, RgbSource};
 use crate::grabcut::{graph_cut, smoothness_beta};
 use crate::morphology::erode_square;
+
+/// A band pixel whose log-likelihood ratio between the garment and the table models exceeds
+/// this is labelled by its colour alone.
+pub const CONFIDENT_NATS: f64 = 8.0;
 
 /// A rectangle of pixels `[x0, x1) × [y0, y1)`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -40,7 +45,7 @@ impl PixelBox {
 
 /// The refined mask of the box `region` of the full image (row-major over the box).
 pub fn refine_boundary(
-    full: &ColorImage,
+    full: &impl RgbSource,
     low_mask: &[bool],
     low_width: usize,
     low_height: usize,
@@ -61,11 +66,10 @@ pub fn refine_boundary(
     let outside_mask: Vec<bool> = low_mask.iter().map(|m| !m).collect();
     let outside = erode_square(&outside_mask, low_width, low_height, band_cells);
     let (w, h) = (region.width(), region.height());
+    let image = ColorImage::from_region(full, region.x0, region.y0, w, h);
     let mut labels = Vec::with_capacity(w * h);
-    let mut pixels = Vec::with_capacity(w * h);
     for y in region.y0..region.y1 {
         for x in region.x0..region.x1 {
-            pixels.push(full.get(x, y));
             let (cx, cy) = cell_of(x, y);
             let cell = cy * low_width + cx;
             labels.push(if inside[cell] {
@@ -77,24 +81,32 @@ pub fn refine_boundary(
             });
         }
     }
-    let image = ColorImage::new(w, h, pixels).expect("sizes agree");
-    let trimap = Trimap::new(w, h, labels).expect("sizes agree");
     // Colour models from the low-resolution labelling of every pixel, the band included: the
     // table right beside the garment (its contact shadow) is background the models must know.
     let (mut fg, mut bg) = (Vec::new(), Vec::new());
     for y in (region.y0..region.y1).step_by(2) {
         for x in (region.x0..region.x1).step_by(2) {
             let (cx, cy) = cell_of(x, y);
-            if low_mask[cy * low_width + cx] {
-                fg.push(full.get(x, y));
-            } else {
-                bg.push(full.get(x, y));
-            }
+            let z = image.get(x - region.x0, y - region.y0);
+            if low_mask[cy * low_width + cx] { fg.push(z) } else { bg.push(z) }
         }
     }
     let foreground = ColorGmm::fit_binary_tree(&fg, components)?;
     let background = ColorGmm::fit_binary_tree(&bg, components)?;
-    let beta = smoothness_beta(&image, Some(&trimap));
+    let beta = smoothness_beta(&image, Some(&Trimap::new(w, h, labels.clone()).expect("sizes agree")));
+    // Band pixels whose colour alone decides them by a wide margin become hard labels: the cut
+    // is left only the ambiguous strip (mixed edge pixels, shadows), a fraction of the band.
+    for (label, &z) in labels.iter_mut().zip(image.pixels()) {
+        if *label == TrimapLabel::Unknown {
+            let margin = foreground.log_density(z) - background.log_density(z);
+            if margin > CONFIDENT_NATS {
+                *label = TrimapLabel::Foreground;
+            } else if margin < -CONFIDENT_NATS {
+                *label = TrimapLabel::Background;
+            }
+        }
+    }
+    let trimap = Trimap::new(w, h, labels).expect("sizes agree");
     Ok(graph_cut(&image, &trimap, &foreground, &background, gamma, beta))
 }
 
@@ -106,7 +118,7 @@ mod tests {
     #[test]
     fn refinement_is_more_accurate_than_the_upsampled_mask() {
         let scene = Scene::random_polygon(3, 640, 512);
-        let low = scene.image.area_downsample(160, 128);
+        let low = crate::color_image::area_downsample(&scene.image, 160, 128);
         // The low-resolution truth: cell centres inside the polygon (scaled by 4).
         let low_mask: Vec<bool> = (0..160 * 128)
             .map(|i| {

@@ -24,13 +24,16 @@ pub const COVARIANCE_FLOOR: f64 = 1.0e-4;
 
 const LN_2PI: f64 = 1.837_877_066_409_345_5;
 
+/// The most components a mixture may have (the log-density sums them on the stack).
+pub const MAX_COMPONENTS: usize = 8;
+
 /// Why a mixture could not be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum GmmError {
     #[error("cannot fit a colour model to no samples")]
     NoSamples,
-    #[error("a colour model needs at least one component, got {0}")]
-    NoComponents(usize),
+    #[error("a colour model needs 1 to {MAX_COMPONENTS} components, got {0}")]
+    ComponentCount(usize),
     #[error("colour model component {index} is invalid: {reason}")]
     InvalidComponent { index: usize, reason: &'static str },
 }
@@ -44,6 +47,9 @@ pub struct Gaussian {
     inverse: Matrix3<f64>,
     /// ln π_k − ½ (3 ln 2π + ln |Σ_k|).
     log_normaliser: f64,
+    /// Single-precision copies for the per-pixel hot path: mean, the upper triangle of Σ⁻¹
+    /// (xx, xy, xz, yy, yz, zz) with the off-diagonal doubled, and the normaliser.
+    fast: [f32; 10],
 }
 
 impl Gaussian {
@@ -58,12 +64,28 @@ impl Gaussian {
         let cholesky = covariance.cholesky()?;
         let log_det = 2.0 * cholesky.l().diagonal().iter().map(|d| d.ln()).sum::<f64>();
         let inverse = cholesky.inverse();
+        let log_normaliser = weight.ln() - 0.5 * (3.0 * LN_2PI + log_det);
+        let i = &inverse;
+        let fast = [
+            mean.x,
+            mean.y,
+            mean.z,
+            i[(0, 0)],
+            2.0 * i[(0, 1)],
+            2.0 * i[(0, 2)],
+            i[(1, 1)],
+            2.0 * i[(1, 2)],
+            i[(2, 2)],
+            log_normaliser,
+        ]
+        .map(|v| v as f32);
         Some(Self {
             weight,
             mean,
             covariance,
             inverse,
-            log_normaliser: weight.ln() - 0.5 * (3.0 * LN_2PI + log_det),
+            log_normaliser,
+            fast,
         })
     }
 
@@ -79,14 +101,13 @@ impl Gaussian {
         &self.covariance
     }
 
-    /// ln(π_k N(z; μ_k, Σ_k)).
-    fn weighted_log_density(&self, z: Rgb) -> f64 {
-        let d = Vector3::new(
-            f64::from(z[0]) - self.mean.x,
-            f64::from(z[1]) - self.mean.y,
-            f64::from(z[2]) - self.mean.z,
-        );
-        self.log_normaliser - 0.5 * d.dot(&(self.inverse * d))
+    /// ln(π_k N(z; μ_k, Σ_k)), in single precision.
+    #[inline]
+    fn weighted_log_density(&self, z: Rgb) -> f32 {
+        let f = &self.fast;
+        let (x, y, w) = (z[0] - f[0], z[1] - f[1], z[2] - f[2]);
+        let quadratic = x * (f[3] * x + f[4] * y + f[5] * w) + y * (f[6] * y + f[7] * w) + f[8] * w * w;
+        f[9] - 0.5 * quadratic
     }
 }
 
@@ -100,8 +121,8 @@ pub struct ColorGmm {
 impl ColorGmm {
     /// A mixture from its components; the weights are renormalised to sum to one.
     pub fn from_components(components: Vec<Gaussian>) -> Result<Self, GmmError> {
-        if components.is_empty() {
-            return Err(GmmError::NoComponents(0));
+        if components.is_empty() || components.len() > MAX_COMPONENTS {
+            return Err(GmmError::ComponentCount(components.len()));
         }
         let total: f64 = components.iter().map(|c| c.weight).sum();
         let components = components
@@ -121,8 +142,8 @@ impl ColorGmm {
 
     /// Fits at most `k` components to `samples` by the binary-tree split and ML estimates.
     pub fn fit_binary_tree(samples: &[Rgb], k: usize) -> Result<Self, GmmError> {
-        if k == 0 {
-            return Err(GmmError::NoComponents(0));
+        if k == 0 || k > MAX_COMPONENTS {
+            return Err(GmmError::ComponentCount(k));
         }
         let clusters = binary_tree_clusters(samples, k)?;
         let total = samples.len() as f64;
@@ -141,21 +162,17 @@ impl ColorGmm {
         &self.components
     }
 
-    /// ln p(z), computed stably as a log-sum-exp.
+    /// ln p(z), computed stably as a log-sum-exp in single precision (the per-pixel hot path
+    /// of the trimap and of GrabCut's data term; about 1e-6 relative error).
     pub fn log_density(&self, z: Rgb) -> f64 {
-        // One-pass log-sum-exp: `sum` is Σ exp(l_k − best) over the components seen so far.
-        let mut best = f64::NEG_INFINITY;
-        let mut sum = 0.0;
-        for c in &self.components {
-            let l = c.weighted_log_density(z);
-            if l > best {
-                sum = sum * (best - l).exp() + 1.0;
-                best = l;
-            } else {
-                sum += (l - best).exp();
-            }
+        let mut terms = [f32::NEG_INFINITY; MAX_COMPONENTS];
+        let mut best = f32::NEG_INFINITY;
+        for (t, c) in terms.iter_mut().zip(&self.components) {
+            *t = c.weighted_log_density(z);
+            best = best.max(*t);
         }
-        best + sum.ln()
+        let sum: f32 = terms[..self.components.len()].iter().map(|&l| (l - best).exp()).sum();
+        f64::from(best + sum.ln())
     }
 }
 
@@ -208,7 +225,6 @@ fn binary_tree_clusters(samples: &[Rgb], k: usize) -> Result<Vec<ClusterStats>, 
     let mut all = ClusterStats::default();
     samples.iter().for_each(|&z| all.add(z));
     let mut clusters = vec![all];
-    let k = k.min(u8::MAX as usize);
     while clusters.len() < k {
         let candidate = clusters
             .iter()
@@ -421,7 +437,7 @@ mod tests {
                 })
                 .sum();
             let ours = gmm.log_density(z);
-            assert!((ours - direct.ln()).abs() < 1e-9 * ours.abs().max(1.0), "{ours} {direct}");
+            assert!((ours - direct.ln()).abs() < 1e-5 * ours.abs().max(1.0), "{ours} {direct}");
         }
     }
 

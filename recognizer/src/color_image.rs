@@ -10,6 +10,104 @@ use image::RgbImage;
 /// One pixel's colour, each channel in [0, 1].
 pub type Rgb = [f32; 3];
 
+const INV_255: f32 = 1.0 / 255.0;
+
+/// Anything that yields colours in [0, 1]^3 by pixel: a [`ColorImage`], or an 8-bit
+/// [`RgbImage`] read in place (no full-resolution copy is made of the input).
+pub trait RgbSource {
+    fn width(&self) -> usize;
+    fn height(&self) -> usize;
+    fn rgb(&self, x: usize, y: usize) -> Rgb;
+
+    /// Row `y` from column `x0` into `out` (as many pixels as it holds).
+    fn read_row(&self, x0: usize, y: usize, out: &mut [Rgb]) {
+        for (k, o) in out.iter_mut().enumerate() {
+            *o = self.rgb(x0 + k, y);
+        }
+    }
+}
+
+impl RgbSource for RgbImage {
+    fn width(&self) -> usize {
+        RgbImage::width(self) as usize
+    }
+
+    fn height(&self) -> usize {
+        RgbImage::height(self) as usize
+    }
+
+    #[inline]
+    fn rgb(&self, x: usize, y: usize) -> Rgb {
+        let p = self.get_pixel(x as u32, y as u32);
+        [f32::from(p[0]) * INV_255, f32::from(p[1]) * INV_255, f32::from(p[2]) * INV_255]
+    }
+
+    fn read_row(&self, x0: usize, y: usize, out: &mut [Rgb]) {
+        let w = RgbImage::width(self) as usize;
+        let start = 3 * (y * w + x0);
+        let bytes = &self.as_raw()[start..start + 3 * out.len()];
+        for (o, p) in out.iter_mut().zip(bytes.chunks_exact(3)) {
+            *o = [f32::from(p[0]) * INV_255, f32::from(p[1]) * INV_255, f32::from(p[2]) * INV_255];
+        }
+    }
+}
+
+impl RgbSource for ColorImage {
+    fn width(&self) -> usize {
+        self.width
+    }
+
+    fn height(&self) -> usize {
+        self.height
+    }
+
+    #[inline]
+    fn rgb(&self, x: usize, y: usize) -> Rgb {
+        self.get(x, y)
+    }
+}
+
+/// The image area-averaged down to `width`×`height` (each at most the source's size and at
+/// least 1).
+pub fn area_downsample(source: &impl RgbSource, width: usize, height: usize) -> ColorImage {
+    let (src_w, src_h) = (source.width(), source.height());
+    assert!(width >= 1 && height >= 1 && width <= src_w && height <= src_h);
+    if src_w % width == 0 && src_h % height == 0 {
+        return block_mean(source, src_w / width, src_h / height);
+    }
+    let columns = box_weights(src_w, width);
+    let rows = box_weights(src_h, height);
+    // Horizontal pass: src_h × width.
+    let mut horizontal = vec![[0f32; 3]; src_h * width];
+    let mut row = vec![[0f32; 3]; src_w];
+    for y in 0..src_h {
+        source.read_row(0, y, &mut row);
+        for (ox, taps) in columns.iter().enumerate() {
+            let mut acc = [0f32; 3];
+            for &(sx, w) in taps {
+                let z = row[sx];
+                for c in 0..3 {
+                    acc[c] += w * z[c];
+                }
+            }
+            horizontal[y * width + ox] = acc;
+        }
+    }
+    let mut pixels = vec![[0f32; 3]; width * height];
+    for (oy, taps) in rows.iter().enumerate() {
+        let out = &mut pixels[oy * width..(oy + 1) * width];
+        for &(sy, w) in taps {
+            let src = &horizontal[sy * width..(sy + 1) * width];
+            for (o, s) in out.iter_mut().zip(src) {
+                for c in 0..3 {
+                    o[c] += w * s[c];
+                }
+            }
+        }
+    }
+    ColorImage { width, height, pixels }
+}
+
 /// A colour image in [0, 1]^3, row-major.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ColorImage {
@@ -28,23 +126,13 @@ impl ColorImage {
         })
     }
 
-    /// The colours of an 8-bit RGB image, divided by 255.
-    pub fn from_rgb8(image: &RgbImage) -> Self {
-        let pixels = image
-            .pixels()
-            .map(|p| {
-                [
-                    f32::from(p[0]) / 255.0,
-                    f32::from(p[1]) / 255.0,
-                    f32::from(p[2]) / 255.0,
-                ]
-            })
-            .collect();
-        Self {
-            width: image.width() as usize,
-            height: image.height() as usize,
-            pixels,
+    /// The colours of `width`×`height` pixels of a source, from its pixel (`x0`, `y0`).
+    pub fn from_region(source: &impl RgbSource, x0: usize, y0: usize, width: usize, height: usize) -> Self {
+        let mut pixels = vec![[0f32; 3]; width * height];
+        for (k, row) in pixels.chunks_exact_mut(width.max(1)).enumerate() {
+            source.read_row(x0, y0 + k, row);
         }
+        Self { width, height, pixels }
     }
 
     pub fn width(&self) -> usize {
@@ -62,48 +150,31 @@ impl ColorImage {
     pub fn get(&self, x: usize, y: usize) -> Rgb {
         self.pixels[y * self.width + x]
     }
+}
 
-    /// The image area-averaged down to `width`×`height` (each at most the current size and at
-    /// least 1).
-    pub fn area_downsample(&self, width: usize, height: usize) -> ColorImage {
-        assert!(width >= 1 && height >= 1 && width <= self.width && height <= self.height);
-        if width == self.width && height == self.height {
-            return self.clone();
-        }
-        let columns = box_weights(self.width, width);
-        let rows = box_weights(self.height, height);
-        // Horizontal pass: height × width.
-        let mut horizontal = vec![[0f32; 3]; self.height * width];
-        for y in 0..self.height {
-            let src = &self.pixels[y * self.width..(y + 1) * self.width];
-            for (ox, taps) in columns.iter().enumerate() {
-                let mut acc = [0f32; 3];
-                for &(sx, w) in taps {
-                    for c in 0..3 {
-                        acc[c] += w * src[sx][c];
-                    }
-                }
-                horizontal[y * width + ox] = acc;
-            }
-        }
-        let mut pixels = vec![[0f32; 3]; width * height];
-        for (oy, taps) in rows.iter().enumerate() {
-            let out = &mut pixels[oy * width..(oy + 1) * width];
-            for &(sy, w) in taps {
-                let src = &horizontal[sy * width..(sy + 1) * width];
-                for (o, s) in out.iter_mut().zip(src) {
-                    for c in 0..3 {
-                        o[c] += w * s[c];
-                    }
+/// Area averaging by whole blocks of `kx`×`ky` pixels (the 1280×1024 → 320×256 case).
+fn block_mean(source: &impl RgbSource, kx: usize, ky: usize) -> ColorImage {
+    let (width, height) = (source.width() / kx, source.height() / ky);
+    let mut pixels = vec![[0f32; 3]; width * height];
+    let mut row = vec![[0f32; 3]; source.width()];
+    let scale = 1.0 / (kx * ky) as f32;
+    for y in 0..source.height() {
+        source.read_row(0, y, &mut row);
+        let out = &mut pixels[(y / ky) * width..(y / ky + 1) * width];
+        for (o, block) in out.iter_mut().zip(row.chunks_exact(kx)) {
+            for z in block {
+                for c in 0..3 {
+                    o[c] += z[c];
                 }
             }
-        }
-        ColorImage {
-            width,
-            height,
-            pixels,
         }
     }
+    for p in &mut pixels {
+        for c in p.iter_mut() {
+            *c *= scale;
+        }
+    }
+    ColorImage { width, height, pixels }
 }
 
 /// For each of `to` output samples, the input samples it covers and their normalised weights.
@@ -133,7 +204,7 @@ mod tests {
     fn integer_factor_is_the_block_mean() {
         let pixels: Vec<Rgb> = (0..16).map(|i| [i as f32, 0.0, 1.0]).collect();
         let image = ColorImage::new(4, 4, pixels).unwrap();
-        let small = image.area_downsample(2, 2);
+        let small = area_downsample(&image, 2, 2);
         // Top-left block holds 0, 1, 4, 5.
         assert!((small.get(0, 0)[0] - 2.5).abs() < 1e-6);
         assert!((small.get(1, 1)[0] - 12.5).abs() < 1e-6);
@@ -144,7 +215,7 @@ mod tests {
     fn fractional_factor_preserves_the_mean() {
         let pixels: Vec<Rgb> = (0..35).map(|i| [(i * 7 % 11) as f32, 0.5, 0.0]).collect();
         let image = ColorImage::new(7, 5, pixels).unwrap();
-        let small = image.area_downsample(3, 2);
+        let small = area_downsample(&image, 3, 2);
         let mean = |im: &ColorImage| {
             im.pixels().iter().map(|p| f64::from(p[0])).sum::<f64>() / im.pixels().len() as f64
         };

@@ -5,53 +5,113 @@
 //! Foreground is 8-connected and background 4-connected, the dual pair for which every
 //! 8-component has a well-defined outer boundary (the one Moore tracing follows).
 //!
-//! Cost: O(W·H) for each pass (breadth-first flood fills).
+//! Both work on runs (row-wise run-length encoding) joined by union–find, so the cost is
+//! O(W·H) to find the runs and near O(R) in the number R of runs after that, which for a
+//! garment mask is a few per row.
+
+/// A maximal horizontal run of equal pixels `[x0, x1)` in row `y`.
+#[derive(Debug, Clone, Copy)]
+struct Run {
+    y: usize,
+    x0: usize,
+    x1: usize,
+}
+
+/// The runs of pixels equal to `value`, row by row, with the index of each row's first run.
+fn runs(mask: &[bool], width: usize, height: usize, value: bool) -> (Vec<Run>, Vec<usize>) {
+    let mut runs = Vec::new();
+    let mut row_start = Vec::with_capacity(height + 1);
+    for y in 0..height {
+        row_start.push(runs.len());
+        let row = &mask[y * width..(y + 1) * width];
+        let mut x = 0;
+        while x < width {
+            if row[x] == value {
+                let x0 = x;
+                while x < width && row[x] == value {
+                    x += 1;
+                }
+                runs.push(Run { y, x0, x1: x });
+            } else {
+                x += 1;
+            }
+        }
+    }
+    row_start.push(runs.len());
+    (runs, row_start)
+}
+
+fn find(parent: &mut [usize], mut i: usize) -> usize {
+    while parent[i] != i {
+        parent[i] = parent[parent[i]];
+        i = parent[i];
+    }
+    i
+}
+
+fn union(parent: &mut [usize], a: usize, b: usize) {
+    let (ra, rb) = (find(parent, a), find(parent, b));
+    if ra != rb {
+        // The smaller index is the root, so roots follow raster order.
+        parent[ra.max(rb)] = ra.min(rb);
+    }
+}
+
+/// Joins runs of consecutive rows that touch: with `diagonal`, runs one pixel apart diagonally
+/// touch too (8-connectivity), else they must share a column (4-connectivity).
+fn join_runs(runs: &[Run], row_start: &[usize], diagonal: bool) -> Vec<usize> {
+    let mut parent: Vec<usize> = (0..runs.len()).collect();
+    let reach = usize::from(diagonal);
+    for y in 1..row_start.len() - 1 {
+        let (above, here) = (row_start[y - 1]..row_start[y], row_start[y]..row_start[y + 1]);
+        let mut a = above.start;
+        for b in here {
+            let r = runs[b];
+            // Skip runs above that end before this one can touch.
+            while a < above.end && runs[a].x1 + reach <= r.x0 {
+                a += 1;
+            }
+            let mut k = a;
+            while k < above.end && runs[k].x0 < r.x1 + reach {
+                union(&mut parent, k, b);
+                k += 1;
+            }
+        }
+    }
+    (0..runs.len()).map(|i| find(&mut parent, i)).collect()
+}
 
 /// The 8-connected components of a mask.
 #[derive(Debug, Clone)]
 pub struct Components {
-    /// Component index + 1 of each pixel, 0 for background.
-    labels: Vec<u32>,
-    /// Pixel count of each component.
-    sizes: Vec<usize>,
+    runs: Vec<Run>,
+    /// Root run of each run.
+    roots: Vec<usize>,
+    width: usize,
+    height: usize,
 }
 
 impl Components {
     /// Labels the 8-connected foreground components of a `width`×`height` mask.
     pub fn label(mask: &[bool], width: usize, height: usize) -> Self {
         assert_eq!(mask.len(), width * height);
-        let mut labels = vec![0u32; mask.len()];
-        let mut sizes = Vec::new();
-        let mut stack = Vec::new();
-        for start in 0..mask.len() {
-            if !mask[start] || labels[start] != 0 {
-                continue;
-            }
-            let id = sizes.len() as u32 + 1;
-            labels[start] = id;
-            stack.push(start);
-            let mut size = 0;
-            while let Some(p) = stack.pop() {
-                size += 1;
-                let (x, y) = (p % width, p / width);
-                for ny in y.saturating_sub(1)..=(y + 1).min(height - 1) {
-                    for nx in x.saturating_sub(1)..=(x + 1).min(width - 1) {
-                        let q = ny * width + nx;
-                        if mask[q] && labels[q] == 0 {
-                            labels[q] = id;
-                            stack.push(q);
-                        }
-                    }
-                }
-            }
-            sizes.push(size);
+        let (runs, row_start) = runs(mask, width, height, true);
+        let roots = join_runs(&runs, &row_start, true);
+        Self { runs, roots, width, height }
+    }
+
+    /// Pixel count of every component, indexed by root run.
+    fn sizes(&self) -> Vec<usize> {
+        let mut sizes = vec![0; self.runs.len()];
+        for (run, &root) in self.runs.iter().zip(&self.roots) {
+            sizes[root] += run.x1 - run.x0;
         }
-        Self { labels, sizes }
+        sizes
     }
 
     /// Pixel counts of the components, largest first.
     pub fn sizes_descending(&self) -> Vec<usize> {
-        let mut s = self.sizes.clone();
+        let mut s: Vec<usize> = self.sizes().into_iter().filter(|&n| n > 0).collect();
         s.sort_unstable_by(|a, b| b.cmp(a));
         s
     }
@@ -59,61 +119,117 @@ impl Components {
     /// The mask of the largest component (the first in raster order among equals), or `None`
     /// if there is no foreground.
     pub fn largest(&self) -> Option<Vec<bool>> {
-        let (index, _) = self
-            .sizes
+        let sizes = self.sizes();
+        let (root, _) = sizes
             .iter()
             .enumerate()
+            .filter(|(_, n)| **n > 0)
             .max_by(|a, b| a.1.cmp(b.1).then(b.0.cmp(&a.0)))?;
-        let id = index as u32 + 1;
-        Some(self.labels.iter().map(|&l| l == id).collect())
+        let mut mask = vec![false; self.width * self.height];
+        for (run, &r) in self.runs.iter().zip(&self.roots) {
+            if r == root {
+                mask[run.y * self.width + run.x0..run.y * self.width + run.x1].fill(true);
+            }
+        }
+        Some(mask)
     }
 }
 
 /// Sets every background pixel that is not 4-connected to the image border.
 pub fn fill_holes(mask: &mut [bool], width: usize, height: usize) {
     assert_eq!(mask.len(), width * height);
-    let mut outside = vec![false; mask.len()];
-    let mut stack: Vec<usize> = (0..width)
-        .flat_map(|x| [x, (height - 1) * width + x])
-        .chain((0..height).flat_map(|y| [y * width, y * width + width - 1]))
-        .filter(|&p| !mask[p])
-        .collect();
-    for &p in &stack {
-        outside[p] = true;
-    }
-    while let Some(p) = stack.pop() {
-        let (x, y) = (p % width, p / width);
-        let mut visit = |q: usize| {
-            if !mask[q] && !outside[q] {
-                outside[q] = true;
-                stack.push(q);
-            }
-        };
-        if x > 0 {
-            visit(p - 1);
-        }
-        if x + 1 < width {
-            visit(p + 1);
-        }
-        if y > 0 {
-            visit(p - width);
-        }
-        if y + 1 < height {
-            visit(p + width);
+    let (runs, row_start) = runs(mask, width, height, false);
+    let roots = join_runs(&runs, &row_start, false);
+    let mut outside = vec![false; runs.len()];
+    for (run, &root) in runs.iter().zip(&roots) {
+        if run.y == 0 || run.y + 1 == height || run.x0 == 0 || run.x1 == width {
+            outside[root] = true;
         }
     }
-    for (m, o) in mask.iter_mut().zip(outside) {
-        *m = !o;
+    for (run, &root) in runs.iter().zip(&roots) {
+        if !outside[root] {
+            mask[run.y * width + run.x0..run.y * width + run.x1].fill(true);
+        }
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+    use std::collections::VecDeque;
 
     fn parse(rows: &[&str]) -> (Vec<bool>, usize, usize) {
         let w = rows[0].len();
         (rows.iter().flat_map(|r| r.chars().map(|c| c == '#')).collect(), w, rows.len())
+    }
+
+    /// Breadth-first flood fill over pixels equal to `value`, 8- or 4-connected: the oracle.
+    fn flood_labels(mask: &[bool], w: usize, h: usize, value: bool, diagonal: bool) -> Vec<usize> {
+        let mut label = vec![usize::MAX; mask.len()];
+        let mut next = 0;
+        for start in 0..mask.len() {
+            if mask[start] != value || label[start] != usize::MAX {
+                continue;
+            }
+            label[start] = next;
+            let mut queue = VecDeque::from([start]);
+            while let Some(p) = queue.pop_front() {
+                let (x, y) = ((p % w) as i64, (p / w) as i64);
+                for dy in -1..=1i64 {
+                    for dx in -1..=1i64 {
+                        if (dx == 0 && dy == 0) || (!diagonal && dx != 0 && dy != 0) {
+                            continue;
+                        }
+                        let (nx, ny) = (x + dx, y + dy);
+                        if nx >= 0 && ny >= 0 && nx < w as i64 && ny < h as i64 {
+                            let q = ny as usize * w + nx as usize;
+                            if mask[q] == value && label[q] == usize::MAX {
+                                label[q] = next;
+                                queue.push_back(q);
+                            }
+                        }
+                    }
+                }
+            }
+            next += 1;
+        }
+        label
+    }
+
+    #[test]
+    fn equals_flood_fill_on_random_masks() {
+        let mut rng = ChaCha8Rng::seed_from_u64(21);
+        for _ in 0..300 {
+            let (w, h) = (rng.random_range(1..20), rng.random_range(1..20));
+            let p = rng.random_range(0.2..0.8);
+            let mask: Vec<bool> = (0..w * h).map(|_| rng.random_bool(p)).collect();
+            let oracle = flood_labels(&mask, w, h, true, true);
+            let mut sizes = std::collections::HashMap::new();
+            for &l in oracle.iter().filter(|l| **l != usize::MAX) {
+                *sizes.entry(l).or_insert(0usize) += 1;
+            }
+            let mut expected: Vec<usize> = sizes.values().copied().collect();
+            expected.sort_unstable_by(|a, b| b.cmp(a));
+            let c = Components::label(&mask, w, h);
+            assert_eq!(c.sizes_descending(), expected);
+            // Holes: background pixels whose 4-component does not reach the border.
+            let background = flood_labels(&mask, w, h, false, false);
+            let mut open = std::collections::HashSet::new();
+            for (i, &l) in background.iter().enumerate() {
+                let (x, y) = (i % w, i / w);
+                if l != usize::MAX && (x == 0 || y == 0 || x + 1 == w || y + 1 == h) {
+                    open.insert(l);
+                }
+            }
+            let mut filled = mask.clone();
+            fill_holes(&mut filled, w, h);
+            for i in 0..mask.len() {
+                let hole = background[i] != usize::MAX && !open.contains(&background[i]);
+                assert_eq!(filled[i], mask[i] || hole);
+            }
+        }
     }
 
     #[test]

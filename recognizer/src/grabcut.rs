@@ -75,27 +75,42 @@ fn squared_distance(a: Rgb, b: Rgb) -> f64 {
     (0..3).map(|c| f64::from(a[c] - b[c]).powi(2)).sum()
 }
 
-/// β = (2⟨‖z_m − z_n‖²⟩)⁻¹ over 8-neighbour pairs; with a trimap, only over pairs that touch an
-/// unknown pixel. Zero when there is no contrast at all.
+/// β = (2⟨‖z_m − z_n‖²⟩)⁻¹ over 8-neighbour pairs; with a trimap, only over the pairs whose
+/// first pixel (in raster order) is unknown. Zero when there is no contrast at all.
 pub fn smoothness_beta(image: &ColorImage, trimap: Option<&Trimap>) -> f64 {
-    let (w, h) = (image.width() as isize, image.height() as isize);
-    let unknown = |i: usize| trimap.is_none_or(|t| t.labels()[i] == TrimapLabel::Unknown);
-    let (mut sum, mut count) = (0.0, 0usize);
+    let (w, h) = (image.width(), image.height());
+    let pixels = image.pixels();
+    let (mut sum, mut count) = (0.0f64, 0usize);
     for y in 0..h {
+        let mut row_sum = 0.0f32;
         for x in 0..w {
-            let i = (y * w + x) as usize;
-            for &(dx, dy, _) in &FORWARD {
-                let (nx, ny) = (x + dx, y + dy);
-                if nx < 0 || nx >= w || ny >= h {
-                    continue;
+            let i = y * w + x;
+            if trimap.is_some_and(|t| t.labels()[i] != TrimapLabel::Unknown) {
+                continue;
+            }
+            let z = pixels[i];
+            let d2 = |q: usize| {
+                let o = pixels[q];
+                (z[0] - o[0]).powi(2) + (z[1] - o[1]).powi(2) + (z[2] - o[2]).powi(2)
+            };
+            if x + 1 < w {
+                row_sum += d2(i + 1);
+                count += 1;
+            }
+            if y + 1 < h {
+                row_sum += d2(i + w);
+                count += 1;
+                if x > 0 {
+                    row_sum += d2(i + w - 1);
+                    count += 1;
                 }
-                let j = (ny * w + nx) as usize;
-                if unknown(i) || unknown(j) {
-                    sum += squared_distance(image.pixels()[i], image.pixels()[j]);
+                if x + 1 < w {
+                    row_sum += d2(i + w + 1);
                     count += 1;
                 }
             }
         }
+        sum += f64::from(row_sum);
     }
     if sum > 0.0 { count as f64 / (2.0 * sum) } else { 0.0 }
 }

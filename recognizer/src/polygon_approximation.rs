@@ -10,22 +10,23 @@
 //!
 //! - [`approximate_open_curve`]: exact. D[n][i] = min_j D[n−1][j] + c(j, i), O(L²N).
 //! - [`approximate_closed_curve`]: the closed curve, in two stages, for all requested N at once.
-//!   1. Coarse: the contour is decimated to at most [`MAX_COARSE_POINTS`] points, and the open DP
-//!      is run from three cycle-breaking starts: the point farthest from the centroid, the point
-//!      farthest from that one, and the point farthest from the line through both. These are
-//!      extreme points of the shape, so they are vertices of any good approximation (the choice
+//!   1. Coarse: the contour is decimated to at most [`MAX_COARSE_POINTS`] points, every segment
+//!      cost is tabulated once, and the open DP is run from two cycle-breaking starts: the point
+//!      farthest from the centroid and the point farthest from that one. These are extreme
+//!      points of the shape, so they are vertices of any good approximation (the choice
 //!      Kolesnikov and Fränti recommend over arbitrary starts). Each start's DP yields every N.
 //!   2. Fine: on the full contour, each vertex moves within a window around its coarse position
 //!      while the others are held, by an exact banded DP with one vertex pinned; the pinned vertex
 //!      rotates until nothing moves. This recovers full-resolution precision at O(N·w²) a round.
 //!
-//! Cost: coarse O(3·C²·N) with C ≤ 400; fine O(R·N·w²) with w the decimation step and R ≤ 8.
+//! Cost: coarse O(C²) for the table plus O(2·C²·N) for the DPs, C ≤ [`MAX_COARSE_POINTS`]; fine
+//! O(R·N·w²) with w the decimation step and R ≤ 8 rounds.
 
 /// A contour point in pixel coordinates.
 pub type Point = [f64; 2];
 
 /// Decimated length at which the coarse closed-curve DP runs.
-pub const MAX_COARSE_POINTS: usize = 400;
+pub const MAX_COARSE_POINTS: usize = 320;
 
 /// Prefix sums over a point sequence for O(1) segment costs.
 #[derive(Debug)]
@@ -176,11 +177,21 @@ pub fn approximate_closed_curve(points: &[Point], vertex_counts: &[usize]) -> Op
     let coarse: Vec<Point> = points.iter().step_by(step).copied().collect();
     let coarse_len = coarse.len();
 
+    // Every segment's cost once, by end point and span: ending[e * (C + 1) + k] is the cost of
+    // the segment that ends at coarse point e and starts k points before it (cyclically).
+    let doubled = SegmentCosts::new(coarse.iter().chain(&coarse).copied().collect());
+    let stride = coarse_len + 1;
+    let mut ending = vec![0.0; coarse_len * stride];
+    for e in 0..coarse_len {
+        for k in 1..=coarse_len {
+            ending[e * stride + k] = doubled.cost(e + coarse_len - k, e + coarse_len);
+        }
+    }
     let mut best: Vec<Option<Approximation>> = vec![None; vertex_counts.len()];
     for start in cycle_breaking_starts(&coarse) {
-        let rotated: Vec<Point> = (0..=coarse_len).map(|k| coarse[(start + k) % coarse_len]).collect();
-        let costs = SegmentCosts::new(rotated);
-        let layers = dp_layers(coarse_len + 1, max_vertices + 1, |a, b| costs.cost(a, b));
+        let layers = dp_layers(coarse_len + 1, max_vertices + 1, |j, i| {
+            ending[((start + i) % coarse_len) * stride + (i - j)]
+        });
         for (slot, &n) in best.iter_mut().zip(vertex_counts) {
             let open = layers.backtrack(n + 1, coarse_len);
             if slot.as_ref().is_none_or(|b| open.cost < b.cost) {
@@ -208,7 +219,7 @@ pub fn approximate_closed_curve(points: &[Point], vertex_counts: &[usize]) -> Op
     )
 }
 
-/// The three extreme points used as cycle-breaking starts (distinct, at least one).
+/// The extreme points used as cycle-breaking starts (distinct, at least one).
 fn cycle_breaking_starts(points: &[Point]) -> Vec<usize> {
     let n = points.len() as f64;
     let centroid = [
@@ -223,13 +234,7 @@ fn cycle_breaking_starts(points: &[Point]) -> Vec<usize> {
     };
     let first = farthest(&|p| d2(p, centroid));
     let second = farthest(&|p| d2(p, points[first]));
-    let (a, b) = (points[first], points[second]);
-    let third = farthest(&|p| ((b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0])).abs());
-    let mut starts = vec![first, second, third];
-    starts.dedup();
-    starts.sort_unstable();
-    starts.dedup();
-    starts
+    if second == first { vec![first] } else { vec![first, second] }
 }
 
 /// Local refinement on the full contour: each round pins one vertex and moves every other one
@@ -430,7 +435,7 @@ mod tests {
                     approximate_open_curve(&rotated, n + 1).unwrap().cost
                 })
                 .fold(f64::INFINITY, f64::min);
-            // No decimation at this size: three starts give the optimum within 25 %.
+            // No decimation at this size: two starts give the optimum within 25 %.
             assert!(ours.cost >= optimum - 1e-9);
             assert!(ours.cost <= 1.25 * optimum + 1e-9, "{} vs {optimum}", ours.cost);
         }

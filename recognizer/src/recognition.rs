@@ -15,7 +15,6 @@ use std::time::Instant;
 use garment::Category;
 use image::RgbImage;
 
-use crate::color_image::ColorImage;
 use crate::corner_refinement::refine_landmark;
 use crate::model::Model;
 use crate::model_matching::{MatchError, match_model};
@@ -137,8 +136,7 @@ impl Recognizer {
         }
         let mut timings = StageTimings::default();
         let t = Instant::now();
-        let full = ColorImage::from_rgb8(image);
-        let mask = segment_garment(&full, self.model.background.as_ref(), &self.model.segmentation)?;
+        let mask = segment_garment(image, self.model.background.as_ref(), &self.model.segmentation)?;
         timings.segmentation = ms_since(t);
 
         let t = Instant::now();
@@ -240,6 +238,7 @@ impl Recognizer {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::color_image::ColorImage;
     use crate::test_scene::Scene;
 
     fn rgb8(image: &ColorImage) -> RgbImage {
@@ -262,10 +261,15 @@ mod tests {
         let recognizer = Recognizer::new(Model::default()).unwrap();
         let r = recognizer.recognize(&rgb8(&scene.image), CategoryChoice::Known(Category::Towel)).unwrap();
         assert_eq!(r.landmarks.len(), 4);
-        for (landmark, truth) in r.landmarks.iter().zip(&corners) {
-            let d = (landmark.x - truth[0]).hypot(landmark.y - truth[1]);
-            assert!(d < 2.0, "{} at ({:.1}, {:.1}), drawn at {truth:?}", landmark.name, landmark.x, landmark.y);
-        }
+        // The towel is symmetric under a half turn: score the better of its two labelings.
+        let worst = |perm: &[usize]| {
+            perm.iter()
+                .enumerate()
+                .map(|(i, &j)| (r.landmarks[i].x - corners[j][0]).hypot(r.landmarks[i].y - corners[j][1]))
+                .fold(0.0, f64::max)
+        };
+        let best = Category::Towel.equivalent_labelings().iter().map(|p| worst(p)).fold(f64::INFINITY, f64::min);
+        assert!(best < 2.0, "worst corner {best:.2} px off: {:?} vs {corners:?}", r.landmarks);
         assert!(r.flags.is_empty());
         assert!(r.timings_ms.total >= r.timings_ms.segmentation);
     }

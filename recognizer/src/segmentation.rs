@@ -11,7 +11,7 @@
 use crate::background_model::{BackgroundError, BackgroundModel, Trimap, TrimapLabel};
 use crate::boundary_refinement::{PixelBox, refine_boundary};
 use crate::color_gmm::GmmError;
-use crate::color_image::ColorImage;
+use crate::color_image::{ColorImage, RgbSource, area_downsample};
 use crate::connected_components::{Components, fill_holes};
 use crate::grabcut::{SegmentationError, grabcut};
 use crate::model::SegmentationParams;
@@ -58,9 +58,9 @@ pub fn segmentation_size(width: usize, height: usize, params: &SegmentationParam
 
 /// Learns the background model from an image of the empty table, at the segmentation size
 /// (the thresholds of Eq. 3 depend on the resolution through the averaging of noise).
-pub fn learn_table_background(table: &ColorImage, params: &SegmentationParams) -> Result<BackgroundModel, BackgroundError> {
+pub fn learn_table_background(table: &impl RgbSource, params: &SegmentationParams) -> Result<BackgroundModel, BackgroundError> {
     let (w, h) = segmentation_size(table.width(), table.height(), params);
-    BackgroundModel::learn_from_table(&table.area_downsample(w, h), params.background_components)
+    BackgroundModel::learn_from_table(&area_downsample(table, w, h), params.background_components)
 }
 
 /// The automatic trimap (Eq. 3) with two guards beyond the paper: hard foreground is eroded
@@ -110,12 +110,12 @@ fn check_garment_count(sizes_descending: &[usize], pixels: usize, params: &Segme
 
 /// Segments the garment in a full-resolution image.
 pub fn segment_garment(
-    full: &ColorImage,
+    full: &impl RgbSource,
     background: Option<&BackgroundModel>,
     params: &SegmentationParams,
 ) -> Result<GarmentMask, GarmentMaskError> {
     let (w, h) = segmentation_size(full.width(), full.height(), params);
-    let small = full.area_downsample(w, h);
+    let small = area_downsample(full, w, h);
     let learned;
     let background = match background {
         Some(b) => b,
