@@ -4,9 +4,9 @@
 //! 0.36 cm on the table: as large as the landmark errors it reports. Here the low-resolution
 //! mask is lifted to full resolution as a trimap: pixels whose low-resolution cell lies farther
 //! than `band_cells` cells from a cell of the other label keep its label as a hard constraint;
-//! the band along the boundary is unknown. Fresh foreground and background GMMs are fitted to the
-//! full-resolution pixels as the low-resolution mask labels them (every second pixel each way,
-//! the band included), β is taken over the band,
+//! the band along the boundary is unknown. Fresh GMMs are fitted at full resolution (every
+//! second pixel each way): the garment's to the pixels inside the band, the table's to all the
+//! low resolution calls table, band included (the contact shadow); β is taken over the band,
 //! band pixels whose colour decides them by more than [`CONFIDENT_NATS`] are labelled by it, and
 //! one GrabCut graph cut (the same energy, [`crate::grabcut::graph_cut`]) labels the rest.
 //! Everything runs inside the garment's bounding box grown by one cell more than the band.
@@ -81,14 +81,21 @@ pub fn refine_boundary(
             });
         }
     }
-    // Colour models from the low-resolution labelling of every pixel, the band included: the
-    // table right beside the garment (its contact shadow) is background the models must know.
+    // Colour models: the garment from the band's inside (surely garment), the table from all
+    // that the low resolution calls table, the band included, so that the table right beside
+    // the garment (its contact shadow) is background the model knows. Band pixels the low
+    // resolution calls garment are left out of both: a closed-up gap is among them.
     let (mut fg, mut bg) = (Vec::new(), Vec::new());
     for y in (region.y0..region.y1).step_by(2) {
         for x in (region.x0..region.x1).step_by(2) {
             let (cx, cy) = cell_of(x, y);
+            let cell = cy * low_width + cx;
             let z = image.get(x - region.x0, y - region.y0);
-            if low_mask[cy * low_width + cx] { fg.push(z) } else { bg.push(z) }
+            if inside[cell] {
+                fg.push(z);
+            } else if !low_mask[cell] {
+                bg.push(z);
+            }
         }
     }
     let foreground = ColorGmm::fit_binary_tree(&fg, components)?;

@@ -93,6 +93,9 @@ pub struct Model {
     /// `None`: learn the background from each image's border strip (`auto`).
     pub background: Option<BackgroundModel>,
     pub segmentation: SegmentationParams,
+    /// Approximation vertices closer than this, in pixels of the input, are one corner (see
+    /// [`crate::polygon_approximation::merge_close_vertices`]); 0 keeps the paper's polygon.
+    pub min_polygon_edge_px: f64,
     pub garments: BTreeMap<Category, GarmentParams>,
 }
 
@@ -103,6 +106,7 @@ impl Default for Model {
             version: MODEL_VERSION,
             background: None,
             segmentation: SegmentationParams::default(),
+            min_polygon_edge_px: 16.0,
             garments: Category::ALL
                 .iter()
                 .map(|&c| {
@@ -166,6 +170,9 @@ impl Model {
         }
         if !(s.grabcut.gamma >= 0.0 && s.grabcut.gamma.is_finite()) {
             return invalid("segmentation.grabcut.gamma", format!("must be finite and non-negative, got {}", s.grabcut.gamma));
+        }
+        if !(self.min_polygon_edge_px >= 0.0 && self.min_polygon_edge_px.is_finite()) {
+            return invalid("min_polygon_edge_px", format!("must be finite and non-negative, got {}", self.min_polygon_edge_px));
         }
         for (field, v) in [
             ("segmentation.border_strip_fraction", s.border_strip_fraction),

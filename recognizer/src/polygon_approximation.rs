@@ -219,6 +219,36 @@ pub fn approximate_closed_curve(points: &[Point], vertex_counts: &[usize]) -> Op
     )
 }
 
+/// The approximation with every run of vertices joined by edges shorter than `min_edge_px`
+/// merged into its middle vertex (beyond the paper). The optimal approximation often spends two
+/// or three close vertices on one rounded or cut-off corner; each then shows part of the
+/// corner's turn, which no model distribution expects, and a model could map two of its
+/// vertices onto one corner. Indices stay sorted; an approximation whose edges are all short is
+/// returned as it is.
+pub fn merge_close_vertices(points: &[Point], indices: &[usize], min_edge_px: f64) -> Vec<usize> {
+    let n = indices.len();
+    let long = |k: usize| {
+        let (a, b) = (points[indices[k]], points[indices[(k + 1) % n]]);
+        (a[0] - b[0]).hypot(a[1] - b[1]) >= min_edge_px
+    };
+    // Start right after a long edge, so that no run wraps around.
+    let Some(first_long) = (0..n).find(|&k| long(k)) else {
+        return indices.to_vec();
+    };
+    let mut merged = Vec::with_capacity(n);
+    let mut run = Vec::new();
+    for step in 1..=n {
+        let k = (first_long + step) % n;
+        run.push(indices[k]);
+        if long(k) {
+            merged.push(run[run.len() / 2]);
+            run.clear();
+        }
+    }
+    merged.sort_unstable();
+    merged
+}
+
 /// The extreme points used as cycle-breaking starts (distinct, at least one).
 fn cycle_breaking_starts(points: &[Point]) -> Vec<usize> {
     let n = points.len() as f64;
@@ -391,6 +421,20 @@ mod tests {
             }
         }
         (points, corner_indices)
+    }
+
+    #[test]
+    fn close_vertices_merge_into_their_middle_one() {
+        // A square with its top-right corner cut by three vertices 2 px apart.
+        let points: Vec<Point> = vec![[0.0, 0.0], [50.0, 0.0], [97.0, 0.0], [99.0, 1.0], [100.0, 3.0], [100.0, 50.0], [100.0, 100.0], [0.0, 100.0]];
+        let indices = vec![0, 2, 3, 4, 6, 7];
+        assert_eq!(merge_close_vertices(&points, &indices, 10.0), vec![0, 3, 6, 7]);
+        assert_eq!(merge_close_vertices(&points, &indices, 0.0), indices);
+        // A run across the start of the list merges too.
+        let rotated = vec![3, 4, 6, 7, 0, 2];
+        let mut sorted = rotated.clone();
+        sorted.sort_unstable();
+        assert_eq!(merge_close_vertices(&points, &sorted, 10.0), vec![0, 3, 6, 7]);
     }
 
     #[test]

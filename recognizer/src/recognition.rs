@@ -2,9 +2,11 @@
 //! polygon approximation → model matching → named landmarks; plus, beyond the paper, automatic
 //! category choice.
 //!
-//! `Auto` fits all four models, each with its own N and condition, and picks the lowest energy
-//! per approximation point (E / N): Eq. 5 sums one −ln density per point, so dividing by N puts
-//! models with different N on one scale. Ties go to the earlier category in [`Category::ALL`].
+//! `Auto` matches all four models, each with its condition, to one polygon (N the largest of
+//! the categories' N) and picks the lowest energy: on the same points Eq. 5 is a negative
+//! log-likelihood of the same angles under each model, so energies compare directly. The chosen
+//! category's landmarks then come from its own N, as when the category is given. Ties go to the
+//! earlier category in [`Category::ALL`]. Scores report that energy and its value per point.
 //!
 //! Coordinates: continuous pixel coordinates of the input image, origin at the top-left corner
 //! of the top-left pixel, so pixel (i, j) has its centre at (i + 0.5, j + 0.5). Contour points
@@ -17,9 +19,9 @@ use image::RgbImage;
 
 use crate::corner_refinement::refine_landmark;
 use crate::model::Model;
-use crate::model_matching::{MatchError, match_model};
+use crate::model_matching::{MatchError, Matching, match_model};
 use crate::moore_tracing::trace_outer_contour;
-use crate::polygon_approximation::{Point, approximate_closed_curve};
+use crate::polygon_approximation::{Point, approximate_closed_curve, merge_close_vertices};
 use crate::polygonal_model::{inner_angles, satisfies_condition, vertex_classes};
 use crate::segmentation::{GarmentMask, GarmentMaskError, segment_garment};
 
@@ -60,9 +62,9 @@ pub struct Landmark {
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct CategoryScore {
     pub category: Category,
-    /// Eq. 5 energy of the best valid mapping.
+    /// Eq. 5 energy of the best valid mapping (on the common polygon for `auto`).
     pub energy: f64,
-    /// Energy per approximation point, the comparable score.
+    /// Energy per approximation point.
     pub score: f64,
 }
 
@@ -152,49 +154,65 @@ impl Recognizer {
             CategoryChoice::Auto => Category::ALL.to_vec(),
         };
         let t = Instant::now();
-        let counts: Vec<usize> = categories.iter().map(|&c| self.model.garment(c).polygon_vertices).collect();
-        let needed = *counts.iter().max().expect("one category");
-        if contour.len() < needed {
-            let category = categories[counts.iter().position(|&n| n == needed).expect("max")];
+        let own: Vec<usize> = categories.iter().map(|&c| self.model.garment(c).polygon_vertices).collect();
+        let common = *own.iter().max().expect("one category");
+        if contour.len() < common {
+            let category = categories[own.iter().position(|&n| n == common).expect("max")];
             return Err(RecognizeError::ContourTooShort {
                 category,
                 points: contour.len(),
-                needed,
+                needed: common,
             });
         }
-        let approximations = approximate_closed_curve(&contour, &counts).expect("checked lengths");
+        // The last approximation, with the largest N, is the common polygon `auto` compares on.
+        let counts: Vec<usize> = own.iter().copied().chain(std::iter::once(common)).collect();
+        let approximations: Vec<Vec<usize>> = approximate_closed_curve(&contour, &counts)
+            .expect("checked lengths")
+            .into_iter()
+            .map(|a| merge_close_vertices(&contour, &a.indices, self.model.min_polygon_edge_px))
+            .collect();
         timings.simplification = ms_since(t);
 
         let t = Instant::now();
-        let mut fits = Vec::new();
+        let polygon_of = |k: usize| -> Vec<Point> { approximations[k].iter().map(|&i| contour[i]).collect() };
+        // Scores: every model on one polygon, so that energies compare as likelihoods of the same
+        // angles; with the category given, its own polygon.
+        let mut scores = Vec::new();
         let mut first_error = None;
-        for (&category, approximation) in categories.iter().zip(&approximations) {
-            let polygon: Vec<Point> = approximation.indices.iter().map(|&i| contour[i]).collect();
-            match self.fit(category, &contour, &approximation.indices) {
-                Ok((landmarks, energy)) => fits.push((category, polygon, landmarks, energy)),
+        let scored_on = if categories.len() == 1 { 0 } else { categories.len() };
+        let common_polygon = polygon_of(scored_on);
+        for &category in &categories {
+            match self.match_polygon(category, &common_polygon) {
+                Ok(m) => scores.push(CategoryScore {
+                    category,
+                    energy: m.energy,
+                    score: m.energy / common_polygon.len() as f64,
+                }),
+                Err(e) => {
+                    first_error.get_or_insert(e);
+                }
+            }
+        }
+        let mut ranked: Vec<&CategoryScore> = scores.iter().collect();
+        ranked.sort_by(|a, b| a.energy.total_cmp(&b.energy));
+        // Landmarks from the best category's own polygon (the next best if its own fails).
+        let mut chosen = None;
+        for s in ranked {
+            let k = categories.iter().position(|&c| c == s.category).expect("scored category");
+            match self.fit(s.category, &contour, &approximations[k]) {
+                Ok((landmarks, energy)) => {
+                    chosen = Some((s.category, polygon_of(k), landmarks, energy));
+                    break;
+                }
                 Err(e) => {
                     first_error.get_or_insert(e);
                 }
             }
         }
         timings.matching = ms_since(t);
-        let scores: Vec<CategoryScore> = fits
-            .iter()
-            .map(|(category, polygon, _, energy)| CategoryScore {
-                category: *category,
-                energy: *energy,
-                score: energy / polygon.len() as f64,
-            })
-            .collect();
-        let best = scores
-            .iter()
-            .enumerate()
-            .min_by(|a, b| a.1.score.total_cmp(&b.1.score).then(a.0.cmp(&b.0)))
-            .map(|(i, _)| i);
-        let Some(best) = best else {
+        let Some((category, polygon, landmarks, energy)) = chosen else {
             return Err(first_error.expect("every category failed"));
         };
-        let (category, polygon, landmarks, energy) = fits.swap_remove(best);
         let flags = if mask.touches_border { vec![Flag::TouchesBorder] } else { vec![] };
         timings.total = ms_since(start);
         Ok(Recognition {
@@ -210,18 +228,22 @@ impl Recognizer {
         })
     }
 
-    /// Matches one category's model to its approximating polygon (contour indices), and refines
-    /// the matched vertices into landmarks ([`refine_landmark`]).
-    fn fit(&self, category: Category, contour: &[Point], indices: &[usize]) -> Result<(Vec<Landmark>, f64), RecognizeError> {
+    /// The best valid mapping of a category's model onto a polygon (Sec. 3.2–3.3).
+    fn match_polygon(&self, category: Category, polygon: &[Point]) -> Result<Matching, RecognizeError> {
         let params = self.model.garment(category);
-        let polygon: Vec<Point> = indices.iter().map(|&i| contour[i]).collect();
         let vertices: Vec<_> = vertex_classes(category).iter().map(|&k| params.angles[k]).collect();
-        let angles = inner_angles(&polygon);
-        let matching = match_model(&angles, &vertices, |points| {
+        match_model(&inner_angles(polygon), &vertices, |points| {
             let landmarks: Vec<Point> = points.iter().map(|&i| polygon[i]).collect();
             satisfies_condition(category, &landmarks)
         })
-        .map_err(|source| RecognizeError::Match { category, source })?;
+        .map_err(|source| RecognizeError::Match { category, source })
+    }
+
+    /// Matches one category's model to its approximating polygon (contour indices), and refines
+    /// the matched vertices into landmarks ([`refine_landmark`]).
+    fn fit(&self, category: Category, contour: &[Point], indices: &[usize]) -> Result<(Vec<Landmark>, f64), RecognizeError> {
+        let polygon: Vec<Point> = indices.iter().map(|&i| contour[i]).collect();
+        let matching = self.match_polygon(category, &polygon)?;
         let landmarks = category
             .landmark_names()
             .iter()
