@@ -5,8 +5,11 @@
 //! corners and close the tip of a narrow wedge (an armpit, the crotch of pants with legs close
 //! together) by several pixels. The edges on either side are long and straight, so each is fitted
 //! by a total-least-squares line over the middle of the contour run it spans (its ends, where
-//! the contour bends, are left out), and the landmark moves to the lines' intersection when the
-//! two lines meet at a clear angle and the intersection is near the vertex.
+//! the contour bends, are left out), moved out by the half pixel row by which boundary pixel
+//! centres lie inside the true edge (which matters: at a wedge of half-angle α, a shift δ of
+//! both sides moves their intersection by δ / sin α), and the landmark moves to the lines'
+//! intersection when the two lines meet at a clear angle and the intersection is near the
+//! vertex.
 //!
 //! Cost: O(L) for all landmarks (each contour point is in at most two fits).
 
@@ -58,11 +61,21 @@ fn fit_edge(contour: &[Point], from: usize, to: usize) -> Option<Line> {
         syy += dy * dy;
         sxy += dx * dy;
     }
-    // Principal direction of the 2×2 scatter matrix.
+    // Principal direction of the 2×2 scatter matrix, oriented along the contour.
     let angle = 0.5 * (2.0 * sxy).atan2(sxx - syy);
+    let mut direction = [angle.cos(), angle.sin()];
+    let (a, b) = (contour[from % len], contour[to % len]);
+    if direction[0] * (b[0] - a[0]) + direction[1] * (b[1] - a[1]) < 0.0 {
+        direction = [-direction[0], -direction[1]];
+    }
+    // Contour points are centres of the garment's boundary pixels, which lie inside the true
+    // edge by half a pixel row on average: move the line out (the outward normal of a
+    // clockwise contour in image coordinates is (dy, −dx)).
+    let normal = [direction[1], -direction[0]];
+    let offset = 0.5 * normal[0].abs().max(normal[1].abs());
     Some(Line {
-        point: [mx, my],
-        direction: [angle.cos(), angle.sin()],
+        point: [mx + offset * normal[0], my + offset * normal[1]],
+        direction,
     })
 }
 
@@ -139,23 +152,39 @@ mod tests {
 
     #[test]
     fn a_truncated_wedge_tip_is_extended_to_the_apex() {
-        // A narrow wedge with apex (100, 100) whose last 12 px are cut off, as a segmentation
-        // closes a thin gap: the polygon vertex sits on the cut, its neighbours far down the sides.
-        let (apex, right, left) = ([100.0, 100.0], [90.0, 300.0], [40.0, 300.0]);
-        let at = |end: Point| {
-            let t = 12.0 / 200.0;
-            [(apex[0] + t * (end[0] - apex[0])).round(), (apex[1] + t * (end[1] - apex[1])).round()]
+        use crate::moore_tracing::trace_outer_contour;
+        // A garment (pixel centres inside the polygon) with a narrow notch from below whose
+        // apex is (100, 60); the segmentation has closed the notch's last 12 px.
+        let outline: [Point; 7] = [[20.0, 20.0], [180.0, 20.0], [180.0, 180.0], [112.0, 180.0], [100.0, 60.0], [88.0, 180.0], [20.0, 180.0]];
+        let apex = outline[4];
+        let (w, h) = (200, 200);
+        let mask: Vec<bool> = (0..w * h)
+            .map(|i| {
+                let p = [(i % w) as f64 + 0.5, (i / w) as f64 + 0.5];
+                crate::test_scene::inside(&outline, p) || (p[1] < apex[1] + 12.0 && p[1] > apex[1] - 1.0 && (p[0] - apex[0]).abs() < 3.0)
+            })
+            .collect();
+        let contour: Vec<Point> = trace_outer_contour(&mask, w, h)
+            .unwrap()
+            .iter()
+            .map(|p| [f64::from(p[0]) + 0.5, f64::from(p[1]) + 0.5])
+            .collect();
+        let nearest = |q: Point| {
+            (0..contour.len())
+                .min_by(|&a, &b| {
+                    let d = |i: usize| (contour[i][0] - q[0]).hypot(contour[i][1] - q[1]);
+                    d(a).total_cmp(&d(b))
+                })
+                .unwrap()
         };
-        let contour = raster(&[right, at(right), at(left), left]);
-        let find = |q: Point| contour.iter().position(|p| *p == q).unwrap();
-        // The approximation put a vertex at both ends of the cut; the landmark is one of them.
-        let polygon = vec![find(right), find(at(right)), find(at(left)), find(left)];
-        for k in [1, 2] {
-            let refined = refine_landmark(&contour, &polygon, k);
-            assert!((refined[0] - apex[0]).hypot(refined[1] - apex[1]) < 1.5, "apex {apex:?}, refined {refined:?}");
-        }
-        let vertex = contour[polygon[1]];
+        // The approximation's vertex sits on the closed-up tip, its neighbours down the sides.
+        let mut polygon = vec![nearest([0.0, 0.0]), nearest([112.0, 180.0]), nearest([100.0, 72.0]), nearest([88.0, 180.0])];
+        polygon.sort_unstable();
+        let k = polygon.iter().position(|&i| i == nearest([100.0, 72.0])).unwrap();
+        let vertex = contour[polygon[k]];
         assert!((vertex[0] - apex[0]).hypot(vertex[1] - apex[1]) > 10.0);
+        let refined = refine_landmark(&contour, &polygon, k);
+        assert!((refined[0] - apex[0]).hypot(refined[1] - apex[1]) < 1.5, "apex {apex:?}, refined {refined:?}");
     }
 
     #[test]
