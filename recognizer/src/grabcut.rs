@@ -17,6 +17,7 @@ use crate::background_model::{Trimap, TrimapLabel};
 use crate::color_gmm::{ColorGmm, GmmError};
 use crate::color_image::{ColorImage, Rgb};
 use crate::max_flow::Graph;
+use crate::morphology::erode_square;
 
 /// Rother et al.'s smoothness weight γ.
 pub const DEFAULT_GAMMA: f64 = 50.0;
@@ -205,9 +206,13 @@ pub fn grabcut(
     let mut graph = CutGraph::new(image, trimap, params.gamma, beta);
     let mut mask: Vec<bool> = labels.iter().map(|l| *l == TrimapLabel::Foreground).collect();
     let mut models = None;
+    // The first background model also takes the unknown pixels away from the hard foreground:
+    // by Eq. 3, 17 % of the table is unknown, and leaving it out leaves whole planks of a table
+    // to neither model. Unknown pixels next to the foreground (the garment's edge) stay out.
+    let not_foreground: Vec<bool> = labels.iter().map(|l| *l != TrimapLabel::Foreground).collect();
+    let far_from_foreground = erode_square(&not_foreground, image.width(), image.height(), 2);
     for iteration in 0..params.iterations.max(1) {
-        // The first models come from the hard constraints alone; later ones from the labelling.
-        let counted = |i: usize| iteration > 0 || labels[i] != TrimapLabel::Unknown;
+        let counted = |i: usize| iteration > 0 || labels[i] != TrimapLabel::Unknown || far_from_foreground[i];
         let (foreground, background) = fit_models(image, &mask, counted, params.components)?;
         graph.cut(image, &foreground, &background, &mut mask);
         models = Some((foreground, background));
@@ -239,7 +244,7 @@ pub fn graph_cut(
 }
 
 /// Fits the foreground and background GMMs to the counted pixels of each label.
-pub fn fit_models(
+fn fit_models(
     image: &ColorImage,
     mask: &[bool],
     counted: impl Fn(usize) -> bool,
