@@ -143,16 +143,16 @@ pub fn class_names(category: Category) -> &'static [&'static str] {
 }
 
 /// Default angle distributions (mean, standard deviation in degrees) per class, for the embedded
-/// model: the means were measured on the simulator's garment templates lying flat (500 samples
-/// of its default size and pose ranges per category), the deviations widened for the
-/// deformation of real cloth. `train` replaces them with ML estimates.
+/// model: measured on the simulator's garment templates lying flat (500 samples of its default
+/// size and pose ranges per category), each deviation raised to at least 8° for the deformation
+/// of real cloth. `train` replaces them with ML estimates from data.
 pub fn default_distributions(category: Category) -> Vec<AngleDistribution> {
-    let d = |mean, std| AngleDistribution::from_degrees(mean, std).expect("valid default");
+    let d = |mean, std: f64| AngleDistribution::from_degrees(mean, std.max(8.0)).expect("valid default");
     match category {
-        Category::Towel => vec![d(90.0, 10.0)],
-        Category::Pants => vec![d(94.0, 8.0), d(92.0, 8.0), d(342.0, 12.0)],
-        Category::ShortSleeved => vec![d(165.0, 12.0), d(105.0, 18.0), d(263.0, 18.0), d(90.0, 8.0)],
-        Category::LongSleeved => vec![d(128.0, 12.0), d(90.0, 10.0), d(335.0, 12.0), d(90.0, 8.0)],
+        Category::Towel => vec![d(90.0, 0.0)],
+        Category::Pants => vec![d(94.5, 2.5), d(92.3, 1.5), d(342.0, 7.0)],
+        Category::ShortSleeved => vec![d(167.2, 5.8), d(106.1, 17.7), d(263.4, 14.5), d(90.0, 0.0)],
+        Category::LongSleeved => vec![d(127.5, 5.6), d(90.3, 2.2), d(334.6, 8.7), d(90.0, 0.0)],
     }
 }
 

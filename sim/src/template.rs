@@ -8,7 +8,6 @@
 //!
 //! Cost: building an outline is O(vertices).
 
-use std::f64::consts::PI;
 
 use garment::Category;
 use rand::Rng;
@@ -40,7 +39,9 @@ impl Range {
 #[serde(deny_unknown_fields)]
 pub struct ShapeRanges {
     pub towel_short_side_cm: Range,
-    pub towel_long_side_cm: Range,
+    /// Long side over short side: clearly rectangular, as the towel model's height > width
+    /// condition needs to tell the sides apart.
+    pub towel_aspect: Range,
     pub pants_waist_cm: Range,
     pub pants_length_cm: Range,
     pub pants_crotch_depth_fraction: Range,
@@ -61,8 +62,8 @@ impl Default for ShapeRanges {
     fn default() -> Self {
         Self {
             // Hand towel to a small bath towel.
-            towel_short_side_cm: Range::new(30.0, 55.0),
-            towel_long_side_cm: Range::new(45.0, 80.0),
+            towel_short_side_cm: Range::new(30.0, 50.0),
+            towel_aspect: Range::new(1.25, 1.8),
             pants_waist_cm: Range::new(26.0, 42.0),
             pants_length_cm: Range::new(55.0, 82.0),
             pants_crotch_depth_fraction: Range::new(0.28, 0.36),
@@ -124,8 +125,7 @@ impl GarmentTemplate {
         match category {
             Category::Towel => {
                 let short = ranges.towel_short_side_cm.sample(rng);
-                let long = ranges.towel_long_side_cm.sample(rng).max(short);
-                towel(short, long)
+                towel(short, short * ranges.towel_aspect.sample(rng))
             }
             Category::Pants => {
                 let waist = ranges.pants_waist_cm.sample(rng);
@@ -193,7 +193,7 @@ pub fn pants(waist_cm: f64, length_cm: f64, crotch_depth_cm: f64, hem_cm: f64, s
     }
 }
 
-/// A shirt with a curved neckline. Sleeves point `sleeve_angle_rad` below the horizontal, with a
+/// A shirt with a shallow curved neckline. Sleeves point `sleeve_angle_rad` below the horizontal, with a
 /// top edge (shoulder → outer cuff corner) of `sleeve_length_cm` and a cuff perpendicular to it.
 pub fn shirt(
     category: Category,
@@ -206,7 +206,8 @@ pub fn shirt(
     let top = -body_length_cm / 2.0;
     let half = body_width_cm / 2.0;
     let neck_half = 0.19 * body_width_cm;
-    let neck_depth = 0.16 * body_width_cm;
+    // The silhouette's neckline is the back neck, a shallow dip.
+    let neck_depth = 0.07 * body_width_cm;
     let shoulder_drop = 0.07 * body_width_cm;
     let armhole = 0.5 * body_width_cm;
     let shoulder = [half, top + shoulder_drop];
@@ -219,8 +220,9 @@ pub fn shirt(
     let mut outline = vec![mirror(shoulder)];
     const NECK_POINTS: usize = 9;
     for k in 0..NECK_POINTS {
-        let t = k as f64 / (NECK_POINTS - 1) as f64 * PI;
-        outline.push([-neck_half * t.cos(), top + neck_depth * t.sin()]);
+        // A parabola through both neck corners, `neck_depth` deep in the middle.
+        let u = 2.0 * k as f64 / (NECK_POINTS - 1) as f64 - 1.0;
+        outline.push([neck_half * u, top + neck_depth * (1.0 - u * u)]);
     }
     let right_shoulder = outline.len();
     outline.extend([shoulder, outer, inner, armpit, bottom]);
@@ -236,6 +238,7 @@ pub fn shirt(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::f64::consts::PI;
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
 
@@ -278,7 +281,7 @@ mod tests {
             let t = GarmentTemplate::sample(Category::Towel, &ranges, &mut rng);
             let [tl, tr, br, _] = [t.outline_cm[0], t.outline_cm[1], t.outline_cm[2], t.outline_cm[3]];
             let (w, h) = (tr[0] - tl[0], br[1] - tr[1]);
-            assert!(h >= w && ranges.towel_short_side_cm.contains(w));
+            assert!(ranges.towel_aspect.contains(h / w) && ranges.towel_short_side_cm.contains(w));
             let p = GarmentTemplate::sample(Category::Pants, &ranges, &mut rng);
             assert!(ranges.pants_waist_cm.contains(p.outline_cm[1][0] - p.outline_cm[0][0]));
         }
