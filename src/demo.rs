@@ -29,6 +29,9 @@ pub struct DrawArgs {
     /// The annotation (JSON): landmarks in pixels and table centimetres, camera, seed.
     #[arg(long)]
     annotation: Option<PathBuf>,
+    /// The same table without the garment (PNG), to learn the background from.
+    #[arg(long)]
+    empty_table: Option<PathBuf>,
 }
 
 /// One landmark of an annotation.
@@ -78,10 +81,16 @@ pub fn draw(args: &DrawArgs) -> Result<()> {
     let rendered = scene.render();
     files::write_png(&args.out, &rendered.image)?;
     if let Some(path) = &args.mask {
-        files::write_atomic(path, &files::png_bytes(&image::DynamicImage::ImageLuma8(rendered.mask.clone()))?)?;
+        files::write_atomic(
+            path,
+            &files::png_bytes(&image::DynamicImage::ImageLuma8(rendered.mask.clone()))?,
+        )?;
     }
     if let Some(path) = &args.annotation {
         files::write_json(path, &annotation(&scene, &rendered.landmarks_px))?;
+    }
+    if let Some(path) = &args.empty_table {
+        files::write_png(path, &scene.render_empty_table())?;
     }
     Ok(())
 }
@@ -107,10 +116,16 @@ pub fn demo(out: &Path, seed: u64) -> Result<()> {
         let rendered = scene.render();
         let name = category.as_str();
         files::write_png(&out.join(format!("{name}.png")), &rendered.image)?;
-        files::write_json(&out.join(format!("{name}.json")), &annotation(&scene, &rendered.landmarks_px))?;
+        files::write_json(
+            &out.join(format!("{name}.json")),
+            &annotation(&scene, &rendered.landmarks_px),
+        )?;
         let row = match recognizer.recognize(&rendered.image, CategoryChoice::Auto) {
             Ok(r) => {
-                files::write_png(&out.join(format!("{name}_overlay.png")), &crate::overlay::draw(&rendered.image, &r))?;
+                files::write_png(
+                    &out.join(format!("{name}_overlay.png")),
+                    &crate::overlay::draw(&rendered.image, &r),
+                )?;
                 let same = r.category.landmark_names() == category.landmark_names();
                 let errors: Vec<(String, f64, f64)> = if same {
                     r.landmarks
@@ -150,13 +165,16 @@ pub fn demo(out: &Path, seed: u64) -> Result<()> {
             "{:<14} recognised as {:<14} max landmark error {:>6} px  {:>7} ms{}{}",
             category.as_str(),
             row.recognised.map_or("-".to_owned(), |c| c.to_string()),
-            row.max_error_px.map_or("-".to_owned(), |e| format!("{e:.2}")),
+            row.max_error_px
+                .map_or("-".to_owned(), |e| format!("{e:.2}")),
             row.total_ms.map_or("-".to_owned(), |t| format!("{t:.1}")),
             row.timings.map_or(String::new(), |t| format!(
                 " (segmentation {:.1}, contour {:.1}, simplification {:.1}, matching {:.1})",
                 t.segmentation, t.contour, t.simplification, t.matching
             )),
-            row.error.as_ref().map_or(String::new(), |e| format!("  error: {e}")),
+            row.error
+                .as_ref()
+                .map_or(String::new(), |e| format!("  error: {e}")),
         );
         rows.push(row);
     }

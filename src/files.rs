@@ -16,10 +16,15 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
         _ => Path::new("."),
     };
     std::fs::create_dir_all(dir).with_context(|| format!("creating folder {}", dir.display()))?;
-    let mut file = tempfile::NamedTempFile::new_in(dir).with_context(|| format!("creating a temporary file in {}", dir.display()))?;
-    file.write_all(bytes).with_context(|| format!("writing {}", path.display()))?;
-    file.as_file().sync_all().with_context(|| format!("flushing {}", path.display()))?;
-    file.persist(path).with_context(|| format!("renaming the temporary file to {}", path.display()))?;
+    let mut file = tempfile::NamedTempFile::new_in(dir)
+        .with_context(|| format!("creating a temporary file in {}", dir.display()))?;
+    file.write_all(bytes)
+        .with_context(|| format!("writing {}", path.display()))?;
+    file.as_file()
+        .sync_all()
+        .with_context(|| format!("flushing {}", path.display()))?;
+    file.persist(path)
+        .with_context(|| format!("renaming the temporary file to {}", path.display()))?;
     Ok(())
 }
 
@@ -27,20 +32,29 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
 pub fn png_bytes(image: &image::DynamicImage) -> Result<Vec<u8>> {
     let mut out = Vec::new();
     image::codecs::png::PngEncoder::new(&mut out)
-        .write_image(image.as_bytes(), image.width(), image.height(), image.color().into())
+        .write_image(
+            image.as_bytes(),
+            image.width(),
+            image.height(),
+            image.color().into(),
+        )
         .context("encoding PNG")?;
     Ok(out)
 }
 
 /// Writes an RGB image as PNG, atomically.
 pub fn write_png(path: &Path, image: &RgbImage) -> Result<()> {
-    write_atomic(path, &png_bytes(&image::DynamicImage::ImageRgb8(image.clone()))?)
+    write_atomic(
+        path,
+        &png_bytes(&image::DynamicImage::ImageRgb8(image.clone()))?,
+    )
 }
 
 /// Reads an image file as 8-bit RGB, with the file named in any error.
 pub fn read_rgb(path: &Path) -> Result<RgbImage> {
     let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
-    let image = image::load_from_memory(&bytes).with_context(|| format!("{} is not a readable image (PNG or JPEG)", path.display()))?;
+    let image = image::load_from_memory(&bytes)
+        .with_context(|| format!("{} is not a readable image (PNG or JPEG)", path.display()))?;
     Ok(image.to_rgb8())
 }
 

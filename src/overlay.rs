@@ -34,11 +34,27 @@ pub fn draw(image: &RgbImage, recognition: &Recognition) -> RgbImage {
         });
         *px = tiny_skia::ColorU8::from_rgba(c[0], c[1], c[2], 255).premultiply();
     }
-    stroke_closed(&mut pixmap, &recognition.contour, Color::from_rgba8(0, 220, 0, 255), 1.5);
-    stroke_closed(&mut pixmap, &recognition.polygon, Color::from_rgba8(255, 0, 255, 255), 2.5);
+    stroke_closed(
+        &mut pixmap,
+        &recognition.contour,
+        Color::from_rgba8(0, 220, 0, 255),
+        1.5,
+    );
+    stroke_closed(
+        &mut pixmap,
+        &recognition.polygon,
+        Color::from_rgba8(255, 0, 255, 255),
+        2.5,
+    );
     for landmark in &recognition.landmarks {
         dot(&mut pixmap, landmark.x, landmark.y, 7.0, Color::WHITE);
-        dot(&mut pixmap, landmark.x, landmark.y, 5.0, Color::from_rgba8(255, 0, 255, 255));
+        dot(
+            &mut pixmap,
+            landmark.x,
+            landmark.y,
+            5.0,
+            Color::from_rgba8(255, 0, 255, 255),
+        );
     }
     let mut out = RgbImage::from_fn(w, h, |x, y| {
         let p = pixmap.pixel(x, y).expect("inside").demultiply();
@@ -53,14 +69,23 @@ pub fn draw(image: &RgbImage, recognition: &Recognition) -> RgbImage {
 fn stroke_closed(pixmap: &mut Pixmap, points: &[[f64; 2]], colour: Color, width: f32) {
     let mut builder = PathBuilder::new();
     for (k, p) in points.iter().enumerate() {
-        if k == 0 { builder.move_to(p[0] as f32, p[1] as f32) } else { builder.line_to(p[0] as f32, p[1] as f32) }
+        if k == 0 {
+            builder.move_to(p[0] as f32, p[1] as f32)
+        } else {
+            builder.line_to(p[0] as f32, p[1] as f32)
+        }
     }
     builder.close();
     if let Some(path) = builder.finish() {
         let mut paint = Paint::default();
         paint.set_color(colour);
         paint.anti_alias = true;
-        let stroke = Stroke { width, line_cap: LineCap::Round, line_join: LineJoin::Round, ..Stroke::default() };
+        let stroke = Stroke {
+            width,
+            line_cap: LineCap::Round,
+            line_join: LineJoin::Round,
+            ..Stroke::default()
+        };
         pixmap.stroke_path(&path, &paint, &stroke, Transform::identity(), None);
     }
 }
@@ -70,7 +95,13 @@ fn dot(pixmap: &mut Pixmap, x: f64, y: f64, radius: f32, colour: Color) {
         let mut paint = Paint::default();
         paint.set_color(colour);
         paint.anti_alias = true;
-        pixmap.fill_path(&path, &paint, tiny_skia::FillRule::Winding, Transform::identity(), None);
+        pixmap.fill_path(
+            &path,
+            &paint,
+            tiny_skia::FillRule::Winding,
+            Transform::identity(),
+            None,
+        );
     }
 }
 
@@ -85,7 +116,9 @@ fn label(image: &mut RgbImage, x: f64, y: f64, text: &str) {
     };
     for (colour, reach) in [([20, 20, 20], 1i64), ([255, 255, 255], 0)] {
         for (k, ch) in text.chars().enumerate() {
-            let Some(glyph) = font8x8::BASIC_FONTS.get(ch) else { continue };
+            let Some(glyph) = font8x8::BASIC_FONTS.get(ch) else {
+                continue;
+            };
             for (row, bits) in glyph.iter().enumerate() {
                 for col in 0..8 {
                     if bits >> col & 1 == 1 {

@@ -5,7 +5,9 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use garment::Category;
 use recognizer::segmentation::learn_table_background;
-use recognizer::{CategoryChoice, CategoryScore, Flag, Landmark, Model, Recognition, Recognizer, StageTimings};
+use recognizer::{
+    CategoryChoice, CategoryScore, Flag, Landmark, Model, Recognition, Recognizer, StageTimings,
+};
 use serde::Serialize;
 
 use crate::files;
@@ -66,7 +68,8 @@ pub fn parse_choice(text: &str) -> Result<CategoryChoice> {
 
 /// Reads and validates a model file.
 pub fn load_model(path: &Path) -> Result<Model> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("reading model {}", path.display()))?;
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("reading model {}", path.display()))?;
     Model::from_json(&text).with_context(|| format!("model {}", path.display()))
 }
 
@@ -97,9 +100,16 @@ pub fn run(args: &Args) -> Result<()> {
     if let Some(path) = &args.mask {
         let m = &recognition.mask;
         let gray = image::GrayImage::from_fn(m.width as u32, m.height as u32, |x, y| {
-            image::Luma([if m.mask[y as usize * m.width + x as usize] { 255 } else { 0 }])
+            image::Luma([if m.mask[y as usize * m.width + x as usize] {
+                255
+            } else {
+                0
+            }])
         });
-        files::write_atomic(path, &files::png_bytes(&image::DynamicImage::ImageLuma8(gray))?)?;
+        files::write_atomic(
+            path,
+            &files::png_bytes(&image::DynamicImage::ImageLuma8(gray))?,
+        )?;
     }
     let text = serde_json::to_string(&Output::from(&recognition))?;
     #[allow(clippy::print_stdout)]

@@ -14,7 +14,9 @@ use sim::template::ShapeRanges;
 
 fn stages(c: &mut Criterion) {
     let category = Category::LongSleeved;
-    let image = FlatScene::sample(category, 3, &ShapeRanges::default()).render().image;
+    let image = FlatScene::sample(category, 3, &ShapeRanges::default())
+        .render()
+        .image;
     let model = Model::default();
     let params = model.segmentation;
     let mask = segment_garment(&image, None, &params).expect("segments");
@@ -30,15 +32,24 @@ fn stages(c: &mut Criterion) {
         .map(|&i| contour[i])
         .collect();
     let distributions = &model.garment(category).angles;
-    let vertices: Vec<_> = vertex_classes(category).iter().map(|&k| distributions[k]).collect();
+    let vertices: Vec<_> = vertex_classes(category)
+        .iter()
+        .map(|&k| distributions[k])
+        .collect();
     let angles = inner_angles(&polygon);
     let recognizer = Recognizer::new(model.clone()).expect("valid");
 
     let mut group = c.benchmark_group("long_sleeved_1280x1024");
     group.sample_size(30);
-    group.bench_function("segmentation", |b| b.iter(|| segment_garment(&image, None, &params)));
-    group.bench_function("contour", |b| b.iter(|| trace_outer_contour(&mask.mask, mask.width, mask.height)));
-    group.bench_function("simplification", |b| b.iter(|| approximate_closed_curve(&contour, &[n])));
+    group.bench_function("segmentation", |b| {
+        b.iter(|| segment_garment(&image, None, &params))
+    });
+    group.bench_function("contour", |b| {
+        b.iter(|| trace_outer_contour(&mask.mask, mask.width, mask.height))
+    });
+    group.bench_function("simplification", |b| {
+        b.iter(|| approximate_closed_curve(&contour, &[n]))
+    });
     group.bench_function("matching", |b| {
         b.iter(|| {
             match_model(&angles, &vertices, |points| {
@@ -47,8 +58,12 @@ fn stages(c: &mut Criterion) {
             })
         })
     });
-    group.bench_function("recognize_known_category", |b| b.iter(|| recognizer.recognize(&image, CategoryChoice::Known(category))));
-    group.bench_function("recognize_auto", |b| b.iter(|| recognizer.recognize(&image, CategoryChoice::Auto)));
+    group.bench_function("recognize_known_category", |b| {
+        b.iter(|| recognizer.recognize(&image, CategoryChoice::Known(category)))
+    });
+    group.bench_function("recognize_auto", |b| {
+        b.iter(|| recognizer.recognize(&image, CategoryChoice::Auto))
+    });
     group.finish();
 }
 

@@ -27,7 +27,9 @@ pub const BACKGROUND_FRACTION: f64 = 0.20;
 pub enum BackgroundError {
     #[error("background colour model: {0}")]
     Gmm(#[from] GmmError),
-    #[error("the background model's thresholds are not ordered: ln P_F = {log_p_f} must not exceed ln P_B = {log_p_b}")]
+    #[error(
+        "the background model's thresholds are not ordered: ln P_F = {log_p_f} must not exceed ln P_B = {log_p_b}"
+    )]
     Thresholds { log_p_f: f64, log_p_b: f64 },
     #[error("the image is {width}×{height} px: too small for a border strip")]
     TooSmall { width: usize, height: usize },
@@ -86,15 +88,29 @@ impl Trimap {
     /// Cost: O(W·H) (separable passes).
     pub fn with_eroded_foreground(&self, radius: usize) -> Trimap {
         let (w, h) = (self.width, self.height);
-        let mask: Vec<bool> = self.labels.iter().map(|l| *l == TrimapLabel::Foreground).collect();
+        let mask: Vec<bool> = self
+            .labels
+            .iter()
+            .map(|l| *l == TrimapLabel::Foreground)
+            .collect();
         let kept = erode_square(&mask, w, h, radius);
         let labels = self
             .labels
             .iter()
             .zip(mask.iter().zip(&kept))
-            .map(|(&l, (&was, &keep))| if was && !keep { TrimapLabel::Unknown } else { l })
+            .map(|(&l, (&was, &keep))| {
+                if was && !keep {
+                    TrimapLabel::Unknown
+                } else {
+                    l
+                }
+            })
             .collect();
-        Trimap { width: w, height: h, labels }
+        Trimap {
+            width: w,
+            height: h,
+            labels,
+        }
     }
 }
 
@@ -132,7 +148,10 @@ impl BackgroundModel {
     }
 
     /// Learns from every pixel of an image of the empty table.
-    pub fn learn_from_table(table: &ColorImage, components: usize) -> Result<Self, BackgroundError> {
+    pub fn learn_from_table(
+        table: &ColorImage,
+        components: usize,
+    ) -> Result<Self, BackgroundError> {
         Self::learn(table.pixels(), components)
     }
 
@@ -233,7 +252,11 @@ mod tests {
     fn noisy_table(rng: &mut ChaCha8Rng, n: usize) -> Vec<Rgb> {
         (0..n)
             .map(|i| {
-                let tone = if i % 3 == 0 { [0.55, 0.35, 0.2] } else { [0.7, 0.5, 0.3] };
+                let tone = if i % 3 == 0 {
+                    [0.55, 0.35, 0.2]
+                } else {
+                    [0.7, 0.5, 0.3]
+                };
                 std::array::from_fn(|c| tone[c] + rng.random_range(-0.05..0.05))
             })
             .collect()
@@ -276,11 +299,19 @@ mod tests {
         for y in 0..5i64 {
             for x in 0..7i64 {
                 let own = original.labels()[(y * 7 + x) as usize];
-                let agree = (-1..=1).all(|dy| (-1..=1).all(|dx| {
-                    let (nx, ny) = (x + dx, y + dy);
-                    !(0..7).contains(&nx) || !(0..5).contains(&ny) || original.labels()[(ny * 7 + nx) as usize] == own
-                }));
-                let expected = if agree || own == B { own } else { TrimapLabel::Unknown };
+                let agree = (-1..=1).all(|dy| {
+                    (-1..=1).all(|dx| {
+                        let (nx, ny) = (x + dx, y + dy);
+                        !(0..7).contains(&nx)
+                            || !(0..5).contains(&ny)
+                            || original.labels()[(ny * 7 + nx) as usize] == own
+                    })
+                });
+                let expected = if agree || own == B {
+                    own
+                } else {
+                    TrimapLabel::Unknown
+                };
                 assert_eq!(t.labels()[(y * 7 + x) as usize], expected, "({x}, {y})");
             }
         }
@@ -296,7 +327,11 @@ mod tests {
                 if (10..30).contains(&x) && (8..22).contains(&y) {
                     [0.1, 0.1, 0.9]
                 } else {
-                    [0.6 + 0.01 * (x % 3) as f32, 0.4, 0.2 + 0.01 * (y % 2) as f32]
+                    [
+                        0.6 + 0.01 * (x % 3) as f32,
+                        0.4,
+                        0.2 + 0.01 * (y % 2) as f32,
+                    ]
                 }
             })
             .collect();

@@ -54,7 +54,10 @@ pub fn refine_boundary(
     components: usize,
     gamma: f64,
 ) -> Result<Vec<bool>, GmmError> {
-    let (sx, sy) = (full.width() as f64 / low_width as f64, full.height() as f64 / low_height as f64);
+    let (sx, sy) = (
+        full.width() as f64 / low_width as f64,
+        full.height() as f64 / low_height as f64,
+    );
     let cell_of = |x: usize, y: usize| {
         (
             ((x as f64 / sx) as usize).min(low_width - 1),
@@ -100,7 +103,10 @@ pub fn refine_boundary(
     }
     let foreground = ColorGmm::fit_binary_tree(&fg, components)?;
     let background = ColorGmm::fit_binary_tree(&bg, components)?;
-    let beta = smoothness_beta(&image, Some(&Trimap::new(w, h, labels.clone()).expect("sizes agree")));
+    let beta = smoothness_beta(
+        &image,
+        Some(&Trimap::new(w, h, labels.clone()).expect("sizes agree")),
+    );
     // Band pixels whose colour alone decides them by a wide margin become hard labels: the cut
     // is left only the ambiguous strip (mixed edge pixels, shadows), a fraction of the band.
     for (label, &z) in labels.iter_mut().zip(image.pixels()) {
@@ -114,7 +120,14 @@ pub fn refine_boundary(
         }
     }
     let trimap = Trimap::new(w, h, labels).expect("sizes agree");
-    Ok(graph_cut(&image, &trimap, &foreground, &background, gamma, beta))
+    Ok(graph_cut(
+        &image,
+        &trimap,
+        &foreground,
+        &background,
+        gamma,
+        beta,
+    ))
 }
 
 #[cfg(test)]
@@ -129,15 +142,38 @@ mod tests {
         // The low-resolution truth: cell centres inside the polygon (scaled by 4).
         let low_mask: Vec<bool> = (0..160 * 128)
             .map(|i| {
-                let (x, y) = ((i % 160) as f64 * 4.0 + 2.0, (i / 160) as f64 * 4.0 + 2.0);
+                let (x, y) = (
+                    f64::from(i % 160) * 4.0 + 2.0,
+                    f64::from(i / 160) * 4.0 + 2.0,
+                );
                 crate::test_scene::inside(&scene.polygon, [x, y])
             })
             .collect();
-        let region = PixelBox { x0: 0, y0: 0, x1: 640, y1: 512 };
-        let refined = refine_boundary(&scene.image, &low_mask, low.width(), low.height(), region, 1, 3, 50.0).unwrap();
-        let upsampled: Vec<bool> = (0..640 * 512).map(|i| low_mask[(i / 640 / 4) * 160 + (i % 640) / 4]).collect();
+        let region = PixelBox {
+            x0: 0,
+            y0: 0,
+            x1: 640,
+            y1: 512,
+        };
+        let refined = refine_boundary(
+            &scene.image,
+            &low_mask,
+            low.width(),
+            low.height(),
+            region,
+            1,
+            3,
+            50.0,
+        )
+        .unwrap();
+        let upsampled: Vec<bool> = (0..640 * 512)
+            .map(|i| low_mask[(i / 640 / 4) * 160 + (i % 640) / 4])
+            .collect();
         let errors = |m: &[bool]| m.iter().zip(&scene.mask).filter(|(a, b)| a != b).count();
         let (before, after) = (errors(&upsampled), errors(&refined));
-        assert!(after * 4 < before, "refined {after} wrong pixels vs upsampled {before}");
+        assert!(
+            after * 4 < before,
+            "refined {after} wrong pixels vs upsampled {before}"
+        );
     }
 }

@@ -55,7 +55,7 @@ pub struct Gaussian {
 impl Gaussian {
     /// `None` unless the weight is positive and the covariance symmetric positive definite.
     pub fn new(weight: f64, mean: Vector3<f64>, covariance: Matrix3<f64>) -> Option<Self> {
-        if !(weight > 0.0 && weight.is_finite()) || !mean.iter().all(|v| v.is_finite()) {
+        if !(weight > 0.0 && weight.is_finite() && mean.iter().all(|v| v.is_finite())) {
             return None;
         }
         if (covariance - covariance.transpose()).abs().max() > 1e-9 {
@@ -106,7 +106,8 @@ impl Gaussian {
     fn weighted_log_density(&self, z: Rgb) -> f32 {
         let f = &self.fast;
         let (x, y, w) = (z[0] - f[0], z[1] - f[1], z[2] - f[2]);
-        let quadratic = x * (f[3] * x + f[4] * y + f[5] * w) + y * (f[6] * y + f[7] * w) + f[8] * w * w;
+        let quadratic =
+            x * (f[3] * x + f[4] * y + f[5] * w) + y * (f[6] * y + f[7] * w) + f[8] * w * w;
         f[9] - 0.5 * quadratic
     }
 }
@@ -171,7 +172,10 @@ impl ColorGmm {
             *t = c.weighted_log_density(z);
             best = best.max(*t);
         }
-        let sum: f32 = terms[..self.components.len()].iter().map(|&l| (l - best).exp()).sum();
+        let sum: f32 = terms[..self.components.len()]
+            .iter()
+            .map(|&l| (l - best).exp())
+            .sum();
         f64::from(best + sum.ln())
     }
 }
@@ -244,9 +248,8 @@ fn binary_tree_clusters(samples: &[Rgb], k: usize) -> Result<Vec<ClusterStats>, 
             if *label as usize != split {
                 continue;
             }
-            let projection = axis.x * f64::from(z[0])
-                + axis.y * f64::from(z[1])
-                + axis.z * f64::from(z[2]);
+            let projection =
+                axis.x * f64::from(z[0]) + axis.y * f64::from(z[1]) + axis.z * f64::from(z[2]);
             if projection > threshold {
                 *label = new_label;
                 moved.add(z);
@@ -314,7 +317,9 @@ impl From<ColorGmm> for GmmFile {
                 .map(|c| GaussianFile {
                     weight: c.weight,
                     mean: [c.mean.x, c.mean.y, c.mean.z],
-                    covariance: std::array::from_fn(|r| std::array::from_fn(|k| c.covariance[(r, k)])),
+                    covariance: std::array::from_fn(|r| {
+                        std::array::from_fn(|k| c.covariance[(r, k)])
+                    }),
                 })
                 .collect(),
         }
@@ -370,7 +375,11 @@ mod tests {
                     da.total_cmp(&db)
                 })
                 .unwrap();
-            assert!((c.mean() - Vector3::from(mean)).norm() < 0.005, "{:?}", c.mean());
+            assert!(
+                (c.mean() - Vector3::from(mean)).norm() < 0.005,
+                "{:?}",
+                c.mean()
+            );
             assert!((c.weight() - n as f64 / 10_000.0).abs() < 0.005);
             for d in 0..3 {
                 let var = sigma[d] * sigma[d] + COVARIANCE_FLOOR;
@@ -421,7 +430,12 @@ mod tests {
     fn log_density_matches_eq1_by_direct_sum() {
         let mut rng = ChaCha8Rng::seed_from_u64(3);
         let mut samples = sample_gaussian(&mut rng, [0.3, 0.3, 0.3], [0.1, 0.05, 0.08], 400);
-        samples.extend(sample_gaussian(&mut rng, [0.7, 0.2, 0.6], [0.05, 0.1, 0.05], 400));
+        samples.extend(sample_gaussian(
+            &mut rng,
+            [0.7, 0.2, 0.6],
+            [0.05, 0.1, 0.05],
+            400,
+        ));
         let gmm = ColorGmm::fit_binary_tree(&samples, 2).unwrap();
         for z in [[0.3f32, 0.3, 0.3], [0.5, 0.25, 0.45], [0.0, 1.0, 0.0]] {
             let v = Vector3::new(f64::from(z[0]), f64::from(z[1]), f64::from(z[2]));
@@ -437,7 +451,10 @@ mod tests {
                 })
                 .sum();
             let ours = gmm.log_density(z);
-            assert!((ours - direct.ln()).abs() < 1e-5 * ours.abs().max(1.0), "{ours} {direct}");
+            assert!(
+                (ours - direct.ln()).abs() < 1e-5 * ours.abs().max(1.0),
+                "{ours} {direct}"
+            );
         }
     }
 

@@ -39,7 +39,11 @@ impl RgbSource for RgbImage {
     #[inline]
     fn rgb(&self, x: usize, y: usize) -> Rgb {
         let p = self.get_pixel(x as u32, y as u32);
-        [f32::from(p[0]) * INV_255, f32::from(p[1]) * INV_255, f32::from(p[2]) * INV_255]
+        [
+            f32::from(p[0]) * INV_255,
+            f32::from(p[1]) * INV_255,
+            f32::from(p[2]) * INV_255,
+        ]
     }
 
     fn read_row(&self, x0: usize, y: usize, out: &mut [Rgb]) {
@@ -47,7 +51,11 @@ impl RgbSource for RgbImage {
         let start = 3 * (y * w + x0);
         let bytes = &self.as_raw()[start..start + 3 * out.len()];
         for (o, p) in out.iter_mut().zip(bytes.chunks_exact(3)) {
-            *o = [f32::from(p[0]) * INV_255, f32::from(p[1]) * INV_255, f32::from(p[2]) * INV_255];
+            *o = [
+                f32::from(p[0]) * INV_255,
+                f32::from(p[1]) * INV_255,
+                f32::from(p[2]) * INV_255,
+            ];
         }
     }
 }
@@ -105,7 +113,11 @@ pub fn area_downsample(source: &impl RgbSource, width: usize, height: usize) -> 
             }
         }
     }
-    ColorImage { width, height, pixels }
+    ColorImage {
+        width,
+        height,
+        pixels,
+    }
 }
 
 /// A colour image in [0, 1]^3, row-major.
@@ -127,12 +139,22 @@ impl ColorImage {
     }
 
     /// The colours of `width`×`height` pixels of a source, from its pixel (`x0`, `y0`).
-    pub fn from_region(source: &impl RgbSource, x0: usize, y0: usize, width: usize, height: usize) -> Self {
+    pub fn from_region(
+        source: &impl RgbSource,
+        x0: usize,
+        y0: usize,
+        width: usize,
+        height: usize,
+    ) -> Self {
         let mut pixels = vec![[0f32; 3]; width * height];
         for (k, row) in pixels.chunks_exact_mut(width.max(1)).enumerate() {
             source.read_row(x0, y0 + k, row);
         }
-        Self { width, height, pixels }
+        Self {
+            width,
+            height,
+            pixels,
+        }
     }
 
     pub fn width(&self) -> usize {
@@ -174,7 +196,11 @@ fn block_mean(source: &impl RgbSource, kx: usize, ky: usize) -> ColorImage {
             *c *= scale;
         }
     }
-    ColorImage { width, height, pixels }
+    ColorImage {
+        width,
+        height,
+        pixels,
+    }
 }
 
 /// For each of `to` output samples, the input samples it covers and their normalised weights.

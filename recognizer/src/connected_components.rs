@@ -63,7 +63,10 @@ fn join_runs(runs: &[Run], row_start: &[usize], diagonal: bool) -> Vec<usize> {
     let mut parent: Vec<usize> = (0..runs.len()).collect();
     let reach = usize::from(diagonal);
     for y in 1..row_start.len() - 1 {
-        let (above, here) = (row_start[y - 1]..row_start[y], row_start[y]..row_start[y + 1]);
+        let (above, here) = (
+            row_start[y - 1]..row_start[y],
+            row_start[y]..row_start[y + 1],
+        );
         let mut a = above.start;
         for b in here {
             let r = runs[b];
@@ -97,7 +100,12 @@ impl Components {
         assert_eq!(mask.len(), width * height);
         let (runs, row_start) = runs(mask, width, height, true);
         let roots = join_runs(&runs, &row_start, true);
-        Self { runs, roots, width, height }
+        Self {
+            runs,
+            roots,
+            width,
+            height,
+        }
     }
 
     /// Pixel count of every component, indexed by root run.
@@ -162,7 +170,13 @@ mod tests {
 
     fn parse(rows: &[&str]) -> (Vec<bool>, usize, usize) {
         let w = rows[0].len();
-        (rows.iter().flat_map(|r| r.chars().map(|c| c == '#')).collect(), w, rows.len())
+        (
+            rows.iter()
+                .flat_map(|r| r.chars().map(|c| c == '#'))
+                .collect(),
+            w,
+            rows.len(),
+        )
     }
 
     /// Breadth-first flood fill over pixels equal to `value`, 8- or 4-connected: the oracle.

@@ -86,7 +86,10 @@ fn intersect(a: Line, b: Line) -> Option<Point> {
     }
     let d = [b.point[0] - a.point[0], b.point[1] - a.point[1]];
     let t = (d[0] * b.direction[1] - d[1] * b.direction[0]) / cross;
-    Some([a.point[0] + t * a.direction[0], a.point[1] + t * a.direction[1]])
+    Some([
+        a.point[0] + t * a.direction[0],
+        a.point[1] + t * a.direction[1],
+    ])
 }
 
 /// The refined position of the polygon vertex `polygon[k]` (contour indices, clockwise).
@@ -114,22 +117,44 @@ pub fn refine_landmark(contour: &[Point], polygon: &[usize], k: usize) -> Point 
         last = next;
     }
     let (before, after) = ((first + n - 1) % n, (last + 1) % n);
-    refine_corner(contour, polygon[before], polygon[first], polygon[k], polygon[last], polygon[after])
+    refine_corner(
+        contour,
+        polygon[before],
+        polygon[first],
+        polygon[k],
+        polygon[last],
+        polygon[after],
+    )
 }
 
 /// The corner at contour index `vertex` whose sides run from `previous` to `first` and from
 /// `last` to `next`.
-fn refine_corner(contour: &[Point], previous: usize, first: usize, vertex: usize, last: usize, next: usize) -> Point {
+fn refine_corner(
+    contour: &[Point],
+    previous: usize,
+    first: usize,
+    vertex: usize,
+    last: usize,
+    next: usize,
+) -> Point {
     let at = contour[vertex];
-    let (Some(before), Some(after)) = (fit_edge(contour, previous, first), fit_edge(contour, last, next)) else {
+    let (Some(before), Some(after)) = (
+        fit_edge(contour, previous, first),
+        fit_edge(contour, last, next),
+    ) else {
         return at;
     };
     let Some(corner) = intersect(before, after) else {
         return at;
     };
     let length = |a: Point, b: Point| (a[0] - b[0]).hypot(a[1] - b[1]);
-    let shorter = length(contour[previous], contour[first]).min(length(contour[last], contour[next]));
-    if length(corner, at) <= MAX_MOVE_FRACTION * shorter { corner } else { at }
+    let shorter =
+        length(contour[previous], contour[first]).min(length(contour[last], contour[next]));
+    if length(corner, at) <= MAX_MOVE_FRACTION * shorter {
+        corner
+    } else {
+        at
+    }
 }
 
 #[cfg(test)]
@@ -144,7 +169,10 @@ mod tests {
             let steps = (b[0] - a[0]).abs().max((b[1] - a[1]).abs()).ceil() as usize;
             for s in 0..steps {
                 let t = s as f64 / steps as f64;
-                out.push([(a[0] + t * (b[0] - a[0])).round(), (a[1] + t * (b[1] - a[1])).round()]);
+                out.push([
+                    (a[0] + t * (b[0] - a[0])).round(),
+                    (a[1] + t * (b[1] - a[1])).round(),
+                ]);
             }
         }
         out
@@ -155,13 +183,24 @@ mod tests {
         use crate::moore_tracing::trace_outer_contour;
         // A garment (pixel centres inside the polygon) with a narrow notch from below whose
         // apex is (100, 60); the segmentation has closed the notch's last 12 px.
-        let outline: [Point; 7] = [[20.0, 20.0], [180.0, 20.0], [180.0, 180.0], [112.0, 180.0], [100.0, 60.0], [88.0, 180.0], [20.0, 180.0]];
+        let outline: [Point; 7] = [
+            [20.0, 20.0],
+            [180.0, 20.0],
+            [180.0, 180.0],
+            [112.0, 180.0],
+            [100.0, 60.0],
+            [88.0, 180.0],
+            [20.0, 180.0],
+        ];
         let apex = outline[4];
         let (w, h) = (200, 200);
         let mask: Vec<bool> = (0..w * h)
             .map(|i| {
                 let p = [(i % w) as f64 + 0.5, (i / w) as f64 + 0.5];
-                crate::test_scene::inside(&outline, p) || (p[1] < apex[1] + 12.0 && p[1] > apex[1] - 1.0 && (p[0] - apex[0]).abs() < 3.0)
+                crate::test_scene::inside(&outline, p)
+                    || (p[1] < apex[1] + 12.0
+                        && p[1] > apex[1] - 1.0
+                        && (p[0] - apex[0]).abs() < 3.0)
             })
             .collect();
         let contour: Vec<Point> = trace_outer_contour(&mask, w, h)
@@ -178,20 +217,37 @@ mod tests {
                 .unwrap()
         };
         // The approximation's vertex sits on the closed-up tip, its neighbours down the sides.
-        let mut polygon = vec![nearest([0.0, 0.0]), nearest([112.0, 180.0]), nearest([100.0, 72.0]), nearest([88.0, 180.0])];
+        let mut polygon = vec![
+            nearest([0.0, 0.0]),
+            nearest([112.0, 180.0]),
+            nearest([100.0, 72.0]),
+            nearest([88.0, 180.0]),
+        ];
         polygon.sort_unstable();
-        let k = polygon.iter().position(|&i| i == nearest([100.0, 72.0])).unwrap();
+        let k = polygon
+            .iter()
+            .position(|&i| i == nearest([100.0, 72.0]))
+            .unwrap();
         let vertex = contour[polygon[k]];
         assert!((vertex[0] - apex[0]).hypot(vertex[1] - apex[1]) > 10.0);
         let refined = refine_landmark(&contour, &polygon, k);
-        assert!((refined[0] - apex[0]).hypot(refined[1] - apex[1]) < 1.5, "apex {apex:?}, refined {refined:?}");
+        assert!(
+            (refined[0] - apex[0]).hypot(refined[1] - apex[1]) < 1.5,
+            "apex {apex:?}, refined {refined:?}"
+        );
     }
 
     #[test]
     fn a_straight_run_is_left_alone() {
         let contour = raster(&[[0.0, 0.0], [100.0, 0.0], [100.0, 50.0], [0.0, 50.0]]);
         let find = |q: Point| contour.iter().position(|p| *p == q).unwrap();
-        let polygon = vec![find([0.0, 0.0]), find([50.0, 0.0]), find([100.0, 0.0]), find([100.0, 50.0]), find([0.0, 50.0])];
+        let polygon = vec![
+            find([0.0, 0.0]),
+            find([50.0, 0.0]),
+            find([100.0, 0.0]),
+            find([100.0, 50.0]),
+            find([0.0, 50.0]),
+        ];
         assert_eq!(refine_landmark(&contour, &polygon, 1), [50.0, 0.0]);
         // A true corner stays within a pixel of itself.
         let corner = refine_landmark(&contour, &polygon, 2);

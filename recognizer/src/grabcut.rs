@@ -47,7 +47,9 @@ impl Default for GrabCutParams {
 /// Why GrabCut could not run: the failure mode of an automatic trimap.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SegmentationError {
-    #[error("the trimap has no foreground pixel: nothing in the image is unlike the background (an empty table?)")]
+    #[error(
+        "the trimap has no foreground pixel: nothing in the image is unlike the background (an empty table?)"
+    )]
     NoForeground,
     #[error("the trimap has no background pixel: the background model does not match this image")]
     NoBackground,
@@ -113,7 +115,11 @@ pub fn smoothness_beta(image: &ColorImage, trimap: Option<&Trimap>) -> f64 {
         }
         sum += f64::from(row_sum);
     }
-    if sum > 0.0 { count as f64 / (2.0 * sum) } else { 0.0 }
+    if sum > 0.0 {
+        count as f64 / (2.0 * sum)
+    } else {
+        0.0
+    }
 }
 
 /// The cut graph over the unknown pixels of a trimap: topology and smoothness weights.
@@ -171,7 +177,13 @@ impl CutGraph {
     }
 
     /// One minimum cut with the given colour models; writes the unknown pixels' labels.
-    fn cut(&mut self, image: &ColorImage, foreground: &ColorGmm, background: &ColorGmm, mask: &mut [bool]) {
+    fn cut(
+        &mut self,
+        image: &ColorImage,
+        foreground: &ColorGmm,
+        background: &ColorGmm,
+        mask: &mut [bool],
+    ) {
         self.graph.reset();
         for (n, &p) in self.pixels.iter().enumerate() {
             let z = image.pixels()[p];
@@ -204,15 +216,22 @@ pub fn grabcut(
     }
     let beta = smoothness_beta(image, None);
     let mut graph = CutGraph::new(image, trimap, params.gamma, beta);
-    let mut mask: Vec<bool> = labels.iter().map(|l| *l == TrimapLabel::Foreground).collect();
+    let mut mask: Vec<bool> = labels
+        .iter()
+        .map(|l| *l == TrimapLabel::Foreground)
+        .collect();
     let mut models = None;
     // The first background model also takes the unknown pixels away from the hard foreground:
     // by Eq. 3, 17 % of the table is unknown, and leaving it out leaves whole planks of a table
     // to neither model. Unknown pixels next to the foreground (the garment's edge) stay out.
-    let not_foreground: Vec<bool> = labels.iter().map(|l| *l != TrimapLabel::Foreground).collect();
+    let not_foreground: Vec<bool> = labels
+        .iter()
+        .map(|l| *l != TrimapLabel::Foreground)
+        .collect();
     let far_from_foreground = erode_square(&not_foreground, image.width(), image.height(), 2);
     for iteration in 0..params.iterations.max(1) {
-        let counted = |i: usize| iteration > 0 || labels[i] != TrimapLabel::Unknown || far_from_foreground[i];
+        let counted =
+            |i: usize| iteration > 0 || labels[i] != TrimapLabel::Unknown || far_from_foreground[i];
         let (foreground, background) = fit_models(image, &mask, counted, params.components)?;
         graph.cut(image, &foreground, &background, &mut mask);
         models = Some((foreground, background));

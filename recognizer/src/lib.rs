@@ -12,11 +12,14 @@ pub mod moore_tracing;
 pub mod morphology;
 pub mod polygon_approximation;
 pub mod polygonal_model;
+pub mod recognition;
 pub mod segmentation;
 #[cfg(test)]
 mod test_scene;
-pub mod recognition;
 
 pub use garment::Category;
 pub use model::{MODEL_VERSION, Model, ModelError};
-pub use recognition::{CategoryChoice, CategoryScore, Flag, Landmark, Recognition, RecognizeError, Recognizer, StageTimings};
+pub use recognition::{
+    CategoryChoice, CategoryScore, Flag, Landmark, Recognition, RecognizeError, Recognizer,
+    StageTimings,
+};

@@ -417,7 +417,10 @@ impl Graph {
                 if residual > 0.0 {
                     self.set_active(j);
                 }
-                if j_parent != TERMINAL && j_parent != ORPHAN && self.arcs[j_parent as usize].head == i {
+                if j_parent != TERMINAL
+                    && j_parent != ORPHAN
+                    && self.arcs[j_parent as usize].head == i
+                {
                     self.set_orphan_rear(j);
                 }
             }
@@ -452,14 +455,22 @@ mod tests {
                 for j in i + 1..n {
                     if rng.random_bool(edge_probability) {
                         let c = |rng: &mut ChaCha8Rng| {
-                            if rng.random_bool(0.2) { 0.0 } else { f64::from(rng.random_range(1..10u8)) }
+                            if rng.random_bool(0.2) {
+                                0.0
+                            } else {
+                                f64::from(rng.random_range(1..10u8))
+                            }
                         };
                         edges.push((i, j, c(rng), c(rng)));
                     }
                 }
             }
             let t = |rng: &mut ChaCha8Rng| {
-                if rng.random_bool(0.4) { 0.0 } else { f64::from(rng.random_range(1..20u8)) }
+                if rng.random_bool(0.4) {
+                    0.0
+                } else {
+                    f64::from(rng.random_range(1..20u8))
+                }
             };
             Self {
                 n,
@@ -486,8 +497,12 @@ mod tests {
             let n = w * h;
             Self {
                 n,
-                source: (0..n).map(|_| f64::from(rng.random_range(0..12u8))).collect(),
-                sink: (0..n).map(|_| f64::from(rng.random_range(0..12u8))).collect(),
+                source: (0..n)
+                    .map(|_| f64::from(rng.random_range(0..12u8)))
+                    .collect(),
+                sink: (0..n)
+                    .map(|_| f64::from(rng.random_range(0..12u8)))
+                    .collect(),
                 edges,
             }
         }
@@ -507,7 +522,11 @@ mod tests {
         fn cut_cost(&self, source_side: &[bool]) -> f64 {
             let mut cost = 0.0;
             for i in 0..self.n {
-                cost += if source_side[i] { self.sink[i] } else { self.source[i] };
+                cost += if source_side[i] {
+                    self.sink[i]
+                } else {
+                    self.source[i]
+                };
             }
             for &(i, j, c, r) in &self.edges {
                 if source_side[i] && !source_side[j] {
@@ -583,8 +602,14 @@ mod tests {
             let net = Network::random(&mut rng, n, 0.5);
             let (flow, side) = net.solve_bk();
             let best = net.brute_force_min_cut();
-            assert!((flow - best).abs() < 1e-9, "trial {trial}: flow {flow} vs min cut {best}");
-            assert!((net.cut_cost(&side) - best).abs() < 1e-9, "trial {trial}: the labelling is not a minimum cut");
+            assert!(
+                (flow - best).abs() < 1e-9,
+                "trial {trial}: flow {flow} vs min cut {best}"
+            );
+            assert!(
+                (net.cut_cost(&side) - best).abs() < 1e-9,
+                "trial {trial}: the labelling is not a minimum cut"
+            );
         }
     }
 

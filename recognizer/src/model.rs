@@ -160,24 +160,48 @@ impl Model {
         };
         let s = &self.segmentation;
         if s.width_px < 8 || s.height_px < 8 {
-            return invalid("segmentation.width_px/height_px", format!("must be at least 8, got {}×{}", s.width_px, s.height_px));
+            return invalid(
+                "segmentation.width_px/height_px",
+                format!("must be at least 8, got {}×{}", s.width_px, s.height_px),
+            );
         }
         if !(1..=8).contains(&s.grabcut.components) || !(1..=8).contains(&s.background_components) {
-            return invalid("segmentation.grabcut.components/background_components", "must be 1 to 8".into());
+            return invalid(
+                "segmentation.grabcut.components/background_components",
+                "must be 1 to 8".into(),
+            );
         }
         if s.grabcut.iterations == 0 || s.grabcut.iterations > 100 {
-            return invalid("segmentation.grabcut.iterations", format!("must be 1 to 100, got {}", s.grabcut.iterations));
+            return invalid(
+                "segmentation.grabcut.iterations",
+                format!("must be 1 to 100, got {}", s.grabcut.iterations),
+            );
         }
         if !(s.grabcut.gamma >= 0.0 && s.grabcut.gamma.is_finite()) {
-            return invalid("segmentation.grabcut.gamma", format!("must be finite and non-negative, got {}", s.grabcut.gamma));
+            return invalid(
+                "segmentation.grabcut.gamma",
+                format!("must be finite and non-negative, got {}", s.grabcut.gamma),
+            );
         }
         if !(self.min_polygon_edge_px >= 0.0 && self.min_polygon_edge_px.is_finite()) {
-            return invalid("min_polygon_edge_px", format!("must be finite and non-negative, got {}", self.min_polygon_edge_px));
+            return invalid(
+                "min_polygon_edge_px",
+                format!(
+                    "must be finite and non-negative, got {}",
+                    self.min_polygon_edge_px
+                ),
+            );
         }
         for (field, v) in [
-            ("segmentation.border_strip_fraction", s.border_strip_fraction),
+            (
+                "segmentation.border_strip_fraction",
+                s.border_strip_fraction,
+            ),
             ("segmentation.min_garment_fraction", s.min_garment_fraction),
-            ("segmentation.second_garment_fraction", s.second_garment_fraction),
+            (
+                "segmentation.second_garment_fraction",
+                s.second_garment_fraction,
+            ),
         ] {
             if !(v > 0.0 && v < 1.0) {
                 return invalid(field, format!("must be in (0, 1), got {v}"));
@@ -192,14 +216,21 @@ impl Model {
             if g.polygon_vertices < m || g.polygon_vertices > 200 {
                 return invalid(
                     &format!("{field}.polygon_vertices"),
-                    format!("must be between the model's {m} vertices and 200, got {}", g.polygon_vertices),
+                    format!(
+                        "must be between the model's {m} vertices and 200, got {}",
+                        g.polygon_vertices
+                    ),
                 );
             }
             let classes = class_names(c).len();
             if g.angles.len() != classes {
                 return invalid(
                     &format!("{field}.angles"),
-                    format!("needs {classes} distributions ({}), got {}", class_names(c).join(", "), g.angles.len()),
+                    format!(
+                        "needs {classes} distributions ({}), got {}",
+                        class_names(c).join(", "),
+                        g.angles.len()
+                    ),
                 );
             }
         }
@@ -221,23 +252,41 @@ mod tests {
 
     #[test]
     fn corrupt_versioned_and_invalid_files_are_rejected_with_reasons() {
-        assert!(matches!(Model::from_json("{not json"), Err(ModelError::Parse(_))));
+        assert!(matches!(
+            Model::from_json("{not json"),
+            Err(ModelError::Parse(_))
+        ));
         assert!(matches!(Model::from_json("{}"), Err(ModelError::NoVersion)));
-        let mut value: serde_json::Value = serde_json::from_str(&Model::default().to_json()).unwrap();
+        let mut value: serde_json::Value =
+            serde_json::from_str(&Model::default().to_json()).unwrap();
         value["version"] = 2.into();
         assert!(matches!(
             Model::from_json(&value.to_string()),
-            Err(ModelError::Version { found: 2, expected: 1 })
+            Err(ModelError::Version {
+                found: 2,
+                expected: 1
+            })
         ));
-        let mut value: serde_json::Value = serde_json::from_str(&Model::default().to_json()).unwrap();
+        let mut value: serde_json::Value =
+            serde_json::from_str(&Model::default().to_json()).unwrap();
         value["garments"]["towel"]["polygon_vertices"] = 3.into();
-        let err = Model::from_json(&value.to_string()).unwrap_err().to_string();
+        let err = Model::from_json(&value.to_string())
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("garments.towel.polygon_vertices"), "{err}");
-        let mut value: serde_json::Value = serde_json::from_str(&Model::default().to_json()).unwrap();
+        let mut value: serde_json::Value =
+            serde_json::from_str(&Model::default().to_json()).unwrap();
         value["garments"]["pants"]["angles"][0]["variance_rad2"] = (-1.0).into();
-        assert!(matches!(Model::from_json(&value.to_string()), Err(ModelError::Parse(_))));
-        let mut value: serde_json::Value = serde_json::from_str(&Model::default().to_json()).unwrap();
+        assert!(matches!(
+            Model::from_json(&value.to_string()),
+            Err(ModelError::Parse(_))
+        ));
+        let mut value: serde_json::Value =
+            serde_json::from_str(&Model::default().to_json()).unwrap();
         value["surprise"] = 1.into();
-        assert!(matches!(Model::from_json(&value.to_string()), Err(ModelError::Parse(_))));
+        assert!(matches!(
+            Model::from_json(&value.to_string()),
+            Err(ModelError::Parse(_))
+        ));
     }
 }

@@ -31,7 +31,9 @@ pub const MAX_EXAMINED_MAPPINGS: usize = 50_000;
 /// Why no mapping was found.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum MatchError {
-    #[error("the simplified contour has {points} points, fewer than the model's {vertices} vertices")]
+    #[error(
+        "the simplified contour has {points} points, fewer than the model's {vertices} vertices"
+    )]
     TooFewPoints { points: usize, vertices: usize },
     #[error("none of the {examined} lowest-energy mappings satisfies the model's condition")]
     NoValidMapping { examined: usize },
@@ -67,7 +69,11 @@ impl CostTables {
 
     /// The energy of a mapping given as the point of each vertex (Eq. 5).
     pub fn energy(&self, points: &[usize]) -> f64 {
-        let matched: f64 = points.iter().enumerate().map(|(m, &i)| self.vertex[i][m]).sum();
+        let matched: f64 = points
+            .iter()
+            .enumerate()
+            .map(|(m, &i)| self.vertex[i][m])
+            .sum();
         let unmatched: f64 = (0..self.segment.len())
             .filter(|i| !points.contains(i))
             .map(|i| self.segment[i])
@@ -104,7 +110,8 @@ impl Shift {
             for t in (0..n).rev() {
                 let u = t + 1;
                 if u < n {
-                    let via = prefix[u] + tables.vertex[point(u)][m + 1] + to_go[u * m_count + m + 1];
+                    let via =
+                        prefix[u] + tables.vertex[point(u)][m + 1] + to_go[u * m_count + m + 1];
                     suffix = suffix.min(via);
                 }
                 to_go[t * m_count + m] = suffix - prefix[t + 1];
@@ -215,7 +222,8 @@ pub fn match_model(
         let last = n - (m_count - 1 - m);
         for u in t + 1..=last {
             let p = (shift.start + u) % n;
-            let cost = node.cost + (shift.prefix[u] - shift.prefix[t + 1]) + tables.vertex[p][m + 1];
+            let cost =
+                node.cost + (shift.prefix[u] - shift.prefix[t + 1]) + tables.vertex[p][m + 1];
             heap.push(Partial {
                 priority: cost + shift.to_go[u * m_count + m + 1],
                 cost,
@@ -244,17 +252,28 @@ mod tests {
                     continue;
                 }
                 let mut points = vec![first];
-                points.extend((0..n - 1).filter(|k| bits >> k & 1 == 1).map(|k| (first + 1 + k) % n));
+                points.extend(
+                    (0..n - 1)
+                        .filter(|k| bits >> k & 1 == 1)
+                        .map(|k| (first + 1 + k) % n),
+                );
                 out.push(points);
             }
         }
         out
     }
 
-    fn random_problem(rng: &mut ChaCha8Rng, n: usize, m: usize) -> (Vec<f64>, Vec<AngleDistribution>) {
+    fn random_problem(
+        rng: &mut ChaCha8Rng,
+        n: usize,
+        m: usize,
+    ) -> (Vec<f64>, Vec<AngleDistribution>) {
         let angles = (0..n).map(|_| rng.random_range(0.3..6.0)).collect();
         let vertices = (0..m)
-            .map(|_| AngleDistribution::new(rng.random_range(0.5..5.5), rng.random_range(0.01..0.5)).unwrap())
+            .map(|_| {
+                AngleDistribution::new(rng.random_range(0.5..5.5), rng.random_range(0.01..0.5))
+                    .unwrap()
+            })
             .collect();
         (angles, vertices)
     }
@@ -278,7 +297,11 @@ mod tests {
                 .map(|p| tables.energy(p))
                 .fold(f64::INFINITY, f64::min);
             let ours = match_model(&angles, &vertices, |_| true).unwrap();
-            assert!((ours.energy - brute).abs() < 1e-9, "N={n} M={m}: {} vs {brute}", ours.energy);
+            assert!(
+                (ours.energy - brute).abs() < 1e-9,
+                "N={n} M={m}: {} vs {brute}",
+                ours.energy
+            );
             assert!((tables.energy(&ours.points) - ours.energy).abs() < 1e-9);
         }
     }
@@ -328,7 +351,10 @@ mod tests {
         let d = AngleDistribution::SEGMENT;
         assert_eq!(
             match_model(&[1.0, 2.0], &[d, d, d], |_| true),
-            Err(MatchError::TooFewPoints { points: 2, vertices: 3 })
+            Err(MatchError::TooFewPoints {
+                points: 2,
+                vertices: 3
+            })
         );
     }
 }

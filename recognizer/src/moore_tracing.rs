@@ -38,7 +38,11 @@ pub fn trace_outer_contour(mask: &[bool], width: usize, height: usize) -> Option
     let first = mask.iter().position(|&m| m)?;
     let start = ((first % width) as i64, (first / width) as i64);
     let is_foreground = |(x, y): (i64, i64)| {
-        x >= 0 && y >= 0 && (x as usize) < width && (y as usize) < height && mask[y as usize * width + x as usize]
+        x >= 0
+            && y >= 0
+            && (x as usize) < width
+            && (y as usize) < height
+            && mask[y as usize * width + x as usize]
     };
     // One step from pixel p entered with background neighbour in direction `back`.
     let step = |p: (i64, i64), back: usize| -> Option<((i64, i64), usize)> {
@@ -93,19 +97,31 @@ mod tests {
 
     fn parse(rows: &[&str]) -> (Vec<bool>, usize, usize) {
         let w = rows[0].len();
-        (rows.iter().flat_map(|r| r.chars().map(|c| c == '#')).collect(), w, rows.len())
+        (
+            rows.iter()
+                .flat_map(|r| r.chars().map(|c| c == '#'))
+                .collect(),
+            w,
+            rows.len(),
+        )
     }
 
     /// The independent truth: region pixels 4-adjacent to the background component that
     /// touches the outside (4-connected, through a one-pixel frame around the image).
     fn outer_boundary(mask: &[bool], w: usize, h: usize) -> BTreeSet<[u32; 2]> {
         let (pw, ph) = (w + 2, h + 2);
-        let fg = |x: usize, y: usize| x >= 1 && y >= 1 && x <= w && y <= h && mask[(y - 1) * w + x - 1];
+        let fg =
+            |x: usize, y: usize| x >= 1 && y >= 1 && x <= w && y <= h && mask[(y - 1) * w + x - 1];
         let mut outside = vec![false; pw * ph];
         let mut queue = VecDeque::from([(0usize, 0usize)]);
         outside[0] = true;
         while let Some((x, y)) = queue.pop_front() {
-            let neighbours = [(x.wrapping_sub(1), y), (x + 1, y), (x, y.wrapping_sub(1)), (x, y + 1)];
+            let neighbours = [
+                (x.wrapping_sub(1), y),
+                (x + 1, y),
+                (x, y.wrapping_sub(1)),
+                (x, y + 1),
+            ];
             for (nx, ny) in neighbours {
                 if nx < pw && ny < ph && !fg(nx, ny) && !outside[ny * pw + nx] {
                     outside[ny * pw + nx] = true;
@@ -137,9 +153,15 @@ mod tests {
         for i in 0..n {
             let (a, b) = (contour[i], contour[(i + 1) % n]);
             let (dx, dy) = (a[0].abs_diff(b[0]), a[1].abs_diff(b[1]));
-            assert!(n == 1 || (dx <= 1 && dy <= 1 && dx + dy > 0), "{a:?} → {b:?} is not an 8-step");
+            assert!(
+                n == 1 || (dx <= 1 && dy <= 1 && dx + dy > 0),
+                "{a:?} → {b:?} is not an 8-step"
+            );
         }
-        assert!(doubled_signed_area(&contour) >= 0, "not clockwise on the screen");
+        assert!(
+            doubled_signed_area(&contour) >= 0,
+            "not clockwise on the screen"
+        );
         contour
     }
 
@@ -173,7 +195,11 @@ mod tests {
         assert_eq!(check(&m, w, h).len(), 8);
         let (m, w, h) = parse(&["#...", ".#..", "..##", "..##"]);
         let c = check(&m, w, h);
-        assert_eq!(c.iter().filter(|p| **p == [1, 1]).count(), 2, "bridge pixel passed twice");
+        assert_eq!(
+            c.iter().filter(|p| **p == [1, 1]).count(),
+            2,
+            "bridge pixel passed twice"
+        );
     }
 
     #[test]

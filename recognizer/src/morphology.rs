@@ -34,7 +34,6 @@ pub fn erode_square(mask: &[bool], w: usize, h: usize, r: usize) -> Vec<bool> {
     pass(&horizontal, h, w, &|x, y| y * w + x)
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -52,10 +51,16 @@ mod tests {
             for y in 0..h as i64 {
                 for x in 0..w as i64 {
                     let r = r as i64;
-                    let expected = (-r..=r).all(|dy| (-r..=r).all(|dx| {
-                        let (nx, ny) = (x + dx, y + dy);
-                        nx < 0 || ny < 0 || nx >= w as i64 || ny >= h as i64 || mask[(ny * w as i64 + nx) as usize]
-                    }));
+                    let expected = (-r..=r).all(|dy| {
+                        (-r..=r).all(|dx| {
+                            let (nx, ny) = (x + dx, y + dy);
+                            nx < 0
+                                || ny < 0
+                                || nx >= w as i64
+                                || ny >= h as i64
+                                || mask[(ny * w as i64 + nx) as usize]
+                        })
+                    });
                     assert_eq!(eroded[(y * w as i64 + x) as usize], expected);
                 }
             }

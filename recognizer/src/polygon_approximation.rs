@@ -164,7 +164,10 @@ pub fn closed_cost(points: &[Point], indices: &[usize]) -> f64 {
 
 /// Approximations of a closed contour by each of `vertex_counts` vertices (each at least 3 and
 /// at most the contour length), indices sorted increasingly. See the module doc.
-pub fn approximate_closed_curve(points: &[Point], vertex_counts: &[usize]) -> Option<Vec<Approximation>> {
+pub fn approximate_closed_curve(
+    points: &[Point],
+    vertex_counts: &[usize],
+) -> Option<Vec<Approximation>> {
     let len = points.len();
     let max_vertices = *vertex_counts.iter().max()?;
     if vertex_counts.iter().any(|&n| n < 3) || max_vertices > len {
@@ -173,7 +176,11 @@ pub fn approximate_closed_curve(points: &[Point], vertex_counts: &[usize]) -> Op
     let step = len.div_ceil(MAX_COARSE_POINTS).max(1);
     let coarse_len = len.div_ceil(step);
     // Too few coarse points for the largest N: no decimation.
-    let step = if coarse_len < 2 * max_vertices { 1 } else { step };
+    let step = if coarse_len < 2 * max_vertices {
+        1
+    } else {
+        step
+    };
     let coarse: Vec<Point> = points.iter().step_by(step).copied().collect();
     let coarse_len = coarse.len();
 
@@ -195,10 +202,15 @@ pub fn approximate_closed_curve(points: &[Point], vertex_counts: &[usize]) -> Op
         for (slot, &n) in best.iter_mut().zip(vertex_counts) {
             let open = layers.backtrack(n + 1, coarse_len);
             if slot.as_ref().is_none_or(|b| open.cost < b.cost) {
-                let mut indices: Vec<usize> =
-                    open.indices[..n].iter().map(|&k| ((start + k) % coarse_len) * step).collect();
+                let mut indices: Vec<usize> = open.indices[..n]
+                    .iter()
+                    .map(|&k| ((start + k) % coarse_len) * step)
+                    .collect();
                 indices.sort_unstable();
-                *slot = Some(Approximation { indices, cost: open.cost });
+                *slot = Some(Approximation {
+                    indices,
+                    cost: open.cost,
+                });
             }
         }
     }
@@ -259,17 +271,30 @@ fn cycle_breaking_starts(points: &[Point]) -> Vec<usize> {
     let d2 = |a: Point, b: Point| (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2);
     let farthest = |score: &dyn Fn(Point) -> f64| {
         (0..points.len())
-            .max_by(|&a, &b| score(points[a]).total_cmp(&score(points[b])).then(b.cmp(&a)))
+            .max_by(|&a, &b| {
+                score(points[a])
+                    .total_cmp(&score(points[b]))
+                    .then(b.cmp(&a))
+            })
             .expect("non-empty")
     };
     let first = farthest(&|p| d2(p, centroid));
     let second = farthest(&|p| d2(p, points[first]));
-    if second == first { vec![first] } else { vec![first, second] }
+    if second == first {
+        vec![first]
+    } else {
+        vec![first, second]
+    }
 }
 
 /// Local refinement on the full contour: each round pins one vertex and moves every other one
 /// within ±`window` of its position by an exact banded DP (positions strictly increasing).
-fn refine_in_windows(costs: &SegmentCosts, len: usize, mut indices: Vec<usize>, step: usize) -> Vec<usize> {
+fn refine_in_windows(
+    costs: &SegmentCosts,
+    len: usize,
+    mut indices: Vec<usize>,
+    step: usize,
+) -> Vec<usize> {
     let n = indices.len();
     let window = step.div_ceil(2) + 1;
     // Unwrapped positions in the tripled sequence: index + len, increasing from the first.
@@ -283,7 +308,13 @@ fn refine_in_windows(costs: &SegmentCosts, len: usize, mut indices: Vec<usize>, 
         let base = order[0] + len;
         let unwrapped: Vec<usize> = order
             .iter()
-            .map(|&i| if i + len >= base { i + len } else { i + 2 * len })
+            .map(|&i| {
+                if i + len >= base {
+                    i + len
+                } else {
+                    i + 2 * len
+                }
+            })
             .collect();
         let end = base + len;
         // candidates[k]: positions allowed for vertex k (k = 0 is pinned).
@@ -298,8 +329,14 @@ fn refine_in_windows(costs: &SegmentCosts, len: usize, mut indices: Vec<usize>, 
                 }
             })
             .collect();
-        let mut cost: Vec<Vec<f64>> = candidates.iter().map(|c| vec![f64::INFINITY; c.len()]).collect();
-        let mut back: Vec<Vec<usize>> = candidates.iter().map(|c| vec![usize::MAX; c.len()]).collect();
+        let mut cost: Vec<Vec<f64>> = candidates
+            .iter()
+            .map(|c| vec![f64::INFINITY; c.len()])
+            .collect();
+        let mut back: Vec<Vec<usize>> = candidates
+            .iter()
+            .map(|c| vec![usize::MAX; c.len()])
+            .collect();
         cost[0][0] = 0.0;
         for k in 1..n {
             for (ci, &p) in candidates[k].iter().enumerate() {
@@ -360,7 +397,11 @@ mod tests {
         (a + 1..b)
             .map(|k| {
                 let (u, v) = (points[k][0] - pa[0], points[k][1] - pa[1]);
-                if l > 1e-9 { ((dx * v - dy * u) / l).powi(2) } else { u * u + v * v }
+                if l > 1e-9 {
+                    ((dx * v - dy * u) / l).powi(2)
+                } else {
+                    u * u + v * v
+                }
             })
             .sum()
     }
@@ -376,7 +417,10 @@ mod tests {
             let mut idx = vec![0];
             idx.extend((0..inner).filter(|k| bits >> k & 1 == 1).map(|k| k + 1));
             idx.push(l - 1);
-            let c: f64 = idx.windows(2).map(|w| direct_cost(points, w[0], w[1])).sum();
+            let c: f64 = idx
+                .windows(2)
+                .map(|w| direct_cost(points, w[0], w[1]))
+                .sum();
             best = best.min(c);
         }
         best
@@ -390,15 +434,26 @@ mod tests {
             let mut p = [0.0, 0.0];
             let points: Vec<Point> = (0..l)
                 .map(|_| {
-                    p = [p[0] + rng.random_range(-3.0..5.0), p[1] + rng.random_range(-4.0..4.0)];
+                    p = [
+                        p[0] + rng.random_range(-3.0..5.0),
+                        p[1] + rng.random_range(-4.0..4.0),
+                    ];
                     p
                 })
                 .collect();
             for vertices in 2..=l {
                 let dp = approximate_open_curve(&points, vertices).unwrap();
                 let truth = exhaustive(&points, vertices);
-                assert!((dp.cost - truth).abs() < 1e-7 * truth.max(1.0), "L={l} N={vertices}: {} vs {truth}", dp.cost);
-                let recomputed: f64 = dp.indices.windows(2).map(|w| direct_cost(&points, w[0], w[1])).sum();
+                assert!(
+                    (dp.cost - truth).abs() < 1e-7 * truth.max(1.0),
+                    "L={l} N={vertices}: {} vs {truth}",
+                    dp.cost
+                );
+                let recomputed: f64 = dp
+                    .indices
+                    .windows(2)
+                    .map(|w| direct_cost(&points, w[0], w[1]))
+                    .sum();
                 assert!((recomputed - dp.cost).abs() < 1e-7 * truth.max(1.0));
                 assert_eq!(dp.indices.len(), vertices);
                 assert_eq!((dp.indices[0], *dp.indices.last().unwrap()), (0, l - 1));
@@ -417,7 +472,10 @@ mod tests {
             let steps = (((b[0] - a[0]).hypot(b[1] - a[1])) / spacing).ceil() as usize;
             for s in 0..steps {
                 let t = s as f64 / steps as f64;
-                points.push([(a[0] + t * (b[0] - a[0])).round(), (a[1] + t * (b[1] - a[1])).round()]);
+                points.push([
+                    (a[0] + t * (b[0] - a[0])).round(),
+                    (a[1] + t * (b[1] - a[1])).round(),
+                ]);
             }
         }
         (points, corner_indices)
@@ -426,23 +484,46 @@ mod tests {
     #[test]
     fn close_vertices_merge_into_their_middle_one() {
         // A square with its top-right corner cut by three vertices 2 px apart.
-        let points: Vec<Point> = vec![[0.0, 0.0], [50.0, 0.0], [97.0, 0.0], [99.0, 1.0], [100.0, 3.0], [100.0, 50.0], [100.0, 100.0], [0.0, 100.0]];
+        let points: Vec<Point> = vec![
+            [0.0, 0.0],
+            [50.0, 0.0],
+            [97.0, 0.0],
+            [99.0, 1.0],
+            [100.0, 3.0],
+            [100.0, 50.0],
+            [100.0, 100.0],
+            [0.0, 100.0],
+        ];
         let indices = vec![0, 2, 3, 4, 6, 7];
-        assert_eq!(merge_close_vertices(&points, &indices, 10.0), vec![0, 3, 6, 7]);
+        assert_eq!(
+            merge_close_vertices(&points, &indices, 10.0),
+            vec![0, 3, 6, 7]
+        );
         assert_eq!(merge_close_vertices(&points, &indices, 0.0), indices);
         // A run across the start of the list merges too.
         let rotated = vec![3, 4, 6, 7, 0, 2];
         let mut sorted = rotated.clone();
         sorted.sort_unstable();
-        assert_eq!(merge_close_vertices(&points, &sorted, 10.0), vec![0, 3, 6, 7]);
+        assert_eq!(
+            merge_close_vertices(&points, &sorted, 10.0),
+            vec![0, 3, 6, 7]
+        );
     }
 
     #[test]
     fn closed_curve_recovers_the_corners_of_a_long_polygonal_contour() {
         // A shirt-like 10-gon of ~3000 points: decimated, then refined at full resolution.
         let corners: Vec<Point> = vec![
-            [400.0, 100.0], [600.0, 100.0], [900.0, 300.0], [820.0, 420.0], [640.0, 330.0],
-            [650.0, 800.0], [350.0, 800.0], [360.0, 330.0], [180.0, 420.0], [100.0, 300.0],
+            [400.0, 100.0],
+            [600.0, 100.0],
+            [900.0, 300.0],
+            [820.0, 420.0],
+            [640.0, 330.0],
+            [650.0, 800.0],
+            [350.0, 800.0],
+            [360.0, 330.0],
+            [180.0, 420.0],
+            [100.0, 300.0],
         ];
         let (points, truth) = dense_polygon(&corners, 1.0);
         assert!(points.len() > 2 * MAX_COARSE_POINTS);
@@ -451,9 +532,16 @@ mod tests {
         found.sort_unstable();
         for (&f, &t) in found.iter().zip(&truth) {
             let (a, b) = (points[f], points[t]);
-            assert!((a[0] - b[0]).hypot(a[1] - b[1]) <= 1.5, "{a:?} vs corner {b:?}");
+            assert!(
+                (a[0] - b[0]).hypot(a[1] - b[1]) <= 1.5,
+                "{a:?} vs corner {b:?}"
+            );
         }
-        assert!(result.cost < 0.5 * points.len() as f64, "cost {}", result.cost);
+        assert!(
+            result.cost < 0.5 * points.len() as f64,
+            "cost {}",
+            result.cost
+        );
     }
 
     #[test]
@@ -481,7 +569,11 @@ mod tests {
                 .fold(f64::INFINITY, f64::min);
             // No decimation at this size: two starts give the optimum within 25 %.
             assert!(ours.cost >= optimum - 1e-9);
-            assert!(ours.cost <= 1.25 * optimum + 1e-9, "{} vs {optimum}", ours.cost);
+            assert!(
+                ours.cost <= 1.25 * optimum + 1e-9,
+                "{} vs {optimum}",
+                ours.cost
+            );
         }
     }
 }

@@ -100,7 +100,8 @@ impl AngleDistribution {
 
     /// −ln N(φ; μ, σ²).
     pub fn neg_log_density(&self, angle_rad: f64) -> f64 {
-        0.5 * (2.0 * PI * self.variance_rad2).ln() + (angle_rad - self.mean_rad).powi(2) / (2.0 * self.variance_rad2)
+        0.5 * (2.0 * PI * self.variance_rad2).ln()
+            + (angle_rad - self.mean_rad).powi(2) / (2.0 * self.variance_rad2)
     }
 }
 
@@ -138,7 +139,9 @@ pub fn class_names(category: Category) -> &'static [&'static str] {
     match category {
         Category::Towel => &["corner"],
         Category::Pants => &["waist", "hem", "crotch"],
-        Category::ShortSleeved | Category::LongSleeved => &["shoulder", "sleeve", "armpit", "bottom"],
+        Category::ShortSleeved | Category::LongSleeved => {
+            &["shoulder", "sleeve", "armpit", "bottom"]
+        }
     }
 }
 
@@ -147,7 +150,9 @@ pub fn class_names(category: Category) -> &'static [&'static str] {
 /// size and pose ranges per category), each deviation raised to at least 8° for the deformation
 /// of real cloth. `train` replaces them with ML estimates from data.
 pub fn default_distributions(category: Category) -> Vec<AngleDistribution> {
-    let d = |mean, std: f64| AngleDistribution::from_degrees(mean, std.max(8.0)).expect("valid default");
+    let d = |mean, std: f64| {
+        AngleDistribution::from_degrees(mean, std.max(8.0)).expect("valid default")
+    };
     match category {
         Category::Towel => vec![d(90.0, 0.0)],
         Category::Pants => vec![d(94.5, 2.5), d(92.3, 1.5), d(342.0, 7.0)],
@@ -166,7 +171,11 @@ fn midpoint(a: Point, b: Point) -> Point {
 
 /// The armpit→inner sleeve corner over armpit→bottom corner ratio of a shirt's landmarks.
 pub fn sleeve_ratio(landmarks: &[Point]) -> f64 {
-    let idx = |n| Category::ShortSleeved.landmark_index(n).expect("shirt landmark");
+    let idx = |n| {
+        Category::ShortSleeved
+            .landmark_index(n)
+            .expect("shirt landmark")
+    };
     let [la, ls, lb, ra, rs, rb] = [
         "left_armpit",
         "left_sleeve_inner",
@@ -201,8 +210,18 @@ mod tests {
     #[test]
     fn inner_angles_of_a_clockwise_l_shape() {
         // Clockwise on the screen (y down): convex corners 90°, the notch 270°.
-        let l: Vec<Point> = vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [2.0, 1.0], [2.0, 2.0], [0.0, 2.0]];
-        let deg: Vec<f64> = inner_angles(&l).iter().map(|a| a.to_degrees().round()).collect();
+        let l: Vec<Point> = vec![
+            [0.0, 0.0],
+            [1.0, 0.0],
+            [1.0, 1.0],
+            [2.0, 1.0],
+            [2.0, 2.0],
+            [0.0, 2.0],
+        ];
+        let deg: Vec<f64> = inner_angles(&l)
+            .iter()
+            .map(|a| a.to_degrees().round())
+            .collect();
         assert_eq!(deg, vec![90.0, 90.0, 270.0, 90.0, 90.0, 90.0]);
         // The angles of a simple n-gon sum to (n − 2)π.
         let sum: f64 = inner_angles(&l).iter().sum();
@@ -239,11 +258,17 @@ mod tests {
     #[test]
     fn sleeve_ratio_separates_short_from_long_sleeves() {
         let mut shirt = [[0.0, 0.0]; 10];
-        let set = |s: &mut [Point; 10], name: &str, p: Point| s[Category::LongSleeved.landmark_index(name).unwrap()] = p;
+        let set = |s: &mut [Point; 10], name: &str, p: Point| {
+            s[Category::LongSleeved.landmark_index(name).unwrap()] = p
+        };
         for (side, sign) in [("left", -1.0), ("right", 1.0)] {
             set(&mut shirt, &format!("{side}_armpit"), [sign * 10.0, 10.0]);
             set(&mut shirt, &format!("{side}_bottom"), [sign * 10.0, 40.0]);
-            set(&mut shirt, &format!("{side}_sleeve_inner"), [sign * 18.0, 16.0]); // 10 from the armpit
+            set(
+                &mut shirt,
+                &format!("{side}_sleeve_inner"),
+                [sign * 18.0, 16.0],
+            ); // 10 from the armpit
         }
         assert!((sleeve_ratio(&shirt) - 10.0 / 30.0).abs() < 1e-12);
         assert!(satisfies_condition(Category::ShortSleeved, &shirt));

@@ -44,10 +44,19 @@ pub enum RecognizeError {
     ImageTooSmall { width: u32, height: u32, min: u32 },
     #[error("segmentation: {0}")]
     Segmentation(#[from] GarmentMaskError),
-    #[error("the garment contour has {points} points, fewer than the {needed} approximation vertices of the {category} model")]
-    ContourTooShort { category: Category, points: usize, needed: usize },
+    #[error(
+        "the garment contour has {points} points, fewer than the {needed} approximation vertices of the {category} model"
+    )]
+    ContourTooShort {
+        category: Category,
+        points: usize,
+        needed: usize,
+    },
     #[error("matching the {category} model: {source}")]
-    Match { category: Category, source: MatchError },
+    Match {
+        category: Category,
+        source: MatchError,
+    },
 }
 
 /// One landmark: a model vertex name and its position.
@@ -126,7 +135,11 @@ impl Recognizer {
     }
 
     /// Recognises the garment in one bird's-eye RGB image.
-    pub fn recognize(&self, image: &RgbImage, choice: CategoryChoice) -> Result<Recognition, RecognizeError> {
+    pub fn recognize(
+        &self,
+        image: &RgbImage,
+        choice: CategoryChoice,
+    ) -> Result<Recognition, RecognizeError> {
         let start = Instant::now();
         let (width, height) = image.dimensions();
         if width < MIN_IMAGE_SIDE_PX || height < MIN_IMAGE_SIDE_PX {
@@ -138,7 +151,11 @@ impl Recognizer {
         }
         let mut timings = StageTimings::default();
         let t = Instant::now();
-        let mask = segment_garment(image, self.model.background.as_ref(), &self.model.segmentation)?;
+        let mask = segment_garment(
+            image,
+            self.model.background.as_ref(),
+            &self.model.segmentation,
+        )?;
         timings.segmentation = ms_since(t);
 
         let t = Instant::now();
@@ -154,7 +171,10 @@ impl Recognizer {
             CategoryChoice::Auto => Category::ALL.to_vec(),
         };
         let t = Instant::now();
-        let own: Vec<usize> = categories.iter().map(|&c| self.model.garment(c).polygon_vertices).collect();
+        let own: Vec<usize> = categories
+            .iter()
+            .map(|&c| self.model.garment(c).polygon_vertices)
+            .collect();
         let common = *own.iter().max().expect("one category");
         if contour.len() < common {
             let category = categories[own.iter().position(|&n| n == common).expect("max")];
@@ -174,12 +194,17 @@ impl Recognizer {
         timings.simplification = ms_since(t);
 
         let t = Instant::now();
-        let polygon_of = |k: usize| -> Vec<Point> { approximations[k].iter().map(|&i| contour[i]).collect() };
+        let polygon_of =
+            |k: usize| -> Vec<Point> { approximations[k].iter().map(|&i| contour[i]).collect() };
         // Scores: every model on one polygon, so that energies compare as likelihoods of the same
         // angles; with the category given, its own polygon.
         let mut scores = Vec::new();
         let mut first_error = None;
-        let scored_on = if categories.len() == 1 { 0 } else { categories.len() };
+        let scored_on = if categories.len() == 1 {
+            0
+        } else {
+            categories.len()
+        };
         let common_polygon = polygon_of(scored_on);
         for &category in &categories {
             match self.match_polygon(category, &common_polygon) {
@@ -198,7 +223,10 @@ impl Recognizer {
         // Landmarks from the best category's own polygon (the next best if its own fails).
         let mut chosen = None;
         for s in ranked {
-            let k = categories.iter().position(|&c| c == s.category).expect("scored category");
+            let k = categories
+                .iter()
+                .position(|&c| c == s.category)
+                .expect("scored category");
             match self.fit(s.category, &contour, &approximations[k]) {
                 Ok((landmarks, energy)) => {
                     chosen = Some((s.category, polygon_of(k), landmarks, energy));
@@ -213,7 +241,11 @@ impl Recognizer {
         let Some((category, polygon, landmarks, energy)) = chosen else {
             return Err(first_error.expect("every category failed"));
         };
-        let flags = if mask.touches_border { vec![Flag::TouchesBorder] } else { vec![] };
+        let flags = if mask.touches_border {
+            vec![Flag::TouchesBorder]
+        } else {
+            vec![]
+        };
         timings.total = ms_since(start);
         Ok(Recognition {
             category,
@@ -229,9 +261,16 @@ impl Recognizer {
     }
 
     /// The best valid mapping of a category's model onto a polygon (Sec. 3.2–3.3).
-    fn match_polygon(&self, category: Category, polygon: &[Point]) -> Result<Matching, RecognizeError> {
+    fn match_polygon(
+        &self,
+        category: Category,
+        polygon: &[Point],
+    ) -> Result<Matching, RecognizeError> {
         let params = self.model.garment(category);
-        let vertices: Vec<_> = vertex_classes(category).iter().map(|&k| params.angles[k]).collect();
+        let vertices: Vec<_> = vertex_classes(category)
+            .iter()
+            .map(|&k| params.angles[k])
+            .collect();
         match_model(&inner_angles(polygon), &vertices, |points| {
             let landmarks: Vec<Point> = points.iter().map(|&i| polygon[i]).collect();
             satisfies_condition(category, &landmarks)
@@ -241,7 +280,12 @@ impl Recognizer {
 
     /// Matches one category's model to its approximating polygon (contour indices), and refines
     /// the matched vertices into landmarks ([`refine_landmark`]).
-    fn fit(&self, category: Category, contour: &[Point], indices: &[usize]) -> Result<(Vec<Landmark>, f64), RecognizeError> {
+    fn fit(
+        &self,
+        category: Category,
+        contour: &[Point],
+        indices: &[usize],
+    ) -> Result<(Vec<Landmark>, f64), RecognizeError> {
         let polygon: Vec<Point> = indices.iter().map(|&i| contour[i]).collect();
         let matching = self.match_polygon(category, &polygon)?;
         let landmarks = category
@@ -275,23 +319,40 @@ mod tests {
     fn a_drawn_towel_gives_its_four_corners() {
         // A tall rectangle rotated by 20°, 640×512.
         let (c, s) = (20f64.to_radians().cos(), 20f64.to_radians().sin());
-        let corners: Vec<Point> = [[-90.0, -150.0], [90.0, -150.0], [90.0, 150.0], [-90.0, 150.0]]
-            .iter()
-            .map(|p| [320.0 + c * p[0] - s * p[1], 256.0 + s * p[0] + c * p[1]])
-            .collect();
+        let corners: Vec<Point> = [
+            [-90.0, -150.0],
+            [90.0, -150.0],
+            [90.0, 150.0],
+            [-90.0, 150.0],
+        ]
+        .iter()
+        .map(|p| [320.0 + c * p[0] - s * p[1], 256.0 + s * p[0] + c * p[1]])
+        .collect();
         let scene = Scene::draw(4, 4, 640, 512, corners.clone(), [0.2, 0.5, 0.8]);
         let recognizer = Recognizer::new(Model::default()).unwrap();
-        let r = recognizer.recognize(&rgb8(&scene.image), CategoryChoice::Known(Category::Towel)).unwrap();
+        let r = recognizer
+            .recognize(&rgb8(&scene.image), CategoryChoice::Known(Category::Towel))
+            .unwrap();
         assert_eq!(r.landmarks.len(), 4);
         // The towel is symmetric under a half turn: score the better of its two labelings.
         let worst = |perm: &[usize]| {
             perm.iter()
                 .enumerate()
-                .map(|(i, &j)| (r.landmarks[i].x - corners[j][0]).hypot(r.landmarks[i].y - corners[j][1]))
+                .map(|(i, &j)| {
+                    (r.landmarks[i].x - corners[j][0]).hypot(r.landmarks[i].y - corners[j][1])
+                })
                 .fold(0.0, f64::max)
         };
-        let best = Category::Towel.equivalent_labelings().iter().map(|p| worst(p)).fold(f64::INFINITY, f64::min);
-        assert!(best < 2.0, "worst corner {best:.2} px off: {:?} vs {corners:?}", r.landmarks);
+        let best = Category::Towel
+            .equivalent_labelings()
+            .iter()
+            .map(|p| worst(p))
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            best < 2.0,
+            "worst corner {best:.2} px off: {:?} vs {corners:?}",
+            r.landmarks
+        );
         assert!(r.flags.is_empty());
         assert!(r.timings_ms.total >= r.timings_ms.segmentation);
     }
@@ -300,7 +361,9 @@ mod tests {
     fn tiny_images_are_rejected() {
         let recognizer = Recognizer::new(Model::default()).unwrap();
         for (w, h) in [(0, 0), (1, 1), (15, 200)] {
-            let err = recognizer.recognize(&RgbImage::new(w, h), CategoryChoice::Auto).unwrap_err();
+            let err = recognizer
+                .recognize(&RgbImage::new(w, h), CategoryChoice::Auto)
+                .unwrap_err();
             assert!(matches!(err, RecognizeError::ImageTooSmall { .. }));
         }
     }
@@ -312,9 +375,18 @@ mod tests {
         let scene = Scene::draw(2, 2, 128, 128, square, [0.1, 0.2, 0.9]);
         let mut model = Model::default();
         model.segmentation.min_garment_fraction = 0.002;
-        model.garments.get_mut(&Category::Towel).unwrap().polygon_vertices = 60;
+        model
+            .garments
+            .get_mut(&Category::Towel)
+            .unwrap()
+            .polygon_vertices = 60;
         let recognizer = Recognizer::new(model).unwrap();
-        let err = recognizer.recognize(&rgb8(&scene.image), CategoryChoice::Known(Category::Towel)).unwrap_err();
-        assert!(matches!(err, RecognizeError::ContourTooShort { points, needed: 60, .. } if (40..60).contains(&points)), "{err}");
+        let err = recognizer
+            .recognize(&rgb8(&scene.image), CategoryChoice::Known(Category::Towel))
+            .unwrap_err();
+        assert!(
+            matches!(err, RecognizeError::ContourTooShort { points, needed: 60, .. } if (40..60).contains(&points)),
+            "{err}"
+        );
     }
 }

@@ -23,10 +23,17 @@ pub enum GarmentMaskError {
     Background(#[from] BackgroundError),
     #[error("{0}")]
     GrabCut(#[from] SegmentationError),
-    #[error("no garment: the largest region unlike the background covers {percent:.2} % of the image (at least {min_percent:.2} % expected)")]
+    #[error(
+        "no garment: the largest region unlike the background covers {percent:.2} % of the image (at least {min_percent:.2} % expected)"
+    )]
     NoGarment { percent: f64, min_percent: f64 },
-    #[error("two garments: a second region covers {second_percent:.2} % of the image beside the largest's {first_percent:.2} %")]
-    MultipleGarments { first_percent: f64, second_percent: f64 },
+    #[error(
+        "two garments: a second region covers {second_percent:.2} % of the image beside the largest's {first_percent:.2} %"
+    )]
+    MultipleGarments {
+        first_percent: f64,
+        second_percent: f64,
+    },
     #[error("full-resolution refinement: {0}")]
     Refinement(#[from] GmmError),
 }
@@ -46,7 +53,11 @@ pub struct GarmentMask {
 
 /// The segmentation size for an image: fits `params`' box, keeps the aspect ratio, never
 /// upsamples.
-pub fn segmentation_size(width: usize, height: usize, params: &SegmentationParams) -> (usize, usize) {
+pub fn segmentation_size(
+    width: usize,
+    height: usize,
+    params: &SegmentationParams,
+) -> (usize, usize) {
     let scale = (width as f64 / params.width_px as f64)
         .max(height as f64 / params.height_px as f64)
         .max(1.0);
@@ -58,7 +69,10 @@ pub fn segmentation_size(width: usize, height: usize, params: &SegmentationParam
 
 /// Learns the background model from an image of the empty table, at the segmentation size
 /// (the thresholds of Eq. 3 depend on the resolution through the averaging of noise).
-pub fn learn_table_background(table: &impl RgbSource, params: &SegmentationParams) -> Result<BackgroundModel, BackgroundError> {
+pub fn learn_table_background(
+    table: &impl RgbSource,
+    params: &SegmentationParams,
+) -> Result<BackgroundModel, BackgroundError> {
     let (w, h) = segmentation_size(table.width(), table.height(), params);
     BackgroundModel::learn_from_table(&area_downsample(table, w, h), params.background_components)
 }
@@ -69,25 +83,47 @@ pub fn learn_table_background(table: &impl RgbSource, params: &SegmentationParam
 /// learned table) are left to the graph cut instead of forcing themselves and their colours
 /// into the garment. The regions also decide "no garment" (the largest is too small) and "two
 /// garments" (the second is large too).
-pub fn garment_trimap(background: &BackgroundModel, small: &ColorImage, params: &SegmentationParams) -> Result<Trimap, GarmentMaskError> {
-    let trimap = background.trimap(small).with_eroded_foreground(params.trimap_erosion_px);
+pub fn garment_trimap(
+    background: &BackgroundModel,
+    small: &ColorImage,
+    params: &SegmentationParams,
+) -> Result<Trimap, GarmentMaskError> {
+    let trimap = background
+        .trimap(small)
+        .with_eroded_foreground(params.trimap_erosion_px);
     let (w, h) = (trimap.width(), trimap.height());
-    let foreground: Vec<bool> = trimap.labels().iter().map(|l| *l == TrimapLabel::Foreground).collect();
+    let foreground: Vec<bool> = trimap
+        .labels()
+        .iter()
+        .map(|l| *l == TrimapLabel::Foreground)
+        .collect();
     let components = Components::label(&foreground, w, h);
     check_garment_count(&components.sizes_descending(), w * h, params)?;
-    let largest = components.largest().expect("checked: a garment region exists");
+    let largest = components
+        .largest()
+        .expect("checked: a garment region exists");
     let labels = trimap
         .labels()
         .iter()
         .zip(&largest)
-        .map(|(&l, &keep)| if l == TrimapLabel::Foreground && !keep { TrimapLabel::Unknown } else { l })
+        .map(|(&l, &keep)| {
+            if l == TrimapLabel::Foreground && !keep {
+                TrimapLabel::Unknown
+            } else {
+                l
+            }
+        })
         .collect();
     Ok(Trimap::new(w, h, labels).expect("same size"))
 }
 
 /// "No garment" unless the largest region covers the minimum fraction of the image; "two
 /// garments" if the second covers it too and is not much smaller than the first.
-fn check_garment_count(sizes_descending: &[usize], pixels: usize, params: &SegmentationParams) -> Result<(), GarmentMaskError> {
+fn check_garment_count(
+    sizes_descending: &[usize],
+    pixels: usize,
+    params: &SegmentationParams,
+) -> Result<(), GarmentMaskError> {
     let total = pixels as f64;
     let first = sizes_descending.first().copied().unwrap_or(0) as f64;
     if first < params.min_garment_fraction * total {
@@ -98,7 +134,9 @@ fn check_garment_count(sizes_descending: &[usize], pixels: usize, params: &Segme
     }
     if let Some(&second) = sizes_descending.get(1) {
         let second = second as f64;
-        if second >= params.second_garment_fraction * first && second >= params.min_garment_fraction * total {
+        if second >= params.second_garment_fraction * first
+            && second >= params.min_garment_fraction * total
+        {
             return Err(GarmentMaskError::MultipleGarments {
                 first_percent: 100.0 * first / total,
                 second_percent: 100.0 * second / total,
@@ -120,7 +158,11 @@ pub fn segment_garment(
     let background = match background {
         Some(b) => b,
         None => {
-            learned = BackgroundModel::learn_from_border(&small, params.border_strip_fraction, params.background_components)?;
+            learned = BackgroundModel::learn_from_border(
+                &small,
+                params.border_strip_fraction,
+                params.background_components,
+            )?;
             &learned
         }
     };
@@ -130,8 +172,24 @@ pub fn segment_garment(
 
     let (full_w, full_h) = (full.width(), full.height());
     let mask = if params.refine_full_resolution && (full_w > w || full_h > h) {
-        let region = grown_bounding_box(&low_mask, w, h, full_w, full_h, params.refinement_band_cells + 1);
-        let refined = refine_boundary(full, &low_mask, w, h, region, params.refinement_band_cells, params.grabcut.components, params.grabcut.gamma)?;
+        let region = grown_bounding_box(
+            &low_mask,
+            w,
+            h,
+            full_w,
+            full_h,
+            params.refinement_band_cells + 1,
+        );
+        let refined = refine_boundary(
+            full,
+            &low_mask,
+            w,
+            h,
+            region,
+            params.refinement_band_cells,
+            params.grabcut.components,
+            params.grabcut.gamma,
+        )?;
         let refined = Components::label(&refined, region.width(), region.height())
             .largest()
             .unwrap_or_default();
@@ -141,7 +199,8 @@ pub fn segment_garment(
             fill_holes(&mut refined, region.width(), region.height());
             for y in 0..region.height() {
                 let row = (region.y0 + y) * full_w + region.x0;
-                mask[row..row + region.width()].copy_from_slice(&refined[y * region.width()..(y + 1) * region.width()]);
+                mask[row..row + region.width()]
+                    .copy_from_slice(&refined[y * region.width()..(y + 1) * region.width()]);
             }
         }
         mask
@@ -172,16 +231,30 @@ pub fn segment_garment(
 }
 
 /// The largest component with holes filled, after the no-garment and two-garment checks.
-fn garment_component(mask: &[bool], w: usize, h: usize, params: &SegmentationParams) -> Result<Vec<bool>, GarmentMaskError> {
+fn garment_component(
+    mask: &[bool],
+    w: usize,
+    h: usize,
+    params: &SegmentationParams,
+) -> Result<Vec<bool>, GarmentMaskError> {
     let components = Components::label(mask, w, h);
     check_garment_count(&components.sizes_descending(), w * h, params)?;
-    let mut largest = components.largest().expect("checked: a garment region exists");
+    let mut largest = components
+        .largest()
+        .expect("checked: a garment region exists");
     fill_holes(&mut largest, w, h);
     Ok(largest)
 }
 
 /// The low-resolution mask's bounding box, grown by `cells`, in full-resolution pixels.
-fn grown_bounding_box(low: &[bool], w: usize, h: usize, full_w: usize, full_h: usize, cells: usize) -> PixelBox {
+fn grown_bounding_box(
+    low: &[bool],
+    w: usize,
+    h: usize,
+    full_w: usize,
+    full_h: usize,
+    cells: usize,
+) -> PixelBox {
     let (mut x0, mut y0, mut x1, mut y1) = (w, h, 0, 0);
     for (i, _) in low.iter().enumerate().filter(|(_, m)| **m) {
         let (x, y) = (i % w, i / w);
@@ -194,8 +267,12 @@ fn grown_bounding_box(low: &[bool], w: usize, h: usize, full_w: usize, full_h: u
     PixelBox {
         x0: ((x0.saturating_sub(cells)) as f64 * sx).floor() as usize,
         y0: ((y0.saturating_sub(cells)) as f64 * sy).floor() as usize,
-        x1: (((x1 + cells).min(w)) as f64 * sx).ceil().min(full_w as f64) as usize,
-        y1: (((y1 + cells).min(h)) as f64 * sy).ceil().min(full_h as f64) as usize,
+        x1: (((x1 + cells).min(w)) as f64 * sx)
+            .ceil()
+            .min(full_w as f64) as usize,
+        y1: (((y1 + cells).min(h)) as f64 * sy)
+            .ceil()
+            .min(full_h as f64) as usize,
     }
 }
 
@@ -226,7 +303,8 @@ mod tests {
     #[test]
     fn an_empty_table_is_no_garment() {
         let scene = Scene::random_polygon(6, 320, 256);
-        let err = segment_garment(&scene.empty_table(), None, &SegmentationParams::default()).unwrap_err();
+        let err = segment_garment(&scene.empty_table(), None, &SegmentationParams::default())
+            .unwrap_err();
         assert!(matches!(err, GarmentMaskError::NoGarment { .. }), "{err}");
     }
 
@@ -235,18 +313,35 @@ mod tests {
         let two = vec![[40.0, 40.0], [120.0, 40.0], [120.0, 200.0], [40.0, 200.0]];
         let scene = Scene::draw(1, 1, 320, 256, two, [0.1, 0.3, 0.8]);
         let mut image = scene.image.clone();
-        let other = Scene::draw(1, 2, 320, 256, vec![[180.0, 40.0], [280.0, 40.0], [280.0, 200.0], [180.0, 200.0]], [0.8, 0.1, 0.1]);
-        let pixels: Vec<_> = image.pixels().iter().zip(other.image.pixels()).zip(&other.mask).map(|((a, b), m)| if *m { *b } else { *a }).collect();
+        let other = Scene::draw(
+            1,
+            2,
+            320,
+            256,
+            vec![[180.0, 40.0], [280.0, 40.0], [280.0, 200.0], [180.0, 200.0]],
+            [0.8, 0.1, 0.1],
+        );
+        let pixels: Vec<_> = image
+            .pixels()
+            .iter()
+            .zip(other.image.pixels())
+            .zip(&other.mask)
+            .map(|((a, b), m)| if *m { *b } else { *a })
+            .collect();
         image = ColorImage::new(320, 256, pixels).unwrap();
         let err = segment_garment(&image, None, &SegmentationParams::default()).unwrap_err();
-        assert!(matches!(err, GarmentMaskError::MultipleGarments { .. }), "{err}");
+        assert!(
+            matches!(err, GarmentMaskError::MultipleGarments { .. }),
+            "{err}"
+        );
 
         // A garment cut by the border, with the table learned from an empty-table image (the
         // `auto` background assumes the border strip is table).
         let cut = vec![[200.0, 40.0], [330.0, 40.0], [330.0, 200.0], [200.0, 200.0]];
         let scene = Scene::draw(1, 3, 320, 256, cut, [0.1, 0.3, 0.8]);
         let table = BackgroundModel::learn_from_table(&scene.empty_table(), 3).unwrap();
-        let garment = segment_garment(&scene.image, Some(&table), &SegmentationParams::default()).unwrap();
+        let garment =
+            segment_garment(&scene.image, Some(&table), &SegmentationParams::default()).unwrap();
         assert!(garment.touches_border);
         assert!(iou(&garment.mask, &scene.mask) > 0.98);
     }

@@ -22,7 +22,9 @@ pub fn inside(polygon: &[[f64; 2]], p: [f64; 2]) -> bool {
     let mut j = polygon.len() - 1;
     for i in 0..polygon.len() {
         let (a, b) = (polygon[i], polygon[j]);
-        if (a[1] > p[1]) != (b[1] > p[1]) && p[0] < (b[0] - a[0]) * (p[1] - a[1]) / (b[1] - a[1]) + a[0] {
+        if (a[1] > p[1]) != (b[1] > p[1])
+            && p[0] < (b[0] - a[0]) * (p[1] - a[1]) / (b[1] - a[1]) + a[0]
+        {
             inside = !inside;
         }
         j = i;
@@ -48,12 +50,17 @@ impl Scene {
         let radius = width.min(height) as f64 * 0.4;
         let polygon: Vec<[f64; 2]> = (0..vertices)
             .map(|k| {
-                let t = k as f64 / vertices as f64 * std::f64::consts::TAU + rng.random_range(-0.2..0.2);
+                let t = f64::from(k) / f64::from(vertices) * std::f64::consts::TAU
+                    + rng.random_range(-0.2..0.2);
                 let r = radius * rng.random_range(0.7..1.0);
                 [cx + r * t.cos(), cy + r * t.sin()]
             })
             .collect();
-        let colour = [rng.random_range(0.05..0.3), rng.random_range(0.3..0.8), rng.random_range(0.5..0.9)];
+        let colour = [
+            rng.random_range(0.05..0.3),
+            rng.random_range(0.3..0.8),
+            rng.random_range(0.5..0.9),
+        ];
         Self::draw(seed, seed, width, height, polygon, colour)
     }
 
@@ -75,7 +82,10 @@ impl Scene {
                 let mut coverage = 0.0;
                 for sy in 0..4 {
                     for sx in 0..4 {
-                        let p = [x as f64 + (sx as f64 + 0.5) / 4.0, y as f64 + (sy as f64 + 0.5) / 4.0];
+                        let p = [
+                            x as f64 + (f64::from(sx) + 0.5) / 4.0,
+                            y as f64 + (f64::from(sy) + 0.5) / 4.0,
+                        ];
                         if inside(&polygon, p) {
                             coverage += 1.0 / 16.0;
                         }
@@ -84,8 +94,9 @@ impl Scene {
                 mask.push(inside(&polygon, [x as f64 + 0.5, y as f64 + 0.5]));
                 let table = table_colour(x as f64, y as f64, seed);
                 pixels.push(std::array::from_fn(|c| {
-                    let v = coverage * f64::from(colour[c]) + (1.0 - coverage) * f64::from(table[c]);
-                    (v + noise.sample(&mut rng) as f64).clamp(0.0, 1.0) as f32
+                    let v =
+                        coverage * f64::from(colour[c]) + (1.0 - coverage) * f64::from(table[c]);
+                    (v + noise.sample(&mut rng)).clamp(0.0, 1.0) as f32
                 }));
             }
         }

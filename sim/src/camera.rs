@@ -63,7 +63,12 @@ impl Camera {
     pub fn project(&self, world_cm: [f64; 3]) -> Option<[f64; 2]> {
         let p = Vector3::from(world_cm) - Vector3::from(self.position_cm);
         let c = self.rotation().transpose() * p;
-        (c.z > 1e-9).then(|| [self.cx_px + self.focal_px * c.x / c.z, self.cy_px + self.focal_px * c.y / c.z])
+        (c.z > 1e-9).then(|| {
+            [
+                self.cx_px + self.focal_px * c.x / c.z,
+                self.cy_px + self.focal_px * c.y / c.z,
+            ]
+        })
     }
 
     /// The pixel of a table-plane point (X, Z) in cm.
@@ -74,7 +79,11 @@ impl Camera {
     /// The table-plane point (X, Z) in cm seen at a pixel, or `None` if the ray misses the table
     /// plane.
     pub fn table_from_pixel(&self, pixel: [f64; 2]) -> Option<[f64; 2]> {
-        let ray_camera = Vector3::new((pixel[0] - self.cx_px) / self.focal_px, (pixel[1] - self.cy_px) / self.focal_px, 1.0);
+        let ray_camera = Vector3::new(
+            (pixel[0] - self.cx_px) / self.focal_px,
+            (pixel[1] - self.cy_px) / self.focal_px,
+            1.0,
+        );
         let ray = self.rotation() * ray_camera;
         let origin = Vector3::from(self.position_cm);
         if ray.y >= -1e-12 {
@@ -88,7 +97,9 @@ impl Camera {
     pub fn cm_per_px_at_centre(&self) -> f64 {
         let c = [self.cx_px, self.cy_px];
         let a = self.table_from_pixel(c).expect("the centre sees the table");
-        let b = self.table_from_pixel([c[0] + 1.0, c[1]]).expect("the centre sees the table");
+        let b = self
+            .table_from_pixel([c[0] + 1.0, c[1]])
+            .expect("the centre sees the table");
         (a[0] - b[0]).hypot(a[1] - b[1])
     }
 }

@@ -25,9 +25,19 @@ use crate::template::{GarmentTemplate, ShapeRanges};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum FabricPattern {
-    Solid { colour: [f32; 3] },
-    Stripes { colour: [f32; 3], second: [f32; 3], period_cm: f64 },
-    Checks { colour: [f32; 3], second: [f32; 3], period_cm: f64 },
+    Solid {
+        colour: [f32; 3],
+    },
+    Stripes {
+        colour: [f32; 3],
+        second: [f32; 3],
+        period_cm: f64,
+    },
+    Checks {
+        colour: [f32; 3],
+        second: [f32; 3],
+        period_cm: f64,
+    },
 }
 
 impl FabricPattern {
@@ -35,11 +45,24 @@ impl FabricPattern {
     pub fn albedo(&self, local_cm: [f64; 2]) -> [f32; 3] {
         match *self {
             FabricPattern::Solid { colour } => colour,
-            FabricPattern::Stripes { colour, second, period_cm } => {
-                if (local_cm[1] / period_cm).rem_euclid(1.0) < 0.5 { colour } else { second }
+            FabricPattern::Stripes {
+                colour,
+                second,
+                period_cm,
+            } => {
+                if (local_cm[1] / period_cm).rem_euclid(1.0) < 0.5 {
+                    colour
+                } else {
+                    second
+                }
             }
-            FabricPattern::Checks { colour, second, period_cm } => {
-                let a = (local_cm[0] / period_cm).floor() as i64 + (local_cm[1] / period_cm).floor() as i64;
+            FabricPattern::Checks {
+                colour,
+                second,
+                period_cm,
+            } => {
+                let a = (local_cm[0] / period_cm).floor() as i64
+                    + (local_cm[1] / period_cm).floor() as i64;
                 if a.rem_euclid(2) == 0 { colour } else { second }
             }
         }
@@ -66,8 +89,16 @@ impl FabricPattern {
         let second = PALETTE[rng.random_range(0..PALETTE.len())];
         match rng.random_range(0..10) {
             0..=5 => FabricPattern::Solid { colour },
-            6..=7 => FabricPattern::Stripes { colour, second, period_cm: rng.random_range(1.0..5.0) },
-            _ => FabricPattern::Checks { colour, second, period_cm: rng.random_range(1.5..6.0) },
+            6..=7 => FabricPattern::Stripes {
+                colour,
+                second,
+                period_cm: rng.random_range(1.0..5.0),
+            },
+            _ => FabricPattern::Checks {
+                colour,
+                second,
+                period_cm: rng.random_range(1.5..6.0),
+            },
         }
     }
 }
@@ -156,19 +187,50 @@ impl FlatScene {
 
     /// Renders the scene.
     pub fn render(&self) -> Rendered {
+        self.render_with(true)
+    }
+
+    /// Renders the same table, light and sensor without the garment (an empty-table image to
+    /// learn the background from, or to test that no garment is found). Its noise differs.
+    pub fn render_empty_table(&self) -> RgbImage {
+        self.render_with(false).image
+    }
+
+    fn render_with(&self, garment: bool) -> Rendered {
         let placed = self.placed();
         let outline_px: Vec<[f64; 2]> = placed
             .outline_cm
             .iter()
-            .map(|&p| self.camera.pixel_from_table(p).expect("the table is in front of the camera"))
+            .map(|&p| {
+                self.camera
+                    .pixel_from_table(p)
+                    .expect("the table is in front of the camera")
+            })
             .collect();
-        let landmarks_px = placed.landmarks_cm().iter().map(|&p| self.camera.pixel_from_table(p).expect("visible")).collect();
+        let landmarks_px = placed
+            .landmarks_cm()
+            .iter()
+            .map(|&p| self.camera.pixel_from_table(p).expect("visible"))
+            .collect();
         let (w, h) = (self.camera.width_px, self.camera.height_px);
-        let coverage = polygon_mask(&outline_px, w, h, true, [0.0, 0.0]);
-        let inside = polygon_mask(&outline_px, w, h, false, [0.0, 0.0]);
-        let shadow = box_blur(&polygon_mask(&outline_px, w, h, true, [3.0, 4.0]), w as usize, h as usize, 6);
+        let outline_px: &[[f64; 2]] = if garment { &outline_px } else { &[] };
+        let coverage = polygon_mask(outline_px, w, h, true, [0.0, 0.0]);
+        let inside = polygon_mask(outline_px, w, h, false, [0.0, 0.0]);
+        let shadow = box_blur(
+            &polygon_mask(outline_px, w, h, true, [3.0, 4.0]),
+            w as usize,
+            h as usize,
+            6,
+        );
         let (s, c) = self.rotation_rad.sin_cos();
-        let mut rng = ChaCha8Rng::seed_from_u64(self.seed ^ 0x6e6f_6973_65);
+        let mut rng = ChaCha8Rng::seed_from_u64(
+            self.seed
+                ^ if garment {
+                    0x006e_6f69_7365
+                } else {
+                    0x0074_6162_6c65
+                },
+        );
         let noise = Normal::new(0.0, f64::from(self.sensor.noise_sigma)).expect("finite sigma");
         let mut image = RgbImage::new(w, h);
         let mut mask = GrayImage::new(w, h);
@@ -179,29 +241,50 @@ impl FlatScene {
                 let pixel = [f64::from(x) + 0.5, f64::from(y) + 0.5];
                 let table_cm = self.camera.table_from_pixel(pixel).expect("looking down");
                 let shade_table = 1.0 - 0.35 * f64::from(shadow[i]) / 255.0;
-                let table = self.table.albedo(table_cm).map(|v| f64::from(v) * shade_table);
+                let table = self
+                    .table
+                    .albedo(table_cm)
+                    .map(|v| f64::from(v) * shade_table);
                 let a = f64::from(coverage[i]) / 255.0;
                 let colour = if a > 0.0 {
-                    let d = [table_cm[0] - self.offset_cm[0], table_cm[1] - self.offset_cm[1]];
+                    let d = [
+                        table_cm[0] - self.offset_cm[0],
+                        table_cm[1] - self.offset_cm[1],
+                    ];
                     let local = [c * d[0] + s * d[1], -s * d[0] + c * d[1]];
                     let fabric = self.fabric.albedo(local).map(f64::from);
                     std::array::from_fn(|k| a * fabric[k] + (1.0 - a) * table[k])
                 } else {
                     table
                 };
-                let r2 = ((pixel[0] - half_w) / half_w).powi(2) + ((pixel[1] - half_h) / half_h).powi(2);
-                let light = (1.0 - f64::from(self.sensor.vignetting) * r2 / 2.0) * (1.0 + f64::from(self.sensor.light_gradient) * (pixel[0] / f64::from(w) - 0.5));
-                let rgb: [u8; 3] = std::array::from_fn(|k| ((colour[k] * light + noise.sample(&mut rng)).clamp(0.0, 1.0) * 255.0).round() as u8);
+                let r2 =
+                    ((pixel[0] - half_w) / half_w).powi(2) + ((pixel[1] - half_h) / half_h).powi(2);
+                let light = (1.0 - f64::from(self.sensor.vignetting) * r2 / 2.0)
+                    * (1.0
+                        + f64::from(self.sensor.light_gradient) * (pixel[0] / f64::from(w) - 0.5));
+                let rgb: [u8; 3] = std::array::from_fn(|k| {
+                    ((colour[k] * light + noise.sample(&mut rng)).clamp(0.0, 1.0) * 255.0).round()
+                        as u8
+                });
                 image.put_pixel(x, y, Rgb(rgb));
                 mask.put_pixel(x, y, Luma([if inside[i] > 0 { 255 } else { 0 }]));
             }
         }
-        Rendered { image, mask, landmarks_px }
+        Rendered {
+            image,
+            mask,
+            landmarks_px,
+        }
     }
 }
 
 /// An offset that keeps the rotated template inside the view with the margin, or `None`.
-fn fit_in_view(template: &GarmentTemplate, rotation_rad: f64, camera: &Camera, rng: &mut impl Rng) -> Option<[f64; 2]> {
+fn fit_in_view(
+    template: &GarmentTemplate,
+    rotation_rad: f64,
+    camera: &Camera,
+    rng: &mut impl Rng,
+) -> Option<[f64; 2]> {
     let at_origin = template.placed(rotation_rad, [0.0, 0.0]);
     let margin_cm = VIEW_MARGIN_PX * camera.cm_per_px_at_centre();
     let lo = camera.table_from_pixel([0.0, 0.0])?;
@@ -225,11 +308,21 @@ fn fit_in_view(template: &GarmentTemplate, rotation_rad: f64, camera: &Camera, r
 }
 
 /// Coverage (0–255) of a pixel polygon, moved by `shift_px`.
-fn polygon_mask(outline_px: &[[f64; 2]], w: u32, h: u32, anti_alias: bool, shift_px: [f64; 2]) -> Vec<u8> {
+fn polygon_mask(
+    outline_px: &[[f64; 2]],
+    w: u32,
+    h: u32,
+    anti_alias: bool,
+    shift_px: [f64; 2],
+) -> Vec<u8> {
     let mut builder = PathBuilder::new();
     for (k, p) in outline_px.iter().enumerate() {
         let (x, y) = ((p[0] + shift_px[0]) as f32, (p[1] + shift_px[1]) as f32);
-        if k == 0 { builder.move_to(x, y) } else { builder.line_to(x, y) }
+        if k == 0 {
+            builder.move_to(x, y)
+        } else {
+            builder.line_to(x, y)
+        }
     }
     builder.close();
     let mut mask = Mask::new(w, h).expect("a non-empty image");
@@ -279,10 +372,12 @@ mod tests {
                 let q = scene.camera.pixel_from_table(cm).unwrap();
                 assert!((p[0] - q[0]).abs() < 1e-9 && (p[1] - q[1]).abs() < 1e-9);
                 // A garment pixel within 1 px of every landmark.
-                let near = (-1i64..=1).any(|dy| (-1i64..=1).any(|dx| {
-                    let (x, y) = (p[0] as i64 + dx, p[1] as i64 + dy);
-                    r.mask.get_pixel(x as u32, y as u32)[0] == 255
-                }));
+                let near = (-1i64..=1).any(|dy| {
+                    (-1i64..=1).any(|dx| {
+                        let (x, y) = (p[0] as i64 + dx, p[1] as i64 + dy);
+                        r.mask.get_pixel(x as u32, y as u32)[0] == 255
+                    })
+                });
                 assert!(near, "{category}: no mask pixel near {p:?}");
                 assert!(p[0] > VIEW_MARGIN_PX - 1.0 && p[0] < 1280.0 - VIEW_MARGIN_PX + 1.0);
             }
@@ -295,7 +390,33 @@ mod tests {
         let a = FlatScene::sample(Category::Pants, 3, &ranges).render();
         let b = FlatScene::sample(Category::Pants, 3, &ranges).render();
         assert_eq!(a.image, b.image);
-        assert_ne!(a.image, FlatScene::sample(Category::Pants, 4, &ranges).render().image);
+        assert_ne!(
+            a.image,
+            FlatScene::sample(Category::Pants, 4, &ranges)
+                .render()
+                .image
+        );
+    }
+
+    #[test]
+    fn the_empty_table_has_the_same_texture_and_no_garment() {
+        let scene = FlatScene::sample(Category::Towel, 5, &ShapeRanges::default());
+        let with = scene.render();
+        let without = scene.render_empty_table();
+        // Far from the garment, the two images differ by sensor noise only.
+        let (mut far, mut differ) = (0u32, 0.0f64);
+        for (x, y, p) in without.enumerate_pixels() {
+            if with.mask.get_pixel(x, y)[0] == 0 && x % 7 == 0 && y % 7 == 0 {
+                let q = with.image.get_pixel(x, y);
+                differ += (0..3)
+                    .map(|c| (f64::from(p[c]) - f64::from(q[c])).abs())
+                    .sum::<f64>();
+                far += 3;
+            }
+        }
+        let mean_abs = differ / f64::from(far);
+        assert!(mean_abs < 10.0, "mean difference {mean_abs} grey levels");
+        assert_ne!(with.image, without);
     }
 
     #[test]

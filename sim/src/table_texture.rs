@@ -28,7 +28,9 @@ pub struct TableTexture {
 }
 
 fn hash(x: i64, y: i64, seed: u32) -> f64 {
-    let mut h = (x as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ (y as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F) ^ u64::from(seed).wrapping_mul(0x1656_67B1_9E37_79F9);
+    let mut h = (x as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
+        ^ (y as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F)
+        ^ u64::from(seed).wrapping_mul(0x1656_67B1_9E37_79F9);
     h ^= h >> 33;
     h = h.wrapping_mul(0xFF51_AFD7_ED55_8CCD);
     h ^= h >> 33;
@@ -69,7 +71,11 @@ impl TableTexture {
         match self.surface {
             Surface::GreenFelt => {
                 let n = value_noise(table_cm[0] * 0.8, table_cm[1] * 0.8, self.seed) - 0.5;
-                [0.13 + 0.02 * n as f32, 0.42 + 0.03 * n as f32, 0.19 + 0.02 * n as f32]
+                [
+                    0.13 + 0.02 * n as f32,
+                    0.42 + 0.03 * n as f32,
+                    0.19 + 0.02 * n as f32,
+                ]
             }
             Surface::LightWood | Surface::DarkWood => self.wood(table_cm),
         }
@@ -88,12 +94,17 @@ impl TableTexture {
             _ => ([0.47, 0.31, 0.19], [0.33, 0.20, 0.11]),
         };
         let tone_mix = 0.15 + 0.3 * tone / 2.0;
-        let wobble = 2.5 * value_noise(u / 35.0, v / 6.0 + plank as f64 * 13.0, self.seed) + 0.6 * value_noise(u / 9.0, v / 2.0, self.seed + 1);
+        let wobble = 2.5 * value_noise(u / 35.0, v / 6.0 + plank as f64 * 13.0, self.seed)
+            + 0.6 * value_noise(u / 9.0, v / 2.0, self.seed + 1);
         let ring_spacing = 1.1 + 0.5 * hash(plank, 3, self.seed);
         let rings = ((v / ring_spacing + wobble) * std::f64::consts::TAU).sin();
         let ring_mix = 0.18 * (0.5 + 0.5 * rings).powi(3);
         let grain = 0.05 * (value_noise(u / 1.5, v * 4.0, self.seed + 2) - 0.5);
-        let seam = if (v / self.plank_width_cm).fract() < 0.012 { 0.35 } else { 0.0 };
+        let seam = if (v / self.plank_width_cm).fract() < 0.012 {
+            0.35
+        } else {
+            0.0
+        };
         let mix = (tone_mix + ring_mix + grain + seam).clamp(0.0, 1.0);
         std::array::from_fn(|k| (base[k] * (1.0 - mix) + dark[k] * mix) as f32)
     }
@@ -106,7 +117,7 @@ mod tests {
     #[test]
     fn noise_is_smooth_and_bounded() {
         for i in 0..1000 {
-            let (x, y) = (i as f64 * 0.137, i as f64 * 0.071);
+            let (x, y) = (f64::from(i) * 0.137, f64::from(i) * 0.071);
             let n = value_noise(x, y, 3);
             assert!((0.0..=1.0).contains(&n));
             assert!((value_noise(x + 1e-4, y, 3) - n).abs() < 1e-3);
@@ -116,11 +127,17 @@ mod tests {
     #[test]
     fn wood_varies_and_felt_is_green() {
         let wood = TableTexture::new(Surface::LightWood, 5, 0.2);
-        let samples: Vec<[f32; 3]> = (0..200).map(|i| wood.albedo([i as f64 * 0.5, i as f64 * 0.3])).collect();
+        let samples: Vec<[f32; 3]> = (0..200)
+            .map(|i| wood.albedo([f64::from(i) * 0.5, f64::from(i) * 0.3]))
+            .collect();
         let reds: Vec<f32> = samples.iter().map(|c| c[0]).collect();
-        let spread = reds.iter().cloned().fold(f32::MIN, f32::max) - reds.iter().cloned().fold(f32::MAX, f32::min);
+        let spread = reds.iter().cloned().fold(f32::MIN, f32::max)
+            - reds.iter().cloned().fold(f32::MAX, f32::min);
         assert!(spread > 0.03, "no grain");
-        assert!(samples.iter().all(|c| c[0] > c[1] && c[1] > c[2]), "wood is red-brown");
+        assert!(
+            samples.iter().all(|c| c[0] > c[1] && c[1] > c[2]),
+            "wood is red-brown"
+        );
         let felt = TableTexture::new(Surface::GreenFelt, 5, 0.0).albedo([3.0, 4.0]);
         assert!(felt[1] > felt[0] && felt[1] > felt[2]);
     }

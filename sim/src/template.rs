@@ -8,7 +8,6 @@
 //!
 //! Cost: building an outline is O(vertices).
 
-
 use garment::Category;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
@@ -26,7 +25,11 @@ impl Range {
     }
 
     pub fn sample(&self, rng: &mut impl Rng) -> f64 {
-        if self.max > self.min { rng.random_range(self.min..=self.max) } else { self.min }
+        if self.max > self.min {
+            rng.random_range(self.min..=self.max)
+        } else {
+            self.min
+        }
     }
 
     pub fn contains(&self, v: f64) -> bool {
@@ -92,7 +95,10 @@ pub struct GarmentTemplate {
 impl GarmentTemplate {
     /// The landmarks' positions, in landmark order.
     pub fn landmarks_cm(&self) -> Vec<[f64; 2]> {
-        self.landmark_vertices.iter().map(|&i| self.outline_cm[i]).collect()
+        self.landmark_vertices
+            .iter()
+            .map(|&i| self.outline_cm[i])
+            .collect()
     }
 
     /// The template rotated by `angle_rad` (clockwise on the screen) about the origin, then
@@ -104,7 +110,12 @@ impl GarmentTemplate {
             outline_cm: self
                 .outline_cm
                 .iter()
-                .map(|p| [c * p[0] - s * p[1] + offset_cm[0], s * p[0] + c * p[1] + offset_cm[1]])
+                .map(|p| {
+                    [
+                        c * p[0] - s * p[1] + offset_cm[0],
+                        s * p[0] + c * p[1] + offset_cm[1],
+                    ]
+                })
                 .collect(),
             landmark_vertices: self.landmark_vertices.clone(),
         }
@@ -113,11 +124,12 @@ impl GarmentTemplate {
     /// Twice the signed area, positive when clockwise on the screen.
     pub fn doubled_signed_area(&self) -> f64 {
         let p = &self.outline_cm;
-        (0..p.len()).map(|i| {
-            let (a, b) = (p[i], p[(i + 1) % p.len()]);
-            a[0] * b[1] - b[0] * a[1]
-        })
-        .sum()
+        (0..p.len())
+            .map(|i| {
+                let (a, b) = (p[i], p[(i + 1) % p.len()]);
+                a[0] * b[1] - b[0] * a[1]
+            })
+            .sum()
     }
 
     /// Samples a template of `category` from the ranges.
@@ -143,7 +155,11 @@ impl GarmentTemplate {
                 let body_length = ranges.shirt_body_length_fraction.sample(rng) * body_width;
                 let (angle, cuff, sleeve_length) = if category == Category::LongSleeved {
                     let angle = ranges.long_sleeve_angle_deg.sample(rng).to_radians();
-                    (angle, 0.2 * body_width, ranges.long_sleeve_fraction.sample(rng) * body_length)
+                    (
+                        angle,
+                        0.2 * body_width,
+                        ranges.long_sleeve_fraction.sample(rng) * body_length,
+                    )
                 } else {
                     // The top edge that puts the inner cuff corner `overhang` beyond the side.
                     let angle = ranges.short_sleeve_angle_deg.sample(rng).to_radians();
@@ -151,7 +167,14 @@ impl GarmentTemplate {
                     let overhang = ranges.short_sleeve_overhang_fraction.sample(rng) * body_width;
                     (angle, cuff, (overhang + cuff * angle.sin()) / angle.cos())
                 };
-                shirt(category, body_width, body_length, sleeve_length, angle, cuff)
+                shirt(
+                    category,
+                    body_width,
+                    body_length,
+                    sleeve_length,
+                    angle,
+                    cuff,
+                )
             }
         }
     }
@@ -168,7 +191,13 @@ pub fn towel(width_cm: f64, height_cm: f64) -> GarmentTemplate {
 }
 
 /// Pants: waist at Z = −length/2, each leg turned outwards by `spread_rad` about its top.
-pub fn pants(waist_cm: f64, length_cm: f64, crotch_depth_cm: f64, hem_cm: f64, spread_rad: f64) -> GarmentTemplate {
+pub fn pants(
+    waist_cm: f64,
+    length_cm: f64,
+    crotch_depth_cm: f64,
+    hem_cm: f64,
+    spread_rad: f64,
+) -> GarmentTemplate {
     let top = -length_cm / 2.0;
     let leg_top = [waist_cm / 4.0, top + crotch_depth_cm];
     let leg = length_cm - crotch_depth_cm;
@@ -214,7 +243,10 @@ pub fn shirt(
     let armpit = [half, shoulder[1] + armhole];
     let bottom = [half, top + body_length_cm];
     let (s, c) = sleeve_angle_rad.sin_cos();
-    let outer = [shoulder[0] + sleeve_length_cm * c, shoulder[1] + sleeve_length_cm * s];
+    let outer = [
+        shoulder[0] + sleeve_length_cm * c,
+        shoulder[1] + sleeve_length_cm * s,
+    ];
     let inner = [outer[0] - cuff_cm * s, outer[1] + cuff_cm * c];
     let mirror = |p: [f64; 2]| [-p[0], p[1]];
     let mut outline = vec![mirror(shoulder)];
@@ -227,7 +259,9 @@ pub fn shirt(
     let right_shoulder = outline.len();
     outline.extend([shoulder, outer, inner, armpit, bottom]);
     outline.extend([mirror(bottom), mirror(armpit), mirror(inner), mirror(outer)]);
-    let landmark_vertices = std::iter::once(0).chain(right_shoulder..right_shoulder + 9).collect();
+    let landmark_vertices = std::iter::once(0)
+        .chain(right_shoulder..right_shoulder + 9)
+        .collect();
     GarmentTemplate {
         category,
         outline_cm: outline,
@@ -238,12 +272,14 @@ pub fn shirt(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::f64::consts::PI;
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
+    use std::f64::consts::PI;
 
     fn segments_cross(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> bool {
-        let orient = |p: [f64; 2], q: [f64; 2], r: [f64; 2]| (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0]);
+        let orient = |p: [f64; 2], q: [f64; 2], r: [f64; 2]| {
+            (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])
+        };
         let (d1, d2) = (orient(c, d, a), orient(c, d, b));
         let (d3, d4) = (orient(a, b, c), orient(a, b, d));
         d1 * d2 < 0.0 && d3 * d4 < 0.0
@@ -266,7 +302,10 @@ mod tests {
                         }
                         let (a, b) = (t.outline_cm[i], t.outline_cm[(i + 1) % n]);
                         let (c, d) = (t.outline_cm[j], t.outline_cm[(j + 1) % n]);
-                        assert!(!segments_cross(a, b, c, d), "{category}: edges {i} and {j} cross");
+                        assert!(
+                            !segments_cross(a, b, c, d),
+                            "{category}: edges {i} and {j} cross"
+                        );
                     }
                 }
             }
@@ -279,11 +318,20 @@ mod tests {
         let mut rng = ChaCha8Rng::seed_from_u64(2);
         for _ in 0..100 {
             let t = GarmentTemplate::sample(Category::Towel, &ranges, &mut rng);
-            let [tl, tr, br, _] = [t.outline_cm[0], t.outline_cm[1], t.outline_cm[2], t.outline_cm[3]];
+            let [tl, tr, br, _] = [
+                t.outline_cm[0],
+                t.outline_cm[1],
+                t.outline_cm[2],
+                t.outline_cm[3],
+            ];
             let (w, h) = (tr[0] - tl[0], br[1] - tr[1]);
             assert!(ranges.towel_aspect.contains(h / w) && ranges.towel_short_side_cm.contains(w));
             let p = GarmentTemplate::sample(Category::Pants, &ranges, &mut rng);
-            assert!(ranges.pants_waist_cm.contains(p.outline_cm[1][0] - p.outline_cm[0][0]));
+            assert!(
+                ranges
+                    .pants_waist_cm
+                    .contains(p.outline_cm[1][0] - p.outline_cm[0][0])
+            );
         }
     }
 
@@ -293,11 +341,15 @@ mod tests {
         let ranges = ShapeRanges::default();
         let mut rng = ChaCha8Rng::seed_from_u64(3);
         let d = |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).hypot(a[1] - b[1]);
-        for (category, long) in [(Category::ShortSleeved, false), (Category::LongSleeved, true)] {
+        for (category, long) in [
+            (Category::ShortSleeved, false),
+            (Category::LongSleeved, true),
+        ] {
             for _ in 0..200 {
                 let l = GarmentTemplate::sample(category, &ranges, &mut rng).landmarks_cm();
                 let idx = |n| category.landmark_index(n).unwrap();
-                let ratio = d(l[idx("right_armpit")], l[idx("right_sleeve_inner")]) / d(l[idx("right_armpit")], l[idx("right_bottom")]);
+                let ratio = d(l[idx("right_armpit")], l[idx("right_sleeve_inner")])
+                    / d(l[idx("right_armpit")], l[idx("right_bottom")]);
                 assert_eq!(ratio >= 0.5, long, "{category}: ratio {ratio}");
             }
         }
@@ -307,7 +359,9 @@ mod tests {
     fn placing_rotates_clockwise_and_keeps_orientation() {
         let t = towel(2.0, 4.0).placed(PI / 2.0, [10.0, 0.0]);
         // (1, −2) turned a quarter clockwise on the screen (y down) is (2, 1).
-        assert!((t.outline_cm[1][0] - 12.0).abs() < 1e-12 && (t.outline_cm[1][1] - 1.0).abs() < 1e-12);
+        assert!(
+            (t.outline_cm[1][0] - 12.0).abs() < 1e-12 && (t.outline_cm[1][1] - 1.0).abs() < 1e-12
+        );
         assert!(t.doubled_signed_area() > 0.0);
     }
 }

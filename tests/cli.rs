@@ -1,0 +1,204 @@
+//! The `foldbench` binary as a user meets it: drawn images in, JSON out, clear errors for bad
+//! input, outputs written whole.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn foldbench(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_foldbench"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn draw(dir: &Path, category: &str, seed: u64) -> std::path::PathBuf {
+    let image = dir.join(format!("{category}.png"));
+    let o = foldbench(&[
+        "draw",
+        "--category",
+        category,
+        "--seed",
+        &seed.to_string(),
+        "--out",
+        image.to_str().unwrap(),
+        "--mask",
+        dir.join(format!("{category}_mask.png")).to_str().unwrap(),
+        "--annotation",
+        dir.join(format!("{category}.json")).to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    image
+}
+
+#[test]
+fn recognize_prints_the_landmarks_of_a_drawn_towel_and_writes_the_overlay() {
+    let dir = tempfile::tempdir().unwrap();
+    let image = draw(dir.path(), "towel", 4);
+    let overlay = dir.path().join("overlay.png");
+    let o = foldbench(&[
+        "recognize",
+        image.to_str().unwrap(),
+        "--category",
+        "towel",
+        "--overlay",
+        overlay.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(out["category"], "towel");
+    let truth: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("towel.json")).unwrap())
+            .unwrap();
+    let found = out["landmarks"].as_array().unwrap();
+    let expected = truth["landmarks"].as_array().unwrap();
+    assert_eq!(found.len(), 4);
+    // Within 3 px for one of the towel's two equivalent labelings.
+    let error = |shift: usize| {
+        (0..4)
+            .map(|i| {
+                let (a, b) = (&found[i], &expected[(i + shift) % 4]);
+                (a["x"].as_f64().unwrap() - b["x"].as_f64().unwrap())
+                    .hypot(a["y"].as_f64().unwrap() - b["y"].as_f64().unwrap())
+            })
+            .fold(0.0, f64::max)
+    };
+    assert!(error(0).min(error(2)) < 3.0);
+    for stage in [
+        "segmentation",
+        "contour",
+        "simplification",
+        "matching",
+        "total",
+    ] {
+        assert!(out["timings_ms"][stage].as_f64().unwrap() >= 0.0);
+    }
+    let drawn = image::open(&overlay).unwrap();
+    assert_eq!((drawn.width(), drawn.height()), (1280, 1024));
+}
+
+#[test]
+fn a_corrupt_image_is_a_clear_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.png");
+    std::fs::write(&bad, b"\x89PNG\r\n\x1a\nnot really").unwrap();
+    let o = foldbench(&["recognize", bad.to_str().unwrap()]);
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("is not a readable image"),
+        "{}",
+        stderr(&o)
+    );
+    let o = foldbench(&[
+        "recognize",
+        dir.path().join("missing.png").to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("reading"), "{}", stderr(&o));
+}
+
+#[test]
+fn an_unknown_category_and_a_foreign_model_are_clear_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let image = draw(dir.path(), "pants", 2);
+    let o = foldbench(&["recognize", image.to_str().unwrap(), "--category", "sock"]);
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("unknown garment category \"sock\""),
+        "{}",
+        stderr(&o)
+    );
+    let model = dir.path().join("model.json");
+    std::fs::write(&model, r#"{"version": 7}"#).unwrap();
+    let o = foldbench(&[
+        "recognize",
+        image.to_str().unwrap(),
+        "--model",
+        model.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("version 7"), "{}", stderr(&o));
+    std::fs::write(&model, "{ truncated").unwrap();
+    let o = foldbench(&[
+        "recognize",
+        image.to_str().unwrap(),
+        "--model",
+        model.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("not valid JSON"), "{}", stderr(&o));
+}
+
+#[test]
+fn an_empty_table_and_a_tiny_image_are_clear_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let table = dir.path().join("table.png");
+    let o = foldbench(&[
+        "draw",
+        "--category",
+        "pants",
+        "--seed",
+        "3",
+        "--out",
+        dir.path().join("p.png").to_str().unwrap(),
+        "--empty-table",
+        table.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = foldbench(&["recognize", table.to_str().unwrap()]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("no garment"), "{}", stderr(&o));
+    let tiny = dir.path().join("tiny.png");
+    image::RgbImage::new(1, 1).save(&tiny).unwrap();
+    let o = foldbench(&["recognize", tiny.to_str().unwrap()]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("1×1"), "{}", stderr(&o));
+}
+
+#[test]
+fn the_table_learned_from_an_empty_table_image_recognises_the_garment() {
+    let dir = tempfile::tempdir().unwrap();
+    let image = dir.path().join("shirt.png");
+    let table = dir.path().join("table.png");
+    let annotation = dir.path().join("shirt.json");
+    let o = foldbench(&[
+        "draw",
+        "--category",
+        "long-sleeved",
+        "--seed",
+        "1",
+        "--out",
+        image.to_str().unwrap(),
+        "--empty-table",
+        table.to_str().unwrap(),
+        "--annotation",
+        annotation.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = foldbench(&[
+        "recognize",
+        image.to_str().unwrap(),
+        "--background",
+        table.to_str().unwrap(),
+        "--category",
+        "long-sleeved",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let truth: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&annotation).unwrap()).unwrap();
+    for (a, b) in out["landmarks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(truth["landmarks"].as_array().unwrap())
+    {
+        assert_eq!(a["name"], b["name"]);
+        let d = (a["x"].as_f64().unwrap() - b["x"].as_f64().unwrap())
+            .hypot(a["y"].as_f64().unwrap() - b["y"].as_f64().unwrap());
+        assert!(d < 4.0, "{}: {d:.1} px", a["name"]);
+    }
+}
