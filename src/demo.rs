@@ -126,21 +126,36 @@ pub fn demo(out: &Path, seed: u64) -> Result<()> {
                     &out.join(format!("{name}_overlay.png")),
                     &crate::overlay::draw(&rendered.image, &r),
                 )?;
-                let same = r.category.landmark_names() == category.landmark_names();
-                let errors: Vec<(String, f64, f64)> = if same {
-                    r.landmarks
-                        .iter()
-                        .zip(&rendered.landmarks_px)
-                        .map(|(l, truth)| {
-                            let px = (l.x - truth[0]).hypot(l.y - truth[1]);
-                            let a = scene.camera.table_from_pixel([l.x, l.y]).expect("table");
-                            let b = scene.camera.table_from_pixel(*truth).expect("table");
-                            (l.name.to_owned(), (a[0] - b[0]).hypot(a[1] - b[1]), px)
-                        })
-                        .collect()
-                } else {
-                    Vec::new()
-                };
+                let errors: Vec<(String, f64, f64)> =
+                    if r.category.landmark_names() == category.landmark_names() {
+                        let found: Vec<[f64; 2]> = r.landmarks.iter().map(|l| [l.x, l.y]).collect();
+                        let px = garment::landmark_errors(
+                            category,
+                            &found,
+                            &rendered.landmarks_px,
+                            |a, b| (a[0] - b[0]).hypot(a[1] - b[1]),
+                        );
+                        let cm = garment::landmark_errors(
+                            category,
+                            &found,
+                            &rendered.landmarks_px,
+                            |a, b| {
+                                let (a, b) = (
+                                    scene.camera.table_from_pixel(a).expect("table"),
+                                    scene.camera.table_from_pixel(b).expect("table"),
+                                );
+                                (a[0] - b[0]).hypot(a[1] - b[1])
+                            },
+                        );
+                        category
+                            .landmark_names()
+                            .iter()
+                            .zip(cm.into_iter().zip(px))
+                            .map(|(n, (c, p))| ((*n).to_owned(), c, p))
+                            .collect()
+                    } else {
+                        Vec::new()
+                    };
                 DemoResult {
                     truth: category,
                     recognised: Some(r.category),

@@ -109,6 +109,28 @@ impl fmt::Display for Category {
     }
 }
 
+/// Per-landmark errors of `found` against `truth` (both in landmark order), under the
+/// equivalent labeling of `category` with the smallest total error; `distance` measures one
+/// pair (pixels, or centimetres on the table).
+pub fn landmark_errors<P: Copy>(
+    category: Category,
+    found: &[P],
+    truth: &[P],
+    distance: impl Fn(P, P) -> f64,
+) -> Vec<f64> {
+    category
+        .equivalent_labelings()
+        .iter()
+        .map(|perm| {
+            perm.iter()
+                .enumerate()
+                .map(|(i, &j)| distance(found[i], truth[j]))
+                .collect::<Vec<f64>>()
+        })
+        .min_by(|a, b| a.iter().sum::<f64>().total_cmp(&b.iter().sum::<f64>()))
+        .expect("every category has the identity labeling")
+}
+
 /// A category name that is none of the four.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error("unknown garment category {0:?}: expected towel, pants, short-sleeved or long-sleeved")]
@@ -163,6 +185,26 @@ mod tests {
                 assert_eq!(sorted, (0..m).collect::<Vec<_>>());
             }
         }
+    }
+
+    #[test]
+    fn a_half_turned_towel_labeling_scores_as_exact() {
+        let truth = [[0.0, 0.0], [2.0, 0.0], [2.0, 4.0], [0.0, 4.0]];
+        let turned = [truth[2], truth[3], truth[0], truth[1]];
+        let d = |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).hypot(a[1] - b[1]);
+        assert_eq!(
+            landmark_errors(Category::Towel, &turned, &truth, d),
+            vec![0.0; 4]
+        );
+        // Pants have no such symmetry: a shifted labeling is wrong.
+        let pants: Vec<[f64; 2]> = (0..7).map(|k| [f64::from(k), 0.0]).collect();
+        let shifted: Vec<[f64; 2]> = (0..7).map(|k| pants[(k + 1) % 7]).collect();
+        assert!(
+            landmark_errors(Category::Pants, &shifted, &pants, d)
+                .iter()
+                .sum::<f64>()
+                > 1.0
+        );
     }
 
     #[test]

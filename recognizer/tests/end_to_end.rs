@@ -64,16 +64,12 @@ fn scene(template: GarmentTemplate, rotation_rad: f64, seed: u64) -> FlatScene {
 
 /// The largest landmark error in pixels, for the best of the category's equivalent labelings.
 fn worst_error_px(category: Category, found: &[recognizer::Landmark], truth: &[[f64; 2]]) -> f64 {
-    category
-        .equivalent_labelings()
-        .iter()
-        .map(|perm| {
-            perm.iter()
-                .enumerate()
-                .map(|(i, &j)| (found[i].x - truth[j][0]).hypot(found[i].y - truth[j][1]))
-                .fold(0.0, f64::max)
-        })
-        .fold(f64::INFINITY, f64::min)
+    let found: Vec<[f64; 2]> = found.iter().map(|l| [l.x, l.y]).collect();
+    garment::landmark_errors(category, &found, truth, |a, b| {
+        (a[0] - b[0]).hypot(a[1] - b[1])
+    })
+    .into_iter()
+    .fold(0.0, f64::max)
 }
 
 #[test]
