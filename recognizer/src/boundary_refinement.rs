@@ -17,7 +17,7 @@
 use crate::background_model::{Trimap, TrimapLabel};
 use crate::color_gmm::{ColorGmm, GmmError};
 use crate::color_image::{ColorImage, RgbSource};
-use crate::grabcut::{graph_cut, smoothness_beta};
+use crate::grabcut::{data_terms, graph_cut, smoothness_beta};
 use crate::morphology::erode_square;
 
 /// A band pixel whose log-likelihood ratio between the garment and the table models exceeds
@@ -109,9 +109,12 @@ pub fn refine_boundary(
     );
     // Band pixels whose colour alone decides them by a wide margin become hard labels: the cut
     // is left only the ambiguous strip (mixed edge pixels, shadows), a fraction of the band.
-    for (label, &z) in labels.iter_mut().zip(image.pixels()) {
+    let mut data = vec![(0.0, 0.0); labels.len()];
+    for ((label, &z), terms) in labels.iter_mut().zip(image.pixels()).zip(&mut data) {
         if *label == TrimapLabel::Unknown {
-            let margin = foreground.log_density(z) - background.log_density(z);
+            *terms = data_terms(&foreground, &background, z);
+            // −ln p_B − (−ln p_F): how much likelier the garment is.
+            let margin = terms.0 - terms.1;
             if margin > CONFIDENT_NATS {
                 *label = TrimapLabel::Foreground;
             } else if margin < -CONFIDENT_NATS {
@@ -120,14 +123,7 @@ pub fn refine_boundary(
         }
     }
     let trimap = Trimap::new(w, h, labels).expect("sizes agree");
-    Ok(graph_cut(
-        &image,
-        &trimap,
-        &foreground,
-        &background,
-        gamma,
-        beta,
-    ))
+    Ok(graph_cut(&image, &trimap, |p| data[p], gamma, beta))
 }
 
 #[cfg(test)]

@@ -172,11 +172,16 @@ impl ColorGmm {
             *t = c.weighted_log_density(z);
             best = best.max(*t);
         }
-        let sum: f32 = terms[..self.components.len()]
-            .iter()
-            .map(|&l| (l - best).exp())
-            .sum();
-        f64::from(best + sum.ln())
+        // Components more than 20 nats below the best add less than 2e-9 to the sum: skip
+        // their exponential (most pixels are dominated by one component).
+        let mut others = 0.0f32;
+        for &l in &terms[..self.components.len()] {
+            let d = l - best;
+            if d < 0.0 && d > -20.0 {
+                others += d.exp();
+            }
+        }
+        f64::from(best + others.ln_1p())
     }
 }
 
@@ -190,21 +195,31 @@ struct ClusterStats {
 
 impl ClusterStats {
     fn add(&mut self, z: Rgb) {
-        let v = Vector3::new(f64::from(z[0]), f64::from(z[1]), f64::from(z[2]));
+        let [r, g, b] = z.map(f64::from);
         self.count += 1.0;
-        self.sum += v;
-        self.outer += v * v.transpose();
+        self.sum += Vector3::new(r, g, b);
+        // The upper triangle; `covariance` mirrors it.
+        let o = &mut self.outer;
+        o[(0, 0)] += r * r;
+        o[(0, 1)] += r * g;
+        o[(0, 2)] += r * b;
+        o[(1, 1)] += g * g;
+        o[(1, 2)] += g * b;
+        o[(2, 2)] += b * b;
     }
 
     fn mean(&self) -> Vector3<f64> {
         self.sum / self.count
     }
 
-    /// The ML (biased) covariance of Eq. 2, symmetrised against rounding.
+    /// The ML (biased) covariance of Eq. 2, from the upper triangle of the outer products.
     fn covariance(&self) -> Matrix3<f64> {
         let m = self.mean();
-        let c = self.outer / self.count - m * m.transpose();
-        (c + c.transpose()) * 0.5
+        let o = &self.outer;
+        Matrix3::from_fn(|i, j| {
+            let (a, b) = if i <= j { (i, j) } else { (j, i) };
+            o[(a, b)] / self.count - m[a] * m[b]
+        })
     }
 
     /// The largest eigenvalue of the covariance and its eigenvector.

@@ -177,19 +177,13 @@ impl CutGraph {
     }
 
     /// One minimum cut with the given colour models; writes the unknown pixels' labels.
-    fn cut(
-        &mut self,
-        image: &ColorImage,
-        foreground: &ColorGmm,
-        background: &ColorGmm,
-        mask: &mut [bool],
-    ) {
+    /// One minimum cut; `data(p)` is (−ln p_B, −ln p_F) of pixel `p`. Writes the unknown
+    /// pixels' labels.
+    fn cut(&mut self, data: impl Fn(usize) -> (f64, f64), mask: &mut [bool]) {
         self.graph.reset();
         for (n, &p) in self.pixels.iter().enumerate() {
-            let z = image.pixels()[p];
             // Cutting source → n labels n background: pay −ln p_B(z); n → sink: −ln p_F(z).
-            let cost_background = -background.log_density(z);
-            let cost_foreground = -foreground.log_density(z);
+            let (cost_background, cost_foreground) = data(p);
             let (to_fg, to_bg) = self.hard_weights[n];
             self.graph
                 .add_terminal_weights(n, cost_background + to_fg, cost_foreground + to_bg);
@@ -233,7 +227,10 @@ pub fn grabcut(
         let counted =
             |i: usize| iteration > 0 || labels[i] != TrimapLabel::Unknown || far_from_foreground[i];
         let (foreground, background) = fit_models(image, &mask, counted, params.components)?;
-        graph.cut(image, &foreground, &background, &mut mask);
+        graph.cut(
+            |p| data_terms(&foreground, &background, image.pixels()[p]),
+            &mut mask,
+        );
         models = Some((foreground, background));
     }
     let (foreground, background) = models.expect("at least one iteration");
@@ -244,12 +241,21 @@ pub fn grabcut(
     })
 }
 
-/// One cut with given colour models and β: the full-resolution refinement's step.
+/// (−ln p_B(z), −ln p_F(z)), GrabCut's data terms.
+pub fn data_terms(
+    foreground: &ColorGmm,
+    background: &ColorGmm,
+    z: crate::color_image::Rgb,
+) -> (f64, f64) {
+    (-background.log_density(z), -foreground.log_density(z))
+}
+
+/// One cut with given data terms (`data(p)` as in [`data_terms`]) and β: the full-resolution
+/// refinement's step.
 pub fn graph_cut(
     image: &ColorImage,
     trimap: &Trimap,
-    foreground: &ColorGmm,
-    background: &ColorGmm,
+    data: impl Fn(usize) -> (f64, f64),
     gamma: f64,
     beta: f64,
 ) -> Vec<bool> {
@@ -258,7 +264,7 @@ pub fn graph_cut(
         .iter()
         .map(|l| *l == TrimapLabel::Foreground)
         .collect();
-    CutGraph::new(image, trimap, gamma, beta).cut(image, foreground, background, &mut mask);
+    CutGraph::new(image, trimap, gamma, beta).cut(data, &mut mask);
     mask
 }
 

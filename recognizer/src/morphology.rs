@@ -6,32 +6,48 @@
 
 /// Binary erosion by a (2r+1)² square; pixels outside the image count as set.
 pub fn erode_square(mask: &[bool], w: usize, h: usize, r: usize) -> Vec<bool> {
-    // Along one axis: a pixel survives if no unset pixel lies within r of it.
-    let pass = |src: &[bool], len: usize, lines: usize, at: &dyn Fn(usize, usize) -> usize| {
-        let mut out = vec![false; src.len()];
-        for line in 0..lines {
-            let mut last_unset: Option<usize> = None;
-            let mut next_unset = vec![usize::MAX; len];
-            let mut next = usize::MAX;
-            for k in (0..len).rev() {
-                if !src[at(line, k)] {
-                    next = k;
-                }
-                next_unset[k] = next;
-            }
-            for k in 0..len {
-                if !src[at(line, k)] {
-                    last_unset = Some(k);
-                }
-                let behind = last_unset.is_some_and(|u| k - u <= r);
-                let ahead = next_unset[k] != usize::MAX && next_unset[k] - k <= r;
-                out[at(line, k)] = !behind && !ahead;
-            }
+    if r == 0 {
+        return mask.to_vec();
+    }
+    let mut horizontal = vec![false; mask.len()];
+    let mut gap = vec![0usize; w.max(h)];
+    for y in 0..h {
+        erode_line(&mask[y * w..(y + 1) * w], r, &mut gap[..w], |x, v| {
+            horizontal[y * w + x] = v
+        });
+    }
+    let mut out = vec![false; mask.len()];
+    let mut column = vec![false; h];
+    for x in 0..w {
+        for (y, c) in column.iter_mut().enumerate() {
+            *c = horizontal[y * w + x];
         }
-        out
-    };
-    let horizontal = pass(mask, w, h, &|y, x| y * w + x);
-    pass(&horizontal, h, w, &|x, y| y * w + x)
+        erode_line(&column, r, &mut gap[..h], |y, v| out[y * w + x] = v);
+    }
+    out
+}
+
+/// One line of the separable erosion: `set(k, v)` receives whether no unset pixel lies within
+/// `r` of pixel `k`. `ahead` is scratch space of the line's length.
+fn erode_line(line: &[bool], r: usize, ahead: &mut [usize], mut set: impl FnMut(usize, bool)) {
+    let len = line.len();
+    // ahead[k]: distance to the next unset pixel at or after k (len + r when none).
+    let mut next = usize::MAX;
+    for k in (0..len).rev() {
+        if !line[k] {
+            next = k;
+        }
+        ahead[k] = if next == usize::MAX {
+            len + r
+        } else {
+            next - k
+        };
+    }
+    let mut behind = len + r;
+    for k in 0..len {
+        behind = if line[k] { behind + 1 } else { 0 };
+        set(k, behind > r && ahead[k] > r);
+    }
 }
 
 #[cfg(test)]
