@@ -181,7 +181,7 @@ impl ColorGmm {
                 others += d.exp();
             }
         }
-        f64::from(best + others.ln_1p())
+        f64::from(if others > 0.0 { best + others.ln_1p() } else { best })
     }
 }
 

@@ -68,7 +68,7 @@ impl Default for SegmentationParams {
             border_strip_fraction: 0.04,
             trimap_erosion_px: 2,
             refine_full_resolution: true,
-            refinement_band_cells: 4,
+            refinement_band_cells: 3,
             min_garment_fraction: 0.01,
             second_garment_fraction: 0.25,
         }
