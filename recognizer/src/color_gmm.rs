@@ -172,16 +172,20 @@ impl ColorGmm {
             *t = c.weighted_log_density(z);
             best = best.max(*t);
         }
-        // Components more than 20 nats below the best add less than 2e-9 to the sum: skip
+        // Components more than 15 nats below the best add less than 3e-7 to the sum: skip
         // their exponential (most pixels are dominated by one component).
         let mut others = 0.0f32;
         for &l in &terms[..self.components.len()] {
             let d = l - best;
-            if d < 0.0 && d > -20.0 {
+            if d < 0.0 && d > -15.0 {
                 others += d.exp();
             }
         }
-        f64::from(if others > 0.0 { best + others.ln_1p() } else { best })
+        f64::from(if others > 0.0 {
+            best + (1.0 + others).ln()
+        } else {
+            best
+        })
     }
 }
 
