@@ -95,103 +95,111 @@ pub fn draw(args: &DrawArgs) -> Result<()> {
     Ok(())
 }
 
-/// One demo row.
+/// One demo scene's result.
 #[derive(Debug, Serialize)]
 struct DemoResult {
-    truth: Category,
-    recognised: Option<Category>,
-    error: Option<String>,
-    /// Per landmark displacement on the table, cm.
-    landmark_errors_cm: Vec<(String, f64)>,
-    max_error_px: Option<f64>,
-    total_ms: Option<f64>,
-    timings: Option<recognizer::StageTimings>,
+    category: Category,
+    seed: u64,
+    /// The category `auto` chose, or its error.
+    auto: std::result::Result<Category, String>,
+    /// With the category given: every landmark's displacement on the table (cm) and in pixels,
+    /// or the error.
+    landmarks: std::result::Result<Vec<LandmarkError>, String>,
+    timings_ms: Option<recognizer::StageTimings>,
 }
 
-pub fn demo(out: &Path, seed: u64) -> Result<()> {
+#[derive(Debug, Serialize)]
+struct LandmarkError {
+    name: &'static str,
+    error_cm: f64,
+    error_px: f64,
+}
+
+fn median(values: &mut [f64]) -> Option<f64> {
+    values.sort_by(f64::total_cmp);
+    (!values.is_empty()).then(|| values[values.len() / 2])
+}
+
+/// `count` scenes of each category from `seed` on: the first of each is written with its
+/// overlay; every result goes to `demo.json`; a summary line per category is printed.
+pub fn demo(out: &Path, seed: u64, count: u64) -> Result<()> {
     let recognizer = Recognizer::new(Model::default())?;
     let mut rows = Vec::new();
     for (k, category) in Category::ALL.into_iter().enumerate() {
-        let scene = FlatScene::sample(category, seed + k as u64, &ShapeRanges::default());
-        let rendered = scene.render();
-        let name = category.as_str();
-        files::write_png(&out.join(format!("{name}.png")), &rendered.image)?;
-        files::write_json(
-            &out.join(format!("{name}.json")),
-            &annotation(&scene, &rendered.landmarks_px),
-        )?;
-        let row = match recognizer.recognize(&rendered.image, CategoryChoice::Auto) {
-            Ok(r) => {
-                files::write_png(
-                    &out.join(format!("{name}_overlay.png")),
-                    &crate::overlay::draw(&rendered.image, &r),
+        let (mut cm, mut total_ms) = (Vec::new(), Vec::new());
+        let (mut auto_right, mut within_3_px) = (0, 0);
+        for i in 0..count {
+            let seed = seed + 1000 * k as u64 + i;
+            let scene = FlatScene::sample(category, seed, &ShapeRanges::default());
+            let rendered = scene.render();
+            let known = recognizer.recognize(&rendered.image, CategoryChoice::Known(category));
+            let auto = recognizer.recognize(&rendered.image, CategoryChoice::Auto);
+            if i == 0 {
+                let name = category.as_str();
+                files::write_png(&out.join(format!("{name}.png")), &rendered.image)?;
+                files::write_json(
+                    &out.join(format!("{name}.json")),
+                    &annotation(&scene, &rendered.landmarks_px),
                 )?;
-                let errors: Vec<(String, f64, f64)> =
-                    if r.category.landmark_names() == category.landmark_names() {
-                        let found: Vec<[f64; 2]> = r.landmarks.iter().map(|l| [l.x, l.y]).collect();
-                        let px = garment::landmark_errors(
-                            category,
-                            &found,
-                            &rendered.landmarks_px,
-                            |a, b| (a[0] - b[0]).hypot(a[1] - b[1]),
-                        );
-                        let cm = garment::landmark_errors(
-                            category,
-                            &found,
-                            &rendered.landmarks_px,
-                            |a, b| {
-                                let (a, b) = (
-                                    scene.camera.table_from_pixel(a).expect("table"),
-                                    scene.camera.table_from_pixel(b).expect("table"),
-                                );
-                                (a[0] - b[0]).hypot(a[1] - b[1])
-                            },
-                        );
-                        category
-                            .landmark_names()
-                            .iter()
-                            .zip(cm.into_iter().zip(px))
-                            .map(|(n, (c, p))| ((*n).to_owned(), c, p))
-                            .collect()
-                    } else {
-                        Vec::new()
-                    };
-                DemoResult {
-                    truth: category,
-                    recognised: Some(r.category),
-                    error: None,
-                    max_error_px: errors.iter().map(|e| e.2).reduce(f64::max),
-                    landmark_errors_cm: errors.into_iter().map(|(n, cm, _)| (n, cm)).collect(),
-                    total_ms: Some(r.timings_ms.total),
-                    timings: Some(r.timings_ms),
+                if let Ok(r) = &known {
+                    files::write_png(
+                        &out.join(format!("{name}_overlay.png")),
+                        &crate::overlay::draw(&rendered.image, r),
+                    )?;
                 }
             }
-            Err(e) => DemoResult {
-                truth: category,
-                recognised: None,
-                error: Some(e.to_string()),
-                landmark_errors_cm: Vec::new(),
-                max_error_px: None,
-                total_ms: None,
-                timings: None,
-            },
-        };
+            let landmarks = known.as_ref().map_err(ToString::to_string).map(|r| {
+                let found: Vec<[f64; 2]> = r.landmarks.iter().map(|l| [l.x, l.y]).collect();
+                let px =
+                    garment::landmark_errors(category, &found, &rendered.landmarks_px, |a, b| {
+                        (a[0] - b[0]).hypot(a[1] - b[1])
+                    });
+                let on_table = |p: [f64; 2]| {
+                    scene
+                        .camera
+                        .table_from_pixel(p)
+                        .expect("the camera looks at the table")
+                };
+                let in_cm =
+                    garment::landmark_errors(category, &found, &rendered.landmarks_px, |a, b| {
+                        let (a, b) = (on_table(a), on_table(b));
+                        (a[0] - b[0]).hypot(a[1] - b[1])
+                    });
+                category
+                    .landmark_names()
+                    .iter()
+                    .zip(in_cm.into_iter().zip(px))
+                    .map(|(&name, (error_cm, error_px))| LandmarkError {
+                        name,
+                        error_cm,
+                        error_px,
+                    })
+                    .collect::<Vec<_>>()
+            });
+            if let Ok(errors) = &landmarks {
+                cm.extend(errors.iter().map(|e| e.error_cm));
+                within_3_px += usize::from(errors.iter().all(|e| e.error_px <= 3.0));
+            }
+            if let Ok(r) = &known {
+                total_ms.push(r.timings_ms.total);
+            }
+            let auto = auto.map(|r| r.category).map_err(|e| e.to_string());
+            auto_right += usize::from(auto.as_ref() == Ok(&category));
+            rows.push(DemoResult {
+                category,
+                seed,
+                auto,
+                landmarks,
+                timings_ms: known.as_ref().ok().map(|r| r.timings_ms),
+            });
+        }
+        let mean_cm = cm.iter().sum::<f64>() / cm.len().max(1) as f64;
         eprintln!(
-            "{:<14} recognised as {:<14} max landmark error {:>6} px  {:>7} ms{}{}",
+            "{:<14} {count} scenes: auto right {auto_right}, every landmark within 3 px {within_3_px}; landmark error median {} cm, mean {mean_cm:.3} cm; recognize median {} ms",
             category.as_str(),
-            row.recognised.map_or("-".to_owned(), |c| c.to_string()),
-            row.max_error_px
-                .map_or("-".to_owned(), |e| format!("{e:.2}")),
-            row.total_ms.map_or("-".to_owned(), |t| format!("{t:.1}")),
-            row.timings.map_or(String::new(), |t| format!(
-                " (segmentation {:.1}, contour {:.1}, simplification {:.1}, matching {:.1})",
-                t.segmentation, t.contour, t.simplification, t.matching
-            )),
-            row.error
-                .as_ref()
-                .map_or(String::new(), |e| format!("  error: {e}")),
+            median(&mut cm).map_or("-".into(), |m| format!("{m:.3}")),
+            median(&mut total_ms).map_or("-".into(), |m| format!("{m:.1}")),
         );
-        rows.push(row);
     }
     files::write_json(&out.join("demo.json"), &rows)?;
     eprintln!("wrote {}", out.join("demo.json").display());

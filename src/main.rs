@@ -25,7 +25,8 @@ enum Command {
     Recognize(recognize_cmd::Args),
     /// Draw a flat garment on the table: image, ground-truth mask and annotation.
     Draw(demo::DrawArgs),
-    /// Draw one garment of each category, recognise each with `auto`, report the errors.
+    /// Draw garments of each category, recognise them (category given, and `auto`), report
+    /// the landmark errors and the classification.
     Demo {
         /// Folder for the images, overlays and `demo.json`.
         #[arg(long, default_value = "demo")]
@@ -33,6 +34,9 @@ enum Command {
         /// Seed of the first scene.
         #[arg(long, default_value_t = 1)]
         seed: u64,
+        /// Scenes per category.
+        #[arg(long, default_value_t = 5)]
+        count: u64,
     },
 }
 
@@ -41,7 +45,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Recognize(args) => recognize_cmd::run(&args),
         Command::Draw(args) => demo::draw(&args),
-        Command::Demo { out, seed } => demo::demo(&out, seed),
+        Command::Demo { out, seed, count } => demo::demo(&out, seed, count),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -245,7 +245,7 @@ pub fn grabcut(
 pub fn data_terms(
     foreground: &ColorGmm,
     background: &ColorGmm,
-    z: crate::color_image::Rgb,
+    z: Rgb,
 ) -> (f64, f64) {
     (-background.log_density(z), -foreground.log_density(z))
 }
