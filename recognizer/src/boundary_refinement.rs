@@ -58,12 +58,14 @@ pub fn refine_boundary(
         full.width() as f64 / low_width as f64,
         full.height() as f64 / low_height as f64,
     );
-    let cell_of = |x: usize, y: usize| {
-        (
-            ((x as f64 / sx) as usize).min(low_width - 1),
-            ((y as f64 / sy) as usize).min(low_height - 1),
-        )
-    };
+    // The low-resolution cell of every column and row of the region.
+    let column_cell: Vec<usize> = (region.x0..region.x1)
+        .map(|x| ((x as f64 / sx) as usize).min(low_width - 1))
+        .collect();
+    let row_cell: Vec<usize> = (region.y0..region.y1)
+        .map(|y| ((y as f64 / sy) as usize).min(low_height - 1))
+        .collect();
+    let cell_of = |x: usize, y: usize| (column_cell[x - region.x0], row_cell[y - region.y0]);
     // Cells within `band_cells` of a cell of the other label are unknown.
     let inside = erode_square(low_mask, low_width, low_height, band_cells);
     let outside_mask: Vec<bool> = low_mask.iter().map(|m| !m).collect();

@@ -154,9 +154,9 @@ impl CutGraph {
                         continue;
                     }
                     let q = (ny * w + nx) as usize;
-                    let weight = gamma
-                        * inv_dist
-                        * (-beta * squared_distance(image.pixels()[p], image.pixels()[q])).exp();
+                    let contrast =
+                        (-beta * squared_distance(image.pixels()[p], image.pixels()[q])) as f32;
+                    let weight = gamma * inv_dist * f64::from(contrast.exp());
                     match labels[q] {
                         TrimapLabel::Unknown => {
                             if sign == 1 {
@@ -242,11 +242,7 @@ pub fn grabcut(
 }
 
 /// (−ln p_B(z), −ln p_F(z)), GrabCut's data terms.
-pub fn data_terms(
-    foreground: &ColorGmm,
-    background: &ColorGmm,
-    z: Rgb,
-) -> (f64, f64) {
+pub fn data_terms(foreground: &ColorGmm, background: &ColorGmm, z: Rgb) -> (f64, f64) {
     (-background.log_density(z), -foreground.log_density(z))
 }
 
