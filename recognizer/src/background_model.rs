@@ -140,7 +140,11 @@ impl BackgroundModel {
     /// thresholds from the same pixels' densities (Sec. 2.1, 2.2).
     pub fn learn(samples: &[Rgb], components: usize) -> Result<Self, BackgroundError> {
         let gmm = ColorGmm::fit_binary_tree(samples, components)?;
-        let mut log_densities: Vec<f64> = samples.iter().map(|&z| gmm.log_density(z)).collect();
+        let mut log_densities: Vec<f64> = gmm
+            .log_densities(samples)
+            .into_iter()
+            .map(f64::from)
+            .collect();
         log_densities.sort_by(f64::total_cmp);
         let log_p_f = percentile(&log_densities, FOREGROUND_FRACTION);
         let log_p_b = percentile(&log_densities, BACKGROUND_FRACTION);
@@ -192,7 +196,10 @@ impl BackgroundModel {
 
     /// Eq. 3 for one colour.
     pub fn label(&self, z: Rgb) -> TrimapLabel {
-        let l = self.gmm.log_density(z);
+        self.label_of_log_density(self.gmm.log_density(z))
+    }
+
+    fn label_of_log_density(&self, l: f64) -> TrimapLabel {
         if l < self.log_p_f {
             TrimapLabel::Foreground
         } else if l > self.log_p_b {
@@ -207,7 +214,12 @@ impl BackgroundModel {
         Trimap {
             width: image.width(),
             height: image.height(),
-            labels: image.pixels().iter().map(|&z| self.label(z)).collect(),
+            labels: self
+                .gmm
+                .log_densities(image.pixels())
+                .into_iter()
+                .map(|l| self.label_of_log_density(f64::from(l)))
+                .collect(),
         }
     }
 }

@@ -16,8 +16,8 @@
 
 use crate::background_model::{Trimap, TrimapLabel};
 use crate::color_gmm::{ColorGmm, GmmError};
-use crate::color_image::{ColorImage, RgbSource};
-use crate::grabcut::{data_terms, graph_cut, smoothness_beta};
+use crate::color_image::{ColorImage, Rgb, RgbSource};
+use crate::grabcut::{graph_cut, smoothness_beta};
 use crate::morphology::erode_square;
 
 /// A band pixel whose log-likelihood ratio between the garment and the table models exceeds
@@ -111,17 +111,23 @@ pub fn refine_boundary(
     );
     // Band pixels whose colour alone decides them by a wide margin become hard labels: the cut
     // is left only the ambiguous strip (mixed edge pixels, shadows), a fraction of the band.
+    let unknown: Vec<usize> = (0..labels.len())
+        .filter(|&p| labels[p] == TrimapLabel::Unknown)
+        .collect();
+    let colours: Vec<Rgb> = unknown.iter().map(|&p| image.pixels()[p]).collect();
+    let (to_background, to_foreground) = (
+        background.log_densities(&colours),
+        foreground.log_densities(&colours),
+    );
     let mut data = vec![(0.0, 0.0); labels.len()];
-    for ((label, &z), terms) in labels.iter_mut().zip(image.pixels()).zip(&mut data) {
-        if *label == TrimapLabel::Unknown {
-            *terms = data_terms(&foreground, &background, z);
-            // −ln p_B − (−ln p_F): how much likelier the garment is.
-            let margin = terms.0 - terms.1;
-            if margin > CONFIDENT_NATS {
-                *label = TrimapLabel::Foreground;
-            } else if margin < -CONFIDENT_NATS {
-                *label = TrimapLabel::Background;
-            }
+    for (k, &p) in unknown.iter().enumerate() {
+        data[p] = (-f64::from(to_background[k]), -f64::from(to_foreground[k]));
+        // How much likelier the garment is than the table.
+        let margin = f64::from(to_foreground[k] - to_background[k]);
+        if margin > CONFIDENT_NATS {
+            labels[p] = TrimapLabel::Foreground;
+        } else if margin < -CONFIDENT_NATS {
+            labels[p] = TrimapLabel::Background;
         }
     }
     let trimap = Trimap::new(w, h, labels).expect("sizes agree");

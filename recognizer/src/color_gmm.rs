@@ -163,6 +163,32 @@ impl ColorGmm {
         &self.components
     }
 
+    /// ln p(z) of many colours at once: the same log-sum-exp with a polynomial exponential,
+    /// laid out so that the compiler vectorises it (about 1e-6 relative error).
+    pub fn log_densities(&self, pixels: &[Rgb]) -> Vec<f32> {
+        const CHUNK: usize = 256;
+        let mut out = Vec::with_capacity(pixels.len());
+        let mut terms = [[0f32; CHUNK]; MAX_COMPONENTS];
+        for chunk in pixels.chunks(CHUNK) {
+            let n = chunk.len();
+            let mut best = [f32::NEG_INFINITY; CHUNK];
+            for (t, c) in terms.iter_mut().zip(&self.components) {
+                for k in 0..n {
+                    t[k] = c.weighted_log_density(chunk[k]);
+                    best[k] = best[k].max(t[k]);
+                }
+            }
+            let mut sum = [0f32; CHUNK];
+            for t in &terms[..self.components.len()] {
+                for k in 0..n {
+                    sum[k] += fast_exp((t[k] - best[k]).max(-30.0));
+                }
+            }
+            out.extend((0..n).map(|k| best[k] + sum[k].ln()));
+        }
+        out
+    }
+
     /// ln p(z), computed stably as a log-sum-exp in single precision (the per-pixel hot path
     /// of the trimap and of GrabCut's data term; about 1e-6 relative error).
     pub fn log_density(&self, z: Rgb) -> f64 {
@@ -187,6 +213,21 @@ impl ColorGmm {
             best
         })
     }
+}
+
+/// e^x for x in [−30, 0], branch-free: x·log2(e) = n + f with n an integer and |f| ≤ ½,
+/// 2^f = e^(f ln 2) by its degree-6 Taylor polynomial (truncation below 2e-7, so rounding
+/// dominates), 2^n by the exponent bits.
+#[inline(always)]
+fn fast_exp(x: f32) -> f32 {
+    let t = x * std::f32::consts::LOG2_E;
+    let n = t.round();
+    let f = (t - n) * std::f32::consts::LN_2;
+    let p = 1.0
+        + f * (1.0
+            + f * (0.5
+                + f * (1.0 / 6.0 + f * (1.0 / 24.0 + f * (1.0 / 120.0 + f * (1.0 / 720.0))))));
+    p * f32::from_bits(((n as i32 + 127) as u32) << 23)
 }
 
 /// Sufficient statistics of one cluster.
@@ -473,6 +514,44 @@ mod tests {
             assert!(
                 (ours - direct.ln()).abs() < 1e-5 * ours.abs().max(1.0),
                 "{ours} {direct}"
+            );
+        }
+    }
+
+    #[test]
+    fn fast_exp_and_batch_densities_match_the_library_functions() {
+        for k in 0..=3000 {
+            let x = -30.0 * k as f32 / 3000.0;
+            let (ours, libm) = (fast_exp(x), x.exp());
+            // f32 rounding of x·log2(e) costs up to about 1e-6 relative at x = −30.
+            assert!(
+                ((ours - libm) / libm).abs() < 2e-6,
+                "exp({x}): {ours} vs {libm}"
+            );
+        }
+        let mut rng = ChaCha8Rng::seed_from_u64(6);
+        let mut samples = sample_gaussian(&mut rng, [0.3, 0.4, 0.2], [0.05, 0.05, 0.08], 500);
+        samples.extend(sample_gaussian(
+            &mut rng,
+            [0.6, 0.4, 0.7],
+            [0.1, 0.02, 0.05],
+            500,
+        ));
+        let gmm = ColorGmm::fit_binary_tree(&samples, 3).unwrap();
+        let probes: Vec<Rgb> = (0..700)
+            .map(|i| {
+                [
+                    (i % 7) as f32 / 7.0,
+                    (i % 11) as f32 / 11.0,
+                    (i % 13) as f32 / 13.0,
+                ]
+            })
+            .collect();
+        for (z, batch) in probes.iter().zip(gmm.log_densities(&probes)) {
+            let scalar = gmm.log_density(*z);
+            assert!(
+                (f64::from(batch) - scalar).abs() < 1e-5 * scalar.abs().max(1.0),
+                "{batch} vs {scalar}"
             );
         }
     }

@@ -177,13 +177,13 @@ impl CutGraph {
     }
 
     /// One minimum cut with the given colour models; writes the unknown pixels' labels.
-    /// One minimum cut; `data(p)` is (−ln p_B, −ln p_F) of pixel `p`. Writes the unknown
-    /// pixels' labels.
-    fn cut(&mut self, data: impl Fn(usize) -> (f64, f64), mask: &mut [bool]) {
+    /// One minimum cut; `data(node, pixel)` is (−ln p_B, −ln p_F) of that unknown pixel.
+    /// Writes the unknown pixels' labels.
+    fn cut(&mut self, data: impl Fn(usize, usize) -> (f64, f64), mask: &mut [bool]) {
         self.graph.reset();
         for (n, &p) in self.pixels.iter().enumerate() {
             // Cutting source → n labels n background: pay −ln p_B(z); n → sink: −ln p_F(z).
-            let (cost_background, cost_foreground) = data(p);
+            let (cost_background, cost_foreground) = data(n, p);
             let (to_fg, to_bg) = self.hard_weights[n];
             self.graph
                 .add_terminal_weights(n, cost_background + to_fg, cost_foreground + to_bg);
@@ -227,8 +227,13 @@ pub fn grabcut(
         let counted =
             |i: usize| iteration > 0 || labels[i] != TrimapLabel::Unknown || far_from_foreground[i];
         let (foreground, background) = fit_models(image, &mask, counted, params.components)?;
+        let colours: Vec<Rgb> = graph.pixels.iter().map(|&p| image.pixels()[p]).collect();
+        let (to_background, to_foreground) = (
+            background.log_densities(&colours),
+            foreground.log_densities(&colours),
+        );
         graph.cut(
-            |p| data_terms(&foreground, &background, image.pixels()[p]),
+            |n, _| (-f64::from(to_background[n]), -f64::from(to_foreground[n])),
             &mut mask,
         );
         models = Some((foreground, background));
@@ -241,13 +246,8 @@ pub fn grabcut(
     })
 }
 
-/// (−ln p_B(z), −ln p_F(z)), GrabCut's data terms.
-pub fn data_terms(foreground: &ColorGmm, background: &ColorGmm, z: Rgb) -> (f64, f64) {
-    (-background.log_density(z), -foreground.log_density(z))
-}
-
-/// One cut with given data terms (`data(p)` as in [`data_terms`]) and β: the full-resolution
-/// refinement's step.
+/// One cut with given data terms (`data(p)` is (−ln p_B, −ln p_F) of pixel `p`) and β: the
+/// full-resolution refinement's step.
 pub fn graph_cut(
     image: &ColorImage,
     trimap: &Trimap,
@@ -260,7 +260,7 @@ pub fn graph_cut(
         .iter()
         .map(|l| *l == TrimapLabel::Foreground)
         .collect();
-    CutGraph::new(image, trimap, gamma, beta).cut(data, &mut mask);
+    CutGraph::new(image, trimap, gamma, beta).cut(|_, p| data(p), &mut mask);
     mask
 }
 
