@@ -15,6 +15,14 @@ fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
+/// Runs the binary and checks that it fails with `needle` in its message.
+fn fails_with(args: &[&str], needle: &str) {
+    let o = foldbench(args);
+    assert!(!o.status.success(), "{args:?} succeeded");
+    assert!(stderr(&o).starts_with("error: "), "{}", stderr(&o));
+    assert!(stderr(&o).contains(needle), "{args:?}: {}", stderr(&o));
+}
+
 fn draw(dir: &Path, category: &str, seed: u64) -> std::path::PathBuf {
     let image = dir.join(format!("{category}.png"));
     let o = foldbench(&[
@@ -85,57 +93,46 @@ fn a_corrupt_image_is_a_clear_error() {
     let dir = tempfile::tempdir().unwrap();
     let bad = dir.path().join("bad.png");
     std::fs::write(&bad, b"\x89PNG\r\n\x1a\nnot really").unwrap();
-    let o = foldbench(&["recognize", bad.to_str().unwrap()]);
-    assert!(!o.status.success());
-    assert!(
-        stderr(&o).contains("is not a readable image"),
-        "{}",
-        stderr(&o)
+    fails_with(
+        &["recognize", bad.to_str().unwrap()],
+        "is not a readable image",
     );
-    let o = foldbench(&[
-        "recognize",
-        dir.path().join("missing.png").to_str().unwrap(),
-    ]);
-    assert!(!o.status.success());
-    assert!(stderr(&o).contains("reading"), "{}", stderr(&o));
+    fails_with(
+        &[
+            "recognize",
+            dir.path().join("missing.png").to_str().unwrap(),
+        ],
+        "reading",
+    );
 }
 
 #[test]
 fn an_unknown_category_and_a_foreign_model_are_clear_errors() {
     let dir = tempfile::tempdir().unwrap();
     let image = draw(dir.path(), "pants", 2);
-    let o = foldbench(&["recognize", image.to_str().unwrap(), "--category", "sock"]);
-    assert!(!o.status.success());
-    assert!(
-        stderr(&o).contains("unknown garment category \"sock\""),
-        "{}",
-        stderr(&o)
+    let image = image.to_str().unwrap();
+    fails_with(
+        &["recognize", image, "--category", "sock"],
+        "unknown garment category \"sock\"",
     );
     let model = dir.path().join("model.json");
     std::fs::write(&model, r#"{"version": 7}"#).unwrap();
-    let o = foldbench(&[
-        "recognize",
-        image.to_str().unwrap(),
-        "--model",
-        model.to_str().unwrap(),
-    ]);
-    assert!(!o.status.success());
-    assert!(stderr(&o).contains("version 7"), "{}", stderr(&o));
+    fails_with(
+        &["recognize", image, "--model", model.to_str().unwrap()],
+        "version 7",
+    );
     std::fs::write(&model, "{ truncated").unwrap();
-    let o = foldbench(&[
-        "recognize",
-        image.to_str().unwrap(),
-        "--model",
-        model.to_str().unwrap(),
-    ]);
-    assert!(!o.status.success());
-    assert!(stderr(&o).contains("not valid JSON"), "{}", stderr(&o));
+    fails_with(
+        &["recognize", image, "--model", model.to_str().unwrap()],
+        "not valid JSON",
+    );
 }
 
 #[test]
 fn an_empty_table_and_a_tiny_image_are_clear_errors() {
     let dir = tempfile::tempdir().unwrap();
     let table = dir.path().join("table.png");
+    let pants = dir.path().join("p.png");
     let o = foldbench(&[
         "draw",
         "--category",
@@ -143,19 +140,15 @@ fn an_empty_table_and_a_tiny_image_are_clear_errors() {
         "--seed",
         "3",
         "--out",
-        dir.path().join("p.png").to_str().unwrap(),
+        pants.to_str().unwrap(),
         "--empty-table",
         table.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
-    let o = foldbench(&["recognize", table.to_str().unwrap()]);
-    assert!(!o.status.success());
-    assert!(stderr(&o).contains("no garment"), "{}", stderr(&o));
+    fails_with(&["recognize", table.to_str().unwrap()], "no garment");
     let tiny = dir.path().join("tiny.png");
     image::RgbImage::new(1, 1).save(&tiny).unwrap();
-    let o = foldbench(&["recognize", tiny.to_str().unwrap()]);
-    assert!(!o.status.success());
-    assert!(stderr(&o).contains("1×1"), "{}", stderr(&o));
+    fails_with(&["recognize", tiny.to_str().unwrap()], "1×1");
 }
 
 #[test]

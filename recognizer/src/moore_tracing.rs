@@ -91,54 +91,33 @@ pub fn doubled_signed_area(contour: &[[u32; 2]]) -> i64 {
 mod tests {
     use super::*;
     use crate::connected_components::Components;
+    use crate::test_scene::{flood_labels, parse_mask as parse};
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
-    use std::collections::{BTreeSet, VecDeque};
-
-    fn parse(rows: &[&str]) -> (Vec<bool>, usize, usize) {
-        let w = rows[0].len();
-        (
-            rows.iter()
-                .flat_map(|r| r.chars().map(|c| c == '#'))
-                .collect(),
-            w,
-            rows.len(),
-        )
-    }
+    use std::collections::BTreeSet;
 
     /// The independent truth: region pixels 4-adjacent to the background component that
     /// touches the outside (4-connected, through a one-pixel frame around the image).
     fn outer_boundary(mask: &[bool], w: usize, h: usize) -> BTreeSet<[u32; 2]> {
         let (pw, ph) = (w + 2, h + 2);
-        let fg =
-            |x: usize, y: usize| x >= 1 && y >= 1 && x <= w && y <= h && mask[(y - 1) * w + x - 1];
-        let mut outside = vec![false; pw * ph];
-        let mut queue = VecDeque::from([(0usize, 0usize)]);
-        outside[0] = true;
-        while let Some((x, y)) = queue.pop_front() {
-            let neighbours = [
-                (x.wrapping_sub(1), y),
-                (x + 1, y),
-                (x, y.wrapping_sub(1)),
-                (x, y + 1),
-            ];
-            for (nx, ny) in neighbours {
-                if nx < pw && ny < ph && !fg(nx, ny) && !outside[ny * pw + nx] {
-                    outside[ny * pw + nx] = true;
-                    queue.push_back((nx, ny));
-                }
-            }
-        }
+        let padded: Vec<bool> = (0..pw * ph)
+            .map(|i| {
+                let (x, y) = (i % pw, i / pw);
+                x >= 1 && y >= 1 && x <= w && y <= h && mask[(y - 1) * w + x - 1]
+            })
+            .collect();
+        let background = flood_labels(&padded, pw, ph, false, false);
+        let outside = |x: usize, y: usize| background[y * pw + x] == background[0];
         let mut set = BTreeSet::new();
         for y in 1..=h {
             for x in 1..=w {
-                if fg(x, y) {
-                    let touches = [(x - 1, y), (x + 1, y), (x, y - 1), (x, y + 1)]
-                        .iter()
-                        .any(|&(nx, ny)| outside[ny * pw + nx]);
-                    if touches {
-                        set.insert([(x - 1) as u32, (y - 1) as u32]);
-                    }
+                if padded[y * pw + x]
+                    && (outside(x - 1, y)
+                        || outside(x + 1, y)
+                        || outside(x, y - 1)
+                        || outside(x, y + 1))
+                {
+                    set.insert([(x - 1) as u32, (y - 1) as u32]);
                 }
             }
         }

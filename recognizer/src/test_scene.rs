@@ -5,6 +5,8 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
+use std::collections::VecDeque;
+
 use crate::color_image::{ColorImage, Rgb};
 
 #[derive(Debug)]
@@ -114,4 +116,50 @@ impl Scene {
         let (w, h) = (self.image.width(), self.image.height());
         Self::draw(self.seed, self.seed + 1000, w, h, outside, [0.0; 3]).image
     }
+}
+
+/// A mask from rows of `#` (set) and `.`.
+pub fn parse_mask(rows: &[&str]) -> (Vec<bool>, usize, usize) {
+    let w = rows[0].len();
+    (
+        rows.iter()
+            .flat_map(|r| r.chars().map(|c| c == '#'))
+            .collect(),
+        w,
+        rows.len(),
+    )
+}
+
+/// Breadth-first flood fill over pixels equal to `value`, 8- or 4-connected: the component
+/// label of every such pixel (`usize::MAX` elsewhere). The tests' oracle.
+pub fn flood_labels(mask: &[bool], w: usize, h: usize, value: bool, diagonal: bool) -> Vec<usize> {
+    let mut label = vec![usize::MAX; mask.len()];
+    let mut next = 0;
+    for start in 0..mask.len() {
+        if mask[start] != value || label[start] != usize::MAX {
+            continue;
+        }
+        label[start] = next;
+        let mut queue = VecDeque::from([start]);
+        while let Some(p) = queue.pop_front() {
+            let (x, y) = ((p % w) as i64, (p / w) as i64);
+            for dy in -1..=1i64 {
+                for dx in -1..=1i64 {
+                    if (dx == 0 && dy == 0) || (!diagonal && dx != 0 && dy != 0) {
+                        continue;
+                    }
+                    let (nx, ny) = (x + dx, y + dy);
+                    if nx >= 0 && ny >= 0 && nx < w as i64 && ny < h as i64 {
+                        let q = ny as usize * w + nx as usize;
+                        if mask[q] == value && label[q] == usize::MAX {
+                            label[q] = next;
+                            queue.push_back(q);
+                        }
+                    }
+                }
+            }
+        }
+        next += 1;
+    }
+    label
 }
