@@ -220,8 +220,11 @@ impl ColorGmm {
 /// dominates), 2^n by the exponent bits.
 #[inline(always)]
 fn fast_exp(x: f32) -> f32 {
+    // Round to the nearest integer with the 1.5·2²³ trick: plain additions, which vectorise
+    // (`f32::round` is a library call on baseline x86-64).
+    const ROUNDER: f32 = 12_582_912.0;
     let t = x * std::f32::consts::LOG2_E;
-    let n = t.round();
+    let n = (t + ROUNDER) - ROUNDER;
     let f = (t - n) * std::f32::consts::LN_2;
     let p = 1.0
         + f * (1.0
