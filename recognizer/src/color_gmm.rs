@@ -219,7 +219,7 @@ impl ColorGmm {
 /// 2^f = e^(f ln 2) by its degree-6 Taylor polynomial (truncation below 2e-7, so rounding
 /// dominates), 2^n by the exponent bits.
 #[inline(always)]
-fn fast_exp(x: f32) -> f32 {
+pub(crate) fn fast_exp(x: f32) -> f32 {
     // Round to the nearest integer with the 1.5·2²³ trick: plain additions, which vectorise
     // (`f32::round` is a library call on baseline x86-64).
     const ROUNDER: f32 = 12_582_912.0;

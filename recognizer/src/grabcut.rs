@@ -14,7 +14,7 @@
 //! pixels (near linear in practice, see [`crate::max_flow`]).
 
 use crate::background_model::{Trimap, TrimapLabel};
-use crate::color_gmm::{ColorGmm, GmmError};
+use crate::color_gmm::{ColorGmm, GmmError, fast_exp};
 use crate::color_image::{ColorImage, Rgb};
 use crate::max_flow::Graph;
 use crate::morphology::erode_square;
@@ -156,7 +156,7 @@ impl CutGraph {
                     let q = (ny * w + nx) as usize;
                     let contrast =
                         (-beta * squared_distance(image.pixels()[p], image.pixels()[q])) as f32;
-                    let weight = gamma * inv_dist * f64::from(contrast.exp());
+                    let weight = gamma * inv_dist * f64::from(fast_exp(contrast.max(-30.0)));
                     match labels[q] {
                         TrimapLabel::Unknown => {
                             if sign == 1 {
