@@ -25,6 +25,18 @@ pub trait RgbSource {
             *o = self.rgb(x0 + k, y);
         }
     }
+
+    /// Adds the sums of row `y`'s consecutive runs of `kx` pixels to `acc` (one per run).
+    fn add_block_sums(&self, y: usize, kx: usize, acc: &mut [Rgb]) {
+        for (o, x) in acc.iter_mut().zip((0..).step_by(kx)) {
+            for k in 0..kx {
+                let z = self.rgb(x + k, y);
+                for c in 0..3 {
+                    o[c] += z[c];
+                }
+            }
+        }
+    }
 }
 
 impl RgbSource for RgbImage {
@@ -44,6 +56,23 @@ impl RgbSource for RgbImage {
             f32::from(p[1]) * INV_255,
             f32::from(p[2]) * INV_255,
         ]
+    }
+
+    /// Sums whole bytes first: one conversion per block instead of one per pixel.
+    fn add_block_sums(&self, y: usize, kx: usize, acc: &mut [Rgb]) {
+        let w = RgbImage::width(self) as usize;
+        let row = &self.as_raw()[3 * y * w..3 * (y + 1) * w];
+        for (o, block) in acc.iter_mut().zip(row.chunks_exact(3 * kx)) {
+            let mut sum = [0u32; 3];
+            for p in block.chunks_exact(3) {
+                for c in 0..3 {
+                    sum[c] += u32::from(p[c]);
+                }
+            }
+            for c in 0..3 {
+                o[c] += sum[c] as f32 * INV_255;
+            }
+        }
     }
 
     fn read_row(&self, x0: usize, y: usize, out: &mut [Rgb]) {
@@ -178,18 +207,9 @@ impl ColorImage {
 fn block_mean(source: &impl RgbSource, kx: usize, ky: usize) -> ColorImage {
     let (width, height) = (source.width() / kx, source.height() / ky);
     let mut pixels = vec![[0f32; 3]; width * height];
-    let mut row = vec![[0f32; 3]; source.width()];
     let scale = 1.0 / (kx * ky) as f32;
-    for y in 0..source.height() {
-        source.read_row(0, y, &mut row);
-        let out = &mut pixels[(y / ky) * width..(y / ky + 1) * width];
-        for (o, block) in out.iter_mut().zip(row.chunks_exact(kx)) {
-            for z in block {
-                for c in 0..3 {
-                    o[c] += z[c];
-                }
-            }
-        }
+    for y in 0..height * ky {
+        source.add_block_sums(y, kx, &mut pixels[(y / ky) * width..(y / ky + 1) * width]);
     }
     for p in &mut pixels {
         for c in p.iter_mut() {
@@ -235,6 +255,22 @@ mod tests {
         assert!((small.get(0, 0)[0] - 2.5).abs() < 1e-6);
         assert!((small.get(1, 1)[0] - 12.5).abs() < 1e-6);
         assert!((small.get(1, 0)[2] - 1.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn an_8_bit_image_downsamples_as_its_colour_image() {
+        let rgb = RgbImage::from_fn(12, 8, |x, y| {
+            image::Rgb([(x * 21) as u8, (y * 30) as u8, ((x * y) % 256) as u8])
+        });
+        let colour = ColorImage::from_region(&rgb, 0, 0, 12, 8);
+        for (w, h) in [(3, 2), (6, 4), (5, 3)] {
+            let (a, b) = (area_downsample(&rgb, w, h), area_downsample(&colour, w, h));
+            for (p, q) in a.pixels().iter().zip(b.pixels()) {
+                for c in 0..3 {
+                    assert!((p[c] - q[c]).abs() < 1e-5, "{w}×{h}: {p:?} vs {q:?}");
+                }
+            }
+        }
     }
 
     #[test]
