@@ -264,7 +264,9 @@ pub fn graph_cut(
     mask
 }
 
-/// Fits the foreground and background GMMs to the counted pixels of each label.
+/// Fits the foreground and background GMMs to the counted pixels of each label; a label with
+/// more than [`FIT_SAMPLES_BEFORE_THINNING`] of them is fitted to every second one (three
+/// Gaussians' statistics do not need every pixel, and the fit is a third of GrabCut's time).
 fn fit_models(
     image: &ColorImage,
     mask: &[bool],
@@ -277,11 +279,21 @@ fn fit_models(
             if m { fg.push(z) } else { bg.push(z) }
         }
     }
+    let thinned = |v: Vec<Rgb>| -> Vec<Rgb> {
+        if v.len() > FIT_SAMPLES_BEFORE_THINNING {
+            v.into_iter().step_by(2).collect()
+        } else {
+            v
+        }
+    };
     Ok((
-        ColorGmm::fit_binary_tree(&fg, components)?,
-        ColorGmm::fit_binary_tree(&bg, components)?,
+        ColorGmm::fit_binary_tree(&thinned(fg), components)?,
+        ColorGmm::fit_binary_tree(&thinned(bg), components)?,
     ))
 }
+
+/// See [`fit_models`].
+pub const FIT_SAMPLES_BEFORE_THINNING: usize = 8192;
 
 #[cfg(test)]
 mod tests {
