@@ -154,14 +154,16 @@ impl CutGraph {
                         continue;
                     }
                     let q = (ny * w + nx) as usize;
+                    // An edge between unknown pixels is added once, from its first pixel.
+                    if labels[q] == TrimapLabel::Unknown && sign == -1 {
+                        continue;
+                    }
                     let contrast =
                         (-beta * squared_distance(image.pixels()[p], image.pixels()[q])) as f32;
                     let weight = gamma * inv_dist * f64::from(fast_exp(contrast.max(-30.0)));
                     match labels[q] {
                         TrimapLabel::Unknown => {
-                            if sign == 1 {
-                                graph.add_edge(n, node_of[q] as usize, weight, weight);
-                            }
+                            graph.add_edge(n, node_of[q] as usize, weight, weight)
                         }
                         TrimapLabel::Foreground => hard_weights[n].0 += weight,
                         TrimapLabel::Background => hard_weights[n].1 += weight,
@@ -176,7 +178,6 @@ impl CutGraph {
         }
     }
 
-    /// One minimum cut with the given colour models; writes the unknown pixels' labels.
     /// One minimum cut; `data(node, pixel)` is (−ln p_B, −ln p_F) of that unknown pixel.
     /// Writes the unknown pixels' labels.
     fn cut(&mut self, data: impl Fn(usize, usize) -> (f64, f64), mask: &mut [bool]) {
