@@ -190,18 +190,18 @@ pub fn segment_garment(
             params.grabcut.components,
             params.grabcut.gamma,
         )?;
-        let refined = Components::label(&refined, region.width(), region.height())
+        // Empty only if the garment is thinner than the band and the cut took all of it.
+        let mut refined = Components::label(&refined, region.width(), region.height())
             .largest()
-            .unwrap_or_default();
+            .ok_or(GarmentMaskError::NoGarment {
+                percent: 0.0,
+                min_percent: 100.0 * params.min_garment_fraction,
+            })?;
+        fill_holes(&mut refined, region.width(), region.height());
         let mut mask = vec![false; full_w * full_h];
-        if !refined.is_empty() {
-            let mut refined = refined;
-            fill_holes(&mut refined, region.width(), region.height());
-            for y in 0..region.height() {
-                let row = (region.y0 + y) * full_w + region.x0;
-                mask[row..row + region.width()]
-                    .copy_from_slice(&refined[y * region.width()..(y + 1) * region.width()]);
-            }
+        for (y, row) in refined.chunks_exact(region.width()).enumerate() {
+            let start = (region.y0 + y) * full_w + region.x0;
+            mask[start..start + region.width()].copy_from_slice(row);
         }
         mask
     } else {
@@ -213,12 +213,6 @@ pub fn segment_garment(
             })
             .collect()
     };
-    if !mask.contains(&true) {
-        return Err(GarmentMaskError::NoGarment {
-            percent: 0.0,
-            min_percent: 100.0 * params.min_garment_fraction,
-        });
-    }
     let touches_border = (0..full_w).any(|x| mask[x] || mask[(full_h - 1) * full_w + x])
         || (0..full_h).any(|y| mask[y * full_w] || mask[y * full_w + full_w - 1]);
     Ok(GarmentMask {
