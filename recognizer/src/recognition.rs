@@ -101,8 +101,8 @@ pub struct Recognition {
     pub category: Category,
     pub landmarks: Vec<Landmark>,
     pub energy: f64,
-    /// Every fitted category's score, in [`Category::ALL`] order (one entry when the category
-    /// was given).
+    /// Every matched category's score, lowest energy first (one entry when the category was
+    /// given).
     pub scores: Vec<CategoryScore>,
     pub flags: Vec<Flag>,
     pub mask: GarmentMask,
@@ -196,46 +196,54 @@ impl Recognizer {
         let t = Instant::now();
         let polygon_of =
             |k: usize| -> Vec<Point> { approximations[k].iter().map(|&i| contour[i]).collect() };
-        // Scores: every model on one polygon, so that energies compare as likelihoods of the same
-        // angles; with the category given, its own polygon.
+        // With `auto`, scores of every model on one polygon, so that energies compare as
+        // likelihoods of the same angles; the candidates in increasing energy.
         let mut scores = Vec::new();
         let mut first_error = None;
-        let scored_on = if categories.len() == 1 {
-            0
-        } else {
-            categories.len()
-        };
-        let common_polygon = polygon_of(scored_on);
-        for &category in &categories {
-            match self.match_polygon(category, &common_polygon) {
-                Ok(m) => scores.push(CategoryScore {
-                    category,
-                    energy: m.energy,
-                    score: m.energy / common_polygon.len() as f64,
-                }),
-                Err(e) => {
-                    first_error.get_or_insert(e);
+        if categories.len() > 1 {
+            let common_polygon = polygon_of(categories.len());
+            for &category in &categories {
+                match self.match_polygon(category, &common_polygon) {
+                    Ok(m) => scores.push(CategoryScore {
+                        category,
+                        energy: m.energy,
+                        score: m.energy / common_polygon.len() as f64,
+                    }),
+                    Err(e) => {
+                        first_error.get_or_insert(e);
+                    }
                 }
             }
+            scores.sort_by(|a, b| a.energy.total_cmp(&b.energy));
         }
-        let mut ranked: Vec<&CategoryScore> = scores.iter().collect();
-        ranked.sort_by(|a, b| a.energy.total_cmp(&b.energy));
-        // Landmarks from the best category's own polygon (the next best if its own fails).
+        let candidates: Vec<Category> = if categories.len() > 1 {
+            scores.iter().map(|s| s.category).collect()
+        } else {
+            categories.clone()
+        };
+        // Landmarks from the best candidate's own polygon (the next one if its own fails).
         let mut chosen = None;
-        for s in ranked {
+        for category in candidates {
             let k = categories
                 .iter()
-                .position(|&c| c == s.category)
-                .expect("scored category");
-            match self.fit(s.category, &contour, &approximations[k]) {
+                .position(|&c| c == category)
+                .expect("a candidate");
+            match self.fit(category, &contour, &approximations[k]) {
                 Ok((landmarks, energy)) => {
-                    chosen = Some((s.category, polygon_of(k), landmarks, energy));
+                    chosen = Some((category, polygon_of(k), landmarks, energy));
                     break;
                 }
                 Err(e) => {
                     first_error.get_or_insert(e);
                 }
             }
+        }
+        if let (1, Some((category, polygon, _, energy))) = (categories.len(), &chosen) {
+            scores.push(CategoryScore {
+                category: *category,
+                energy: *energy,
+                score: energy / polygon.len() as f64,
+            });
         }
         timings.matching = ms_since(t);
         let Some((category, polygon, landmarks, energy)) = chosen else {
