@@ -25,7 +25,7 @@ pub const BACKGROUND_FRACTION: f64 = 0.20;
 /// Why a background model could not be learned.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum BackgroundError {
-    #[error("background colour model: {0}")]
+    #[error("background colour model")]
     Gmm(#[from] GmmError),
     #[error(
         "the background model's thresholds are not ordered: ln P_F = {log_p_f} must not exceed ln P_B = {log_p_b}"

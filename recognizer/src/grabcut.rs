@@ -53,7 +53,7 @@ pub enum SegmentationError {
     NoForeground,
     #[error("the trimap has no background pixel: the background model does not match this image")]
     NoBackground,
-    #[error("colour model: {0}")]
+    #[error("colour model")]
     Gmm(#[from] GmmError),
 }
 

@@ -20,7 +20,7 @@ pub const MODEL_VERSION: u32 = 1;
 /// Why a model file was rejected.
 #[derive(Debug, thiserror::Error)]
 pub enum ModelError {
-    #[error("the model file is not valid JSON of a model: {0}")]
+    #[error("the model file is not valid JSON of a model")]
     Parse(#[from] serde_json::Error),
     #[error("the model file has version {found}; this build reads version {expected}")]
     Version { found: u64, expected: u32 },

@@ -42,7 +42,7 @@ pub enum CategoryChoice {
 pub enum RecognizeError {
     #[error("the image is {width}×{height} px; at least {min}×{min} is needed")]
     ImageTooSmall { width: u32, height: u32, min: u32 },
-    #[error("segmentation: {0}")]
+    #[error("segmentation")]
     Segmentation(#[from] GarmentMaskError),
     #[error(
         "the garment contour has {points} points, fewer than the {needed} approximation vertices of the {category} model"
@@ -52,7 +52,7 @@ pub enum RecognizeError {
         points: usize,
         needed: usize,
     },
-    #[error("matching the {category} model: {source}")]
+    #[error("matching the {category} model")]
     Match {
         category: Category,
         source: MatchError,

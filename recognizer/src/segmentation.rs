@@ -19,9 +19,9 @@ use crate::model::SegmentationParams;
 /// Why no garment mask could be produced.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum GarmentMaskError {
-    #[error("background model: {0}")]
+    #[error("background model")]
     Background(#[from] BackgroundError),
-    #[error("{0}")]
+    #[error(transparent)]
     GrabCut(#[from] SegmentationError),
     #[error(
         "no garment: the largest region unlike the background covers {percent:.2} % of the image (at least {min_percent:.2} % expected)"
@@ -34,7 +34,7 @@ pub enum GarmentMaskError {
         first_percent: f64,
         second_percent: f64,
     },
-    #[error("full-resolution refinement: {0}")]
+    #[error("full-resolution refinement")]
     Refinement(#[from] GmmError),
 }
 
