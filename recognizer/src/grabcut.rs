@@ -57,15 +57,6 @@ pub enum SegmentationError {
     Gmm(#[from] GmmError),
 }
 
-/// GrabCut's result: the labelling and the last colour models.
-#[derive(Debug, Clone)]
-pub struct Segmentation {
-    /// `true` for foreground (garment), row-major.
-    pub mask: Vec<bool>,
-    pub foreground: ColorGmm,
-    pub background: ColorGmm,
-}
-
 /// The 8-neighbourhood offsets that point forward in raster order, with 1/distance.
 const FORWARD: [(isize, isize, f64); 4] = [
     (1, 0, 1.0),
@@ -196,12 +187,13 @@ impl CutGraph {
     }
 }
 
-/// Runs unsupervised GrabCut from an automatic trimap.
+/// Runs unsupervised GrabCut from an automatic trimap; the labelling, `true` for the garment,
+/// row-major.
 pub fn grabcut(
     image: &ColorImage,
     trimap: &Trimap,
     params: &GrabCutParams,
-) -> Result<Segmentation, SegmentationError> {
+) -> Result<Vec<bool>, SegmentationError> {
     let labels = trimap.labels();
     if !labels.contains(&TrimapLabel::Foreground) {
         return Err(SegmentationError::NoForeground);
@@ -215,7 +207,8 @@ pub fn grabcut(
         .iter()
         .map(|l| *l == TrimapLabel::Foreground)
         .collect();
-    let mut models = None;
+    // The unknown pixels' colours, for the data terms of every iteration.
+    let colours: Vec<Rgb> = graph.pixels.iter().map(|&p| image.pixels()[p]).collect();
     // The first background model also takes the unknown pixels away from the hard foreground:
     // by Eq. 3, 17 % of the table is unknown, and leaving it out leaves whole planks of a table
     // to neither model. Unknown pixels next to the foreground (the garment's edge) stay out.
@@ -228,7 +221,6 @@ pub fn grabcut(
         let counted =
             |i: usize| iteration > 0 || labels[i] != TrimapLabel::Unknown || far_from_foreground[i];
         let (foreground, background) = fit_models(image, &mask, counted, params.components)?;
-        let colours: Vec<Rgb> = graph.pixels.iter().map(|&p| image.pixels()[p]).collect();
         let (to_background, to_foreground) = (
             background.log_densities(&colours),
             foreground.log_densities(&colours),
@@ -237,14 +229,8 @@ pub fn grabcut(
             |n, _| (-f64::from(to_background[n]), -f64::from(to_foreground[n])),
             &mut mask,
         );
-        models = Some((foreground, background));
     }
-    let (foreground, background) = models.expect("at least one iteration");
-    Ok(Segmentation {
-        mask,
-        foreground,
-        background,
-    })
+    Ok(mask)
 }
 
 /// One cut with given data terms (`data(p)` is (−ln p_B, −ln p_F) of pixel `p`) and β: the
@@ -324,7 +310,7 @@ mod tests {
             let trimap = table.trimap(&scene.image);
             assert!(trimap.count(TrimapLabel::Unknown) > 0);
             let seg = grabcut(&scene.image, &trimap, &GrabCutParams::default()).unwrap();
-            let score = iou(&garment(&seg.mask, 320, 256), &scene.mask);
+            let score = iou(&garment(&seg, 320, 256), &scene.mask);
             assert!(score >= 0.98, "seed {seed}: IoU {score}");
         }
     }
@@ -341,7 +327,7 @@ mod tests {
             .map(|l| *l == TrimapLabel::Foreground)
             .collect();
         let seg = grabcut(&scene.image, &trimap, &GrabCutParams::default()).unwrap();
-        let cut = iou(&garment(&seg.mask, 320, 256), &scene.mask);
+        let cut = iou(&garment(&seg, 320, 256), &scene.mask);
         let threshold_only = iou(&garment(&trimap_mask, 320, 256), &scene.mask);
         assert!(cut > threshold_only, "{cut} vs {threshold_only}");
     }

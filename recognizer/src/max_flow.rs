@@ -77,10 +77,6 @@ impl Graph {
         }
     }
 
-    pub fn node_count(&self) -> usize {
-        self.nodes.len()
-    }
-
     /// Adds the arc `from → to` with capacity `capacity` and `to → from` with `reverse_capacity`.
     pub fn add_edge(&mut self, from: usize, to: usize, capacity: f64, reverse_capacity: f64) {
         assert!(from != to, "no self-loops");

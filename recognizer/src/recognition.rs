@@ -25,8 +25,6 @@ use crate::polygon_approximation::{Point, approximate_closed_curve, merge_close_
 use crate::polygonal_model::{inner_angles, satisfies_condition, vertex_classes};
 use crate::segmentation::{GarmentMask, GarmentMaskError, segment_garment};
 
-pub use crate::background_model::Trimap;
-
 /// The smallest image side the pipeline accepts.
 pub const MIN_IMAGE_SIDE_PX: u32 = 16;
 

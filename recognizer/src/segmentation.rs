@@ -167,8 +167,8 @@ pub fn segment_garment(
         }
     };
     let trimap = garment_trimap(background, &small, params)?;
-    let segmentation = grabcut(&small, &trimap, &params.grabcut)?;
-    let low_mask = garment_component(&segmentation.mask, w, h, params)?;
+    let labelling = grabcut(&small, &trimap, &params.grabcut)?;
+    let low_mask = garment_component(&labelling, w, h, params)?;
 
     let (full_w, full_h) = (full.width(), full.height());
     let mask = if params.refine_full_resolution && (full_w > w || full_h > h) {
