@@ -2,6 +2,7 @@
 //! ground truth. See `ARCHITECTURE.md` for the world frame and the pixel convention.
 
 pub mod camera;
+pub mod cloth_mesh;
 pub mod flat_scene;
 pub mod table_texture;
 pub mod template;
