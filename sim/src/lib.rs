@@ -3,6 +3,9 @@
 
 pub mod camera;
 pub mod cloth_mesh;
+pub mod cloth_world;
+pub mod fabric;
+pub mod spread;
 pub mod flat_scene;
 pub mod table_texture;
 pub mod template;

@@ -1,0 +1,257 @@
+//! A rapier3d world with the table and one garment as a soft body (particles from a
+//! [`ClothMesh`], structural and bending edges, self-contacts), and its health checks.
+//!
+//! Units: the physics runs in metres and seconds (gravity 9.81 m/s² along −Y, rapier's default
+//! tolerances are tuned for metres); everything this module returns is in centimetres, in the
+//! simulator's world frame (right-handed, Y up, table top at Y = 0).
+//!
+//! Speed: rapier's default prediction distance (2 cm) makes centimetre cloth with self-contacts
+//! several times slower than a 5 mm one, which is ample for particles moving < 1 cm per step.
+//!
+//! Cost: one step is O(P + E + C) for P particles, E edges and C contact candidates.
+
+use glam::Vec3;
+use rapier3d::prelude::*;
+
+use crate::cloth_mesh::ClothMesh;
+use crate::fabric::FabricPhysics;
+
+const M_PER_CM: f32 = 0.01;
+
+/// The table: a fixed slab whose top is the plane Y = 0.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Table {
+    /// Half extents of the top along X and Z, cm, centred on the origin.
+    pub half_size_cm: [f64; 2],
+    pub friction: f64,
+}
+
+impl Default for Table {
+    fn default() -> Self {
+        Self {
+            half_size_cm: [80.0, 60.0],
+            friction: 0.6,
+        }
+    }
+}
+
+/// Step rate and solver effort.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepParams {
+    pub rate_hz: f64,
+    pub substeps: usize,
+    pub self_contacts: bool,
+}
+
+impl Default for StepParams {
+    fn default() -> Self {
+        Self {
+            rate_hz: 60.0,
+            substeps: 4,
+            self_contacts: true,
+        }
+    }
+}
+
+/// A state the simulation must not reach.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Unhealthy {
+    #[error("a particle position is not finite after step {step}")]
+    NonFinite { step: usize },
+    #[error("particle {particle} moved {distance_cm:.0} cm from the cloth's start (exploded)")]
+    Exploded { particle: usize, distance_cm: f64 },
+    #[error("an edge is stretched {strain:.3} beyond its rest length (bound {bound})")]
+    Strain { strain: f64, bound: f64 },
+    #[error("particle {particle} is {depth_cm:.2} cm below the table top")]
+    BelowTable { particle: usize, depth_cm: f64 },
+}
+
+/// The world: table plus cloth.
+pub struct ClothWorld {
+    pub world: PhysicsWorld,
+    pub cloth: SoftBodyHandle,
+    pub table: Table,
+    steps: usize,
+    start_centre_cm: [f64; 3],
+    extent_cm: f64,
+}
+
+impl ClothWorld {
+    /// A world with the table and the cloth of `mesh` at rest in the table plane (rest lengths
+    /// from the flat mesh), its particles then moved to `positions_cm`.
+    pub fn new(
+        mesh: &ClothMesh,
+        fabric: &FabricPhysics,
+        table: Table,
+        step: StepParams,
+        positions_cm: &[[f64; 3]],
+    ) -> Self {
+        assert_eq!(positions_cm.len(), mesh.particle_count());
+        let mut world = PhysicsWorld::new();
+        world.integration_parameters.dt = (1.0 / step.rate_hz) as f32;
+        world.integration_parameters.num_solver_iterations = step.substeps.max(1);
+        world.integration_parameters.normalized_prediction_distance = 0.005;
+        const SLAB_HALF_THICKNESS_M: f32 = 0.02;
+        world.insert(
+            RigidBodyBuilder::fixed().translation(Vector::new(0.0, -SLAB_HALF_THICKNESS_M, 0.0)),
+            ColliderBuilder::cuboid(
+                table.half_size_cm[0] as f32 * M_PER_CM,
+                SLAB_HALF_THICKNESS_M,
+                table.half_size_cm[1] as f32 * M_PER_CM,
+            )
+            .friction(table.friction as f32),
+        );
+        let rest: Vec<Vec3> = mesh
+            .rest_cm
+            .iter()
+            .map(|p| Vec3::new(p[0] as f32, 0.0, p[1] as f32) * M_PER_CM)
+            .collect();
+        let mass_kg = fabric.areal_density_g_per_m2 * 1e-3 * mesh.area_cm2() * 1e-4;
+        let radius_m = fabric.thickness_cm as f32 * 0.5 * M_PER_CM;
+        let material = SoftBodyMaterial {
+            edge_softness: SpringCoefficients::new(
+                fabric.stretch_hz as f32,
+                fabric.damping_ratio as f32,
+            ),
+            bend_softness: SpringCoefficients::new(
+                fabric.bend_hz as f32,
+                fabric.damping_ratio as f32,
+            ),
+            ..SoftBodyMaterial::default()
+        };
+        let builder = SoftBodyBuilder::new(rest)
+            .surface(mesh.triangles.clone())
+            .edges(mesh.structural_edges())
+            .bend_edges(mesh.bending_edges())
+            .material(material)
+            .mass(mass_kg as f32)
+            .particle_radius(radius_m)
+            .self_contacts(step.self_contacts)
+            .linear_damping(fabric.air_damping_per_s as f32)
+            .surface_collider(ColliderBuilder::ball(radius_m).friction(fabric.friction as f32));
+        let cloth = world.insert_soft_body(builder);
+        let body = &mut world.soft_bodies[cloth];
+        for (i, p) in positions_cm.iter().enumerate() {
+            body.set_particle_position(i, vec_from_cm(*p));
+        }
+        let n = positions_cm.len() as f64;
+        let start_centre_cm = std::array::from_fn(|k| positions_cm.iter().map(|p| p[k]).sum::<f64>() / n);
+        let extent_cm = positions_cm
+            .iter()
+            .map(|p| distance(*p, start_centre_cm))
+            .fold(0.0, f64::max);
+        Self {
+            world,
+            cloth,
+            table,
+            steps: 0,
+            start_centre_cm,
+            extent_cm,
+        }
+    }
+
+    pub fn dt_secs(&self) -> f64 {
+        f64::from(self.world.integration_parameters.dt)
+    }
+
+    pub fn steps(&self) -> usize {
+        self.steps
+    }
+
+    /// One step; fails if the state went non-finite or exploded.
+    pub fn step(&mut self) -> Result<(), Unhealthy> {
+        self.world.step();
+        self.steps += 1;
+        let body = &self.world.soft_bodies[self.cloth];
+        for (i, p) in body.particle_positions().enumerate() {
+            if !p.is_finite() {
+                return Err(Unhealthy::NonFinite { step: self.steps });
+            }
+            let d = distance(cm_from_vec(p), self.start_centre_cm);
+            if d > 3.0 * self.extent_cm + 50.0 {
+                return Err(Unhealthy::Exploded {
+                    particle: i,
+                    distance_cm: d,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    pub fn positions_cm(&self) -> Vec<[f64; 3]> {
+        self.world.soft_bodies[self.cloth]
+            .particle_positions()
+            .map(cm_from_vec)
+            .collect()
+    }
+
+    pub fn max_speed_cm_per_s(&self) -> f64 {
+        self.world.soft_bodies[self.cloth]
+            .particle_velocities()
+            .map(|v| f64::from(v.length()) / f64::from(M_PER_CM))
+            .fold(0.0, f64::max)
+    }
+
+    pub fn is_sleeping(&self) -> bool {
+        self.world.soft_bodies[self.cloth].is_sleeping()
+    }
+
+    /// The largest relative stretch of a structural edge, length / rest − 1 (compression, as in a
+    /// wrinkle's fold, does not count).
+    pub fn max_strain(&self) -> f64 {
+        let body = &self.world.soft_bodies[self.cloth];
+        body.edges()
+            .iter()
+            .filter(|e| e.kind == SoftBodyEdgeKind::Structural)
+            .map(|e| {
+                let [a, b] = e.vertices.map(|i| body.particle_position(i as usize));
+                f64::from((a - b).length() / e.rest_length - 1.0)
+            })
+            .fold(0.0, f64::max)
+    }
+
+    /// Fails if an edge is stretched beyond `strain_bound` or a particle centre sank below the
+    /// table top (within the table's extent).
+    pub fn check_rest_state(&self, strain_bound: f64) -> Result<(), Unhealthy> {
+        let strain = self.max_strain();
+        if strain > strain_bound {
+            return Err(Unhealthy::Strain {
+                strain,
+                bound: strain_bound,
+            });
+        }
+        for (i, p) in self.positions_cm().into_iter().enumerate() {
+            let over_table = p[0].abs() <= self.table.half_size_cm[0]
+                && p[2].abs() <= self.table.half_size_cm[1];
+            if over_table && p[1] < 0.0 {
+                return Err(Unhealthy::BelowTable {
+                    particle: i,
+                    depth_cm: -p[1],
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+impl std::fmt::Debug for ClothWorld {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ClothWorld")
+            .field("cloth", &self.cloth)
+            .field("table", &self.table)
+            .field("steps", &self.steps)
+            .finish_non_exhaustive()
+    }
+}
+
+fn vec_from_cm(p: [f64; 3]) -> Vec3 {
+    Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32) * M_PER_CM
+}
+
+fn cm_from_vec(v: Vec3) -> [f64; 3] {
+    (v / M_PER_CM).to_array().map(f64::from)
+}
+
+fn distance(a: [f64; 3], b: [f64; 3]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}
