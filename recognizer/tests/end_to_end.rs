@@ -7,7 +7,8 @@ use std::f64::consts::PI;
 use garment::Category;
 use recognizer::{CategoryChoice, Model, Recognizer};
 use sim::camera::Camera;
-use sim::flat_scene::{FabricPattern, FlatScene, SensorParams};
+use sim::flat_scene::FlatScene;
+use sim::render::{FabricPattern, SensorParams};
 use sim::table_texture::{Surface, TableTexture};
 use sim::template::{GarmentTemplate, pants, shirt, towel};
 

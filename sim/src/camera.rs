@@ -71,6 +71,12 @@ impl Camera {
         })
     }
 
+    /// A world point's depth along the viewing direction, cm (nearer is smaller).
+    pub fn depth(&self, world_cm: [f64; 3]) -> f64 {
+        let p = Vector3::from(world_cm) - Vector3::from(self.position_cm);
+        (self.rotation().transpose() * p).z
+    }
+
     /// The pixel of a table-plane point (X, Z) in cm.
     pub fn pixel_from_table(&self, table_cm: [f64; 2]) -> Option<[f64; 2]> {
         self.project([table_cm[0], 0.0, table_cm[1]])

@@ -65,7 +65,9 @@ impl ClothMesh {
         let mut particle_of_vertex = Vec::with_capacity(outline.len());
         for (i, &a) in outline.iter().enumerate() {
             let b = outline[(i + 1) % outline.len()];
-            let pieces = ((b[0] - a[0]).hypot(b[1] - a[1]) / spacing_cm).ceil().max(1.0) as usize;
+            let pieces = ((b[0] - a[0]).hypot(b[1] - a[1]) / spacing_cm)
+                .ceil()
+                .max(1.0) as usize;
             particle_of_vertex.push(rest_cm.len() as u32);
             for k in 0..pieces {
                 let t = k as f64 / pieces as f64;
@@ -104,11 +106,9 @@ impl ClothMesh {
         let constraints: Vec<[usize; 2]> = (0..boundary_len)
             .map(|i| [i, (i + 1) % boundary_len])
             .collect();
-        let cdt = ConstrainedDelaunayTriangulation::<Point2<f64>>::bulk_load_cdt(
-            vertices,
-            constraints,
-        )
-        .map_err(|e| MeshError::Triangulation(format!("{e:?}")))?;
+        let cdt =
+            ConstrainedDelaunayTriangulation::<Point2<f64>>::bulk_load_cdt(vertices, constraints)
+                .map_err(|e| MeshError::Triangulation(format!("{e:?}")))?;
         if cdt.num_vertices() != rest_cm.len() {
             return Err(MeshError::Triangulation(
                 "two particles coincide".to_string(),
@@ -118,10 +118,7 @@ impl ClothMesh {
         for face in cdt.inner_faces() {
             let [a, b, c] = face.vertices().map(|v| v.fix().index() as u32);
             let [pa, pb, pc] = [a, b, c].map(|i| rest_cm[i as usize]);
-            let centroid = [
-                (pa[0] + pb[0] + pc[0]) / 3.0,
-                (pa[1] + pb[1] + pc[1]) / 3.0,
-            ];
+            let centroid = [(pa[0] + pb[0] + pc[0]) / 3.0, (pa[1] + pb[1] + pc[1]) / 3.0];
             // Clockwise on the screen (y down) is a positive cross product.
             let cross = (pb[0] - pa[0]) * (pc[1] - pa[1]) - (pb[1] - pa[1]) * (pc[0] - pa[0]);
             // Outside the outline, or a flat triangle of samples along one outline edge (on the
@@ -273,7 +270,8 @@ mod tests {
                 assert_eq!(m.rest_cm[particle as usize], cm);
                 // No other particle within a third of the spacing.
                 let crowded = m.rest_cm.iter().enumerate().any(|(i, p)| {
-                    i != particle as usize && (p[0] - cm[0]).hypot(p[1] - cm[1]) < m.spacing_cm / 3.0
+                    i != particle as usize
+                        && (p[0] - cm[0]).hypot(p[1] - cm[1]) < m.spacing_cm / 3.0
                 });
                 assert!(!crowded, "{}", t.category);
             }
@@ -287,7 +285,11 @@ mod tests {
             for &tri in &m.triangles {
                 smallest = smallest.min(angles_deg(&m, tri).into_iter().fold(180.0, f64::min));
             }
-            assert!(smallest > 14.0, "{}: smallest angle {smallest}°", t.category);
+            assert!(
+                smallest > 14.0,
+                "{}: smallest angle {smallest}°",
+                t.category
+            );
             // The triangles tile the outline: their areas sum to the polygon's (shoelace).
             let polygon = t.doubled_signed_area() / 2.0;
             assert!(
@@ -308,10 +310,17 @@ mod tests {
                     *uses.entry(ordered(tri[k], tri[(k + 1) % 3])).or_default() += 1;
                 }
             }
-            assert!(uses.values().all(|&n| n <= 2), "{}: an edge in three triangles", t.category);
+            assert!(
+                uses.values().all(|&n| n <= 2),
+                "{}: an edge in three triangles",
+                t.category
+            );
             // The boundary edges are exactly the outline samples' chain.
-            let boundary: HashSet<[u32; 2]> =
-                uses.iter().filter(|(_, n)| **n == 1).map(|(e, _)| *e).collect();
+            let boundary: HashSet<[u32; 2]> = uses
+                .iter()
+                .filter(|(_, n)| **n == 1)
+                .map(|(e, _)| *e)
+                .collect();
             let chain: HashSet<[u32; 2]> = (0..m.boundary_len as u32)
                 .map(|i| ordered(i, (i + 1) % m.boundary_len as u32))
                 .collect();
@@ -320,7 +329,10 @@ mod tests {
             let mut by_edge: HashMap<[u32; 2], Vec<usize>> = HashMap::new();
             for (i, tri) in m.triangles.iter().enumerate() {
                 for k in 0..3 {
-                    by_edge.entry(ordered(tri[k], tri[(k + 1) % 3])).or_default().push(i);
+                    by_edge
+                        .entry(ordered(tri[k], tri[(k + 1) % 3]))
+                        .or_default()
+                        .push(i);
                 }
             }
             let mut seen = vec![false; m.triangles.len()];

@@ -135,7 +135,8 @@ impl ClothWorld {
             body.set_particle_position(i, vec_from_cm(*p));
         }
         let n = positions_cm.len() as f64;
-        let start_centre_cm = std::array::from_fn(|k| positions_cm.iter().map(|p| p[k]).sum::<f64>() / n);
+        let start_centre_cm =
+            std::array::from_fn(|k| positions_cm.iter().map(|p| p[k]).sum::<f64>() / n);
         let extent_cm = positions_cm
             .iter()
             .map(|p| distance(*p, start_centre_cm))

@@ -19,7 +19,7 @@ use serde::{Deserialize, Serialize};
 use crate::cloth_mesh::ClothMesh;
 use crate::cloth_world::{ClothWorld, StepParams, Table, Unhealthy};
 use crate::fabric::FabricPhysics;
-use crate::template::Range;
+use crate::template::{Placement, Range};
 
 /// The spread procedure's knobs (difficulty and physics).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -58,24 +58,6 @@ impl Default for SpreadParams {
             substeps: 4,
             self_contacts: true,
         }
-    }
-}
-
-/// Where the garment lies: rotation about the origin (clockwise on the screen), then offset.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Placement {
-    pub rotation_rad: f64,
-    pub offset_cm: [f64; 2],
-}
-
-impl Placement {
-    /// A rest point (X, Z) of the template frame where it lies on the table.
-    pub fn apply(&self, p: [f64; 2]) -> [f64; 2] {
-        let (s, c) = self.rotation_rad.sin_cos();
-        [
-            c * p[0] - s * p[1] + self.offset_cm[0],
-            s * p[0] + c * p[1] + self.offset_cm[1],
-        ]
     }
 }
 
@@ -150,7 +132,9 @@ impl Perturbation {
         let heights: Vec<f64> = placed.iter().map(|&p| lift(p)).collect();
         let (lo, hi) = heights
             .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &h| (a.min(h), b.max(h)));
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &h| {
+                (a.min(h), b.max(h))
+            });
         let span = (hi - lo).max(1e-9);
         placed
             .iter()
@@ -220,7 +204,10 @@ mod tests {
     use crate::template::towel;
 
     fn flat_drop(mesh: &ClothMesh, height_cm: f64) -> Vec<[f64; 3]> {
-        mesh.rest_cm.iter().map(|p| [p[0], height_cm, p[1]]).collect()
+        mesh.rest_cm
+            .iter()
+            .map(|p| [p[0], height_cm, p[1]])
+            .collect()
     }
 
     #[test]
@@ -228,8 +215,14 @@ mod tests {
         let mesh = ClothMesh::from_template(&towel(40.0, 60.0), 1.25).unwrap();
         let fabric = FabricPreset::Terry.physics();
         let params = SpreadParams::default();
-        let settled = spread(&mesh, &fabric, &params, Table::default(), &flat_drop(&mesh, 5.0))
-            .unwrap();
+        let settled = spread(
+            &mesh,
+            &fabric,
+            &params,
+            Table::default(),
+            &flat_drop(&mesh, 5.0),
+        )
+        .unwrap();
         eprintln!("{:?}", settled.stats);
         for p in &settled.positions_cm {
             assert!(p[1] >= 0.0 && p[1] <= 1.0, "particle at height {} cm", p[1]);
@@ -251,14 +244,28 @@ mod tests {
             max_strain: 0.5,
             ..SpreadParams::default()
         };
-        let released: Vec<[f64; 3]> = mesh.rest_cm.iter().map(|p| [p[0] + 80.0, 2.0, p[1]]).collect();
+        let released: Vec<[f64; 3]> = mesh
+            .rest_cm
+            .iter()
+            .map(|p| [p[0] + 80.0, 2.0, p[1]])
+            .collect();
         let settled = spread(&mesh, &fabric, &params, Table::default(), &released).unwrap();
-        let outside: Vec<&[f64; 3]> = settled.positions_cm.iter().filter(|p| p[0] > 81.0).collect();
+        let outside: Vec<&[f64; 3]> = settled
+            .positions_cm
+            .iter()
+            .filter(|p| p[0] > 81.0)
+            .collect();
         assert!(!outside.is_empty());
         // The part beyond the edge hangs: its far end is well below the top.
         let lowest = outside.iter().map(|p| p[1]).fold(f64::INFINITY, f64::min);
         assert!(lowest < -10.0, "lowest {lowest} cm");
         // The part on the table stays on it.
-        assert!(settled.positions_cm.iter().filter(|p| p[0] < 75.0).all(|p| p[1] > -0.5));
+        assert!(
+            settled
+                .positions_cm
+                .iter()
+                .filter(|p| p[0] < 75.0)
+                .all(|p| p[1] > -0.5)
+        );
     }
 }

@@ -82,6 +82,25 @@ impl Default for ShapeRanges {
     }
 }
 
+/// Where a garment lies: rotation about the template origin (clockwise on the screen), then an
+/// offset on the table.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Placement {
+    pub rotation_rad: f64,
+    pub offset_cm: [f64; 2],
+}
+
+impl Placement {
+    /// A template-frame point (X, Z) where it lies on the table.
+    pub fn apply(&self, p: [f64; 2]) -> [f64; 2] {
+        let (s, c) = self.rotation_rad.sin_cos();
+        [
+            c * p[0] - s * p[1] + self.offset_cm[0],
+            s * p[0] + c * p[1] + self.offset_cm[1],
+        ]
+    }
+}
+
 /// A garment's flat outline and where its landmarks are on it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GarmentTemplate {
@@ -104,18 +123,16 @@ impl GarmentTemplate {
     /// The template rotated by `angle_rad` (clockwise on the screen) about the origin, then
     /// moved by `offset_cm`.
     pub fn placed(&self, angle_rad: f64, offset_cm: [f64; 2]) -> Self {
-        let (s, c) = angle_rad.sin_cos();
+        let placement = Placement {
+            rotation_rad: angle_rad,
+            offset_cm,
+        };
         Self {
             category: self.category,
             outline_cm: self
                 .outline_cm
                 .iter()
-                .map(|p| {
-                    [
-                        c * p[0] - s * p[1] + offset_cm[0],
-                        s * p[0] + c * p[1] + offset_cm[1],
-                    ]
-                })
+                .map(|&p| placement.apply(p))
                 .collect(),
             landmark_vertices: self.landmark_vertices.clone(),
         }

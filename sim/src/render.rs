@@ -1,0 +1,551 @@
+//! Bird's-eye rendering of a cloth mesh on the table: a z-buffered triangle rasteriser (the
+//! nearest layer wins at every pixel, which is drawing the triangles in height order without the
+//! ties of a painter's sort), anti-aliased silhouette coverage from tiny-skia, per-pixel
+//! interpolated vertex normals (no faceting) under a directional plus ambient light, the fabric's
+//! albedo looked up at the interpolated rest position (so patterns follow the cloth), a soft
+//! contact shadow, a lighting gradient, vignetting, sensor noise and optional blur.
+//!
+//! Ground truth: the mask holds the pixels whose centre lies on a triangle's projection; the
+//! mask and the image come from the same projected triangles.
+//!
+//! Written by hand: the rasteriser (barycentric interpolation and a depth test), because
+//! tiny-skia fills paths with flat colours or gradients, not interpolated attributes.
+//!
+//! Cost: O(W·H + covered pixels per layer + V) per image for V vertices.
+
+use image::{GrayImage, Luma, Rgb, RgbImage};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+use serde::{Deserialize, Serialize};
+use tiny_skia::{FillRule, Mask, PathBuilder, Transform};
+
+use crate::camera::Camera;
+use crate::table_texture::TableTexture;
+
+/// A fabric's look.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum FabricPattern {
+    Solid {
+        colour: [f32; 3],
+    },
+    Stripes {
+        colour: [f32; 3],
+        second: [f32; 3],
+        period_cm: f64,
+    },
+    Checks {
+        colour: [f32; 3],
+        second: [f32; 3],
+        period_cm: f64,
+    },
+    /// Small dots of `second` on `colour`, `period_cm` apart.
+    Print {
+        colour: [f32; 3],
+        second: [f32; 3],
+        period_cm: f64,
+    },
+}
+
+/// The colours fabrics are drawn from: white, black, table-like beige, greys and saturated hues.
+pub const FABRIC_PALETTE: [[f32; 3]; 12] = [
+    [0.92, 0.92, 0.90],
+    [0.08, 0.08, 0.09],
+    [0.82, 0.70, 0.52],
+    [0.75, 0.12, 0.12],
+    [0.12, 0.25, 0.65],
+    [0.15, 0.50, 0.25],
+    [0.90, 0.75, 0.15],
+    [0.45, 0.20, 0.55],
+    [0.20, 0.55, 0.70],
+    [0.85, 0.45, 0.60],
+    [0.35, 0.38, 0.42],
+    [0.95, 0.55, 0.20],
+];
+
+impl FabricPattern {
+    /// The albedo at garment-local coordinates (cm).
+    pub fn albedo(&self, local_cm: [f64; 2]) -> [f32; 3] {
+        match *self {
+            FabricPattern::Solid { colour } => colour,
+            FabricPattern::Stripes {
+                colour,
+                second,
+                period_cm,
+            } => {
+                if (local_cm[1] / period_cm).rem_euclid(1.0) < 0.5 {
+                    colour
+                } else {
+                    second
+                }
+            }
+            FabricPattern::Checks {
+                colour,
+                second,
+                period_cm,
+            } => {
+                let a = (local_cm[0] / period_cm).floor() as i64
+                    + (local_cm[1] / period_cm).floor() as i64;
+                if a.rem_euclid(2) == 0 { colour } else { second }
+            }
+            FabricPattern::Print {
+                colour,
+                second,
+                period_cm,
+            } => {
+                let u = (local_cm[0] / period_cm).rem_euclid(1.0) - 0.5;
+                let v = (local_cm[1] / period_cm).rem_euclid(1.0) - 0.5;
+                if u * u + v * v < 0.04 { second } else { colour }
+            }
+        }
+    }
+
+    /// A random fabric from `palette` (indices into [`FABRIC_PALETTE`]): solid, striped,
+    /// checked or printed.
+    pub fn sample(palette: &[usize], rng: &mut impl Rng) -> Self {
+        let pick = |rng: &mut dyn rand::RngCore| {
+            FABRIC_PALETTE[palette[rng.random_range(0..palette.len())] % FABRIC_PALETTE.len()]
+        };
+        let colour = pick(rng);
+        let second = pick(rng);
+        match rng.random_range(0..10) {
+            0..=4 => FabricPattern::Solid { colour },
+            5..=6 => FabricPattern::Stripes {
+                colour,
+                second,
+                period_cm: rng.random_range(1.0..5.0),
+            },
+            7..=8 => FabricPattern::Checks {
+                colour,
+                second,
+                period_cm: rng.random_range(1.5..6.0),
+            },
+            _ => FabricPattern::Print {
+                colour,
+                second,
+                period_cm: rng.random_range(0.8..2.5),
+            },
+        }
+    }
+}
+
+/// Camera and sensor effects.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SensorParams {
+    /// Standard deviation of additive Gaussian noise, in [0, 1] units.
+    pub noise_sigma: f32,
+    /// Relative darkening at the image corners.
+    pub vignetting: f32,
+    /// Relative brightness change across the image (a light from one side).
+    pub light_gradient: f32,
+    /// Radius of a box blur (defocus), px; 0 for none.
+    #[serde(default)]
+    pub blur_px: u32,
+}
+
+impl Default for SensorParams {
+    fn default() -> Self {
+        Self {
+            noise_sigma: 0.015,
+            vignetting: 0.12,
+            light_gradient: 0.08,
+            blur_px: 0,
+        }
+    }
+}
+
+/// The scene light: a directional light plus ambient.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Light {
+    /// Direction towards the light (normalised when used), world frame.
+    pub towards: [f64; 3],
+    /// Ambient share of the light on a flat surface, in [0, 1].
+    pub ambient: f64,
+}
+
+impl Default for Light {
+    fn default() -> Self {
+        Self {
+            towards: [0.35, 1.0, -0.25],
+            ambient: 0.35,
+        }
+    }
+}
+
+/// A triangle mesh to render: world positions (cm), triangles and the rest positions that
+/// carry the fabric pattern.
+#[derive(Debug, Clone, Copy)]
+pub struct ClothSurface<'a> {
+    pub positions_cm: &'a [[f64; 3]],
+    pub triangles: &'a [[u32; 3]],
+    pub rest_cm: &'a [[f64; 2]],
+    pub fabric: &'a FabricPattern,
+}
+
+/// A rendered image and its exact mask.
+#[derive(Debug, Clone)]
+pub struct Rendered {
+    pub image: RgbImage,
+    /// 255 on the garment, 0 elsewhere.
+    pub mask: GrayImage,
+}
+
+/// Everything but the garment: camera, table, light and sensor.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Stage {
+    pub camera: Camera,
+    pub table: TableTexture,
+    pub light: Light,
+    pub sensor: SensorParams,
+}
+
+/// Per pixel: the nearest triangle and the barycentric weights of its vertices.
+#[derive(Debug, Clone, Copy)]
+struct Fragment {
+    depth: f64,
+    triangle: u32,
+    weights: [f64; 3],
+}
+
+impl Stage {
+    /// Renders the stage with `cloth` on it (or the empty table); `noise_seed` seeds the sensor
+    /// noise.
+    pub fn render(&self, cloth: Option<ClothSurface<'_>>, noise_seed: u64) -> Rendered {
+        let (w, h) = (self.camera.width_px, self.camera.height_px);
+        let (wu, hu) = (w as usize, h as usize);
+        let projected: Vec<Option<([f64; 2], f64)>> = cloth
+            .map(|c| {
+                c.positions_cm
+                    .iter()
+                    .map(|&p| self.camera.project(p).map(|px| (px, self.camera.depth(p))))
+                    .collect()
+            })
+            .unwrap_or_default();
+        let mut fragments: Vec<Option<Fragment>> = vec![None; wu * hu];
+        let mut outline = Vec::new();
+        let mut normals = Vec::new();
+        if let Some(c) = cloth {
+            normals = vertex_normals(c.positions_cm, c.triangles, self.camera.position_cm);
+            for (t, tri) in c.triangles.iter().enumerate() {
+                let Some(corners) = tri
+                    .iter()
+                    .map(|&i| projected[i as usize])
+                    .collect::<Option<Vec<_>>>()
+                else {
+                    continue;
+                };
+                rasterise(&corners, t as u32, wu, hu, &mut fragments);
+                outline.push(corners.iter().map(|c| c.0).collect::<Vec<_>>());
+            }
+        }
+        let coverage = triangles_coverage(&outline, w, h, [0.0, 0.0]);
+        let shadow = box_blur(&triangles_coverage(&outline, w, h, [3.0, 4.0]), wu, hu, 6);
+        let light_dir = normalised(self.light.towards);
+        let flat_shade = self.light.ambient + (1.0 - self.light.ambient) * light_dir[1].max(0.0);
+        let garment_colour = |f: &Fragment| -> [f64; 3] {
+            let c = cloth.expect("fragments come from the cloth");
+            let tri = c.triangles[f.triangle as usize];
+            let mut rest = [0.0; 2];
+            let mut n = [0.0; 3];
+            for k in 0..3 {
+                let i = tri[k] as usize;
+                for d in 0..2 {
+                    rest[d] += f.weights[k] * c.rest_cm[i][d];
+                }
+                for d in 0..3 {
+                    n[d] += f.weights[k] * normals[i][d];
+                }
+            }
+            let n = normalised(n);
+            let lambert =
+                (n[0] * light_dir[0] + n[1] * light_dir[1] + n[2] * light_dir[2]).max(0.0);
+            let shade = (self.light.ambient + (1.0 - self.light.ambient) * lambert) / flat_shade;
+            c.fabric.albedo(rest).map(|v| f64::from(v) * shade)
+        };
+        let mut linear = vec![[0.0f64; 3]; wu * hu];
+        let mut mask = GrayImage::new(w, h);
+        let (half_w, half_h) = (f64::from(w) / 2.0, f64::from(h) / 2.0);
+        for y in 0..hu {
+            for x in 0..wu {
+                let i = y * wu + x;
+                let pixel = [x as f64 + 0.5, y as f64 + 0.5];
+                let table_cm = self.camera.table_from_pixel(pixel).unwrap_or([0.0, 0.0]);
+                let shade_table = 1.0 - 0.35 * f64::from(shadow[i]) / 255.0;
+                let table = self
+                    .table
+                    .albedo(table_cm)
+                    .map(|v| f64::from(v) * shade_table);
+                let a = f64::from(coverage[i]) / 255.0;
+                let colour = if a > 0.0 {
+                    // An edge pixel whose centre misses the cloth takes a neighbour's colour.
+                    let fragment =
+                        fragments[i].or_else(|| neighbour_fragment(&fragments, x, y, wu, hu));
+                    match fragment {
+                        Some(f) => {
+                            let fabric = garment_colour(&f);
+                            std::array::from_fn(|k| a * fabric[k] + (1.0 - a) * table[k])
+                        }
+                        None => table,
+                    }
+                } else {
+                    table
+                };
+                let r2 =
+                    ((pixel[0] - half_w) / half_w).powi(2) + ((pixel[1] - half_h) / half_h).powi(2);
+                let light = (1.0 - f64::from(self.sensor.vignetting) * r2 / 2.0)
+                    * (1.0
+                        + f64::from(self.sensor.light_gradient) * (pixel[0] / f64::from(w) - 0.5));
+                linear[i] = colour.map(|v| v * light);
+                if fragments[i].is_some() {
+                    mask.put_pixel(x as u32, y as u32, Luma([255]));
+                }
+            }
+        }
+        if self.sensor.blur_px > 0 {
+            for k in 0..3 {
+                let channel: Vec<f32> = linear.iter().map(|c| c[k] as f32).collect();
+                let blurred = box_blur_f32(&channel, wu, hu, self.sensor.blur_px as usize);
+                for (c, b) in linear.iter_mut().zip(blurred) {
+                    c[k] = f64::from(b);
+                }
+            }
+        }
+        let mut rng = ChaCha8Rng::seed_from_u64(noise_seed);
+        let noise =
+            Normal::new(0.0, f64::from(self.sensor.noise_sigma.max(0.0))).expect("finite sigma");
+        let mut image = RgbImage::new(w, h);
+        for (i, c) in linear.iter().enumerate() {
+            let rgb: [u8; 3] = std::array::from_fn(|k| {
+                ((c[k] + noise.sample(&mut rng)).clamp(0.0, 1.0) * 255.0).round() as u8
+            });
+            image.put_pixel((i % wu) as u32, (i / wu) as u32, Rgb(rgb));
+        }
+        Rendered { image, mask }
+    }
+}
+
+fn normalised(v: [f64; 3]) -> [f64; 3] {
+    let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    if n > 0.0 {
+        v.map(|c| c / n)
+    } else {
+        [0.0, 1.0, 0.0]
+    }
+}
+
+/// Area-weighted vertex normals, each turned towards the camera (cloth is two-sided).
+fn vertex_normals(
+    positions_cm: &[[f64; 3]],
+    triangles: &[[u32; 3]],
+    camera_cm: [f64; 3],
+) -> Vec<[f64; 3]> {
+    let mut normals = vec![[0.0; 3]; positions_cm.len()];
+    for tri in triangles {
+        let [a, b, c] = tri.map(|i| positions_cm[i as usize]);
+        let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+        let v = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
+        let mut n = [
+            u[1] * v[2] - u[2] * v[1],
+            u[2] * v[0] - u[0] * v[2],
+            u[0] * v[1] - u[1] * v[0],
+        ];
+        let to_camera = [
+            camera_cm[0] - a[0],
+            camera_cm[1] - a[1],
+            camera_cm[2] - a[2],
+        ];
+        if n[0] * to_camera[0] + n[1] * to_camera[1] + n[2] * to_camera[2] < 0.0 {
+            n = n.map(|c| -c);
+        }
+        for &i in tri {
+            for d in 0..3 {
+                normals[i as usize][d] += n[d];
+            }
+        }
+    }
+    normals.into_iter().map(normalised).collect()
+}
+
+/// Writes the triangle's fragments at pixel centres where it is the nearest so far.
+fn rasterise(
+    corners: &[([f64; 2], f64)],
+    triangle: u32,
+    w: usize,
+    h: usize,
+    fragments: &mut [Option<Fragment>],
+) {
+    let [(a, da), (b, db), (c, dc)] = [corners[0], corners[1], corners[2]];
+    let area = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+    if area.abs() < 1e-12 {
+        return;
+    }
+    let min_x = a[0].min(b[0]).min(c[0]).floor().max(0.0) as usize;
+    let max_x = (a[0].max(b[0]).max(c[0]).ceil() as usize).min(w);
+    let min_y = a[1].min(b[1]).min(c[1]).floor().max(0.0) as usize;
+    let max_y = (a[1].max(b[1]).max(c[1]).ceil() as usize).min(h);
+    for y in min_y..max_y {
+        for x in min_x..max_x {
+            let p = [x as f64 + 0.5, y as f64 + 0.5];
+            let wa = ((b[0] - p[0]) * (c[1] - p[1]) - (b[1] - p[1]) * (c[0] - p[0])) / area;
+            let wb = ((c[0] - p[0]) * (a[1] - p[1]) - (c[1] - p[1]) * (a[0] - p[0])) / area;
+            let wc = 1.0 - wa - wb;
+            if wa < 0.0 || wb < 0.0 || wc < 0.0 {
+                continue;
+            }
+            let depth = wa * da + wb * db + wc * dc;
+            let slot = &mut fragments[y * w + x];
+            if slot.is_none_or(|f| depth < f.depth) {
+                *slot = Some(Fragment {
+                    depth,
+                    triangle,
+                    weights: [wa, wb, wc],
+                });
+            }
+        }
+    }
+}
+
+fn neighbour_fragment(
+    fragments: &[Option<Fragment>],
+    x: usize,
+    y: usize,
+    w: usize,
+    h: usize,
+) -> Option<Fragment> {
+    for dy in -1i64..=1 {
+        for dx in -1i64..=1 {
+            let (nx, ny) = (x as i64 + dx, y as i64 + dy);
+            if nx >= 0 && ny >= 0 && (nx as usize) < w && (ny as usize) < h {
+                if let Some(f) = fragments[ny as usize * w + nx as usize] {
+                    return Some(f);
+                }
+            }
+        }
+    }
+    None
+}
+
+/// Anti-aliased coverage (0–255) of the union of pixel triangles, moved by `shift_px`. Each
+/// triangle is added with the same orientation, so overlapping layers add up under the non-zero
+/// rule instead of cancelling.
+fn triangles_coverage(
+    triangles_px: &[Vec<[f64; 2]>],
+    w: u32,
+    h: u32,
+    shift_px: [f64; 2],
+) -> Vec<u8> {
+    let mut builder = PathBuilder::new();
+    for t in triangles_px {
+        let (a, mut b, mut c) = (t[0], t[1], t[2]);
+        if (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]) < 0.0 {
+            std::mem::swap(&mut b, &mut c);
+        }
+        for (k, p) in [a, b, c].iter().enumerate() {
+            let (x, y) = ((p[0] + shift_px[0]) as f32, (p[1] + shift_px[1]) as f32);
+            if k == 0 {
+                builder.move_to(x, y)
+            } else {
+                builder.line_to(x, y)
+            }
+        }
+        builder.close();
+    }
+    let mut mask = Mask::new(w, h).expect("a non-empty image");
+    if let Some(path) = builder.finish() {
+        mask.fill_path(&path, FillRule::Winding, true, Transform::identity());
+    }
+    mask.data().to_vec()
+}
+
+/// A separable box blur of radius `r` on 0–255 values.
+fn box_blur(values: &[u8], w: usize, h: usize, r: usize) -> Vec<u8> {
+    let v: Vec<f32> = values.iter().map(|&b| f32::from(b)).collect();
+    box_blur_f32(&v, w, h, r)
+        .iter()
+        .map(|&f| f.round() as u8)
+        .collect()
+}
+
+/// A separable box blur of radius `r`, the window clipped at the borders.
+fn box_blur_f32(values: &[f32], w: usize, h: usize, r: usize) -> Vec<f32> {
+    let pass = |src: &[f32], stride: usize, step: usize, len: usize, lines: usize| {
+        let mut out = vec![0f32; src.len()];
+        for line in 0..lines {
+            let at = |k: usize| line * stride + k * step;
+            let mut sum: f32 = (0..=r.min(len - 1)).map(|k| src[at(k)]).sum();
+            for k in 0..len {
+                let count = (k + r).min(len - 1) - k.saturating_sub(r) + 1;
+                out[at(k)] = sum / count as f32;
+                if k + r + 1 < len {
+                    sum += src[at(k + r + 1)];
+                }
+                if k >= r {
+                    sum -= src[at(k - r)];
+                }
+            }
+        }
+        out
+    };
+    let horizontal = pass(values, w, 1, w, h);
+    pass(&horizontal, 1, w, h, w)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn box_blur_preserves_a_constant_and_spreads_a_point() {
+        let flat = box_blur(&[100; 25], 5, 5, 2);
+        assert!(flat.iter().all(|&v| v == 100));
+        let mut point = vec![0u8; 49];
+        point[24] = 245;
+        let blurred = box_blur(&point, 7, 7, 1);
+        assert_eq!(blurred[24], (245.0f32 / 9.0).round() as u8);
+        assert_eq!(blurred[0], 0);
+    }
+
+    #[test]
+    fn the_nearest_layer_wins_and_the_mask_is_the_pixel_centres_inside() {
+        // Two overlapping squares of two triangles each, the red one nearer the camera.
+        let mut fragments = vec![None; 20 * 20];
+        let square = |x0: f64, depth: f64, first: u32, fragments: &mut [Option<Fragment>]| {
+            let (a, b, c, d) = ([x0, 2.0], [x0 + 10.0, 2.0], [x0 + 10.0, 12.0], [x0, 12.0]);
+            rasterise(
+                &[(a, depth), (b, depth), (c, depth)],
+                first,
+                20,
+                20,
+                fragments,
+            );
+            rasterise(
+                &[(a, depth), (c, depth), (d, depth)],
+                first + 1,
+                20,
+                20,
+                fragments,
+            );
+        };
+        square(2.0, 10.0, 0, &mut fragments);
+        square(6.0, 5.0, 2, &mut fragments);
+        // Pixel centres (x + 0.5) in [2, 12) are covered by the first square, [6, 16) by the
+        // second, rows y + 0.5 in [2, 12).
+        for y in 0..20 {
+            for x in 0..20 {
+                let (cx, cy) = (x as f64 + 0.5, y as f64 + 0.5);
+                let f = fragments[y * 20 + x];
+                let in_first = (2.0..=12.0).contains(&cx) && (2.0..=12.0).contains(&cy);
+                let in_second = (6.0..=16.0).contains(&cx) && (2.0..=12.0).contains(&cy);
+                assert_eq!(f.is_some(), in_first || in_second, "({x}, {y})");
+                if in_second {
+                    assert!(f.unwrap().triangle >= 2);
+                }
+                if let Some(f) = f {
+                    assert!((f.weights.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+                }
+            }
+        }
+    }
+}
