@@ -144,7 +144,7 @@ impl FlatScene {
 }
 
 /// An offset that keeps the rotated template inside the view with the margin, or `None`.
-fn fit_in_view(
+pub(crate) fn fit_in_view(
     template: &GarmentTemplate,
     rotation_rad: f64,
     camera: &Camera,

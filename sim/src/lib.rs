@@ -7,6 +7,7 @@ pub mod cloth_world;
 pub mod fabric;
 pub mod flat_scene;
 pub mod render;
+pub mod sample;
 pub mod spread;
 pub mod table_texture;
 pub mod template;

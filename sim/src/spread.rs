@@ -47,9 +47,9 @@ pub struct SpreadParams {
 impl Default for SpreadParams {
     fn default() -> Self {
         Self {
-            drop_height_cm: Range::new(1.0, 4.0),
-            wrinkle_amplitude_cm: Range::new(0.0, 3.0),
-            compression: Range::new(0.0, 0.04),
+            drop_height_cm: Range::new(0.5, 3.0),
+            wrinkle_amplitude_cm: Range::new(1.0, 4.0),
+            compression: Range::new(0.02, 0.08),
             settle_speed_cm_per_s: 1.0,
             min_settle_secs: 0.3,
             max_settle_secs: 2.5,

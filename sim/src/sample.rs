@@ -1,0 +1,400 @@
+//! One data-set sample: a garment template sampled from the ranges, meshed, spread on the table by
+//! the physics, seen by a slightly jittered bird's-eye camera, rendered, and annotated with exact
+//! ground truth.
+//!
+//! Each sample depends only on its seed (see [`sample_seed`]): attempt `k` draws everything from
+//! the sub-seed `(seed, k)`. An attempt whose simulation is unhealthy or whose garment leaves the
+//! view is rejected and the next attempt runs; rejections are recorded, never written as labels.
+//!
+//! Landmark visibility: the camera ray to the landmark particle is cast against the cloth's
+//! triangle mesh (parry3d); the landmark is hidden when the ray meets the cloth more than half a
+//! cloth thickness before reaching it (a corner under a sleeve).
+//!
+//! Cost: one spread (O(steps · P)) and one render (O(W·H)) per attempt.
+
+use garment::Category;
+use image::{GrayImage, RgbImage};
+use parry3d::math::Vector as ParryVector;
+use parry3d::query::{Ray, RayCast};
+use parry3d::shape::TriMesh;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::camera::Camera;
+use crate::cloth_mesh::{ClothMesh, MeshError};
+use crate::cloth_world::Table;
+use crate::fabric::FabricPreset;
+use crate::flat_scene::{VIEW_MARGIN_PX, fit_in_view};
+use crate::render::{ClothSurface, FabricPattern, Light, SensorParams, Stage};
+use crate::spread::{Perturbation, SimStats, SpreadParams, spread};
+use crate::table_texture::{Surface, TableTexture};
+use crate::template::{GarmentTemplate, Placement, Range, ShapeRanges};
+
+/// The camera of a data set: the paper's by default (1280×1024, ≈ 0.09 cm/px), with a small
+/// random offset and tilt per sample.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CameraParams {
+    pub width_px: u32,
+    pub height_px: u32,
+    /// Centimetres per pixel at the table, image centre.
+    pub cm_per_px: f64,
+    pub height_cm: f64,
+    /// Offset of the point below the camera from the table centre, each axis, cm.
+    pub offset_cm: Range,
+    /// Tilt about each horizontal axis, degrees.
+    pub tilt_deg: Range,
+}
+
+impl Default for CameraParams {
+    fn default() -> Self {
+        Self {
+            width_px: 1280,
+            height_px: 1024,
+            cm_per_px: 0.09,
+            height_cm: 150.0,
+            offset_cm: Range::new(-3.0, 3.0),
+            tilt_deg: Range::new(-1.5, 1.5),
+        }
+    }
+}
+
+/// Everything a sample is drawn from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SampleParams {
+    pub shapes: ShapeRanges,
+    pub spread: SpreadParams,
+    pub particle_spacing_cm: f64,
+    pub camera: CameraParams,
+    pub surfaces: Vec<Surface>,
+    /// Indices into [`crate::render::FABRIC_PALETTE`].
+    pub palette: Vec<usize>,
+    /// Fabrics to draw from; empty: the typical fabrics of each category.
+    pub fabrics: Vec<FabricPreset>,
+    pub sensor: SensorParams,
+    pub table: Table,
+    /// Attempts before a sample is given up.
+    pub max_attempts: usize,
+}
+
+impl Default for SampleParams {
+    fn default() -> Self {
+        Self {
+            shapes: ShapeRanges::default(),
+            spread: SpreadParams::default(),
+            particle_spacing_cm: 1.25,
+            camera: CameraParams::default(),
+            surfaces: vec![Surface::LightWood, Surface::DarkWood],
+            palette: (0..crate::render::FABRIC_PALETTE.len()).collect(),
+            fabrics: Vec::new(),
+            sensor: SensorParams::default(),
+            table: Table::default(),
+            max_attempts: 8,
+        }
+    }
+}
+
+/// A landmark's ground truth.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LandmarkTruth {
+    pub name: String,
+    /// Continuous pixel coordinates (pixel (i, j) covers [i, i+1)×[j, j+1)).
+    pub x: f64,
+    pub y: f64,
+    /// Where the camera ray through (x, y) meets the table plane, cm: what pixel errors are
+    /// converted to centimetres with.
+    pub x_cm: f64,
+    pub y_cm: f64,
+    /// The landmark particle, world frame, cm.
+    pub position_cm: [f64; 3],
+    pub particle: u32,
+    pub visible: bool,
+}
+
+/// A sample's annotation (written as JSON beside the image and mask).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Annotation {
+    pub category: Category,
+    pub seed: u64,
+    /// The accepted attempt (0 unless earlier ones were rejected).
+    pub attempt: usize,
+    pub rejected: Vec<String>,
+    pub landmarks: Vec<LandmarkTruth>,
+    pub template: GarmentTemplate,
+    pub placement: Placement,
+    pub fabric: FabricPreset,
+    pub pattern: FabricPattern,
+    pub surface: Surface,
+    pub camera: Camera,
+    pub sim: SimStats,
+    /// Garment pixels in the mask.
+    pub area_px: u64,
+    /// Bounding box of the mask: x, y, width, height in pixels.
+    pub bbox_px: [u32; 4],
+}
+
+/// A generated sample.
+#[derive(Debug, Clone)]
+pub struct Sample {
+    pub image: RgbImage,
+    pub mask: GrayImage,
+    pub annotation: Annotation,
+    /// Particle positions and triangles of the settled cloth (for previews and folding).
+    pub positions_cm: Vec<[f64; 3]>,
+    pub mesh: ClothMesh,
+}
+
+/// Why no sample could be made.
+#[derive(Debug, thiserror::Error)]
+pub enum SampleError {
+    #[error("meshing failed")]
+    Mesh(#[from] MeshError),
+    #[error("all {attempts} attempts were rejected; the last: {last}")]
+    Rejected { attempts: usize, last: String },
+    #[error("the sample parameters are invalid: {0}")]
+    Params(String),
+}
+
+/// The seed of sample `index` of a split, from the scenario seed alone.
+pub fn sample_seed(scenario_seed: u64, split: &str, index: usize) -> u64 {
+    let tag = split
+        .bytes()
+        .fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3));
+    splitmix(scenario_seed ^ splitmix(tag ^ splitmix(index as u64)))
+}
+
+fn splitmix(x: u64) -> u64 {
+    let mut z = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// Generates one sample of `category` from `seed`.
+pub fn generate_sample(
+    category: Category,
+    seed: u64,
+    params: &SampleParams,
+) -> Result<Sample, SampleError> {
+    if params.surfaces.is_empty() || params.palette.is_empty() {
+        return Err(SampleError::Params(
+            "surfaces and palette must not be empty".to_string(),
+        ));
+    }
+    let mut rejected = Vec::new();
+    for attempt in 0..params.max_attempts.max(1) {
+        match attempt_sample(category, splitmix(seed ^ splitmix(attempt as u64)), params)? {
+            Ok(mut sample) => {
+                sample.annotation.seed = seed;
+                sample.annotation.attempt = attempt;
+                sample.annotation.rejected = rejected;
+                return Ok(sample);
+            }
+            Err(reason) => rejected.push(reason),
+        }
+    }
+    Err(SampleError::Rejected {
+        attempts: rejected.len(),
+        last: rejected.pop().unwrap_or_default(),
+    })
+}
+
+/// One attempt: `Ok(Err(reason))` when it is rejected.
+fn attempt_sample(
+    category: Category,
+    seed: u64,
+    params: &SampleParams,
+) -> Result<Result<Sample, String>, SampleError> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let c = &params.camera;
+    let camera = Camera::overhead(
+        c.width_px,
+        c.height_px,
+        c.cm_per_px,
+        c.height_cm,
+        [c.offset_cm.sample(&mut rng), c.offset_cm.sample(&mut rng)],
+        c.tilt_deg.sample(&mut rng).to_radians(),
+        c.tilt_deg.sample(&mut rng).to_radians(),
+    );
+    let surface = params.surfaces[rng.random_range(0..params.surfaces.len())];
+    let table = TableTexture::new(surface, rng.random(), rng.random_range(-0.3..0.3));
+    let pattern = FabricPattern::sample(&params.palette, &mut rng);
+    let fabrics = if params.fabrics.is_empty() {
+        FabricPreset::typical_for(category)
+    } else {
+        &params.fabrics[..]
+    };
+    let fabric = fabrics[rng.random_range(0..fabrics.len())];
+    let template = GarmentTemplate::sample(category, &params.shapes, &mut rng);
+    let rotation_rad = rng.random_range(0.0..std::f64::consts::TAU);
+    let Some(offset_cm) = fit_in_view(&template, rotation_rad, &camera, &mut rng) else {
+        return Ok(Err("the garment does not fit the view".to_string()));
+    };
+    let placement = Placement {
+        rotation_rad,
+        offset_cm,
+    };
+    let mesh = ClothMesh::from_template(&template, params.particle_spacing_cm)?;
+    let perturbation = Perturbation::sample(&params.spread, &mut rng);
+    let released = perturbation.released_positions_cm(&mesh, &placement);
+    let physics = fabric.physics();
+    let settled = match spread(&mesh, &physics, &params.spread, params.table, &released) {
+        Ok(s) => s,
+        Err(unhealthy) => return Ok(Err(format!("physics: {unhealthy}"))),
+    };
+    // Every particle inside the view with half the margin.
+    let margin = VIEW_MARGIN_PX / 2.0;
+    let (w, h) = (f64::from(c.width_px), f64::from(c.height_px));
+    for p in &settled.positions_cm {
+        match camera.project(*p) {
+            Some(px) if px[0] >= margin && px[1] >= margin && px[0] <= w - margin && px[1] <= h - margin => {}
+            _ => return Ok(Err("the settled garment leaves the view".to_string())),
+        }
+    }
+    let stage = Stage {
+        camera,
+        table,
+        light: Light::default(),
+        sensor: params.sensor,
+    };
+    let rendered = stage.render(
+        Some(ClothSurface {
+            positions_cm: &settled.positions_cm,
+            triangles: &mesh.triangles,
+            rest_cm: &mesh.rest_cm,
+            fabric: &pattern,
+        }),
+        rng.random(),
+    );
+    let landmarks = landmark_truth(
+        category,
+        &mesh,
+        &settled.positions_cm,
+        &camera,
+        physics.thickness_cm,
+    );
+    let (area_px, bbox_px) = mask_extent(&rendered.mask);
+    Ok(Ok(Sample {
+        image: rendered.image,
+        mask: rendered.mask,
+        annotation: Annotation {
+            category,
+            seed,
+            attempt: 0,
+            rejected: Vec::new(),
+            landmarks,
+            template,
+            placement,
+            fabric,
+            pattern,
+            surface,
+            camera,
+            sim: settled.stats,
+            area_px,
+            bbox_px,
+        },
+        positions_cm: settled.positions_cm,
+        mesh,
+    }))
+}
+
+/// The landmarks' pixels, table points and visibility.
+fn landmark_truth(
+    category: Category,
+    mesh: &ClothMesh,
+    positions_cm: &[[f64; 3]],
+    camera: &Camera,
+    thickness_cm: f64,
+) -> Vec<LandmarkTruth> {
+    let vertices: Vec<ParryVector> = positions_cm
+        .iter()
+        .map(|p| ParryVector::new(p[0] as f32, p[1] as f32, p[2] as f32))
+        .collect();
+    let surface = TriMesh::new(vertices, mesh.triangles.clone()).ok();
+    let eye = camera.position_cm;
+    category
+        .landmark_names()
+        .iter()
+        .zip(&mesh.landmark_particles)
+        .map(|(&name, &particle)| {
+            let p = positions_cm[particle as usize];
+            let pixel = camera.project(p).expect("the cloth is in front of the camera");
+            let table = camera
+                .table_from_pixel(pixel)
+                .expect("a landmark's ray meets the table");
+            let to = [p[0] - eye[0], p[1] - eye[1], p[2] - eye[2]];
+            let distance = (to[0] * to[0] + to[1] * to[1] + to[2] * to[2]).sqrt();
+            let ray = Ray::new(
+                ParryVector::new(eye[0] as f32, eye[1] as f32, eye[2] as f32),
+                ParryVector::new(
+                    (to[0] / distance) as f32,
+                    (to[1] / distance) as f32,
+                    (to[2] / distance) as f32,
+                ),
+            );
+            let visible = surface.as_ref().is_none_or(|s| {
+                s.cast_local_ray(&ray, distance as f32, false)
+                    .is_none_or(|t| f64::from(t) >= distance - 0.5 * thickness_cm)
+            });
+            LandmarkTruth {
+                name: name.to_string(),
+                x: pixel[0],
+                y: pixel[1],
+                x_cm: table[0],
+                y_cm: table[1],
+                position_cm: p,
+                particle,
+                visible,
+            }
+        })
+        .collect()
+}
+
+/// The mask's pixel count and bounding box (x, y, width, height).
+fn mask_extent(mask: &GrayImage) -> (u64, [u32; 4]) {
+    let (mut area, mut min, mut max) = (0u64, [u32::MAX; 2], [0u32; 2]);
+    for (x, y, p) in mask.enumerate_pixels() {
+        if p[0] > 0 {
+            area += 1;
+            min = [min[0].min(x), min[1].min(y)];
+            max = [max[0].max(x), max[1].max(y)];
+        }
+    }
+    if area == 0 {
+        return (0, [0; 4]);
+    }
+    (area, [min[0], min[1], max[0] - min[0] + 1, max[1] - min[1] + 1])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn landmarks_are_the_projection_of_their_particles_and_lie_on_the_mask() {
+        let params = SampleParams::default();
+        for (k, category) in Category::ALL.into_iter().enumerate() {
+            let t = std::time::Instant::now();
+            let s = generate_sample(category, 100 + k as u64, &params).unwrap();
+            eprintln!("{category}: {:?} {:.2}s", s.annotation.sim, t.elapsed().as_secs_f64());
+            for l in &s.annotation.landmarks {
+                let p = s.positions_cm[l.particle as usize];
+                let px = s.annotation.camera.project(p).unwrap();
+                assert!((px[0] - l.x).abs() < 1e-9 && (px[1] - l.y).abs() < 1e-9);
+                let back = s.annotation.camera.pixel_from_table([l.x_cm, l.y_cm]).unwrap();
+                assert!((back[0] - l.x).abs() < 1e-6 && (back[1] - l.y).abs() < 1e-6);
+                if l.visible {
+                    let near = (-1i64..=1).any(|dy| {
+                        (-1i64..=1).any(|dx| {
+                            let (x, y) = (l.x as i64 + dx, l.y as i64 + dy);
+                            s.mask.get_pixel(x as u32, y as u32)[0] == 255
+                        })
+                    });
+                    assert!(near, "{category} {}: no mask pixel within 1 px", l.name);
+                }
+            }
+            assert!(s.annotation.area_px > 10_000);
+        }
+    }
+}
