@@ -12,7 +12,7 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::camera::Camera;
 use crate::cloth_mesh::ClothMesh;
-use crate::render::{ClothSurface, FABRIC_PALETTE, FabricPattern, Light, SensorParams, Stage};
+use crate::render::{ClothSurface, FabricColour, FabricPattern, Light, SensorParams, Stage};
 use crate::table_texture::{Surface, TableTexture};
 use crate::template::{GarmentTemplate, Placement, ShapeRanges};
 
@@ -53,8 +53,7 @@ impl FlatScene {
         let camera = Camera::overhead(1280, 1024, 0.09, 150.0, [0.0, 0.0], 0.0, 0.0);
         let surface = [Surface::LightWood, Surface::DarkWood][rng.random_range(0..2)];
         let table = TableTexture::new(surface, rng.random(), rng.random_range(-0.3..0.3));
-        let all_colours: Vec<usize> = (0..FABRIC_PALETTE.len()).collect();
-        let fabric = FabricPattern::sample(&all_colours, &mut rng);
+        let fabric = FabricPattern::sample(&FabricColour::ALL, &mut rng);
         loop {
             let template = GarmentTemplate::sample(category, ranges, &mut rng);
             for _ in 0..20 {

@@ -8,6 +8,7 @@ pub mod fabric;
 pub mod flat_scene;
 pub mod render;
 pub mod sample;
+pub mod scenario;
 pub mod spread;
 pub mod table_texture;
 pub mod template;

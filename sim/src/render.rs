@@ -48,21 +48,58 @@ pub enum FabricPattern {
     },
 }
 
-/// The colours fabrics are drawn from: white, black, table-like beige, greys and saturated hues.
-pub const FABRIC_PALETTE: [[f32; 3]; 12] = [
-    [0.92, 0.92, 0.90],
-    [0.08, 0.08, 0.09],
-    [0.82, 0.70, 0.52],
-    [0.75, 0.12, 0.12],
-    [0.12, 0.25, 0.65],
-    [0.15, 0.50, 0.25],
-    [0.90, 0.75, 0.15],
-    [0.45, 0.20, 0.55],
-    [0.20, 0.55, 0.70],
-    [0.85, 0.45, 0.60],
-    [0.35, 0.38, 0.42],
-    [0.95, 0.55, 0.20],
-];
+/// The colours fabrics are drawn from: white, black, table-like beige, grey and saturated hues.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FabricColour {
+    White,
+    Black,
+    Beige,
+    Red,
+    Blue,
+    Green,
+    Yellow,
+    Purple,
+    Teal,
+    Pink,
+    Grey,
+    Orange,
+}
+
+impl FabricColour {
+    pub const ALL: [FabricColour; 12] = [
+        FabricColour::White,
+        FabricColour::Black,
+        FabricColour::Beige,
+        FabricColour::Red,
+        FabricColour::Blue,
+        FabricColour::Green,
+        FabricColour::Yellow,
+        FabricColour::Purple,
+        FabricColour::Teal,
+        FabricColour::Pink,
+        FabricColour::Grey,
+        FabricColour::Orange,
+    ];
+
+    /// Linear albedo in [0, 1].
+    pub fn rgb(self) -> [f32; 3] {
+        match self {
+            FabricColour::White => [0.92, 0.92, 0.90],
+            FabricColour::Black => [0.08, 0.08, 0.09],
+            FabricColour::Beige => [0.82, 0.70, 0.52],
+            FabricColour::Red => [0.75, 0.12, 0.12],
+            FabricColour::Blue => [0.12, 0.25, 0.65],
+            FabricColour::Green => [0.15, 0.50, 0.25],
+            FabricColour::Yellow => [0.90, 0.75, 0.15],
+            FabricColour::Purple => [0.45, 0.20, 0.55],
+            FabricColour::Teal => [0.20, 0.55, 0.70],
+            FabricColour::Pink => [0.85, 0.45, 0.60],
+            FabricColour::Grey => [0.35, 0.38, 0.42],
+            FabricColour::Orange => [0.95, 0.55, 0.20],
+        }
+    }
+}
 
 impl FabricPattern {
     /// The albedo at garment-local coordinates (cm).
@@ -101,12 +138,9 @@ impl FabricPattern {
         }
     }
 
-    /// A random fabric from `palette` (indices into [`FABRIC_PALETTE`]): solid, striped,
-    /// checked or printed.
-    pub fn sample(palette: &[usize], rng: &mut impl Rng) -> Self {
-        let pick = |rng: &mut dyn rand::RngCore| {
-            FABRIC_PALETTE[palette[rng.random_range(0..palette.len())] % FABRIC_PALETTE.len()]
-        };
+    /// A random fabric in colours of `palette` (not empty): solid, striped, checked or printed.
+    pub fn sample(palette: &[FabricColour], rng: &mut impl Rng) -> Self {
+        let pick = |rng: &mut dyn rand::RngCore| palette[rng.random_range(0..palette.len())].rgb();
         let colour = pick(rng);
         let second = pick(rng);
         match rng.random_range(0..10) {
@@ -132,7 +166,7 @@ impl FabricPattern {
 
 /// Camera and sensor effects.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct SensorParams {
     /// Standard deviation of additive Gaussian noise, in [0, 1] units.
     pub noise_sigma: f32,
@@ -141,8 +175,9 @@ pub struct SensorParams {
     /// Relative brightness change across the image (a light from one side).
     pub light_gradient: f32,
     /// Radius of a box blur (defocus), px; 0 for none.
-    #[serde(default)]
     pub blur_px: u32,
+    /// JPEG compression of the final image (quality 1–100), or none.
+    pub jpeg_quality: Option<u8>,
 }
 
 impl Default for SensorParams {
@@ -152,6 +187,7 @@ impl Default for SensorParams {
             vignetting: 0.12,
             light_gradient: 0.08,
             blur_px: 0,
+            jpeg_quality: None,
         }
     }
 }
@@ -322,7 +358,25 @@ impl Stage {
             });
             image.put_pixel((i % wu) as u32, (i / wu) as u32, Rgb(rgb));
         }
+        if let Some(quality) = self.sensor.jpeg_quality {
+            image = jpeg_round_trip(&image, quality);
+        }
         Rendered { image, mask }
+    }
+}
+
+/// The image as a JPEG decoder would see it after compression at `quality`.
+fn jpeg_round_trip(image: &RgbImage, quality: u8) -> RgbImage {
+    let mut bytes = Vec::new();
+    let encoded =
+        image::codecs::jpeg::JpegEncoder::new_with_quality(&mut bytes, quality.clamp(1, 100))
+            .encode_image(image);
+    match encoded
+        .ok()
+        .and_then(|()| image::load_from_memory_with_format(&bytes, image::ImageFormat::Jpeg).ok())
+    {
+        Some(decoded) => decoded.to_rgb8(),
+        None => image.clone(),
     }
 }
 

@@ -26,7 +26,7 @@ use crate::cloth_mesh::{ClothMesh, MeshError};
 use crate::cloth_world::Table;
 use crate::fabric::FabricPreset;
 use crate::flat_scene::{VIEW_MARGIN_PX, fit_in_view};
-use crate::render::{ClothSurface, FabricPattern, Light, SensorParams, Stage};
+use crate::render::{ClothSurface, FabricColour, FabricPattern, Light, SensorParams, Stage};
 use crate::spread::{Perturbation, SimStats, SpreadParams, spread};
 use crate::table_texture::{Surface, TableTexture};
 use crate::template::{GarmentTemplate, Placement, Range, ShapeRanges};
@@ -34,7 +34,7 @@ use crate::template::{GarmentTemplate, Placement, Range, ShapeRanges};
 /// The camera of a data set: the paper's by default (1280×1024, ≈ 0.09 cm/px), with a small
 /// random offset and tilt per sample.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct CameraParams {
     pub width_px: u32,
     pub height_px: u32,
@@ -68,8 +68,7 @@ pub struct SampleParams {
     pub particle_spacing_cm: f64,
     pub camera: CameraParams,
     pub surfaces: Vec<Surface>,
-    /// Indices into [`crate::render::FABRIC_PALETTE`].
-    pub palette: Vec<usize>,
+    pub palette: Vec<FabricColour>,
     /// Fabrics to draw from; empty: the typical fabrics of each category.
     pub fabrics: Vec<FabricPreset>,
     pub sensor: SensorParams,
@@ -86,7 +85,7 @@ impl Default for SampleParams {
             particle_spacing_cm: 1.25,
             camera: CameraParams::default(),
             surfaces: vec![Surface::LightWood, Surface::DarkWood],
-            palette: (0..crate::render::FABRIC_PALETTE.len()).collect(),
+            palette: FabricColour::ALL.to_vec(),
             fabrics: Vec::new(),
             sensor: SensorParams::default(),
             table: Table::default(),
@@ -158,9 +157,9 @@ pub enum SampleError {
 
 /// The seed of sample `index` of a split, from the scenario seed alone.
 pub fn sample_seed(scenario_seed: u64, split: &str, index: usize) -> u64 {
-    let tag = split
-        .bytes()
-        .fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3));
+    let tag = split.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    });
     splitmix(scenario_seed ^ splitmix(tag ^ splitmix(index as u64)))
 }
 
@@ -248,7 +247,11 @@ fn attempt_sample(
     let (w, h) = (f64::from(c.width_px), f64::from(c.height_px));
     for p in &settled.positions_cm {
         match camera.project(*p) {
-            Some(px) if px[0] >= margin && px[1] >= margin && px[0] <= w - margin && px[1] <= h - margin => {}
+            Some(px)
+                if px[0] >= margin
+                    && px[1] >= margin
+                    && px[0] <= w - margin
+                    && px[1] <= h - margin => {}
             _ => return Ok(Err("the settled garment leaves the view".to_string())),
         }
     }
@@ -319,7 +322,9 @@ fn landmark_truth(
         .zip(&mesh.landmark_particles)
         .map(|(&name, &particle)| {
             let p = positions_cm[particle as usize];
-            let pixel = camera.project(p).expect("the cloth is in front of the camera");
+            let pixel = camera
+                .project(p)
+                .expect("the cloth is in front of the camera");
             let table = camera
                 .table_from_pixel(pixel)
                 .expect("a landmark's ray meets the table");
@@ -364,7 +369,10 @@ fn mask_extent(mask: &GrayImage) -> (u64, [u32; 4]) {
     if area == 0 {
         return (0, [0; 4]);
     }
-    (area, [min[0], min[1], max[0] - min[0] + 1, max[1] - min[1] + 1])
+    (
+        area,
+        [min[0], min[1], max[0] - min[0] + 1, max[1] - min[1] + 1],
+    )
 }
 
 #[cfg(test)]
@@ -377,12 +385,20 @@ mod tests {
         for (k, category) in Category::ALL.into_iter().enumerate() {
             let t = std::time::Instant::now();
             let s = generate_sample(category, 100 + k as u64, &params).unwrap();
-            eprintln!("{category}: {:?} {:.2}s", s.annotation.sim, t.elapsed().as_secs_f64());
+            eprintln!(
+                "{category}: {:?} {:.2}s",
+                s.annotation.sim,
+                t.elapsed().as_secs_f64()
+            );
             for l in &s.annotation.landmarks {
                 let p = s.positions_cm[l.particle as usize];
                 let px = s.annotation.camera.project(p).unwrap();
                 assert!((px[0] - l.x).abs() < 1e-9 && (px[1] - l.y).abs() < 1e-9);
-                let back = s.annotation.camera.pixel_from_table([l.x_cm, l.y_cm]).unwrap();
+                let back = s
+                    .annotation
+                    .camera
+                    .pixel_from_table([l.x_cm, l.y_cm])
+                    .unwrap();
                 assert!((back[0] - l.x).abs() < 1e-6 && (back[1] - l.y).abs() < 1e-6);
                 if l.visible {
                     let near = (-1i64..=1).any(|dy| {

@@ -23,7 +23,7 @@ use crate::template::{Placement, Range};
 
 /// The spread procedure's knobs (difficulty and physics).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct SpreadParams {
     /// Height of the cloth's lowest point above the table at release, cm.
     pub drop_height_cm: Range,

@@ -12,11 +12,32 @@ use garment::Category;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
-/// A closed interval to sample from.
+/// A closed interval to sample from; written `[min, max]` in files.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "[f64; 2]", into = "[f64; 2]")]
 pub struct Range {
     pub min: f64,
     pub max: f64,
+}
+
+impl TryFrom<[f64; 2]> for Range {
+    type Error = String;
+
+    fn try_from([min, max]: [f64; 2]) -> Result<Self, String> {
+        if !(min.is_finite() && max.is_finite()) {
+            return Err(format!("the range [{min}, {max}] is not finite"));
+        }
+        if min > max {
+            return Err(format!("the range [{min}, {max}] has min > max"));
+        }
+        Ok(Self { min, max })
+    }
+}
+
+impl From<Range> for [f64; 2] {
+    fn from(r: Range) -> Self {
+        [r.min, r.max]
+    }
 }
 
 impl Range {
@@ -39,7 +60,7 @@ impl Range {
 
 /// Size and pose ranges of every category, in cm and degrees.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct ShapeRanges {
     pub towel_short_side_cm: Range,
     /// Long side over short side: clearly rectangular, as the towel model's height > width

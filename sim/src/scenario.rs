@@ -1,0 +1,510 @@
+//! Scenarios: what a data set is drawn from, as a TOML file (`scenarios/*.toml`).
+//!
+//! Parsing is strict: an unknown key is an error naming it (serde's `deny_unknown_fields`),
+//! every table is optional and falls back to the defaults of [`SampleParams`], and the parsed
+//! file is validated into a [`Scenario`] whose values are all in range, each error naming its
+//! field. The scenario does not read files: callers pass the text.
+//!
+//! Cost: O(file length).
+
+use garment::Category;
+use serde::{Deserialize, Serialize};
+
+use crate::cloth_world::Table;
+use crate::fabric::FabricPreset;
+use crate::render::{FabricColour, SensorParams};
+use crate::sample::{CameraParams, SampleParams};
+use crate::spread::SpreadParams;
+use crate::table_texture::Surface;
+use crate::template::{Range, ShapeRanges};
+
+/// A data-set split.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Split {
+    Train,
+    Test,
+}
+
+impl Split {
+    pub const ALL: [Split; 2] = [Split::Train, Split::Test];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Split::Train => "train",
+            Split::Test => "test",
+        }
+    }
+}
+
+impl std::fmt::Display for Split {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Samples per category in one split.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CategoryCounts {
+    pub towel: usize,
+    pub pants: usize,
+    pub short_sleeved: usize,
+    pub long_sleeved: usize,
+}
+
+impl CategoryCounts {
+    pub fn get(&self, category: Category) -> usize {
+        match category {
+            Category::Towel => self.towel,
+            Category::Pants => self.pants,
+            Category::ShortSleeved => self.short_sleeved,
+            Category::LongSleeved => self.long_sleeved,
+        }
+    }
+
+    pub fn total(&self) -> usize {
+        Category::ALL.iter().map(|&c| self.get(c)).sum()
+    }
+
+    /// The category of sample `index` of the split: towels first, then pants, short- and
+    /// long-sleeved shirts.
+    pub fn category_of(&self, index: usize) -> Option<Category> {
+        let mut start = 0;
+        for c in Category::ALL {
+            start += self.get(c);
+            if index < start {
+                return Some(c);
+            }
+        }
+        None
+    }
+}
+
+/// Counts of both splits.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SplitCounts {
+    pub train: CategoryCounts,
+    pub test: CategoryCounts,
+}
+
+impl SplitCounts {
+    pub fn of(&self, split: Split) -> &CategoryCounts {
+        match split {
+            Split::Train => &self.train,
+            Split::Test => &self.test,
+        }
+    }
+}
+
+/// Table surfaces, fabrics and colours to draw from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Appearance {
+    pub surfaces: Vec<Surface>,
+    pub palette: Vec<FabricColour>,
+    /// Empty: the typical fabrics of each category.
+    pub fabrics: Vec<FabricPreset>,
+}
+
+impl Default for Appearance {
+    fn default() -> Self {
+        let d = SampleParams::default();
+        Self {
+            surfaces: d.surfaces,
+            palette: d.palette,
+            fabrics: d.fabrics,
+        }
+    }
+}
+
+/// The physics settings a scenario may change.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Physics {
+    pub particle_spacing_cm: f64,
+    pub table_friction: f64,
+    pub max_attempts: usize,
+}
+
+impl Default for Physics {
+    fn default() -> Self {
+        let d = SampleParams::default();
+        Self {
+            particle_spacing_cm: d.particle_spacing_cm,
+            table_friction: d.table.friction,
+            max_attempts: d.max_attempts,
+        }
+    }
+}
+
+/// The file as written.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ScenarioFile {
+    name: String,
+    seed: u64,
+    counts: SplitCounts,
+    #[serde(default)]
+    shapes: ShapeRanges,
+    #[serde(default)]
+    spread: SpreadParams,
+    #[serde(default)]
+    physics: Physics,
+    #[serde(default)]
+    camera: CameraParams,
+    #[serde(default)]
+    appearance: Appearance,
+    #[serde(default)]
+    sensor: SensorParams,
+}
+
+/// A validated scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    pub name: String,
+    pub seed: u64,
+    pub counts: SplitCounts,
+    pub sample: SampleParams,
+}
+
+/// Why a scenario is not usable.
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    #[error("the scenario is not valid TOML or has an unknown or mistyped key: {0}")]
+    Parse(#[from] toml::de::Error),
+    #[error("`{field}` {reason}")]
+    Invalid { field: &'static str, reason: String },
+}
+
+fn invalid(field: &'static str, reason: impl Into<String>) -> ScenarioError {
+    ScenarioError::Invalid {
+        field,
+        reason: reason.into(),
+    }
+}
+
+/// `range` must lie within [lo, hi].
+fn check_range(field: &'static str, range: Range, lo: f64, hi: f64) -> Result<(), ScenarioError> {
+    if range.min < lo || range.max > hi {
+        return Err(invalid(
+            field,
+            format!(
+                "is [{}, {}], which leaves the allowed [{lo}, {hi}]",
+                range.min, range.max
+            ),
+        ));
+    }
+    Ok(())
+}
+
+fn check_value(field: &'static str, v: f64, lo: f64, hi: f64) -> Result<(), ScenarioError> {
+    if !(v.is_finite() && v >= lo && v <= hi) {
+        return Err(invalid(
+            field,
+            format!("is {v}, outside the allowed [{lo}, {hi}]"),
+        ));
+    }
+    Ok(())
+}
+
+impl Scenario {
+    /// Parses and validates the text of a scenario file.
+    pub fn from_toml(text: &str) -> Result<Self, ScenarioError> {
+        let file: ScenarioFile = toml::from_str(text)?;
+        file.validate()
+    }
+
+    /// The samples of a split, as (index, category).
+    pub fn samples(&self, split: Split) -> impl Iterator<Item = (usize, Category)> + '_ {
+        let counts = *self.counts.of(split);
+        (0..counts.total()).filter_map(move |i| counts.category_of(i).map(|c| (i, c)))
+    }
+
+    /// The seed of sample `index` of `split`.
+    pub fn sample_seed(&self, split: Split, index: usize) -> u64 {
+        crate::sample::sample_seed(self.seed, split.name(), index)
+    }
+}
+
+impl ScenarioFile {
+    fn validate(self) -> Result<Scenario, ScenarioError> {
+        if self.name.is_empty()
+            || !self
+                .name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+        {
+            return Err(invalid(
+                "name",
+                "must be non-empty letters, digits, '-' or '_' (it names report folders)",
+            ));
+        }
+        if self.counts.train.total() + self.counts.test.total() == 0 {
+            return Err(invalid("counts", "has no samples in either split"));
+        }
+        const MAX_SPLIT: usize = 100_000;
+        for split in Split::ALL {
+            if self.counts.of(split).total() > MAX_SPLIT {
+                return Err(invalid(
+                    "counts",
+                    format!("has more than {MAX_SPLIT} samples in a split"),
+                ));
+            }
+        }
+        let s = &self.shapes;
+        check_range(
+            "shapes.towel_short_side_cm",
+            s.towel_short_side_cm,
+            10.0,
+            80.0,
+        )?;
+        check_range("shapes.towel_aspect", s.towel_aspect, 1.05, 3.0)?;
+        check_range("shapes.pants_waist_cm", s.pants_waist_cm, 15.0, 60.0)?;
+        check_range("shapes.pants_length_cm", s.pants_length_cm, 30.0, 90.0)?;
+        check_range(
+            "shapes.pants_crotch_depth_fraction",
+            s.pants_crotch_depth_fraction,
+            0.15,
+            0.5,
+        )?;
+        check_range("shapes.pants_hem_fraction", s.pants_hem_fraction, 0.25, 0.7)?;
+        check_range(
+            "shapes.pants_leg_spread_deg",
+            s.pants_leg_spread_deg,
+            0.0,
+            30.0,
+        )?;
+        check_range(
+            "shapes.shirt_body_width_cm",
+            s.shirt_body_width_cm,
+            20.0,
+            60.0,
+        )?;
+        check_range(
+            "shapes.shirt_body_length_fraction",
+            s.shirt_body_length_fraction,
+            1.0,
+            1.8,
+        )?;
+        check_range(
+            "shapes.short_sleeve_overhang_fraction",
+            s.short_sleeve_overhang_fraction,
+            0.05,
+            0.4,
+        )?;
+        check_range(
+            "shapes.long_sleeve_fraction",
+            s.long_sleeve_fraction,
+            0.6,
+            1.3,
+        )?;
+        check_range(
+            "shapes.short_sleeve_angle_deg",
+            s.short_sleeve_angle_deg,
+            0.0,
+            60.0,
+        )?;
+        check_range(
+            "shapes.long_sleeve_angle_deg",
+            s.long_sleeve_angle_deg,
+            20.0,
+            85.0,
+        )?;
+        let p = &self.spread;
+        check_range("spread.drop_height_cm", p.drop_height_cm, 0.0, 30.0)?;
+        check_range(
+            "spread.wrinkle_amplitude_cm",
+            p.wrinkle_amplitude_cm,
+            0.0,
+            15.0,
+        )?;
+        check_range("spread.compression", p.compression, 0.0, 0.3)?;
+        check_value(
+            "spread.settle_speed_cm_per_s",
+            p.settle_speed_cm_per_s,
+            0.01,
+            100.0,
+        )?;
+        check_value("spread.min_settle_secs", p.min_settle_secs, 0.0, 60.0)?;
+        check_value(
+            "spread.max_settle_secs",
+            p.max_settle_secs,
+            p.min_settle_secs,
+            60.0,
+        )?;
+        check_value("spread.max_strain", p.max_strain, 0.001, 1.0)?;
+        check_value("spread.step_rate_hz", p.step_rate_hz, 30.0, 1000.0)?;
+        check_value("spread.substeps", p.substeps as f64, 1.0, 64.0)?;
+        let ph = &self.physics;
+        check_value(
+            "physics.particle_spacing_cm",
+            ph.particle_spacing_cm,
+            0.5,
+            5.0,
+        )?;
+        check_value("physics.table_friction", ph.table_friction, 0.0, 2.0)?;
+        check_value("physics.max_attempts", ph.max_attempts as f64, 1.0, 100.0)?;
+        let c = &self.camera;
+        check_value("camera.width_px", f64::from(c.width_px), 64.0, 8192.0)?;
+        check_value("camera.height_px", f64::from(c.height_px), 64.0, 8192.0)?;
+        check_value("camera.cm_per_px", c.cm_per_px, 0.01, 1.0)?;
+        check_value("camera.height_cm", c.height_cm, 30.0, 1000.0)?;
+        check_range("camera.offset_cm", c.offset_cm, -50.0, 50.0)?;
+        check_range("camera.tilt_deg", c.tilt_deg, -10.0, 10.0)?;
+        let a = &self.appearance;
+        if a.surfaces.is_empty() {
+            return Err(invalid(
+                "appearance.surfaces",
+                "must name at least one surface",
+            ));
+        }
+        if a.palette.is_empty() {
+            return Err(invalid(
+                "appearance.palette",
+                "must name at least one colour",
+            ));
+        }
+        let n = &self.sensor;
+        check_value("sensor.noise_sigma", f64::from(n.noise_sigma), 0.0, 0.5)?;
+        check_value("sensor.vignetting", f64::from(n.vignetting), 0.0, 0.9)?;
+        check_value(
+            "sensor.light_gradient",
+            f64::from(n.light_gradient),
+            -0.9,
+            0.9,
+        )?;
+        check_value("sensor.blur_px", f64::from(n.blur_px), 0.0, 10.0)?;
+        if let Some(q) = n.jpeg_quality {
+            check_value("sensor.jpeg_quality", f64::from(q), 1.0, 100.0)?;
+        }
+        Ok(Scenario {
+            name: self.name,
+            seed: self.seed,
+            counts: self.counts,
+            sample: SampleParams {
+                shapes: self.shapes,
+                spread: self.spread,
+                particle_spacing_cm: ph.particle_spacing_cm,
+                camera: self.camera,
+                surfaces: self.appearance.surfaces,
+                palette: self.appearance.palette,
+                fabrics: self.appearance.fabrics,
+                sensor: self.sensor,
+                table: Table {
+                    friction: ph.table_friction,
+                    ..Table::default()
+                },
+                max_attempts: ph.max_attempts,
+            },
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MINIMAL: &str = "name = \"tiny\"\nseed = 1\n[counts.test]\ntowel = 2\npants = 1\n";
+
+    fn error_of(text: &str) -> String {
+        Scenario::from_toml(text).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn a_minimal_file_takes_the_defaults() {
+        let s = Scenario::from_toml(MINIMAL).unwrap();
+        assert_eq!(s.sample, SampleParams::default());
+        assert_eq!(s.counts.test.total(), 3);
+        assert_eq!(
+            s.samples(Split::Test).collect::<Vec<_>>(),
+            vec![
+                (0, Category::Towel),
+                (1, Category::Towel),
+                (2, Category::Pants)
+            ]
+        );
+        assert_eq!(s.samples(Split::Train).count(), 0);
+        // Seeds differ by split and index, and depend on nothing else.
+        assert_ne!(
+            s.sample_seed(Split::Test, 0),
+            s.sample_seed(Split::Train, 0)
+        );
+        assert_ne!(s.sample_seed(Split::Test, 0), s.sample_seed(Split::Test, 1));
+        assert_eq!(
+            s.sample_seed(Split::Test, 1),
+            Scenario::from_toml(MINIMAL)
+                .unwrap()
+                .sample_seed(Split::Test, 1)
+        );
+    }
+
+    #[test]
+    fn the_shipped_scenarios_parse() {
+        for (name, text) in [
+            ("paper", include_str!("../../scenarios/paper.toml")),
+            ("smoke", include_str!("../../scenarios/smoke.toml")),
+        ] {
+            let s = Scenario::from_toml(text).unwrap_or_else(|e| panic!("{name}: {e}"));
+            assert_eq!(s.name, name);
+        }
+        let paper = Scenario::from_toml(include_str!("../../scenarios/paper.toml")).unwrap();
+        assert_eq!(
+            [
+                paper.counts.test.towel,
+                paper.counts.test.pants,
+                paper.counts.test.short_sleeved,
+                paper.counts.test.long_sleeved
+            ],
+            [29, 45, 45, 39]
+        );
+    }
+
+    #[test]
+    fn an_unknown_key_is_named() {
+        let e = error_of(&format!("{MINIMAL}[spread]\ndrop_hieght_cm = [1.0, 2.0]\n"));
+        assert!(e.contains("drop_hieght_cm"), "{e}");
+        let e = error_of("name = \"x\"\nseed = 1\ncolour = 3\n[counts.test]\ntowel = 1\n");
+        assert!(e.contains("colour"), "{e}");
+    }
+
+    #[test]
+    fn missing_and_mistyped_fields_are_errors() {
+        assert!(error_of("seed = 1\n[counts.test]\ntowel = 1\n").contains("name"));
+        let e = error_of("name = \"x\"\nseed = \"one\"\n[counts.test]\ntowel = 1\n");
+        assert!(e.contains("seed"), "{e}");
+        let e = error_of(&format!("{MINIMAL}[camera]\nwidth_px = -3\n"));
+        assert!(e.contains("width_px"), "{e}");
+        assert!(error_of("name = \"x\"\nseed = 1\n[counts.test]\ntowel = 1\n[appearance]\nsurfaces = [\"marble\"]\n").contains("marble"));
+    }
+
+    #[test]
+    fn out_of_range_values_name_their_field() {
+        for (table, key, value, field) in [
+            ("spread", "compression", "[0.0, 0.5]", "spread.compression"),
+            ("spread", "drop_height_cm", "[3.0, 1.0]", "drop_height_cm"),
+            (
+                "physics",
+                "particle_spacing_cm",
+                "0.0",
+                "physics.particle_spacing_cm",
+            ),
+            ("camera", "tilt_deg", "[-20.0, 0.0]", "camera.tilt_deg"),
+            ("camera", "cm_per_px", "nan", "camera.cm_per_px"),
+            ("sensor", "noise_sigma", "2.0", "sensor.noise_sigma"),
+            (
+                "shapes",
+                "towel_aspect",
+                "[0.5, 1.0]",
+                "shapes.towel_aspect",
+            ),
+            ("appearance", "palette", "[]", "appearance.palette"),
+        ] {
+            let e = error_of(&format!("{MINIMAL}[{table}]\n{key} = {value}\n"));
+            assert!(e.contains(field), "{table}.{key} = {value}: {e}");
+        }
+        assert!(error_of("name = \"x\"\nseed = 1\n[counts.test]\n").contains("counts"));
+        assert!(error_of("name = \"a/b\"\nseed = 1\n[counts.test]\ntowel = 1\n").contains("name"));
+    }
+}
