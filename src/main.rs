@@ -1,7 +1,9 @@
 //! `foldbench`: the command line over the `sim` and `recognizer` crates.
 
+mod coco;
 mod demo;
 mod files;
+mod generate;
 mod overlay;
 mod recognize_cmd;
 
@@ -21,6 +23,10 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Generate a simulated data set from a scenario: images, masks, annotations, COCO files.
+    Generate(generate::Args),
+    /// Join the COCO files of a data set generated in shards.
+    Merge(generate::MergeArgs),
     /// Recognise the garment in one bird's-eye image and print its landmarks as JSON.
     Recognize(recognize_cmd::Args),
     /// Draw a flat garment on the table: image, ground-truth mask and annotation.
@@ -43,6 +49,8 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Generate(args) => generate::run(&args),
+        Command::Merge(args) => generate::merge(&args),
         Command::Recognize(args) => recognize_cmd::run(&args),
         Command::Draw(args) => demo::draw(&args),
         Command::Demo { out, seed, count } => demo::demo(&out, seed, count),

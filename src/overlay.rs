@@ -56,14 +56,83 @@ pub fn draw(image: &RgbImage, recognition: &Recognition) -> RgbImage {
             Color::from_rgba8(255, 0, 255, 255),
         );
     }
-    let mut out = RgbImage::from_fn(w, h, |x, y| {
-        let p = pixmap.pixel(x, y).expect("inside").demultiply();
-        Rgb([p.red(), p.green(), p.blue()])
-    });
+    let mut out = rgb_from(&pixmap, w, h);
     for landmark in &recognition.landmarks {
         label(&mut out, landmark.x + 9.0, landmark.y - 8.0, landmark.name);
     }
     out
+}
+
+/// Draws a sample's ground truth on its image: the landmark polygon (cyan) and the named
+/// landmarks, green when visible and red when hidden.
+pub fn ground_truth(image: &RgbImage, landmarks: &[sim::sample::LandmarkTruth]) -> RgbImage {
+    let (w, h) = image.dimensions();
+    let mut pixmap = pixmap_from(image);
+    let polygon: Vec<[f64; 2]> = landmarks.iter().map(|l| [l.x, l.y]).collect();
+    stroke_closed(
+        &mut pixmap,
+        &polygon,
+        Color::from_rgba8(0, 220, 255, 255),
+        2.0,
+    );
+    for l in landmarks {
+        let colour = if l.visible {
+            Color::from_rgba8(0, 200, 0, 255)
+        } else {
+            Color::from_rgba8(230, 0, 0, 255)
+        };
+        dot(&mut pixmap, l.x, l.y, 7.0, Color::WHITE);
+        dot(&mut pixmap, l.x, l.y, 5.0, colour);
+    }
+    let mut out = rgb_from(&pixmap, w, h);
+    for l in landmarks {
+        label(&mut out, l.x + 9.0, l.y - 8.0, &l.name);
+    }
+    out
+}
+
+fn pixmap_from(image: &RgbImage) -> Pixmap {
+    let (w, h) = image.dimensions();
+    let mut pixmap = Pixmap::new(w, h).expect("non-empty image");
+    for (px, p) in pixmap.pixels_mut().iter_mut().zip(image.pixels()) {
+        *px = tiny_skia::ColorU8::from_rgba(p[0], p[1], p[2], 255).premultiply();
+    }
+    pixmap
+}
+
+fn rgb_from(pixmap: &Pixmap, w: u32, h: u32) -> RgbImage {
+    RgbImage::from_fn(w, h, |x, y| {
+        let p = pixmap.pixel(x, y).expect("inside").demultiply();
+        Rgb([p.red(), p.green(), p.blue()])
+    })
+}
+
+/// Tiles images (all of the first one's size) into a grid `columns` wide, each shrunk by
+/// `shrink` (block average).
+pub fn contact_sheet(images: &[RgbImage], columns: u32, shrink: u32) -> Option<RgbImage> {
+    let first = images.first()?;
+    let (w, h) = (first.width() / shrink, first.height() / shrink);
+    let rows = (images.len() as u32).div_ceil(columns);
+    let mut sheet = RgbImage::from_pixel(w * columns, h * rows, Rgb([255, 255, 255]));
+    for (k, image) in images.iter().enumerate() {
+        let (ox, oy) = ((k as u32 % columns) * w, (k as u32 / columns) * h);
+        for y in 0..h.min(image.height() / shrink) {
+            for x in 0..w.min(image.width() / shrink) {
+                let mut sum = [0u32; 3];
+                for dy in 0..shrink {
+                    for dx in 0..shrink {
+                        let p = image.get_pixel(x * shrink + dx, y * shrink + dy);
+                        for c in 0..3 {
+                            sum[c] += u32::from(p[c]);
+                        }
+                    }
+                }
+                let n = shrink * shrink;
+                sheet.put_pixel(ox + x, oy + y, Rgb(sum.map(|v| (v / n) as u8)));
+            }
+        }
+    }
+    Some(sheet)
 }
 
 fn stroke_closed(pixmap: &mut Pixmap, points: &[[f64; 2]], colour: Color, width: f32) {

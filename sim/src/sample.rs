@@ -131,6 +131,9 @@ pub struct Annotation {
     pub area_px: u64,
     /// Bounding box of the mask: x, y, width, height in pixels.
     pub bbox_px: [u32; 4],
+    /// The mask as COCO's uncompressed run-length encoding: alternating background and garment
+    /// run lengths in column-major order, starting with background.
+    pub mask_rle: Vec<u32>,
 }
 
 /// A generated sample.
@@ -278,6 +281,7 @@ fn attempt_sample(
         physics.thickness_cm,
     );
     let (area_px, bbox_px) = mask_extent(&rendered.mask);
+    let mask_rle = column_major_rle(&rendered.mask);
     Ok(Ok(Sample {
         image: rendered.image,
         mask: rendered.mask,
@@ -296,6 +300,7 @@ fn attempt_sample(
             sim: settled.stats,
             area_px,
             bbox_px,
+            mask_rle,
         },
         positions_cm: settled.positions_cm,
         mesh,
@@ -375,9 +380,39 @@ fn mask_extent(mask: &GrayImage) -> (u64, [u32; 4]) {
     )
 }
 
+/// COCO's uncompressed RLE of a mask: column-major runs, the first one background.
+pub fn column_major_rle(mask: &GrayImage) -> Vec<u32> {
+    let mut runs = Vec::new();
+    let (mut current, mut run) = (false, 0u32);
+    for x in 0..mask.width() {
+        for y in 0..mask.height() {
+            let garment = mask.get_pixel(x, y)[0] > 0;
+            if garment != current {
+                runs.push(run);
+                current = garment;
+                run = 0;
+            }
+            run += 1;
+        }
+    }
+    runs.push(run);
+    runs
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn rle_runs_alternate_and_decode_to_the_mask() {
+        let mut mask = GrayImage::new(3, 2);
+        mask.put_pixel(0, 1, image::Luma([255]));
+        mask.put_pixel(1, 0, image::Luma([255]));
+        mask.put_pixel(1, 1, image::Luma([255]));
+        // Column-major: (0,0) bg, (0,1) fg, (1,0) fg, (1,1) fg, (2,0) bg, (2,1) bg.
+        assert_eq!(column_major_rle(&mask), vec![1, 3, 2]);
+        assert_eq!(column_major_rle(&GrayImage::new(2, 2)), vec![4]);
+    }
 
     #[test]
     fn landmarks_are_the_projection_of_their_particles_and_lie_on_the_mask() {
