@@ -264,10 +264,12 @@ fn generate(scenario: &Scenario, out: &Path, shard: Option<Shard>) -> Result<Sum
     let mut particles = Vec::new();
     let mut steps = Vec::new();
     for split in Split::ALL {
-        let indices: Vec<usize> = jobs.iter().filter(|j| j.0 == split).map(|j| j.1).collect();
-        if indices.is_empty() {
+        if scenario.counts.of(split).total() == 0 {
             continue;
         }
+        // Written even when this shard owns none of the split's samples, so merge sees every
+        // shard.
+        let indices: Vec<usize> = jobs.iter().filter(|j| j.0 == split).map(|j| j.1).collect();
         let coco = coco_of(scenario, out, split, &indices)?;
         let name = match shard {
             Some(s) => format!("coco.{}.json", s.suffix()),

@@ -1,27 +1,9 @@
-//! The `foldbench` binary as a user meets it: drawn images in, JSON out, clear errors for bad
-//! input, outputs written whole.
+//! `recognize`, `draw` and `demo`: drawn images in, JSON out, clear errors for bad input,
+//! outputs written whole.
 
 use std::path::Path;
-use std::process::{Command, Output};
 
-fn foldbench(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_foldbench"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-/// Runs the binary and checks that it fails with `needle` in its message.
-fn fails_with(args: &[&str], needle: &str) {
-    let o = foldbench(args);
-    assert!(!o.status.success(), "{args:?} succeeded");
-    assert!(stderr(&o).starts_with("error: "), "{}", stderr(&o));
-    assert!(stderr(&o).contains(needle), "{args:?}: {}", stderr(&o));
-}
+use crate::{fails_with, foldbench, stderr};
 
 fn draw(dir: &Path, category: &str, seed: u64) -> std::path::PathBuf {
     let image = dir.join(format!("{category}.png"));
