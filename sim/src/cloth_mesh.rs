@@ -184,11 +184,26 @@ impl ClothMesh {
     pub fn area_cm2(&self) -> f64 {
         self.triangles
             .iter()
-            .map(|t| {
-                let [a, b, c] = t.map(|i| self.rest_cm[i as usize]);
-                0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])).abs()
-            })
+            .map(|&t| self.triangle_area_cm2(t))
             .sum()
+    }
+
+    /// Each particle's share of the surface: a third of each triangle it belongs to (the lumped
+    /// mass a particle carries), cm².
+    pub fn particle_areas_cm2(&self) -> Vec<f64> {
+        let mut areas = vec![0.0; self.particle_count()];
+        for &t in &self.triangles {
+            let third = self.triangle_area_cm2(t) / 3.0;
+            for i in t {
+                areas[i as usize] += third;
+            }
+        }
+        areas
+    }
+
+    fn triangle_area_cm2(&self, t: [u32; 3]) -> f64 {
+        let [a, b, c] = t.map(|i| self.rest_cm[i as usize]);
+        0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])).abs()
     }
 }
 
@@ -292,6 +307,8 @@ mod tests {
             );
             // The triangles tile the outline: their areas sum to the polygon's (shoelace).
             let polygon = t.doubled_signed_area() / 2.0;
+            let lumped: f64 = m.particle_areas_cm2().iter().sum();
+            assert!((lumped - polygon).abs() < 1e-6 * polygon);
             assert!(
                 (m.area_cm2() - polygon).abs() < 1e-6 * polygon,
                 "{}: {} vs {polygon}",

@@ -106,7 +106,12 @@ impl ClothWorld {
             .iter()
             .map(|p| Vec3::new(p[0] as f32, 0.0, p[1] as f32) * M_PER_CM)
             .collect();
-        let mass_kg = fabric.areal_density_g_per_m2 * 1e-3 * mesh.area_cm2() * 1e-4;
+        let kg_per_cm2 = fabric.areal_density_g_per_m2 * 1e-3 * 1e-4;
+        let masses_kg: Vec<f32> = mesh
+            .particle_areas_cm2()
+            .iter()
+            .map(|a| (a * kg_per_cm2) as f32)
+            .collect();
         let radius_m = fabric.thickness_cm as f32 * 0.5 * M_PER_CM;
         let material = SoftBodyMaterial {
             edge_softness: SpringCoefficients::new(
@@ -124,7 +129,7 @@ impl ClothWorld {
             .edges(mesh.structural_edges())
             .bend_edges(mesh.bending_edges())
             .material(material)
-            .mass(mass_kg as f32)
+            .masses(masses_kg)
             .particle_radius(radius_m)
             .self_contacts(step.self_contacts)
             .linear_damping(fabric.air_damping_per_s as f32)
@@ -193,6 +198,20 @@ impl ClothWorld {
             .fold(0.0, f64::max)
     }
 
+    /// Kinetic plus gravitational potential energy (table top as zero), joules.
+    pub fn mechanical_energy_j(&self) -> f64 {
+        let body = &self.world.soft_bodies[self.cloth];
+        let g = f64::from(-self.world.gravity.y);
+        body.particles()
+            .iter()
+            .map(|p| {
+                let m = f64::from(p.mass());
+                let v = f64::from(p.velocity().length());
+                m * (g * f64::from(p.position().y) + 0.5 * v * v)
+            })
+            .sum()
+    }
+
     pub fn is_sleeping(&self) -> bool {
         self.world.soft_bodies[self.cloth].is_sleeping()
     }
@@ -255,4 +274,81 @@ fn cm_from_vec(v: Vec3) -> [f64; 3] {
 
 fn distance(a: [f64; 3], b: [f64; 3]) -> f64 {
     ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fabric::FabricPreset;
+    use crate::template::towel;
+
+    fn towel_world(positions: impl Fn([f64; 2]) -> [f64; 3]) -> ClothWorld {
+        let mesh = ClothMesh::from_template(&towel(30.0, 40.0), 1.25).unwrap();
+        let released: Vec<[f64; 3]> = mesh.rest_cm.iter().map(|&p| positions(p)).collect();
+        ClothWorld::new(
+            &mesh,
+            &FabricPreset::Terry.physics(),
+            Table::default(),
+            StepParams::default(),
+            &released,
+        )
+    }
+
+    #[test]
+    fn the_energy_of_a_dropped_towel_does_not_grow() {
+        let mut world = towel_world(|p| [p[0], 5.0, p[1]]);
+        let start = world.mechanical_energy_j();
+        // m g h for the whole towel: 450 g/m² × 0.12 m² × 9.81 × 0.05 m.
+        let expected = 0.450 * 0.12 * 9.81 * 0.05;
+        assert!(
+            (start - expected).abs() < 1e-3 * expected,
+            "{start} vs {expected}"
+        );
+        for _ in 0..40 {
+            world.step().unwrap();
+            let e = world.mechanical_energy_j();
+            assert!(e <= start * 1.001, "energy grew to {e} from {start}");
+        }
+        assert!(world.mechanical_energy_j() < 0.1 * start);
+    }
+
+    #[test]
+    fn non_finite_and_exploded_states_are_caught() {
+        let mut world =
+            towel_world(|p| [p[0], if p == [-15.0, -20.0] { f64::NAN } else { 2.0 }, p[1]]);
+        let mut error = None;
+        for _ in 0..3 {
+            if let Err(e) = world.step() {
+                error = Some(e);
+                break;
+            }
+        }
+        assert!(
+            matches!(error, Some(Unhealthy::NonFinite { .. })),
+            "{error:?}"
+        );
+        // One corner flung 10 m away: its edges are torn far beyond any bound.
+        let world = towel_world(|p| {
+            if p == [15.0, 20.0] {
+                [1000.0, 2.0, 20.0]
+            } else {
+                [p[0], 2.0, p[1]]
+            }
+        });
+        assert!(matches!(
+            world.check_rest_state(0.08),
+            Err(Unhealthy::Strain { .. })
+        ));
+        // A flat towel at rest is healthy; one pushed into the table is not.
+        assert!(
+            towel_world(|p| [p[0], 0.3, p[1]])
+                .check_rest_state(0.08)
+                .is_ok()
+        );
+        let sunk = towel_world(|p| [p[0], -0.2, p[1]]);
+        assert!(matches!(
+            sunk.check_rest_state(0.08),
+            Err(Unhealthy::BelowTable { .. })
+        ));
+    }
 }

@@ -404,6 +404,45 @@ mod tests {
     use super::*;
 
     #[test]
+    fn corners_under_a_folded_half_are_hidden() {
+        // A towel folded in half along X = 0: the right half mirrored onto the left, one cloth
+        // thickness higher. The left corners are under it; the right corners (on top) are seen.
+        let template = crate::template::towel(30.0, 40.0);
+        let mesh = ClothMesh::from_template(&template, 1.25).unwrap();
+        let folded: Vec<[f64; 3]> = mesh
+            .rest_cm
+            .iter()
+            .map(|p| {
+                if p[0] > 0.0 {
+                    [-p[0], 0.75, p[1]]
+                } else {
+                    [p[0], 0.25, p[1]]
+                }
+            })
+            .collect();
+        let camera = Camera::overhead(1280, 1024, 0.09, 150.0, [0.0, 0.0], 0.0, 0.0);
+        let truth = landmark_truth(Category::Towel, &mesh, &folded, &camera, 0.5);
+        let visible: Vec<(&str, bool)> =
+            truth.iter().map(|l| (l.name.as_str(), l.visible)).collect();
+        assert_eq!(
+            visible,
+            vec![
+                ("top_left", false),
+                ("top_right", true),
+                ("bottom_right", true),
+                ("bottom_left", false)
+            ]
+        );
+        // Flat, all four are seen.
+        let flat: Vec<[f64; 3]> = mesh.rest_cm.iter().map(|p| [p[0], 0.25, p[1]]).collect();
+        assert!(
+            landmark_truth(Category::Towel, &mesh, &flat, &camera, 0.5)
+                .iter()
+                .all(|l| l.visible)
+        );
+    }
+
+    #[test]
     fn rle_runs_alternate_and_decode_to_the_mask() {
         let mut mask = GrayImage::new(3, 2);
         mask.put_pixel(0, 1, image::Luma([255]));
