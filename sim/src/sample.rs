@@ -229,8 +229,13 @@ fn attempt_sample(
     };
     let fabric = fabrics[rng.random_range(0..fabrics.len())];
     let template = GarmentTemplate::sample(category, &params.shapes, &mut rng);
-    let rotation_rad = rng.random_range(0.0..std::f64::consts::TAU);
-    let Some(offset_cm) = fit_in_view(&template, rotation_rad, &camera, &mut rng) else {
+    // Rotations that fit the view are found by trying: a long garment fits only along the
+    // diagonal or the long side.
+    const ROTATION_TRIES: usize = 20;
+    let Some((rotation_rad, offset_cm)) = (0..ROTATION_TRIES).find_map(|_| {
+        let rotation_rad = rng.random_range(0.0..std::f64::consts::TAU);
+        fit_in_view(&template, rotation_rad, &camera, &mut rng).map(|o| (rotation_rad, o))
+    }) else {
         return Ok(Err("the garment does not fit the view".to_string()));
     };
     let placement = Placement {
