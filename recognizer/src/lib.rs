@@ -16,6 +16,7 @@ pub mod recognition;
 pub mod segmentation;
 #[cfg(test)]
 mod test_scene;
+pub mod training;
 
 pub use garment::Category;
 pub use model::{MODEL_VERSION, Model, ModelError};

@@ -78,16 +78,16 @@ impl AngleDistribution {
         Self::new(mean_deg.to_radians(), std_deg.to_radians().powi(2))
     }
 
-    /// The maximum-likelihood estimate from observed angles (Sec. 3.1, as Eq. 2); `None` for
-    /// fewer than two samples or no spread.
-    pub fn learn(angles_rad: &[f64]) -> Option<Self> {
+    /// The maximum-likelihood estimate from observed angles (Sec. 3.1, as Eq. 2), its variance
+    /// raised to at least `min_variance_rad2` (positive); `None` for fewer than two samples.
+    pub fn learn(angles_rad: &[f64], min_variance_rad2: f64) -> Option<Self> {
         if angles_rad.len() < 2 {
             return None;
         }
         let n = angles_rad.len() as f64;
         let mean = angles_rad.iter().sum::<f64>() / n;
         let variance = angles_rad.iter().map(|a| (a - mean).powi(2)).sum::<f64>() / n;
-        Self::new(mean, variance)
+        Self::new(mean, variance.max(min_variance_rad2))
     }
 
     pub fn mean_rad(&self) -> f64 {
@@ -240,10 +240,12 @@ mod tests {
 
     #[test]
     fn learning_recovers_mean_and_ml_variance() {
-        let d = AngleDistribution::learn(&[1.0, 2.0, 3.0]).unwrap();
+        let d = AngleDistribution::learn(&[1.0, 2.0, 3.0], 1e-9).unwrap();
         assert!((d.mean_rad() - 2.0).abs() < 1e-12);
         assert!((d.variance_rad2() - 2.0 / 3.0).abs() < 1e-12);
-        assert!(AngleDistribution::learn(&[1.0]).is_none());
+        assert!(AngleDistribution::learn(&[1.0], 1e-9).is_none());
+        let floored = AngleDistribution::learn(&[1.0, 1.0], 0.25).unwrap();
+        assert_eq!((floored.mean_rad(), floored.variance_rad2()), (1.0, 0.25));
     }
 
     #[test]

@@ -32,8 +32,15 @@ fn bench(c: &mut Criterion) {
                     .released_positions_cm(&mesh, &placement);
                 let fabric = sim::fabric::FabricPreset::typical_for(category)[0].physics();
                 let start = std::time::Instant::now();
-                let settled = spread(&mesh, &fabric, &params.spread, params.table, &released).ok()?;
-                Some((mesh, fabric, released, settled, start.elapsed().as_secs_f64()))
+                let settled =
+                    spread(&mesh, &fabric, &params.spread, params.table, &released).ok()?;
+                Some((
+                    mesh,
+                    fabric,
+                    released,
+                    settled,
+                    start.elapsed().as_secs_f64(),
+                ))
             })
             .expect("a healthy seed");
         eprintln!(
