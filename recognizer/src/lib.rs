@@ -22,5 +22,5 @@ pub use garment::Category;
 pub use model::{MODEL_VERSION, Model, ModelError};
 pub use recognition::{
     CategoryChoice, CategoryScore, Flag, Landmark, Recognition, RecognizeError, Recognizer,
-    StageTimings,
+    Segmented, StageTimings,
 };

@@ -111,6 +111,16 @@ pub struct Recognition {
     pub timings_ms: StageTimings,
 }
 
+/// A segmented garment: the mask, its outer contour and the time both took.
+#[derive(Debug, Clone)]
+pub struct Segmented {
+    pub mask: GarmentMask,
+    /// The outer contour, pixel centres, clockwise.
+    pub contour: Vec<Point>,
+    pub segmentation_ms: f64,
+    pub contour_ms: f64,
+}
+
 /// The recognizer: a validated model and the pipeline.
 #[derive(Debug, Clone)]
 pub struct Recognizer {
@@ -139,6 +149,15 @@ impl Recognizer {
         choice: CategoryChoice,
     ) -> Result<Recognition, RecognizeError> {
         let start = Instant::now();
+        let segmented = self.segment(image)?;
+        let mut recognition = self.recognize_segmented(&segmented, choice)?;
+        recognition.timings_ms.total = ms_since(start);
+        Ok(recognition)
+    }
+
+    /// The first two stages: the garment's mask and its outer contour. One segmentation serves
+    /// any number of model fits ([`Self::recognize_segmented`]).
+    pub fn segment(&self, image: &RgbImage) -> Result<Segmented, RecognizeError> {
         let (width, height) = image.dimensions();
         if width < MIN_IMAGE_SIDE_PX || height < MIN_IMAGE_SIDE_PX {
             return Err(RecognizeError::ImageTooSmall {
@@ -147,23 +166,40 @@ impl Recognizer {
                 min: MIN_IMAGE_SIDE_PX,
             });
         }
-        let mut timings = StageTimings::default();
         let t = Instant::now();
         let mask = segment_garment(
             image,
             self.model.background.as_ref(),
             &self.model.segmentation,
         )?;
-        timings.segmentation = ms_since(t);
-
+        let segmentation_ms = ms_since(t);
         let t = Instant::now();
         let contour: Vec<Point> = trace_outer_contour(&mask.mask, mask.width, mask.height)
             .expect("a segmented garment has pixels")
             .iter()
             .map(|p| [f64::from(p[0]) + 0.5, f64::from(p[1]) + 0.5])
             .collect();
-        timings.contour = ms_since(t);
+        Ok(Segmented {
+            mask,
+            contour,
+            segmentation_ms,
+            contour_ms: ms_since(t),
+        })
+    }
 
+    /// The last two stages on a segmented garment: polygon approximation and model matching.
+    pub fn recognize_segmented(
+        &self,
+        segmented: &Segmented,
+        choice: CategoryChoice,
+    ) -> Result<Recognition, RecognizeError> {
+        let start = Instant::now();
+        let mut timings = StageTimings {
+            segmentation: segmented.segmentation_ms,
+            contour: segmented.contour_ms,
+            ..StageTimings::default()
+        };
+        let contour = &segmented.contour;
         let categories: Vec<Category> = match choice {
             CategoryChoice::Known(c) => vec![c],
             CategoryChoice::Auto => Category::ALL.to_vec(),
@@ -184,10 +220,10 @@ impl Recognizer {
         }
         // The last approximation, with the largest N, is the common polygon `auto` compares on.
         let counts: Vec<usize> = own.iter().copied().chain(std::iter::once(common)).collect();
-        let approximations: Vec<Vec<usize>> = approximate_closed_curve(&contour, &counts)
+        let approximations: Vec<Vec<usize>> = approximate_closed_curve(contour, &counts)
             .expect("checked lengths")
             .into_iter()
-            .map(|a| merge_close_vertices(&contour, &a.indices, self.model.min_polygon_edge_px))
+            .map(|a| merge_close_vertices(contour, &a.indices, self.model.min_polygon_edge_px))
             .collect();
         timings.simplification = ms_since(t);
 
@@ -226,7 +262,7 @@ impl Recognizer {
                 .iter()
                 .position(|&c| c == category)
                 .expect("a candidate");
-            match self.fit(category, &contour, &approximations[k]) {
+            match self.fit(category, contour, &approximations[k]) {
                 Ok((landmarks, energy)) => {
                     chosen = Some((category, polygon_of(k), landmarks, energy));
                     break;
@@ -247,20 +283,20 @@ impl Recognizer {
         let Some((category, polygon, landmarks, energy)) = chosen else {
             return Err(first_error.expect("every category failed"));
         };
-        let flags = if mask.touches_border {
+        let flags = if segmented.mask.touches_border {
             vec![Flag::TouchesBorder]
         } else {
             vec![]
         };
-        timings.total = ms_since(start);
+        timings.total = segmented.segmentation_ms + segmented.contour_ms + ms_since(start);
         Ok(Recognition {
             category,
             landmarks,
             energy,
             scores,
             flags,
-            mask,
-            contour,
+            mask: segmented.mask.clone(),
+            contour: contour.clone(),
             polygon,
             timings_ms: timings,
         })
