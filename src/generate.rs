@@ -17,10 +17,11 @@ use garment::Category;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::Serialize;
-use sim::sample::{Annotation, Sample, SampleError, generate_sample};
+use sim::sample::{Sample, SampleError, generate_sample};
 use sim::scenario::{Scenario, Split};
 
 use crate::coco::{self, Coco};
+use crate::dataset::{SamplePaths, read_annotation};
 use crate::files;
 
 /// The scenario used when none is given (the README's main job).
@@ -98,44 +99,18 @@ fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
         .context("starting the worker threads")
 }
 
-/// A split's files.
+/// A split's folder.
 pub fn split_dir(out: &Path, split: Split) -> PathBuf {
     out.join(split.name())
 }
 
-pub fn annotation_path(out: &Path, split: Split, index: usize) -> PathBuf {
-    split_dir(out, split)
-        .join("annotations")
-        .join(coco::sample_file(index, "json"))
-}
-
-pub fn image_path(out: &Path, split: Split, index: usize) -> PathBuf {
-    split_dir(out, split)
-        .join("images")
-        .join(coco::sample_file(index, "png"))
-}
-
-pub fn mask_path(out: &Path, split: Split, index: usize) -> PathBuf {
-    split_dir(out, split)
-        .join("masks")
-        .join(coco::sample_file(index, "png"))
-}
-
-/// Reads a sample's annotation.
-pub fn read_annotation(path: &Path) -> Result<Annotation> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    serde_json::from_str(&text)
-        .with_context(|| format!("{} is not a sample annotation", path.display()))
-}
-
-fn write_sample(out: &Path, split: Split, index: usize, sample: &Sample) -> Result<()> {
-    files::write_png(&image_path(out, split, index), &sample.image)?;
+fn write_sample(paths: &SamplePaths, sample: &Sample) -> Result<()> {
+    files::write_png(&paths.image, &sample.image)?;
     files::write_atomic(
-        &mask_path(out, split, index),
+        &paths.mask,
         &files::png_bytes(&image::DynamicImage::ImageLuma8(sample.mask.clone()))?,
     )?;
-    files::write_json(&annotation_path(out, split, index), &sample.annotation)
+    files::write_json(&paths.annotation, &sample.annotation)
 }
 
 /// What happened to one sample.
@@ -277,7 +252,7 @@ fn generate(scenario: &Scenario, out: &Path, shard: Option<Shard>) -> Result<Sum
         };
         files::write_json(&split_dir(out, split).join(name), &coco)?;
         for &i in &indices {
-            let path = annotation_path(out, split, i);
+            let path = SamplePaths::new(&split_dir(out, split), i).annotation;
             if path.exists() {
                 let a = read_annotation(&path)?;
                 particles.push(a.sim.particles as f64);
@@ -306,8 +281,10 @@ fn generate_one(
     index: usize,
     category: Category,
 ) -> Result<Outcome> {
-    let path = annotation_path(out, split, index);
-    if path.exists() && read_annotation(&path).is_ok_and(|a| a.category == category) {
+    let paths = SamplePaths::new(&split_dir(out, split), index);
+    if paths.annotation.exists()
+        && read_annotation(&paths.annotation).is_ok_and(|a| a.category == category)
+    {
         return Ok(Outcome::Skipped);
     }
     let start = Instant::now();
@@ -317,7 +294,7 @@ fn generate_one(
         &scenario.sample,
     ) {
         Ok(sample) => {
-            write_sample(out, split, index, &sample)?;
+            write_sample(&paths, &sample)?;
             Ok(Outcome::Generated {
                 rejected: sample.annotation.rejected.len(),
                 secs: start.elapsed().as_secs_f64(),
@@ -333,7 +310,7 @@ fn coco_of(scenario: &Scenario, out: &Path, split: Split, indices: &[usize]) -> 
     let mut images = Vec::new();
     let mut annotations = Vec::new();
     for &i in indices {
-        let path = annotation_path(out, split, i);
+        let path = SamplePaths::new(&split_dir(out, split), i).annotation;
         if !path.exists() {
             continue;
         }

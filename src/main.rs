@@ -1,11 +1,14 @@
 //! `foldbench`: the command line over the `sim` and `recognizer` crates.
 
 mod coco;
+mod dataset;
 mod demo;
 mod files;
 mod generate;
 mod overlay;
+mod plot;
 mod recognize_cmd;
+mod train_cmd;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -27,6 +30,8 @@ enum Command {
     Generate(generate::Args),
     /// Join the COCO files of a data set generated in shards.
     Merge(generate::MergeArgs),
+    /// Learn the recognizer's model from a generated training split.
+    Train(train_cmd::Args),
     /// Recognise the garment in one bird's-eye image and print its landmarks as JSON.
     Recognize(recognize_cmd::Args),
     /// Draw a flat garment on the table: image, ground-truth mask and annotation.
@@ -51,6 +56,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Generate(args) => generate::run(&args),
         Command::Merge(args) => generate::merge(&args),
+        Command::Train(args) => train_cmd::run(&args),
         Command::Recognize(args) => recognize_cmd::run(&args),
         Command::Draw(args) => demo::draw(&args),
         Command::Demo { out, seed, count } => demo::demo(&out, seed, count),

@@ -2,7 +2,6 @@
 //! translucent), the garment contour (green), the approximating polygon (magenta) and the named
 //! landmarks, over the input image.
 
-use font8x8::UnicodeFonts;
 use image::{Rgb, RgbImage};
 use recognizer::Recognition;
 use recognizer::background_model::TrimapLabel;
@@ -176,35 +175,5 @@ fn dot(pixmap: &mut Pixmap, x: f64, y: f64, radius: f32, colour: Color) {
 
 /// White text with a dark outline, 8×8 glyphs scaled ×2.
 fn label(image: &mut RgbImage, x: f64, y: f64, text: &str) {
-    const SCALE: i64 = 2;
-    let (w, h) = (i64::from(image.width()), i64::from(image.height()));
-    let mut put = |px: i64, py: i64, c: [u8; 3]| {
-        if (0..w).contains(&px) && (0..h).contains(&py) {
-            image.put_pixel(px as u32, py as u32, Rgb(c));
-        }
-    };
-    for (colour, reach) in [([20, 20, 20], 1i64), ([255, 255, 255], 0)] {
-        for (k, ch) in text.chars().enumerate() {
-            let Some(glyph) = font8x8::BASIC_FONTS.get(ch) else {
-                continue;
-            };
-            for (row, bits) in glyph.iter().enumerate() {
-                for col in 0..8 {
-                    if bits >> col & 1 == 1 {
-                        for sy in 0..SCALE {
-                            for sx in 0..SCALE {
-                                let px = x as i64 + (k as i64 * 8 + col) * SCALE + sx;
-                                let py = y as i64 + row as i64 * SCALE + sy;
-                                for dy in -reach..=reach {
-                                    for dx in -reach..=reach {
-                                        put(px + dx, py + dy, colour);
-                                    }
-                                }
-                            }
-                        }
-                    }
-                }
-            }
-        }
-    }
+    crate::plot::draw_text(image, x as i64, y as i64, text, [255, 255, 255], 2, 1);
 }
