@@ -3,11 +3,13 @@
 mod coco;
 mod dataset;
 mod demo;
+mod evaluate;
 mod files;
 mod generate;
 mod overlay;
 mod plot;
 mod recognize_cmd;
+mod report;
 mod train_cmd;
 
 use std::path::PathBuf;
@@ -32,6 +34,8 @@ enum Command {
     Merge(generate::MergeArgs),
     /// Learn the recognizer's model from a generated training split.
     Train(train_cmd::Args),
+    /// Recognise every image of a generated test split and write the report.
+    Evaluate(evaluate::Args),
     /// Recognise the garment in one bird's-eye image and print its landmarks as JSON.
     Recognize(recognize_cmd::Args),
     /// Draw a flat garment on the table: image, ground-truth mask and annotation.
@@ -57,6 +61,7 @@ fn main() -> ExitCode {
         Command::Generate(args) => generate::run(&args),
         Command::Merge(args) => generate::merge(&args),
         Command::Train(args) => train_cmd::run(&args),
+        Command::Evaluate(args) => evaluate::run(&args),
         Command::Recognize(args) => recognize_cmd::run(&args),
         Command::Draw(args) => demo::draw(&args),
         Command::Demo { out, seed, count } => demo::demo(&out, seed, count),

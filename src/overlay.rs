@@ -90,6 +90,23 @@ pub fn ground_truth(image: &RgbImage, landmarks: &[sim::sample::LandmarkTruth]) 
     out
 }
 
+/// Marks points with dots of `colour` ringed in white.
+pub fn mark(image: &mut RgbImage, points: &[[f64; 2]], colour: [u8; 3]) {
+    let (w, h) = image.dimensions();
+    let mut pixmap = pixmap_from(image);
+    for p in points {
+        dot(&mut pixmap, p[0], p[1], 5.0, Color::WHITE);
+        dot(
+            &mut pixmap,
+            p[0],
+            p[1],
+            3.5,
+            Color::from_rgba8(colour[0], colour[1], colour[2], 255),
+        );
+    }
+    *image = rgb_from(&pixmap, w, h);
+}
+
 fn pixmap_from(image: &RgbImage) -> Pixmap {
     let (w, h) = image.dimensions();
     let mut pixmap = Pixmap::new(w, h).expect("non-empty image");
