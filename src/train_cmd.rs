@@ -2,7 +2,9 @@
 //! training split (the paper's Sec. 2.1, 3.1; the algorithms are `recognizer::training`).
 //!
 //! Every fourth sample of each category (by index) is held out. The background GMM and the angle
-//! distributions are learned from the others; then N, the number of approximation vertices, is
+//! distributions are learned from the others (the angles measured on each image's approximating
+//! polygon with the default N at the vertices nearest the true landmarks, as the matcher sees
+//! them: see `recognizer::training`); then N, the number of approximation vertices, is
 //! chosen per category as the candidate with the lowest mean landmark error on the held-out
 //! samples (each segmented once, then fitted with every candidate N; a failed fit counts
 //! [`FAILURE_PENALTY_PX`] per landmark). A category with no held-out sample keeps the embedded
@@ -18,7 +20,7 @@ use rayon::prelude::*;
 use recognizer::polygon_approximation::Point;
 use recognizer::polygonal_model::{class_names, inner_angles, vertex_classes};
 use recognizer::training::{
-    MAX_BACKGROUND_SAMPLES, background_cells, learn_angles, learn_background,
+    MAX_BACKGROUND_SAMPLES, approximation_angles, background_cells, learn_angles, learn_background,
 };
 use recognizer::{CategoryChoice, Model, Recognizer};
 use serde::Serialize;
@@ -29,6 +31,10 @@ use crate::plot::{self, Item, Panel};
 
 /// The error a failed held-out fit counts per landmark.
 pub const FAILURE_PENALTY_PX: f64 = 200.0;
+
+/// A landmark farther than this from every approximation vertex is not measured on the
+/// approximation (its landmark polygon's angles are used for that image).
+pub const APPROXIMATION_MATCH_PX: f64 = 10.0;
 
 /// One of every this many samples of a category is held out for choosing N.
 pub const HELD_OUT_EVERY: usize = 4;
@@ -63,6 +69,9 @@ pub struct Candidate {
 #[derive(Debug, Serialize)]
 pub struct CategorySummary {
     pub fit_samples: usize,
+    /// Fit samples whose angles were measured on the approximating polygon (the others on
+    /// their landmark polygon).
+    pub measured_on_approximation: usize,
     pub held_out_samples: usize,
     pub angles: Vec<ClassSummary>,
     pub candidates: Vec<Candidate>,
@@ -167,18 +176,41 @@ pub fn train(split_dir: &Path) -> Result<Trained> {
     let (log_p_f, log_p_b) = (background.log_p_f(), background.log_p_b());
     model.background = Some(background);
 
-    // Angles per category from the fit samples' landmark polygons.
+    // Angles at the landmarks as the matcher sees them: on each fit image's approximating
+    // polygon (default N); the landmark polygon's own where the approximation misses one.
+    let with_background = Recognizer::new(model.clone()).context("the learned model is invalid")?;
+    let measured: Vec<(Category, Vec<f64>, bool)> = fit
+        .par_iter()
+        .map(|s| {
+            let image = files::read_rgb(&s.paths.image)?;
+            let category = s.annotation.category;
+            let truth = landmark_points(s);
+            let on_approximation = with_background
+                .recognize(&image, CategoryChoice::Known(category))
+                .ok()
+                .and_then(|r| approximation_angles(&r.polygon, &truth, APPROXIMATION_MATCH_PX));
+            Ok(match on_approximation {
+                Some(angles) => (category, angles, true),
+                None => (category, inner_angles(&truth), false),
+            })
+        })
+        .collect::<Result<_>>()?;
     let mut training_angles: BTreeMap<Category, Vec<Vec<f64>>> = BTreeMap::new();
+    let mut from_approximation: BTreeMap<Category, usize> = BTreeMap::new();
     for category in Category::ALL {
-        let polygons: Vec<Vec<Point>> = fit
+        let sets: Vec<Vec<f64>> = measured
             .iter()
-            .filter(|s| s.annotation.category == category)
-            .map(|s| landmark_points(s))
+            .filter(|m| m.0 == category)
+            .map(|m| m.1.clone())
             .collect();
-        if polygons.is_empty() {
+        from_approximation.insert(
+            category,
+            measured.iter().filter(|m| m.0 == category && m.2).count(),
+        );
+        if sets.is_empty() {
             continue;
         }
-        let angles = learn_angles(category, &polygons)
+        let angles = learn_angles(category, &sets)
             .with_context(|| format!("learning the {category} angles"))?;
         model
             .garments
@@ -186,8 +218,8 @@ pub fn train(split_dir: &Path) -> Result<Trained> {
             .expect("every category")
             .angles = angles;
         let mut by_class = vec![Vec::new(); class_names(category).len()];
-        for p in &polygons {
-            for (a, &k) in inner_angles(p).into_iter().zip(vertex_classes(category)) {
+        for set in &sets {
+            for (a, &k) in set.iter().zip(vertex_classes(category)) {
                 by_class[k].push(a.to_degrees());
             }
         }
@@ -232,6 +264,7 @@ pub fn train(split_dir: &Path) -> Result<Trained> {
                     .iter()
                     .filter(|s| s.annotation.category == category)
                     .count(),
+                measured_on_approximation: from_approximation.get(&category).copied().unwrap_or(0),
                 held_out_samples: held.len(),
                 angles: class_names(category)
                     .iter()

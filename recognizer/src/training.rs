@@ -10,9 +10,16 @@
 //! table do not widen the table's colour model. At most [`MAX_BACKGROUND_SAMPLES`] cells are
 //! kept, evenly spaced over the pooled cells.
 //!
-//! A class's angle deviation is floored at [`MIN_ANGLE_STD_DEG`]: with few or very regular
-//! samples (a towel's corners are right angles to a degree) the ML variance is so small that
-//! one unusual corner would make an otherwise correct mapping improbable.
+//! Beyond the paper, the angles are measured where the matcher measures them: on the
+//! *approximating polygon* of each training image, at the vertex nearest each true landmark
+//! ([`approximation_angles`]; the landmark polygon's own angles when the fit misses a landmark).
+//! The two differ systematically where a landmark's neighbourhood is not straight: a shirt's
+//! shoulder lies between the sleeve and the curved neckline, so the landmark polygon (shoulder to
+//! shoulder straight across the neck) measures it some 15° off the approximation's angle, and
+//! wrinkled edges and rounded corners add spread. Learned from exact simulated landmark polygons
+//! alone, a towel's corners come out right angles within 2°, so sharp that the towel model
+//! outbids every other on any polygon with right angles. A class's deviation is floored at
+//! [`MIN_ANGLE_STD_DEG`].
 //!
 //! Cost: O(W·H) per image for the background cells; O(samples · M) for the angles.
 
@@ -107,24 +114,25 @@ pub fn learn_background(
     )?)
 }
 
-/// The ML angle distribution of each vertex class of `category` from landmark polygons (each
-/// in landmark order, clockwise on the image).
+/// The ML angle distribution of each vertex class of `category` from the inner angles at the
+/// landmarks of training polygons (each set in landmark order: [`inner_angles`] of a landmark
+/// polygon, or [`approximation_angles`]).
 pub fn learn_angles(
     category: Category,
-    polygons: &[Vec<Point>],
+    angle_sets: &[Vec<f64>],
 ) -> Result<Vec<AngleDistribution>, TrainError> {
     let classes = vertex_classes(category);
     let names = class_names(category);
     let mut by_class: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
-    for polygon in polygons {
-        if polygon.len() != classes.len() {
+    for angles in angle_sets {
+        if angles.len() != classes.len() {
             return Err(TrainError::LandmarkCount {
                 category,
-                found: polygon.len(),
+                found: angles.len(),
                 expected: classes.len(),
             });
         }
-        for (angle, &class) in inner_angles(polygon).into_iter().zip(classes) {
+        for (&angle, &class) in angles.iter().zip(classes) {
             by_class[class].push(angle);
         }
     }
@@ -137,6 +145,33 @@ pub fn learn_angles(
                 .ok_or(TrainError::TooFewAngles { category, class })
         })
         .collect()
+}
+
+/// The inner angles of an approximating polygon at its vertices nearest each true landmark (in
+/// landmark order); `None` when a landmark has no vertex within `max_distance_px` or two
+/// landmarks share one.
+pub fn approximation_angles(
+    polygon: &[Point],
+    landmarks: &[Point],
+    max_distance_px: f64,
+) -> Option<Vec<f64>> {
+    if polygon.len() < 3 {
+        return None;
+    }
+    let angles = inner_angles(polygon);
+    let mut used = Vec::with_capacity(landmarks.len());
+    for t in landmarks {
+        let (j, d) = polygon
+            .iter()
+            .enumerate()
+            .map(|(j, p)| (j, (p[0] - t[0]).hypot(p[1] - t[1])))
+            .min_by(|a, b| a.1.total_cmp(&b.1))?;
+        if d > max_distance_px || used.contains(&j) {
+            return None;
+        }
+        used.push(j);
+    }
+    Some(used.iter().map(|&j| angles[j]).collect())
 }
 
 #[cfg(test)]
@@ -170,7 +205,8 @@ mod tests {
                 ]
             })
             .collect();
-        let d = learn_angles(Category::Towel, &polygons).unwrap();
+        let sets: Vec<Vec<f64>> = polygons.iter().map(|p| inner_angles(p)).collect();
+        let d = learn_angles(Category::Towel, &sets).unwrap();
         assert!(
             (d[0].mean_rad().to_degrees() - 90.0).abs() < 1e-9,
             "{}",
@@ -189,7 +225,8 @@ mod tests {
                 vec![[0.0, 0.0], [w, 0.0], [w, h], [0.0, h]]
             })
             .collect();
-        let d = learn_angles(Category::Towel, &rectangles).unwrap();
+        let sets: Vec<Vec<f64>> = rectangles.iter().map(|p| inner_angles(p)).collect();
+        let d = learn_angles(Category::Towel, &sets).unwrap();
         assert!((d[0].mean_rad().to_degrees() - 90.0).abs() < 1e-9);
         assert!((d[0].variance_rad2().sqrt().to_degrees() - MIN_ANGLE_STD_DEG).abs() < 1e-9);
         // Pants: a heptagon with hand-computed angles: waist (−20, 0), (20, 0); hems (30, 80),
@@ -203,7 +240,11 @@ mod tests {
             [-10.0, 80.0],
             [-30.0, 80.0],
         ];
-        let d = learn_angles(Category::Pants, &[pants.clone(), pants.clone()]).unwrap();
+        let d = learn_angles(
+            Category::Pants,
+            &[inner_angles(&pants), inner_angles(&pants)],
+        )
+        .unwrap();
         // Waist corner: the angle between (−40, 0) and (10, 80), acos(−400 / (40 · 80.62)) =
         // 97.125° = 90° + atan(10/80).
         assert!(
@@ -227,17 +268,49 @@ mod tests {
             d[2].mean_rad().to_degrees()
         );
         assert!(matches!(
-            learn_angles(Category::Pants, &[vec![[0.0, 0.0]; 3]]),
+            learn_angles(Category::Pants, &[vec![0.0; 3]]),
             Err(TrainError::LandmarkCount { .. })
         ));
         // One pair of pants has one crotch: too few to learn its spread.
         assert!(matches!(
-            learn_angles(Category::Pants, &[pants]),
+            learn_angles(Category::Pants, &[inner_angles(&pants)]),
             Err(TrainError::TooFewAngles {
                 class: "crotch",
                 ..
             })
         ));
+    }
+
+    #[test]
+    fn approximation_angles_are_taken_at_the_vertices_nearest_the_landmarks() {
+        // A square's landmarks; the approximation cuts corner 2 off with two vertices, (100, 98)
+        // 2 px from it and (97, 100) 3 px away: the nearer one's angle is the corner's.
+        let truth: Vec<Point> = vec![[0.0, 0.0], [100.0, 0.0], [100.0, 100.0], [0.0, 100.0]];
+        let polygon: Vec<Point> = vec![
+            [0.0, 0.0],
+            [100.0, 0.0],
+            [100.0, 98.0],
+            [97.0, 100.0],
+            [0.0, 100.0],
+        ];
+        let all = inner_angles(&polygon);
+        let angles = approximation_angles(&polygon, &truth, 5.0).unwrap();
+        assert_eq!(angles, vec![all[0], all[1], all[2], all[4]]);
+        // The cut corner's vertex is obtuse: 90° + atan(3/2).
+        assert!(
+            (angles[2].to_degrees() - (90.0 + (3.0f64 / 2.0).atan().to_degrees())).abs() < 1e-9
+        );
+        // A landmark with no vertex near it: no angles.
+        assert_eq!(approximation_angles(&polygon, &truth, 1.0), None);
+        // Two landmarks on one vertex: no angles.
+        assert_eq!(
+            approximation_angles(
+                &polygon,
+                &[[0.0, 0.0], [1.0, 1.0], [100.0, 0.0], [0.0, 100.0]],
+                5.0
+            ),
+            None
+        );
     }
 
     #[test]
