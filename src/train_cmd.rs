@@ -4,7 +4,8 @@
 //! Every fourth sample of each category (by index) is held out. The background GMM and the angle
 //! distributions are learned from the others (the angles measured on each image's approximating
 //! polygon with the default N at the vertices nearest the true landmarks, as the matcher sees
-//! them: see `recognizer::training`); then N, the number of approximation vertices, is
+//! them: see `recognizer::training`). The floor of the angle deviations is chosen among
+//! [`ANGLE_FLOOR_CANDIDATES_DEG`] by `auto`'s accuracy on the held-out samples; then N, the number of approximation vertices, is
 //! chosen per category as the candidate with the lowest mean landmark error on the held-out
 //! samples (each segmented once, then fitted with every candidate N; a failed fit counts
 //! [`FAILURE_PENALTY_PX`] per landmark). A category with no held-out sample keeps the embedded
@@ -36,6 +37,13 @@ pub const FAILURE_PENALTY_PX: f64 = 200.0;
 /// approximation (its landmark polygon's angles are used for that image).
 pub const APPROXIMATION_MATCH_PX: f64 = 10.0;
 
+/// Candidate floors of the angle deviations, degrees; `train` keeps the one with the best `auto`
+/// accuracy on the held-out samples (the smallest on ties).
+pub const ANGLE_FLOOR_CANDIDATES_DEG: [f64; 4] = [2.0, 4.0, 6.0, 8.0];
+
+/// The floor without held-out samples to choose on.
+pub const DEFAULT_ANGLE_FLOOR_DEG: f64 = 4.0;
+
 /// One of every this many samples of a category is held out for choosing N.
 pub const HELD_OUT_EVERY: usize = 4;
 
@@ -57,6 +65,12 @@ pub struct ClassSummary {
     pub mean_deg: f64,
     pub std_deg: f64,
     pub samples: usize,
+}
+
+#[derive(Debug, Serialize)]
+pub struct FloorCandidate {
+    pub min_std_deg: f64,
+    pub held_out_accuracy: f64,
 }
 
 #[derive(Debug, Serialize)]
@@ -85,6 +99,8 @@ pub struct TrainingSummary {
     pub background_components: usize,
     pub log_p_f: f64,
     pub log_p_b: f64,
+    pub angle_floor_candidates: Vec<FloorCandidate>,
+    pub min_angle_std_deg: f64,
     pub categories: BTreeMap<Category, CategorySummary>,
 }
 
@@ -207,25 +223,83 @@ pub fn train(split_dir: &Path) -> Result<Trained> {
             category,
             measured.iter().filter(|m| m.0 == category && m.2).count(),
         );
-        if sets.is_empty() {
-            continue;
+        if !sets.is_empty() {
+            training_angles.insert(category, sets);
         }
-        let angles = learn_angles(category, &sets)
-            .with_context(|| format!("learning the {category} angles"))?;
-        model
-            .garments
-            .get_mut(&category)
-            .expect("every category")
-            .angles = angles;
-        let mut by_class = vec![Vec::new(); class_names(category).len()];
-        for set in &sets {
-            for (a, &k) in set.iter().zip(vertex_classes(category)) {
-                by_class[k].push(a.to_degrees());
-            }
-        }
-        training_angles.insert(category, by_class);
     }
-    Recognizer::new(model.clone()).context("the learned model is invalid")?;
+    let with_floor = |floor_deg: f64| -> Result<Model> {
+        let mut m = model.clone();
+        for (&category, sets) in &training_angles {
+            m.garments
+                .get_mut(&category)
+                .expect("every category")
+                .angles = learn_angles(category, sets, floor_deg)
+                .with_context(|| format!("learning the {category} angles"))?;
+        }
+        Ok(m)
+    };
+    // The deviation floor: `auto`'s accuracy on the held-out samples, each segmented once.
+    let held_all: Vec<&StoredSample> = samples
+        .iter()
+        .zip(&held_out)
+        .filter(|(_, h)| **h)
+        .map(|(s, _)| s)
+        .collect();
+    let segmented: Vec<(Category, Option<recognizer::Segmented>)> = held_all
+        .par_iter()
+        .map(|s| {
+            Ok((
+                s.annotation.category,
+                with_background
+                    .segment(&files::read_rgb(&s.paths.image)?)
+                    .ok(),
+            ))
+        })
+        .collect::<Result<_>>()?;
+    let mut floors = Vec::new();
+    for floor_deg in ANGLE_FLOOR_CANDIDATES_DEG {
+        let recognizer =
+            Recognizer::new(with_floor(floor_deg)?).context("the learned model is invalid")?;
+        let right = segmented
+            .par_iter()
+            .filter(|(c, seg)| {
+                seg.as_ref().is_some_and(|seg| {
+                    recognizer
+                        .recognize_segmented(seg, CategoryChoice::Auto)
+                        .is_ok_and(|r| r.category == *c)
+                })
+            })
+            .count();
+        floors.push(FloorCandidate {
+            min_std_deg: floor_deg,
+            held_out_accuracy: right as f64 / segmented.len().max(1) as f64,
+        });
+    }
+    let floor_deg = if segmented.is_empty() {
+        DEFAULT_ANGLE_FLOOR_DEG
+    } else {
+        floors
+            .iter()
+            .max_by(|a, b| {
+                a.held_out_accuracy
+                    .total_cmp(&b.held_out_accuracy)
+                    .then(b.min_std_deg.total_cmp(&a.min_std_deg))
+            })
+            .map_or(DEFAULT_ANGLE_FLOOR_DEG, |f| f.min_std_deg)
+    };
+    model = with_floor(floor_deg)?;
+    let training_angles: BTreeMap<Category, Vec<Vec<f64>>> = training_angles
+        .iter()
+        .map(|(&category, sets)| {
+            let mut by_class = vec![Vec::new(); class_names(category).len()];
+            for set in sets {
+                for (a, &k) in set.iter().zip(vertex_classes(category)) {
+                    by_class[k].push(a.to_degrees());
+                }
+            }
+            (category, by_class)
+        })
+        .collect();
 
     // N per category on the held-out samples.
     let mut categories = BTreeMap::new();
@@ -293,6 +367,8 @@ pub fn train(split_dir: &Path) -> Result<Trained> {
             background_components: params.background_components,
             log_p_f,
             log_p_b,
+            angle_floor_candidates: floors,
+            min_angle_std_deg: floor_deg,
             categories,
         },
         model,

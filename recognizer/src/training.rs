@@ -18,8 +18,8 @@
 //! shoulder straight across the neck) measures it some 15° off the approximation's angle, and
 //! wrinkled edges and rounded corners add spread. Learned from exact simulated landmark polygons
 //! alone, a towel's corners come out right angles within 2°, so sharp that the towel model
-//! outbids every other on any polygon with right angles. A class's deviation is floored at
-//! [`MIN_ANGLE_STD_DEG`].
+//! outbids every other on any polygon with right angles. A class's deviation is floored at a
+//! caller's minimum (the `train` command chooses it on held-out images).
 //!
 //! Cost: O(W·H) per image for the background cells; O(samples · M) for the angles.
 
@@ -34,9 +34,6 @@ use crate::segmentation::segmentation_size;
 
 /// Background cells kept for the GMM fit.
 pub const MAX_BACKGROUND_SAMPLES: usize = 200_000;
-
-/// The smallest angle deviation a learned class gets.
-pub const MIN_ANGLE_STD_DEG: f64 = 2.0;
 
 /// Why a model could not be learned.
 #[derive(Debug, thiserror::Error)]
@@ -116,10 +113,11 @@ pub fn learn_background(
 
 /// The ML angle distribution of each vertex class of `category` from the inner angles at the
 /// landmarks of training polygons (each set in landmark order: [`inner_angles`] of a landmark
-/// polygon, or [`approximation_angles`]).
+/// polygon, or [`approximation_angles`]), each deviation at least `min_std_deg`.
 pub fn learn_angles(
     category: Category,
     angle_sets: &[Vec<f64>],
+    min_std_deg: f64,
 ) -> Result<Vec<AngleDistribution>, TrainError> {
     let classes = vertex_classes(category);
     let names = class_names(category);
@@ -136,7 +134,7 @@ pub fn learn_angles(
             by_class[class].push(angle);
         }
     }
-    let floor = MIN_ANGLE_STD_DEG.to_radians().powi(2);
+    let floor = min_std_deg.to_radians().powi(2).max(f64::MIN_POSITIVE);
     by_class
         .iter()
         .zip(names)
@@ -206,7 +204,7 @@ mod tests {
             })
             .collect();
         let sets: Vec<Vec<f64>> = polygons.iter().map(|p| inner_angles(p)).collect();
-        let d = learn_angles(Category::Towel, &sets).unwrap();
+        let d = learn_angles(Category::Towel, &sets, 2.0).unwrap();
         assert!(
             (d[0].mean_rad().to_degrees() - 90.0).abs() < 1e-9,
             "{}",
@@ -226,9 +224,9 @@ mod tests {
             })
             .collect();
         let sets: Vec<Vec<f64>> = rectangles.iter().map(|p| inner_angles(p)).collect();
-        let d = learn_angles(Category::Towel, &sets).unwrap();
+        let d = learn_angles(Category::Towel, &sets, 2.0).unwrap();
         assert!((d[0].mean_rad().to_degrees() - 90.0).abs() < 1e-9);
-        assert!((d[0].variance_rad2().sqrt().to_degrees() - MIN_ANGLE_STD_DEG).abs() < 1e-9);
+        assert!((d[0].variance_rad2().sqrt().to_degrees() - 2.0).abs() < 1e-9);
         // Pants: a heptagon with hand-computed angles: waist (−20, 0), (20, 0); hems (30, 80),
         // (10, 80); crotch (0, 30); mirrored hems (−10, 80), (−30, 80).
         let pants: Vec<Point> = vec![
@@ -243,6 +241,7 @@ mod tests {
         let d = learn_angles(
             Category::Pants,
             &[inner_angles(&pants), inner_angles(&pants)],
+            2.0,
         )
         .unwrap();
         // Waist corner: the angle between (−40, 0) and (10, 80), acos(−400 / (40 · 80.62)) =
@@ -268,12 +267,12 @@ mod tests {
             d[2].mean_rad().to_degrees()
         );
         assert!(matches!(
-            learn_angles(Category::Pants, &[vec![0.0; 3]]),
+            learn_angles(Category::Pants, &[vec![0.0; 3]], 2.0),
             Err(TrainError::LandmarkCount { .. })
         ));
         // One pair of pants has one crotch: too few to learn its spread.
         assert!(matches!(
-            learn_angles(Category::Pants, &[inner_angles(&pants)]),
+            learn_angles(Category::Pants, &[inner_angles(&pants)], 2.0),
             Err(TrainError::TooFewAngles {
                 class: "crotch",
                 ..
