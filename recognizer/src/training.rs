@@ -295,9 +295,10 @@ mod tests {
         let all = inner_angles(&polygon);
         let angles = approximation_angles(&polygon, &truth, 5.0).unwrap();
         assert_eq!(angles, vec![all[0], all[1], all[2], all[4]]);
-        // The cut corner's vertex is obtuse: 90° + atan(3/2).
+        // The cut corner's vertex: between (0, −98) up the side and (−3, 2) along the cut,
+        // 180° − atan(3/2) = 123.69°.
         assert!(
-            (angles[2].to_degrees() - (90.0 + (3.0f64 / 2.0).atan().to_degrees())).abs() < 1e-9
+            (angles[2].to_degrees() - (180.0 - (3.0f64 / 2.0).atan().to_degrees())).abs() < 1e-9
         );
         // A landmark with no vertex near it: no angles.
         assert_eq!(approximation_angles(&polygon, &truth, 1.0), None);
