@@ -121,7 +121,7 @@ enum Outcome {
 }
 
 #[derive(Debug, Serialize)]
-struct Failure {
+pub struct Failure {
     split: Split,
     index: usize,
     reason: String,
@@ -138,13 +138,13 @@ struct SplitSummary {
 }
 
 #[derive(Debug, Serialize)]
-struct Summary {
+pub struct Summary {
     scenario: String,
     seed: u64,
     shard: Option<Shard>,
     threads: usize,
     splits: std::collections::BTreeMap<Split, SplitSummary>,
-    failures: Vec<Failure>,
+    pub failures: Vec<Failure>,
     wall_secs: f64,
     /// Median seconds per generated sample, one worker.
     median_sample_secs: Option<f64>,
@@ -164,11 +164,6 @@ pub fn run(args: &Args) -> Result<()> {
         .as_deref()
         .expect("clap requires --out without --preview");
     let summary = pool.install(|| generate(&scenario, out, args.shard))?;
-    let name = match args.shard {
-        Some(s) => format!("summary.{}.json", s.suffix()),
-        None => "summary.json".to_string(),
-    };
-    files::write_json(&out.join(name), &summary)?;
     let text = serde_json::to_string_pretty(&summary).context("serialising the summary")?;
     #[allow(clippy::print_stdout)]
     {
@@ -183,7 +178,9 @@ pub fn run(args: &Args) -> Result<()> {
     Ok(())
 }
 
-fn generate(scenario: &Scenario, out: &Path, shard: Option<Shard>) -> Result<Summary> {
+/// Generates (resuming) the scenario's samples into `out`, writing the COCO files; returns the
+/// summary.
+pub fn generate(scenario: &Scenario, out: &Path, shard: Option<Shard>) -> Result<Summary> {
     let start = Instant::now();
     let jobs: Vec<(Split, usize, Category)> = Split::ALL
         .into_iter()
@@ -260,7 +257,7 @@ fn generate(scenario: &Scenario, out: &Path, shard: Option<Shard>) -> Result<Sum
             }
         }
     }
-    Ok(Summary {
+    let summary = Summary {
         scenario: scenario.name.clone(),
         seed: scenario.seed,
         shard,
@@ -271,7 +268,13 @@ fn generate(scenario: &Scenario, out: &Path, shard: Option<Shard>) -> Result<Sum
         median_sample_secs: median(&mut sample_secs),
         median_particles: median(&mut particles),
         median_steps: median(&mut steps),
-    })
+    };
+    let name = match shard {
+        Some(s) => format!("summary.{}.json", s.suffix()),
+        None => "summary.json".to_string(),
+    };
+    files::write_json(&out.join(name), &summary)?;
+    Ok(summary)
 }
 
 fn generate_one(

@@ -9,7 +9,9 @@ mod generate;
 mod overlay;
 mod plot;
 mod recognize_cmd;
+mod regress;
 mod report;
+mod run_cmd;
 mod train_cmd;
 
 use std::path::PathBuf;
@@ -28,6 +30,10 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// The whole job: generate the scenario's data set (resuming), train, evaluate, report.
+    Run(run_cmd::Args),
+    /// Exit 1 when a report's accuracy is worse than the committed baseline.
+    Regress(regress::Args),
     /// Generate a simulated data set from a scenario: images, masks, annotations, COCO files.
     Generate(generate::Args),
     /// Join the COCO files of a data set generated in shards.
@@ -58,6 +64,12 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Run(args) => run_cmd::run(&args),
+        Command::Regress(args) => match regress::run(&args) {
+            Ok(true) => Ok(()),
+            Ok(false) => return ExitCode::FAILURE,
+            Err(e) => Err(e),
+        },
         Command::Generate(args) => generate::run(&args),
         Command::Merge(args) => generate::merge(&args),
         Command::Train(args) => train_cmd::run(&args),
