@@ -2,6 +2,7 @@
 //! command.
 
 mod generate;
+mod harness;
 mod recognize;
 
 use std::process::{Command, Output};
