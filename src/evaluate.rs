@@ -495,7 +495,7 @@ mod tests {
     fn error_stats_are_the_hand_computed_ones() {
         let s = ErrorStats::of(&[1.0, 2.0, 3.0, 10.0]).unwrap();
         assert_eq!((s.median_cm, s.mean_cm, s.n), (2.5, 4.0, 4));
-        assert!((s.std_cm - (((9.0 + 4.0 + 1.0 + 36.0) / 4.0) as f64).sqrt()).abs() < 1e-12);
+        assert!((s.std_cm - ((9.0f64 + 4.0 + 1.0 + 36.0) / 4.0).sqrt()).abs() < 1e-12);
         assert!(ErrorStats::of(&[]).is_none());
         assert_eq!(fnv1a64(b""), "cbf29ce484222325");
         assert_eq!(fnv1a64(b"a"), "af63dc4c8601ec8c");

@@ -127,8 +127,11 @@ fn fmt(v: Option<f64>, digits: usize) -> String {
     v.map_or("–".to_string(), |v| format!("{v:.digits$}"))
 }
 
-/// Table 2 rows: (label, paper, ours) per category.
-fn table2(report: &Report) -> Vec<(String, Vec<(f64, Option<f64>)>)> {
+/// One row of Table 2: its label and (paper, ours) per category.
+type Table2Row = (String, Vec<(f64, Option<f64>)>);
+
+/// Table 2's rows.
+fn table2(report: &Report) -> Vec<Table2Row> {
     ["Median", "Mean", "Std. dev."]
         .iter()
         .enumerate()
@@ -443,7 +446,7 @@ pub fn print_summary(report: &Report) {
     }
 }
 
-fn scored<'a>(report: &'a Report, category: Category) -> impl Iterator<Item = &'a SampleResult> {
+fn scored(report: &Report, category: Category) -> impl Iterator<Item = &SampleResult> {
     report
         .samples
         .iter()
@@ -539,7 +542,7 @@ fn landmark_error_bars(report: &Report) -> image::RgbImage {
 
 /// The similarity transform (rotation, scale, translation; no reflection) that best maps
 /// `from` onto `to` in least squares: z ↦ a (z − f̄) + t̄ with a complex.
-fn similarity(from: &[[f64; 2]], to: &[[f64; 2]]) -> impl Fn([f64; 2]) -> [f64; 2] {
+fn similarity(from: &[[f64; 2]], to: &[[f64; 2]]) -> impl Fn([f64; 2]) -> [f64; 2] + use<> {
     let n = from.len() as f64;
     let mean = |p: &[[f64; 2]]| {
         [

@@ -144,7 +144,7 @@ fn held_out_flags(samples: &[StoredSample]) -> Vec<bool> {
         .map(|s| {
             let k = seen.entry(s.annotation.category).or_default();
             *k += 1;
-            *k % HELD_OUT_EVERY == 0
+            (*k).is_multiple_of(HELD_OUT_EVERY)
         })
         .collect()
 }
@@ -490,7 +490,7 @@ fn angles_plot(model: &Model, training: &BTreeMap<Category, Vec<Vec<f64>>>) -> i
                 let scale = angles.len().max(1) as f64 * BIN_DEG;
                 let curve: Vec<[f64; 2]> = (0..=720)
                     .map(|i| {
-                        let x = i as f64 * 0.5;
+                        let x = f64::from(i) * 0.5;
                         let z = (x - mean) / std;
                         [
                             x,

@@ -471,10 +471,13 @@ fn neighbour_fragment(
     for dy in -1i64..=1 {
         for dx in -1i64..=1 {
             let (nx, ny) = (x as i64 + dx, y as i64 + dy);
-            if nx >= 0 && ny >= 0 && (nx as usize) < w && (ny as usize) < h {
-                if let Some(f) = fragments[ny as usize * w + nx as usize] {
-                    return Some(f);
-                }
+            if nx >= 0
+                && ny >= 0
+                && (nx as usize) < w
+                && (ny as usize) < h
+                && let Some(f) = fragments[ny as usize * w + nx as usize]
+            {
+                return Some(f);
             }
         }
     }
