@@ -115,11 +115,6 @@ struct LandmarkError {
     error_px: f64,
 }
 
-fn median(values: &mut [f64]) -> Option<f64> {
-    values.sort_by(f64::total_cmp);
-    (!values.is_empty()).then(|| values[values.len() / 2])
-}
-
 /// `count` scenes of each category from `seed` on: the first of each is written with its
 /// overlay; every result goes to `demo.json`; a summary line per category is printed.
 pub fn demo(out: &Path, seed: u64, count: u64) -> Result<()> {
@@ -197,8 +192,8 @@ pub fn demo(out: &Path, seed: u64, count: u64) -> Result<()> {
         eprintln!(
             "{:<14} {count} scenes: auto right {auto_right}, every landmark within 3 px {within_3_px}; landmark error median {} cm, mean {mean_cm:.3} cm; recognize median {} ms",
             category.as_str(),
-            median(&mut cm).map_or("-".into(), |m| format!("{m:.3}")),
-            median(&mut total_ms).map_or("-".into(), |m| format!("{m:.1}")),
+            crate::evaluate::median(&cm).map_or("-".into(), |m| format!("{m:.3}")),
+            crate::evaluate::median(&total_ms).map_or("-".into(), |m| format!("{m:.1}")),
         );
     }
     files::write_json(&out.join("demo.json"), &rows)?;

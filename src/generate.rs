@@ -265,9 +265,9 @@ pub fn generate(scenario: &Scenario, out: &Path, shard: Option<Shard>) -> Result
         splits,
         failures,
         wall_secs: start.elapsed().as_secs_f64(),
-        median_sample_secs: median(&mut sample_secs),
-        median_particles: median(&mut particles),
-        median_steps: median(&mut steps),
+        median_sample_secs: crate::evaluate::median(&sample_secs),
+        median_particles: crate::evaluate::median(&particles),
+        median_steps: crate::evaluate::median(&steps),
     };
     let name = match shard {
         Some(s) => format!("summary.{}.json", s.suffix()),
@@ -332,19 +332,6 @@ fn coco_of(scenario: &Scenario, out: &Path, split: Split, indices: &[usize]) -> 
         images,
         annotations,
         categories: coco::categories(),
-    })
-}
-
-fn median(values: &mut [f64]) -> Option<f64> {
-    if values.is_empty() {
-        return None;
-    }
-    values.sort_by(f64::total_cmp);
-    let n = values.len();
-    Some(if n % 2 == 1 {
-        values[n / 2]
-    } else {
-        0.5 * (values[n / 2 - 1] + values[n / 2])
     })
 }
 

@@ -92,14 +92,9 @@ pub fn write(
     for (path, bytes) in extra {
         files::write_atomic(&dir.join(path), bytes)?;
     }
-    let md = markdown(
-        report,
-        &plots.iter().map(|p| p.0).collect::<Vec<_>>(),
-        &gallery,
-    );
-    files::write_atomic(&dir.join("report.md"), md.as_bytes())?;
-    let html = html(report, &pngs, &gallery);
-    files::write_atomic(&dir.join("report.html"), html.as_bytes())?;
+    let content = blocks(report, &pngs, &gallery);
+    files::write_atomic(&dir.join("report.md"), markdown(&content).as_bytes())?;
+    files::write_atomic(&dir.join("report.html"), html(&content).as_bytes())?;
     swap_in(staging.keep(), out)
 }
 
@@ -127,301 +122,297 @@ fn fmt(v: Option<f64>, digits: usize) -> String {
     v.map_or("–".to_string(), |v| format!("{v:.digits$}"))
 }
 
-/// One row of Table 2: its label and (paper, ours) per category.
-type Table2Row = (String, Vec<(f64, Option<f64>)>);
+/// A piece of the report, rendered as Markdown or HTML.
+#[derive(Debug)]
+enum Block {
+    Heading(u8, String),
+    Paragraph(String),
+    List(Vec<String>),
+    /// Header row, then rows; the first column is a label.
+    Table(Vec<String>, Vec<Vec<String>>),
+    Code(String),
+    /// An image: its path in the folder and its PNG bytes.
+    Image(String, Vec<u8>),
+}
 
-/// Table 2's rows.
-fn table2(report: &Report) -> Vec<Table2Row> {
-    ["Median", "Mean", "Std. dev."]
+const CATEGORY_COLUMNS: [&str; 5] = ["", "Towel", "Pants", "Short-sleeved", "Long-sleeved"];
+
+/// The report's content, once for both formats.
+fn blocks(
+    report: &Report,
+    plots: &[(String, Vec<u8>)],
+    gallery: &[(String, Vec<u8>)],
+) -> Vec<Block> {
+    let mut b = Vec::new();
+    let sc = &report.scenario;
+    b.push(Block::Heading(1, format!("foldbench report: {}", sc.name)));
+    b.push(Block::Paragraph(format!(
+        "Scenario `{}` (seed {}), {} test images ({}); model `{}`; foldbench {}; {} threads, {:.1} images/s.",
+        sc.name,
+        sc.seed,
+        report.segmentation.images,
+        sc.counts.iter().map(|(c, n)| format!("{n} {c}")).collect::<Vec<_>>().join(", "),
+        report.model_hash,
+        report.binary_version,
+        report.throughput.threads,
+        report.throughput.images_per_second
+    )));
+    let seg = &report.segmentation;
+    let (pc, pn, paper_secs) = PAPER_SEGMENTATION;
+    b.push(Block::Paragraph(format!(
+        "Segmentation: {} of {} correct (IoU ≥ {}), {:.1} %; mean IoU {:.4}. The paper: {pc} of {pn}, {:.0} %.",
+        seg.successes,
+        seg.images,
+        seg.iou_threshold,
+        100.0 * seg.success_rate,
+        seg.mean_iou,
+        100.0 * pc as f64 / pn as f64
+    )));
+    let failures: Vec<String> = seg
+        .failures
+        .iter()
+        .map(|f| {
+            format!(
+                "segmentation failure: {} {:05} (IoU {}){}",
+                f.category,
+                f.index,
+                fmt(f.iou, 3),
+                f.error
+                    .as_ref()
+                    .map(|e| format!(": {e}"))
+                    .unwrap_or_default()
+            )
+        })
+        .chain(report.recognition_failures.iter().map(|f| {
+            format!(
+                "fit failure: {} {:05}: {}",
+                f.category,
+                f.index,
+                f.error.clone().unwrap_or_default()
+            )
+        }))
+        .collect();
+    if !failures.is_empty() {
+        b.push(Block::List(failures));
+    }
+    let head: Vec<String> = CATEGORY_COLUMNS.iter().map(|s| s.to_string()).collect();
+    let mut rows: Vec<Vec<String>> = [
+        "segmentation",
+        "contour",
+        "simplification",
+        "matching",
+        "total",
+    ]
+    .iter()
+    .map(|stage| {
+        std::iter::once(format!("{stage} (ours, ms)"))
+            .chain(Category::ALL.iter().map(|c| {
+                fmt(
+                    report.timing_ms.get(*stage).and_then(|m| m.get(c)).copied(),
+                    2,
+                )
+            }))
+            .collect()
+    })
+    .collect();
+    for (k, label) in ["simplification (paper, s)", "matching (paper, s)"]
         .iter()
         .enumerate()
-        .map(|(k, &label)| {
-            let cells = PAPER_TABLE2
-                .iter()
-                .map(|(c, paper)| {
+    {
+        rows.push(
+            std::iter::once(label.to_string())
+                .chain(PAPER_TABLE1.iter().map(|(_, v)| format!("{:.2}", v[k])))
+                .collect(),
+        );
+    }
+    rows.push(vec![
+        format!("segmentation (paper, s, all categories): {paper_secs:.2}"),
+        String::new(),
+        String::new(),
+        String::new(),
+        String::new(),
+    ]);
+    b.push(Block::Heading(
+        2,
+        "Table 1: time per stage (median ms; the paper's in seconds)".into(),
+    ));
+    b.push(Block::Table(head.clone(), rows));
+    let mut rows: Vec<Vec<String>> = ["Median", "Mean", "Std. dev."]
+        .iter()
+        .enumerate()
+        .map(|(k, label)| {
+            std::iter::once(label.to_string())
+                .chain(PAPER_TABLE2.iter().map(|(c, paper)| {
                     let ours = report
                         .landmarks
                         .get(c)
                         .map(|l| [l.all.median_cm, l.all.mean_cm, l.all.std_cm][k]);
-                    (paper[k], ours)
-                })
-                .collect();
-            (label.to_string(), cells)
-        })
-        .collect()
-}
-
-/// The report as Markdown.
-pub fn markdown(report: &Report, plots: &[&str], gallery: &[(String, Vec<u8>)]) -> String {
-    let mut s = String::new();
-    let sc = &report.scenario;
-    let _ = writeln!(s, "# foldbench report: {}\n", sc.name);
-    let _ = writeln!(
-        s,
-        "Scenario `{}` (seed {}), {} test images ({}); model `{}`; foldbench {}; {} threads, {:.1} images/s.\n",
-        sc.name,
-        sc.seed,
-        report.segmentation.images,
-        sc.counts
-            .iter()
-            .map(|(c, n)| format!("{n} {c}"))
-            .collect::<Vec<_>>()
-            .join(", "),
-        report.model_hash,
-        report.binary_version,
-        report.throughput.threads,
-        report.throughput.images_per_second
-    );
-    let seg = &report.segmentation;
-    let (pc, pn, _) = PAPER_SEGMENTATION;
-    let _ = writeln!(
-        s,
-        "**Segmentation**: {} of {} correct (IoU ≥ {}), {:.1} %; mean IoU {:.4}. The paper: {pc} of {pn}, {:.0} %.\n",
-        seg.successes,
-        seg.images,
-        seg.iou_threshold,
-        100.0 * seg.success_rate,
-        seg.mean_iou,
-        100.0 * pc as f64 / pn as f64
-    );
-    for f in &seg.failures {
-        let _ = writeln!(
-            s,
-            "- segmentation failure: {} {:05} (IoU {}){}",
-            f.category,
-            f.index,
-            fmt(f.iou, 3),
-            f.error
-                .as_ref()
-                .map(|e| format!(": {e}"))
-                .unwrap_or_default()
-        );
-    }
-    for f in &report.recognition_failures {
-        let _ = writeln!(
-            s,
-            "- fit failure: {} {:05}: {}",
-            f.category,
-            f.index,
-            f.error.clone().unwrap_or_default()
-        );
-    }
-    let header = "| | Towel | Pants | Short-sleeved | Long-sleeved |\n|---|---|---|---|---|";
-    let _ = writeln!(
-        s,
-        "\n## Table 1: time per stage (median ms; the paper's in seconds)\n\n{header}"
-    );
-    for stage in [
-        "segmentation",
-        "contour",
-        "simplification",
-        "matching",
-        "total",
-    ] {
-        let row: Vec<String> = Category::ALL
-            .iter()
-            .map(|c| {
-                fmt(
-                    report.timing_ms.get(stage).and_then(|m| m.get(c)).copied(),
-                    2,
-                )
-            })
-            .collect();
-        let _ = writeln!(s, "| {stage} (ours, ms) | {} |", row.join(" | "));
-    }
-    for (k, label) in ["simplification (paper, s)", "matching (paper, s)"]
-        .iter()
-        .enumerate()
-    {
-        let row: Vec<String> = PAPER_TABLE1
-            .iter()
-            .map(|(_, v)| format!("{:.2}", v[k]))
-            .collect();
-        let _ = writeln!(s, "| {label} | {} |", row.join(" | "));
-    }
-    let _ = writeln!(
-        s,
-        "| segmentation (paper, s, mean of all) | {:.2} | | | |",
-        PAPER_SEGMENTATION.2
-    );
-    let _ = writeln!(
-        s,
-        "\n## Table 2: landmark displacement (cm), ours / paper\n\n{header}"
-    );
-    for (label, cells) in table2(report) {
-        let row: Vec<String> = cells
-            .iter()
-            .map(|(p, o)| format!("{} / {p:.2}", fmt(*o, 2)))
-            .collect();
-        let _ = writeln!(s, "| {label} | {} |", row.join(" | "));
-    }
-    let n_row: Vec<String> = Category::ALL
-        .iter()
-        .map(|c| {
-            report
-                .landmarks
-                .get(c)
-                .map_or("0".into(), |l| l.all.n.to_string())
+                    format!("{} / {:.2}", fmt(ours, 2), paper[k])
+                }))
+                .collect()
         })
         .collect();
-    let _ = writeln!(s, "| landmarks scored | {} |", n_row.join(" | "));
-    let _ = writeln!(s, "\n### Per landmark (median / mean cm)\n");
-    for (category, l) in &report.landmarks {
-        let cells: Vec<String> = l
-            .per_landmark
+    rows.push(
+        std::iter::once("landmarks scored".to_string())
+            .chain(Category::ALL.iter().map(|c| {
+                report
+                    .landmarks
+                    .get(c)
+                    .map_or("0".into(), |l| l.all.n.to_string())
+            }))
+            .collect(),
+    );
+    b.push(Block::Heading(
+        2,
+        "Table 2: landmark displacement (cm), ours / paper".into(),
+    ));
+    b.push(Block::Table(head, rows));
+    b.push(Block::Heading(3, "Per landmark (median / mean cm)".into()));
+    b.push(Block::List(
+        report
+            .landmarks
             .iter()
-            .map(|(name, e)| format!("{name} {:.2} / {:.2}", e.median_cm, e.mean_cm))
-            .collect();
-        let _ = writeln!(s, "- {category}: {}", cells.join("; "));
-    }
+            .map(|(category, l)| {
+                let cells: Vec<String> = l
+                    .per_landmark
+                    .iter()
+                    .map(|(name, e)| format!("{name} {:.2} / {:.2}", e.median_cm, e.mean_cm))
+                    .collect();
+                format!("{category}: {}", cells.join("; "))
+            })
+            .collect(),
+    ));
     let c = &report.classification;
-    let _ = writeln!(
-        s,
-        "\n## Classification (`auto`)\n\nAccuracy {:.1} % of {} images. Rows: true category; columns: `auto`'s answer.\n",
+    b.push(Block::Heading(2, "Classification (auto)".into()));
+    b.push(Block::Paragraph(format!(
+        "Accuracy {:.1} % of {} images. Rows: true category; columns: auto's answer.",
         100.0 * c.accuracy,
         c.n
-    );
-    let _ = writeln!(s, "| | {} |", c.labels.join(" | "));
-    let _ = writeln!(s, "|---|{}", "---|".repeat(c.labels.len()));
-    for (label, row) in c.labels.iter().zip(&c.confusion) {
-        let cells: Vec<String> = row.iter().map(usize::to_string).collect();
-        let _ = writeln!(s, "| {label} | {} |", cells.join(" | "));
-    }
+    )));
+    b.push(Block::Table(
+        std::iter::once(String::new())
+            .chain(c.labels.iter().cloned())
+            .collect(),
+        c.labels
+            .iter()
+            .zip(&c.confusion)
+            .map(|(label, row)| {
+                std::iter::once(label.clone())
+                    .chain(row.iter().map(usize::to_string))
+                    .collect()
+            })
+            .collect(),
+    ));
     if let Some(folding) = &report.folding {
-        let _ = writeln!(
-            s,
-            "\n## Folding\n\n```json\n{}\n```",
-            serde_json::to_string_pretty(folding).unwrap_or_default()
-        );
+        b.push(Block::Heading(2, "Folding".into()));
+        b.push(Block::Code(
+            serde_json::to_string_pretty(folding).unwrap_or_default(),
+        ));
     }
-    let _ = writeln!(s, "\n## Plots\n");
-    for p in plots {
-        let _ = writeln!(s, "![{p}]({p})");
-    }
-    let _ = writeln!(s, "\n## Worst images per category\n");
-    for (path, _) in gallery {
-        let _ = writeln!(s, "![{path}]({path})");
+    b.push(Block::Heading(2, "Plots".into()));
+    b.extend(
+        plots
+            .iter()
+            .map(|(p, bytes)| Block::Image(p.clone(), bytes.clone())),
+    );
+    b.push(Block::Heading(2, "Worst images per category".into()));
+    b.extend(
+        gallery
+            .iter()
+            .map(|(p, bytes)| Block::Image(p.clone(), bytes.clone())),
+    );
+    b
+}
+
+/// The report as Markdown (images linked by their paths in the folder).
+fn markdown(blocks: &[Block]) -> String {
+    let mut s = String::new();
+    for block in blocks {
+        match block {
+            Block::Heading(level, text) => {
+                let _ = writeln!(s, "{} {text}\n", "#".repeat(usize::from(*level)));
+            }
+            Block::Paragraph(text) => {
+                let _ = writeln!(s, "{text}\n");
+            }
+            Block::List(items) => {
+                for item in items {
+                    let _ = writeln!(s, "- {item}");
+                }
+                s.push('\n');
+            }
+            Block::Table(head, rows) => {
+                let _ = writeln!(s, "| {} |", head.join(" | "));
+                let _ = writeln!(s, "|{}", "---|".repeat(head.len()));
+                for row in rows {
+                    let _ = writeln!(s, "| {} |", row.join(" | "));
+                }
+                s.push('\n');
+            }
+            Block::Code(text) => {
+                let _ = writeln!(s, "```json\n{text}\n```\n");
+            }
+            Block::Image(path, _) => {
+                let _ = writeln!(s, "![{path}]({path})\n");
+            }
+        }
     }
     s
 }
 
-/// The report as one self-contained HTML page (the Markdown's content, images inline).
-pub fn html(report: &Report, plots: &[(String, Vec<u8>)], gallery: &[(String, Vec<u8>)]) -> String {
+fn escape(text: &str) -> String {
+    text.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+/// The report as one self-contained HTML page (images inline).
+fn html(blocks: &[Block]) -> String {
     let engine = base64::engine::general_purpose::STANDARD;
-    let img = |bytes: &[u8], alt: &str| {
-        format!(
-            "<img alt=\"{alt}\" style=\"max-width:100%\" src=\"data:image/png;base64,{}\">",
-            engine.encode(bytes)
-        )
-    };
     let mut s = String::from(
-        "<!doctype html><html><head><meta charset=\"utf-8\"><title>foldbench report</title><style>body{font-family:sans-serif;max-width:1300px;margin:2em auto;padding:0 1em}table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:4px 8px;text-align:right}th:first-child,td:first-child{text-align:left}</style></head><body>",
+        "<!doctype html><html><head><meta charset=\"utf-8\"><title>foldbench report</title><style>body{font-family:sans-serif;max-width:1300px;margin:2em auto;padding:0 1em}table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:4px 8px;text-align:right}th:first-child,td:first-child{text-align:left}img{max-width:100%}</style></head><body>\n",
     );
-    let sc = &report.scenario;
-    let _ = write!(
-        s,
-        "<h1>foldbench report: {}</h1><p>Scenario <code>{}</code> (seed {}), {} test images; model <code>{}</code>; foldbench {}; {} threads, {:.1} images/s.</p>",
-        sc.name,
-        sc.name,
-        sc.seed,
-        report.segmentation.images,
-        report.model_hash,
-        report.binary_version,
-        report.throughput.threads,
-        report.throughput.images_per_second
-    );
-    let seg = &report.segmentation;
-    let (pc, pn, _) = PAPER_SEGMENTATION;
-    let _ = write!(
-        s,
-        "<p><b>Segmentation</b>: {} of {} correct (IoU ≥ {}), {:.1} %, mean IoU {:.4}. The paper: {pc} of {pn}, {:.0} %.</p>",
-        seg.successes,
-        seg.images,
-        seg.iou_threshold,
-        100.0 * seg.success_rate,
-        seg.mean_iou,
-        100.0 * pc as f64 / pn as f64
-    );
-    let head =
-        "<tr><th></th><th>Towel</th><th>Pants</th><th>Short-sleeved</th><th>Long-sleeved</th></tr>";
-    let _ = write!(
-        s,
-        "<h2>Table 1: time per stage (median ms; the paper's in seconds)</h2><table>{head}"
-    );
-    for stage in [
-        "segmentation",
-        "contour",
-        "simplification",
-        "matching",
-        "total",
-    ] {
-        let _ = write!(s, "<tr><td>{stage} (ours, ms)</td>");
-        for c in Category::ALL {
-            let _ = write!(
-                s,
-                "<td>{}</td>",
-                fmt(
-                    report.timing_ms.get(stage).and_then(|m| m.get(&c)).copied(),
-                    2
-                )
-            );
+    for block in blocks {
+        match block {
+            Block::Heading(level, text) => {
+                let _ = writeln!(s, "<h{level}>{}</h{level}>", escape(text));
+            }
+            Block::Paragraph(text) => {
+                let _ = writeln!(s, "<p>{}</p>", escape(text));
+            }
+            Block::List(items) => {
+                s.push_str("<ul>");
+                for item in items {
+                    let _ = write!(s, "<li>{}</li>", escape(item));
+                }
+                s.push_str("</ul>\n");
+            }
+            Block::Table(head, rows) => {
+                s.push_str("<table><tr>");
+                for h in head {
+                    let _ = write!(s, "<th>{}</th>", escape(h));
+                }
+                s.push_str("</tr>");
+                for row in rows {
+                    s.push_str("<tr>");
+                    for cell in row {
+                        let _ = write!(s, "<td>{}</td>", escape(cell));
+                    }
+                    s.push_str("</tr>");
+                }
+                s.push_str("</table>\n");
+            }
+            Block::Code(text) => {
+                let _ = writeln!(s, "<pre>{}</pre>", escape(text));
+            }
+            Block::Image(path, bytes) => {
+                let _ = writeln!(
+                    s,
+                    "<figure><img alt=\"{path}\" src=\"data:image/png;base64,{}\"><figcaption>{path}</figcaption></figure>",
+                    engine.encode(bytes)
+                );
+            }
         }
-        s.push_str("</tr>");
-    }
-    for (k, label) in ["simplification (paper, s)", "matching (paper, s)"]
-        .iter()
-        .enumerate()
-    {
-        let _ = write!(s, "<tr><td>{label}</td>");
-        for (_, v) in PAPER_TABLE1 {
-            let _ = write!(s, "<td>{:.2}</td>", v[k]);
-        }
-        s.push_str("</tr>");
-    }
-    let _ = write!(
-        s,
-        "</table><h2>Table 2: landmark displacement (cm), ours / paper</h2><table>{head}"
-    );
-    for (label, cells) in table2(report) {
-        let _ = write!(s, "<tr><td>{label}</td>");
-        for (p, o) in cells {
-            let _ = write!(s, "<td>{} / {p:.2}</td>", fmt(o, 2));
-        }
-        s.push_str("</tr>");
-    }
-    let c = &report.classification;
-    let _ = write!(
-        s,
-        "</table><h2>Classification (auto)</h2><p>Accuracy {:.1} % of {} images (rows: true category, columns: answer).</p><table><tr><th></th>",
-        100.0 * c.accuracy,
-        c.n
-    );
-    for l in &c.labels {
-        let _ = write!(s, "<th>{l}</th>");
-    }
-    s.push_str("</tr>");
-    for (label, row) in c.labels.iter().zip(&c.confusion) {
-        let _ = write!(s, "<tr><td>{label}</td>");
-        for v in row {
-            let _ = write!(s, "<td>{v}</td>");
-        }
-        s.push_str("</tr>");
-    }
-    s.push_str("</table>");
-    if let Some(folding) = &report.folding {
-        let _ = write!(
-            s,
-            "<h2>Folding</h2><pre>{}</pre>",
-            serde_json::to_string_pretty(folding).unwrap_or_default()
-        );
-    }
-    s.push_str("<h2>Plots</h2>");
-    for (path, bytes) in plots {
-        s.push_str(&img(bytes, path));
-    }
-    s.push_str("<h2>Worst images per category</h2>");
-    for (path, bytes) in gallery {
-        let _ = write!(s, "<p>{path}</p>{}", img(bytes, path));
     }
     s.push_str("</body></html>\n");
     s
