@@ -458,10 +458,7 @@ pub fn build_report(
 }
 
 pub fn run(args: &Args) -> Result<()> {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.threads.unwrap_or(0))
-        .build()
-        .context("starting the worker threads")?;
+    let pool = crate::generate::thread_pool(args.threads)?;
     let model_text = std::fs::read_to_string(&args.model)
         .with_context(|| format!("reading model {}", args.model.display()))?;
     let report = pool.install(|| evaluate(&args.data, &model_text))?;

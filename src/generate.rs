@@ -92,7 +92,8 @@ pub fn load_scenario(path: Option<&Path>) -> Result<Scenario> {
     }
 }
 
-fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
+/// A pool of `threads` workers (default: `RAYON_NUM_THREADS`, else the number of cores).
+pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
     rayon::ThreadPoolBuilder::new()
         .num_threads(threads.unwrap_or(0))
         .build()

@@ -5,7 +5,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 
 use crate::generate::{self, load_scenario, split_dir};
 use crate::report::{self, ExtraFile};
@@ -36,10 +36,7 @@ pub fn run(args: &Args) -> Result<()> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("reports").join(&scenario.name));
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.threads.unwrap_or(0))
-        .build()
-        .context("starting the worker threads")?;
+    let pool = generate::thread_pool(args.threads)?;
     pool.install(|| {
         eprintln!("[1/3] generating {} into {}", scenario.name, data.display());
         let generation = generate::generate(&scenario, &data, None)?;

@@ -113,10 +113,7 @@ pub struct Trained {
 }
 
 pub fn run(args: &Args) -> Result<()> {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.threads.unwrap_or(0))
-        .build()
-        .context("starting the worker threads")?;
+    let pool = crate::generate::thread_pool(args.threads)?;
     let trained = pool.install(|| train(&args.data))?;
     write(&trained, &args.out)?;
     let text = serde_json::to_string_pretty(&trained.summary).context("serialising the summary")?;
