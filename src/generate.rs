@@ -17,7 +17,7 @@ use garment::Category;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::Serialize;
-use sim::sample::{Sample, SampleError, generate_sample};
+use sim::sample::{Annotation, Sample, SampleError, generate_sample};
 use sim::scenario::{Scenario, Split};
 
 use crate::coco::{self, Coco};
@@ -242,20 +242,25 @@ pub fn generate(scenario: &Scenario, out: &Path, shard: Option<Shard>) -> Result
         }
         // Written even when this shard owns none of the split's samples, so merge sees every
         // shard.
-        let indices: Vec<usize> = jobs.iter().filter(|j| j.0 == split).map(|j| j.1).collect();
-        let coco = coco_of(scenario, out, split, &indices)?;
+        // The shard's finished samples, each annotation read once.
+        let mut stored = Vec::new();
+        for &(_, i, _) in jobs.iter().filter(|j| j.0 == split) {
+            let path = SamplePaths::new(&split_dir(out, split), i).annotation;
+            if path.exists() {
+                stored.push((i, read_annotation(&path)?));
+            }
+        }
         let name = match shard {
             Some(s) => format!("coco.{}.json", s.suffix()),
             None => "coco.json".to_string(),
         };
-        files::write_json(&split_dir(out, split).join(name), &coco)?;
-        for &i in &indices {
-            let path = SamplePaths::new(&split_dir(out, split), i).annotation;
-            if path.exists() {
-                let a = read_annotation(&path)?;
-                particles.push(a.sim.particles as f64);
-                steps.push(a.sim.steps as f64);
-            }
+        files::write_json(
+            &split_dir(out, split).join(name),
+            &coco_of(scenario, split, &stored),
+        )?;
+        for (_, a) in &stored {
+            particles.push(a.sim.particles as f64);
+            steps.push(a.sim.steps as f64);
         }
     }
     let summary = Summary {
@@ -309,20 +314,10 @@ fn generate_one(
     }
 }
 
-/// The COCO file of a split's samples `indices` that are on disk.
-fn coco_of(scenario: &Scenario, out: &Path, split: Split, indices: &[usize]) -> Result<Coco> {
-    let mut images = Vec::new();
-    let mut annotations = Vec::new();
-    for &i in indices {
-        let path = SamplePaths::new(&split_dir(out, split), i).annotation;
-        if !path.exists() {
-            continue;
-        }
-        let (image, annotation) = coco::entry(i, &read_annotation(&path)?);
-        images.push(image);
-        annotations.push(annotation);
-    }
-    Ok(Coco {
+/// The COCO file of a split's stored samples (index, annotation).
+fn coco_of(scenario: &Scenario, split: Split, stored: &[(usize, Annotation)]) -> Coco {
+    let (images, annotations) = stored.iter().map(|(i, a)| coco::entry(*i, a)).unzip();
+    Coco {
         info: coco::Info {
             description: "foldbench simulated garments".to_string(),
             version: env!("CARGO_PKG_VERSION").to_string(),
@@ -333,7 +328,7 @@ fn coco_of(scenario: &Scenario, out: &Path, split: Split, indices: &[usize]) -> 
         images,
         annotations,
         categories: coco::categories(),
-    })
+    }
 }
 
 /// One sample per category (the test split's seeds of a separate `preview` stream) with their

@@ -150,6 +150,12 @@ fn landmark_points(s: &StoredSample) -> Vec<Point> {
     s.annotation.landmarks.iter().map(|l| [l.x, l.y]).collect()
 }
 
+/// A held-out training sample and its segmentation (none when segmentation failed).
+struct HeldOut<'a> {
+    sample: &'a StoredSample,
+    segmented: Option<recognizer::Segmented>,
+}
+
 /// Learns a model from the training split folder.
 pub fn train(split_dir: &Path) -> Result<Trained> {
     let samples = list_samples(split_dir)?;
@@ -235,44 +241,43 @@ pub fn train(split_dir: &Path) -> Result<Trained> {
         }
         Ok(m)
     };
-    // The deviation floor: `auto`'s accuracy on the held-out samples, each segmented once.
-    let held_all: Vec<&StoredSample> = samples
+    // The held-out samples, each segmented once: segmentation depends on neither the angles nor
+    // N, so the floor and every N candidate are fitted to the same segmentations.
+    let held: Vec<HeldOut> = samples
         .iter()
         .zip(&held_out)
         .filter(|(_, h)| **h)
-        .map(|(s, _)| s)
-        .collect();
-    let segmented: Vec<(Category, Option<recognizer::Segmented>)> = held_all
+        .collect::<Vec<_>>()
         .par_iter()
-        .map(|s| {
-            Ok((
-                s.annotation.category,
-                with_background
-                    .segment(&files::read_rgb(&s.paths.image)?)
-                    .ok(),
-            ))
+        .map(|(s, _)| {
+            let image = files::read_rgb(&s.paths.image)?;
+            Ok(HeldOut {
+                sample: s,
+                segmented: with_background.segment(&image).ok(),
+            })
         })
         .collect::<Result<_>>()?;
+    // The deviation floor: `auto`'s accuracy on the held-out samples.
     let mut floors = Vec::new();
     for floor_deg in ANGLE_FLOOR_CANDIDATES_DEG {
         let recognizer =
             Recognizer::new(with_floor(floor_deg)?).context("the learned model is invalid")?;
-        let right = segmented
+        let right = held
             .par_iter()
-            .filter(|(c, seg)| {
-                seg.as_ref().is_some_and(|seg| {
+            .filter(|h| {
+                h.segmented.as_ref().is_some_and(|seg| {
                     recognizer
                         .recognize_segmented(seg, CategoryChoice::Auto)
-                        .is_ok_and(|r| r.category == *c)
+                        .is_ok_and(|r| r.category == h.sample.annotation.category)
                 })
             })
             .count();
         floors.push(FloorCandidate {
             min_std_deg: floor_deg,
-            held_out_accuracy: right as f64 / segmented.len().max(1) as f64,
+            held_out_accuracy: right as f64 / held.len().max(1) as f64,
         });
     }
-    let floor_deg = if segmented.is_empty() {
+    let floor_deg = if held.is_empty() {
         DEFAULT_ANGLE_FLOOR_DEG
     } else {
         floors
@@ -301,13 +306,11 @@ pub fn train(split_dir: &Path) -> Result<Trained> {
     // N per category on the held-out samples.
     let mut categories = BTreeMap::new();
     for category in Category::ALL {
-        let held: Vec<&StoredSample> = samples
+        let of_category: Vec<&HeldOut> = held
             .iter()
-            .zip(&held_out)
-            .filter(|(s, h)| **h && s.annotation.category == category)
-            .map(|(s, _)| s)
+            .filter(|h| h.sample.annotation.category == category)
             .collect();
-        let candidates = choose_polygon_vertices(&model, category, &held)?;
+        let candidates = choose_polygon_vertices(&model, category, &of_category)?;
         let default_n = model.garment(category).polygon_vertices;
         let chosen = candidates
             .iter()
@@ -336,7 +339,7 @@ pub fn train(split_dir: &Path) -> Result<Trained> {
                     .filter(|s| s.annotation.category == category)
                     .count(),
                 measured_on_approximation: from_approximation.get(&category).copied().unwrap_or(0),
-                held_out_samples: held.len(),
+                held_out_samples: of_category.len(),
                 angles: class_names(category)
                     .iter()
                     .enumerate()
@@ -377,7 +380,7 @@ pub fn train(split_dir: &Path) -> Result<Trained> {
 fn choose_polygon_vertices(
     model: &Model,
     category: Category,
-    held: &[&StoredSample],
+    held: &[&HeldOut],
 ) -> Result<Vec<Candidate>> {
     if held.is_empty() {
         return Ok(Vec::new());
@@ -404,16 +407,15 @@ fn choose_polygon_vertices(
     // Per held-out sample, per candidate: (summed error, failed).
     let per_sample: Vec<Vec<(f64, bool)>> = held
         .par_iter()
-        .map(|s| {
-            let image = files::read_rgb(&s.paths.image)?;
-            let truth = landmark_points(s);
-            let Ok(segmented) = recognizers[0].segment(&image) else {
-                return Ok(vec![(FAILURE_PENALTY_PX * m as f64, true); ns.len()]);
+        .map(|h| {
+            let truth = landmark_points(h.sample);
+            let Some(segmented) = &h.segmented else {
+                return vec![(FAILURE_PENALTY_PX * m as f64, true); ns.len()];
             };
-            Ok(recognizers
+            recognizers
                 .iter()
                 .map(
-                    |r| match r.recognize_segmented(&segmented, CategoryChoice::Known(category)) {
+                    |r| match r.recognize_segmented(segmented, CategoryChoice::Known(category)) {
                         Ok(found) => {
                             let found: Vec<Point> =
                                 found.landmarks.iter().map(|l| [l.x, l.y]).collect();
@@ -426,9 +428,9 @@ fn choose_polygon_vertices(
                         Err(_) => (FAILURE_PENALTY_PX * m as f64, true),
                     },
                 )
-                .collect())
+                .collect()
         })
-        .collect::<Result<_>>()?;
+        .collect();
     Ok(ns
         .iter()
         .enumerate()

@@ -186,13 +186,8 @@ pub fn generate_sample(
     }
     let mut rejected = Vec::new();
     for attempt in 0..params.max_attempts.max(1) {
-        match attempt_sample(category, splitmix(seed ^ splitmix(attempt as u64)), params)? {
-            Ok(mut sample) => {
-                sample.annotation.seed = seed;
-                sample.annotation.attempt = attempt;
-                sample.annotation.rejected = rejected;
-                return Ok(sample);
-            }
+        match attempt_sample(category, seed, attempt, &rejected, params)? {
+            Ok(sample) => return Ok(sample),
             Err(reason) => rejected.push(reason),
         }
     }
@@ -202,13 +197,16 @@ pub fn generate_sample(
     })
 }
 
-/// One attempt: `Ok(Err(reason))` when it is rejected.
+/// Attempt `attempt` of sample `seed`, drawn from the sub-seed (seed, attempt), after the
+/// `rejected` ones: `Ok(Err(reason))` when it is rejected too.
 fn attempt_sample(
     category: Category,
     seed: u64,
+    attempt: usize,
+    rejected: &[String],
     params: &SampleParams,
 ) -> Result<Result<Sample, String>, SampleError> {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut rng = ChaCha8Rng::seed_from_u64(splitmix(seed ^ splitmix(attempt as u64)));
     let c = &params.camera;
     let camera = Camera::overhead(
         c.width_px,
@@ -293,8 +291,8 @@ fn attempt_sample(
         annotation: Annotation {
             category,
             seed,
-            attempt: 0,
-            rejected: Vec::new(),
+            attempt,
+            rejected: rejected.to_vec(),
             landmarks,
             template,
             placement,
