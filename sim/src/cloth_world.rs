@@ -264,11 +264,11 @@ impl std::fmt::Debug for ClothWorld {
     }
 }
 
-fn vec_from_cm(p: [f64; 3]) -> Vec3 {
+pub(crate) fn vec_from_cm(p: [f64; 3]) -> Vec3 {
     Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32) * M_PER_CM
 }
 
-fn cm_from_vec(v: Vec3) -> [f64; 3] {
+pub(crate) fn cm_from_vec(v: Vec3) -> [f64; 3] {
     (v / M_PER_CM).to_array().map(f64::from)
 }
 

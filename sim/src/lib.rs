@@ -1,11 +1,16 @@
 //! The simulator: garments spread on a textured table, seen by a bird's-eye camera, with exact
 //! ground truth. See `ARCHITECTURE.md` for the world frame and the pixel convention.
 
+pub mod arm;
 pub mod camera;
 pub mod cloth_mesh;
 pub mod cloth_world;
 pub mod fabric;
 pub mod flat_scene;
+pub mod fold_plan;
+pub mod fold_score;
+pub mod folding;
+pub mod g_fold;
 pub mod render;
 pub mod sample;
 pub mod scenario;

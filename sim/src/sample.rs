@@ -145,6 +145,8 @@ pub struct Sample {
     /// Particle positions and triangles of the settled cloth (for previews and folding).
     pub positions_cm: Vec<[f64; 3]>,
     pub mesh: ClothMesh,
+    /// The camera, table, light and sensor that took the image (to show the cloth again later).
+    pub stage: Stage,
 }
 
 /// Why no sample could be made.
@@ -307,6 +309,7 @@ fn attempt_sample(
         },
         positions_cm: settled.positions_cm,
         mesh,
+        stage,
     }))
 }
 

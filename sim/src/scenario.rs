@@ -12,6 +12,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::cloth_world::Table;
 use crate::fabric::FabricPreset;
+use crate::folding::FoldingParams;
 use crate::render::{FabricColour, SensorParams};
 use crate::sample::{CameraParams, SampleParams};
 use crate::spread::SpreadParams;
@@ -139,6 +140,31 @@ impl Default for Physics {
     }
 }
 
+/// Which garments are folded and how (the test split's first `count` samples per category).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct FoldingSettings {
+    /// Test samples folded per category (the first of each category, in index order).
+    pub count: usize,
+    /// Also fold each garment from its ground-truth landmarks (the reference runs).
+    pub reference: bool,
+    /// Frames per simulated second in each attempt's recording.
+    pub record_rate_hz: f64,
+    /// The arms and the motion.
+    pub robot: FoldingParams,
+}
+
+impl Default for FoldingSettings {
+    fn default() -> Self {
+        Self {
+            count: 5,
+            reference: true,
+            record_rate_hz: 30.0,
+            robot: FoldingParams::default(),
+        }
+    }
+}
+
 /// The file as written.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -158,6 +184,8 @@ struct ScenarioFile {
     appearance: Appearance,
     #[serde(default)]
     sensor: SensorParams,
+    #[serde(default)]
+    folding: FoldingSettings,
 }
 
 /// A validated scenario.
@@ -167,6 +195,7 @@ pub struct Scenario {
     pub seed: u64,
     pub counts: SplitCounts,
     pub sample: SampleParams,
+    pub folding: FoldingSettings,
 }
 
 /// Why a scenario is not usable.
@@ -379,6 +408,71 @@ impl ScenarioFile {
         if let Some(q) = n.jpeg_quality {
             check_value("sensor.jpeg_quality", f64::from(q), 1.0, 100.0)?;
         }
+        let f = &self.folding;
+        check_value("folding.count", f.count as f64, 0.0, 10_000.0)?;
+        check_value("folding.record_rate_hz", f.record_rate_hz, 1.0, 240.0)?;
+        let r = &f.robot;
+        for (field, base) in [
+            ("folding.robot.arm_bases_cm[0]", r.arm_bases_cm[0]),
+            ("folding.robot.arm_bases_cm[1]", r.arm_bases_cm[1]),
+        ] {
+            check_value(field, base[0], -1000.0, 1000.0)?;
+            check_value(field, base[1], -1000.0, 1000.0)?;
+        }
+        check_value(
+            "folding.robot.shoulder_height_cm",
+            r.shoulder_height_cm,
+            0.0,
+            300.0,
+        )?;
+        check_value("folding.robot.reach_cm", r.reach_cm, 10.0, 500.0)?;
+        check_value(
+            "folding.robot.grasp_radius_cm",
+            r.grasp_radius_cm,
+            0.2,
+            10.0,
+        )?;
+        check_value("folding.robot.grasp_inset_cm", r.grasp_inset_cm, 0.0, 10.0)?;
+        check_value(
+            "folding.robot.gripper_speed_cm_per_s",
+            r.gripper_speed_cm_per_s,
+            1.0,
+            200.0,
+        )?;
+        check_value(
+            "folding.robot.release_height_cm",
+            r.release_height_cm,
+            0.0,
+            20.0,
+        )?;
+        check_value("folding.robot.g_fold_slack", r.g_fold_slack, 0.0, 0.5)?;
+        check_value("folding.robot.slip_cm", r.slip_cm, 0.01, 20.0)?;
+        check_value(
+            "folding.robot.settle_speed_cm_per_s",
+            r.settle_speed_cm_per_s,
+            0.01,
+            100.0,
+        )?;
+        check_value(
+            "folding.robot.min_settle_secs",
+            r.min_settle_secs,
+            0.0,
+            60.0,
+        )?;
+        check_value(
+            "folding.robot.max_settle_secs",
+            r.max_settle_secs,
+            r.min_settle_secs,
+            60.0,
+        )?;
+        check_value(
+            "folding.robot.max_rest_strain",
+            r.max_rest_strain,
+            0.001,
+            1.0,
+        )?;
+        check_value("folding.robot.step_rate_hz", r.step_rate_hz, 30.0, 1000.0)?;
+        check_value("folding.robot.substeps", r.substeps as f64, 1.0, 64.0)?;
         Ok(Scenario {
             name: self.name,
             seed: self.seed,
@@ -398,6 +492,7 @@ impl ScenarioFile {
                 },
                 max_attempts: ph.max_attempts,
             },
+            folding: self.folding,
         })
     }
 }

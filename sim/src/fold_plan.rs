@@ -1,0 +1,418 @@
+//! Fold plans from landmarks: for each category the sequence of folds the paper's robot performs
+//! (Stria et al. 2014, Sec. 1, 4), each a fold line on the table and the cloth points the arms
+//! grasp, derived from the garment's landmarks on the table plane (recognised, or the ground
+//! truth for reference runs).
+//!
+//! - Towel: in half across the long side (the fold line joins the midpoints of the long sides),
+//!   then the folded rectangle in half again across its own long side.
+//! - Pants: one leg onto the other (the line through the waist's midpoint and the crotch), then
+//!   the hems up to the waist (the line halfway between them, across the leg).
+//! - Shirts: the left side with its sleeve onto the back (the line a quarter of the body width in
+//!   from the left side), the right side likewise, then the bottom up to the shoulders (the line
+//!   halfway between the bottom and the shoulders).
+//!
+//! Later folds are planned on the ideal result of the earlier ones: a landmark on the moving side
+//! of a fold line lands at its mirror image. Grasp points lie `inset_cm` inside the garment from
+//! the landmark or crease corner they name (towards the garment's centre), where a gripper finds
+//! cloth even when the landmark is a little off.
+//!
+//! Cost: O(landmarks) per plan.
+
+use garment::Category;
+use serde::{Deserialize, Serialize};
+
+/// A fold line on the table with the side that moves: points with a positive signed distance are
+/// lifted over the line and laid down at their mirror image.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct FoldLine {
+    /// A point on the line, (X, Z) cm.
+    pub point_cm: [f64; 2],
+    /// Unit normal towards the moving side.
+    pub normal: [f64; 2],
+}
+
+impl FoldLine {
+    /// The line through `a` and `b` whose moving side holds `moving`; `None` when `a` and `b`
+    /// coincide or `moving` lies on the line.
+    pub fn through(a: [f64; 2], b: [f64; 2], moving: [f64; 2]) -> Option<Self> {
+        let d = [b[0] - a[0], b[1] - a[1]];
+        let len = d[0].hypot(d[1]);
+        if !(len > 1e-6) {
+            return None;
+        }
+        let mut normal = [-d[1] / len, d[0] / len];
+        let side = (moving[0] - a[0]) * normal[0] + (moving[1] - a[1]) * normal[1];
+        if !(side.abs() > 1e-6) {
+            return None;
+        }
+        if side < 0.0 {
+            normal = [-normal[0], -normal[1]];
+        }
+        Some(Self {
+            point_cm: a,
+            normal,
+        })
+    }
+
+    /// Distance from the line, positive on the moving side, cm.
+    pub fn signed_distance_cm(&self, p: [f64; 2]) -> f64 {
+        (p[0] - self.point_cm[0]) * self.normal[0] + (p[1] - self.point_cm[1]) * self.normal[1]
+    }
+
+    /// `p` reflected across the line.
+    pub fn mirror(&self, p: [f64; 2]) -> [f64; 2] {
+        let d = 2.0 * self.signed_distance_cm(p);
+        [p[0] - d * self.normal[0], p[1] - d * self.normal[1]]
+    }
+
+    /// `p` after the ideal fold: mirrored when on the moving side, else where it is.
+    pub fn fold(&self, p: [f64; 2]) -> [f64; 2] {
+        if self.signed_distance_cm(p) > 0.0 {
+            self.mirror(p)
+        } else {
+            p
+        }
+    }
+
+    /// The foot of the perpendicular from `p`.
+    pub fn foot(&self, p: [f64; 2]) -> [f64; 2] {
+        let d = self.signed_distance_cm(p);
+        [p[0] - d * self.normal[0], p[1] - d * self.normal[1]]
+    }
+}
+
+/// One fold: its line and the one or two cloth points grasped, (X, Z) cm.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Fold {
+    pub name: String,
+    pub line: FoldLine,
+    pub grasps_cm: Vec<[f64; 2]>,
+}
+
+/// The folds of one garment, in order.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FoldPlan {
+    pub category: Category,
+    pub folds: Vec<Fold>,
+}
+
+/// Why landmarks give no plan.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PlanError {
+    #[error("{category} needs {expected} landmarks, got {got}")]
+    LandmarkCount {
+        category: Category,
+        expected: usize,
+        got: usize,
+    },
+    #[error("the landmarks are degenerate: {0}")]
+    Degenerate(&'static str),
+}
+
+fn mid(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
+    [(a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0]
+}
+
+fn lerp(a: [f64; 2], b: [f64; 2], t: f64) -> [f64; 2] {
+    [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]
+}
+
+fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
+    (a[0] - b[0]).hypot(a[1] - b[1])
+}
+
+/// `p` moved `inset_cm` towards `centre`.
+fn inset(p: [f64; 2], centre: [f64; 2], inset_cm: f64) -> [f64; 2] {
+    let d = dist(p, centre);
+    if d <= inset_cm {
+        return centre;
+    }
+    lerp(p, centre, inset_cm / d)
+}
+
+fn line(
+    a: [f64; 2],
+    b: [f64; 2],
+    moving: [f64; 2],
+    what: &'static str,
+) -> Result<FoldLine, PlanError> {
+    FoldLine::through(a, b, moving).ok_or(PlanError::Degenerate(what))
+}
+
+/// Plans the folds of a `category` garment from its landmarks on the table, (X, Z) cm, in the
+/// order of [`Category::landmark_names`].
+pub fn plan_folds(
+    category: Category,
+    landmarks_cm: &[[f64; 2]],
+    inset_cm: f64,
+) -> Result<FoldPlan, PlanError> {
+    let expected = category.landmark_names().len();
+    if landmarks_cm.len() != expected {
+        return Err(PlanError::LandmarkCount {
+            category,
+            expected,
+            got: landmarks_cm.len(),
+        });
+    }
+    if landmarks_cm
+        .iter()
+        .any(|p| !(p[0].is_finite() && p[1].is_finite()))
+    {
+        return Err(PlanError::Degenerate("a landmark is not finite"));
+    }
+    let folds = match category {
+        Category::Towel => towel_folds(landmarks_cm, inset_cm)?,
+        Category::Pants => pants_folds(landmarks_cm, inset_cm)?,
+        Category::ShortSleeved | Category::LongSleeved => shirt_folds(landmarks_cm, inset_cm)?,
+    };
+    Ok(FoldPlan { category, folds })
+}
+
+/// The rectangle `c` (four corners in order) folded in half across its long side, the half of
+/// `c[0]` moving: the fold and the folded rectangle's corners in order.
+fn half_fold(
+    c: [[f64; 2]; 4],
+    inset_cm: f64,
+    name: &str,
+) -> Result<(Fold, [[f64; 2]; 4]), PlanError> {
+    // Long sides first: c0c1 and c2c3 when they are the longer pair.
+    let long01 = dist(c[0], c[1]) + dist(c[2], c[3]) >= dist(c[1], c[2]) + dist(c[3], c[0]);
+    let c = if long01 { c } else { [c[1], c[2], c[3], c[0]] };
+    let (m01, m23) = (mid(c[0], c[1]), mid(c[2], c[3]));
+    let centre = mid(m01, m23);
+    // The line joins the long sides' midpoints; c0 and c3 move onto c1 and c2.
+    let fold_line = line(m01, m23, c[0], "a towel side has no length")?;
+    let fold = Fold {
+        name: name.to_string(),
+        line: fold_line,
+        grasps_cm: vec![inset(c[0], centre, inset_cm), inset(c[3], centre, inset_cm)],
+    };
+    Ok((fold, [m01, c[1], c[2], m23]))
+}
+
+fn towel_folds(l: &[[f64; 2]], inset_cm: f64) -> Result<Vec<Fold>, PlanError> {
+    let corners = [l[0], l[1], l[2], l[3]];
+    let (first, folded) = half_fold(corners, inset_cm, "in half across the long side")?;
+    let (second, _) = half_fold(folded, inset_cm, "in half again")?;
+    Ok(vec![first, second])
+}
+
+fn pants_folds(l: &[[f64; 2]], inset_cm: f64) -> Result<Vec<Fold>, PlanError> {
+    let [lw, rw, rho, rhi, crotch, lhi, lho] = [l[0], l[1], l[2], l[3], l[4], l[5], l[6]];
+    let waist_mid = mid(lw, rw);
+    let centre = mid(waist_mid, mid(mid(rho, rhi), mid(lho, lhi)));
+    let first_line = line(waist_mid, crotch, lw, "the crotch lies on the waist")?;
+    let first = Fold {
+        name: "left leg onto the right".to_string(),
+        line: first_line,
+        grasps_cm: vec![inset(lw, centre, inset_cm), inset(lho, centre, inset_cm)],
+    };
+    // After the first fold the right leg carries both hems; fold them up to the folded waist.
+    let waist = mid(waist_mid, rw);
+    let hem = mid(rho, rhi);
+    let half = mid(waist, hem);
+    let axis = [hem[0] - waist[0], hem[1] - waist[1]];
+    let across = [half[0] - axis[1], half[1] + axis[0]];
+    let second_line = line(half, across, hem, "the hem lies on the waist")?;
+    let leg_centre = mid(mid(waist, hem), crotch);
+    let second = Fold {
+        name: "hems to the waist".to_string(),
+        line: second_line,
+        grasps_cm: vec![
+            inset(rho, leg_centre, inset_cm),
+            inset(rhi, leg_centre, inset_cm),
+        ],
+    };
+    Ok(vec![first, second])
+}
+
+fn shirt_folds(l: &[[f64; 2]], inset_cm: f64) -> Result<Vec<Fold>, PlanError> {
+    let [ls, rs, rso, _rsi, _ra, rb, lb, _la, _lsi, lso] =
+        [l[0], l[1], l[2], l[3], l[4], l[5], l[6], l[7], l[8], l[9]];
+    let centre = mid(mid(ls, rs), mid(lb, rb));
+    // The quarter lines of the body, a quarter of its width in from each side.
+    let (left_top, left_bottom) = (lerp(ls, rs, 0.25), lerp(lb, rb, 0.25));
+    let (right_top, right_bottom) = (lerp(ls, rs, 0.75), lerp(lb, rb, 0.75));
+    let left = Fold {
+        name: "left side onto the back".to_string(),
+        line: line(left_top, left_bottom, ls, "the shirt has no width")?,
+        grasps_cm: vec![inset(lso, centre, inset_cm), inset(lb, centre, inset_cm)],
+    };
+    let right = Fold {
+        name: "right side onto the back".to_string(),
+        line: line(right_top, right_bottom, rs, "the shirt has no width")?,
+        grasps_cm: vec![inset(rso, centre, inset_cm), inset(rb, centre, inset_cm)],
+    };
+    // The folded body spans the quarter lines; its bottom corners are where they meet the
+    // bottom edge.
+    let bottom = Fold {
+        name: "bottom up to the shoulders".to_string(),
+        line: line(
+            mid(left_top, left_bottom),
+            mid(right_top, right_bottom),
+            mid(lb, rb),
+            "the shirt has no length",
+        )?,
+        grasps_cm: vec![
+            inset(left_bottom, centre, inset_cm),
+            inset(right_bottom, centre, inset_cm),
+        ],
+    };
+    Ok(vec![left, right, bottom])
+}
+
+impl FoldPlan {
+    /// `landmarks_cm` after every fold of the plan, ideally: the points after fold `k` are
+    /// element `k`.
+    pub fn ideal_landmarks_cm(&self, landmarks_cm: &[[f64; 2]]) -> Vec<Vec<[f64; 2]>> {
+        let mut current = landmarks_cm.to_vec();
+        self.folds
+            .iter()
+            .map(|fold| {
+                current = current.iter().map(|&p| fold.line.fold(p)).collect();
+                current.clone()
+            })
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::template::{Placement, pants, shirt, towel};
+
+    fn placed(landmarks: Vec<[f64; 2]>, placement: Placement) -> Vec<[f64; 2]> {
+        landmarks.into_iter().map(|p| placement.apply(p)).collect()
+    }
+
+    const PLACEMENTS: [Placement; 3] = [
+        Placement {
+            rotation_rad: 0.0,
+            offset_cm: [0.0, 0.0],
+        },
+        Placement {
+            rotation_rad: 0.7,
+            offset_cm: [5.0, -3.0],
+        },
+        Placement {
+            rotation_rad: -2.4,
+            offset_cm: [-8.0, 4.0],
+        },
+    ];
+
+    fn close(a: [f64; 2], b: [f64; 2]) -> bool {
+        dist(a, b) < 1e-9
+    }
+
+    #[test]
+    fn a_towel_is_folded_across_its_long_side_then_in_half_again() {
+        // 40 wide, 60 high: the long sides are left and right; the first line is horizontal
+        // through the middle, the second vertical through the folded rectangle's middle.
+        for placement in PLACEMENTS {
+            let l = placed(towel(40.0, 60.0).landmarks_cm(), placement);
+            let plan = plan_folds(Category::Towel, &l, 0.0).unwrap();
+            assert_eq!(plan.folds.len(), 2);
+            let first = &plan.folds[0].line;
+            // The line passes through the centre and the long sides' midpoints, parallel to the
+            // short sides.
+            let centre = placement.apply([0.0, 0.0]);
+            assert!(first.signed_distance_cm(centre).abs() < 1e-9);
+            assert!(first.signed_distance_cm(placement.apply([20.0, 0.0])).abs() < 1e-9);
+            // The grasped corners are 30 cm away and land on the other two.
+            for g in &plan.folds[0].grasps_cm {
+                assert!((first.signed_distance_cm(*g) - 30.0).abs() < 1e-9);
+                let m = first.mirror(*g);
+                assert!(l.iter().any(|c| close(*c, m)), "{m:?}");
+            }
+            // After the first fold the towel is 40 × 30; the second line halves the 40 side.
+            let second = &plan.folds[1].line;
+            for g in &plan.folds[1].grasps_cm {
+                assert!((second.signed_distance_cm(*g) - 20.0).abs() < 1e-9);
+            }
+            let ideal = plan.ideal_landmarks_cm(&l);
+            // The end: all four corners stacked within a 20 × 30 quarter, each on a corner of it.
+            let last = &ideal[1];
+            let spread = last
+                .iter()
+                .flat_map(|a| last.iter().map(move |b| dist(*a, *b)))
+                .fold(0.0, f64::max);
+            assert!(spread < 1e-9, "{spread}");
+            // The second line passes through the centre too.
+            assert!(second.signed_distance_cm(centre).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn a_pants_leg_folds_onto_the_other_and_the_hems_reach_the_waist() {
+        let t = pants(36.0, 70.0, 22.0, 16.0, 0.0);
+        for placement in PLACEMENTS {
+            let l = placed(t.landmarks_cm(), placement);
+            let plan = plan_folds(Category::Pants, &l, 0.0).unwrap();
+            let first = &plan.folds[0].line;
+            // Straight legs: the left hem lands exactly on the right one.
+            let m = first.mirror(l[6]);
+            assert!(close(m, l[2]), "{m:?} vs {:?}", l[2]);
+            assert!(close(first.mirror(l[0]), l[1]));
+            // The second fold brings the hem's middle onto the folded waist's middle.
+            let second = &plan.folds[1].line;
+            let hem = mid(l[2], l[3]);
+            let waist = mid(mid(l[0], l[1]), l[1]);
+            assert!(close(second.mirror(hem), waist));
+            assert!(second.signed_distance_cm(hem) > 0.0);
+        }
+    }
+
+    #[test]
+    fn shirt_sides_fold_on_the_quarter_lines_and_the_bottom_onto_the_shoulders() {
+        for category in [Category::ShortSleeved, Category::LongSleeved] {
+            let t = shirt(category, 40.0, 56.0, 50.0, 1.1, 12.0);
+            for placement in PLACEMENTS {
+                let l = placed(t.landmarks_cm(), placement);
+                let plan = plan_folds(category, &l, 0.0).unwrap();
+                assert_eq!(plan.folds.len(), 3);
+                // Template X = −10 and +10 are the quarter lines of the 40 cm body.
+                let (left, right) = (&plan.folds[0].line, &plan.folds[1].line);
+                assert!(left.signed_distance_cm(placement.apply([-10.0, 0.0])).abs() < 1e-9);
+                assert!(right.signed_distance_cm(placement.apply([10.0, 5.0])).abs() < 1e-9);
+                // The left bottom corner moves to X = 0; the sleeve's cuff with it.
+                assert!(left.signed_distance_cm(l[6]) > 0.0 && left.signed_distance_cm(l[9]) > 0.0);
+                assert!(close(left.mirror(l[6]), placement.apply([0.0, 28.0])));
+                // The bottom's fold line is halfway between the bottom (Z = 28) and the shoulders
+                // (Z = −28 + 0.07 · 40 = −25.2), and the bottom moves.
+                let bottom = &plan.folds[2].line;
+                assert!(bottom.signed_distance_cm(placement.apply([3.0, 1.4])).abs() < 1e-9);
+                assert!(bottom.signed_distance_cm(l[5]) > 0.0);
+                // Its grasps are the folded bottom corners on the quarter lines.
+                let g = &plan.folds[2].grasps_cm;
+                assert!(close(g[0], placement.apply([-10.0, 28.0])));
+                assert!(close(g[1], placement.apply([10.0, 28.0])));
+            }
+        }
+    }
+
+    #[test]
+    fn grasps_are_inset_towards_the_centre_and_bad_landmarks_are_errors() {
+        let l = towel(40.0, 60.0).landmarks_cm();
+        let plan = plan_folds(Category::Towel, &l, 2.0).unwrap();
+        for g in &plan.folds[0].grasps_cm {
+            let corner = l.iter().map(|c| dist(*c, *g)).fold(f64::INFINITY, f64::min);
+            assert!((corner - 2.0).abs() < 1e-9);
+            assert!(g[0].abs() < 20.0 && g[1].abs() < 30.0);
+        }
+        assert_eq!(
+            plan_folds(Category::Towel, &l[..3], 2.0),
+            Err(PlanError::LandmarkCount {
+                category: Category::Towel,
+                expected: 4,
+                got: 3
+            })
+        );
+        assert!(matches!(
+            plan_folds(Category::Towel, &[[0.0, 0.0]; 4], 2.0),
+            Err(PlanError::Degenerate(_))
+        ));
+        let mut nan = l.clone();
+        nan[2][0] = f64::NAN;
+        assert!(plan_folds(Category::Towel, &nan, 2.0).is_err());
+    }
+}

@@ -1,0 +1,146 @@
+//! The g-fold gripper trajectory (van den Berg, Miller, Goldberg, Abbeel, "Gravity-based robotic
+//! cloth folding", WAFR 2010): the grasped points travel over the fold line in the vertical
+//! planes perpendicular to it, so that the flap between the line and the grippers always hangs
+//! straight down from them onto the table and the part beyond the line never moves.
+//!
+//! For a grasp point at distance `d` from the line, with the gripper at signed horizontal
+//! distance `x` from the line and height `y`, the flap lies on the table from the line to `x` and
+//! hangs from there up to the gripper: `|x| + y = d`. The gripper therefore rises at 45° from the
+//! grasp to the point `d` above the line and descends at 45° to the mirror image (a half circle
+//! of radius `d` would hold the flap taut as a chord, its sag pulling the crease and the fixed
+//! part after it). All grasps of one fold share the turning angle θ (the gripper sits at polar
+//! angle θ about the line, on the triangle), so two grippers keep the flap's shape. θ follows a
+//! smooth-step in time (zero speed at both ends); the duration is set by the farthest grasp's
+//! path length 2√2·d and the mean gripper speed. Heights are added to the grasp height, blended
+//! to the release height.
+//!
+//! Cost: O(1) per evaluated point.
+
+use crate::fold_plan::FoldLine;
+
+/// The motion of one fold's grippers.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GFold {
+    pub line: FoldLine,
+    /// Where each gripper closes, world cm (X, Y, Z).
+    pub starts_cm: Vec<[f64; 3]>,
+    /// Gripper height above the table where the flap is let go, cm.
+    pub release_height_cm: f64,
+    /// How far inside the triangle the path runs at its apex, as a fraction of `d` (slack for a
+    /// flap too stiff to bend sharply at the table).
+    pub slack: f64,
+    pub duration_secs: f64,
+}
+
+impl GFold {
+    /// The fold of `starts_cm` over `line` with the farthest grasp moving at a mean
+    /// `speed_cm_per_s` along its arc.
+    pub fn new(
+        line: FoldLine,
+        starts_cm: Vec<[f64; 3]>,
+        release_height_cm: f64,
+        slack: f64,
+        speed_cm_per_s: f64,
+    ) -> Self {
+        let farthest_cm = starts_cm
+            .iter()
+            .map(|s| line.signed_distance_cm([s[0], s[2]]).abs())
+            .fold(0.0, f64::max);
+        let duration_secs =
+            (2.0 * std::f64::consts::SQRT_2 * farthest_cm / speed_cm_per_s).max(0.25);
+        Self {
+            line,
+            starts_cm,
+            release_height_cm,
+            slack,
+            duration_secs,
+        }
+    }
+
+    /// The turning angle at `t_secs`, 0 at the grasp and π at the release.
+    pub fn angle_rad(&self, t_secs: f64) -> f64 {
+        let s = (t_secs / self.duration_secs).clamp(0.0, 1.0);
+        std::f64::consts::PI * s * s * (3.0 - 2.0 * s)
+    }
+
+    /// Gripper `k`'s position at `t_secs` after the grasp.
+    pub fn position_cm(&self, k: usize, t_secs: f64) -> [f64; 3] {
+        let start = self.starts_cm[k];
+        let theta = self.angle_rad(t_secs);
+        let foot = self.line.foot([start[0], start[2]]);
+        let radial = [start[0] - foot[0], start[2] - foot[1]];
+        let d = radial[0].hypot(radial[1]);
+        let (s, c) = theta.sin_cos();
+        // The triangle |x| + y = d in polar form about the line: r(θ) = d / (|cos θ| + sin θ).
+        let r = (1.0 - self.slack * s) / (c.abs() + s);
+        let frac = theta / std::f64::consts::PI;
+        let height = start[1] * (1.0 - frac) + self.release_height_cm * frac + r * d * s;
+        [
+            foot[0] + r * c * radial[0],
+            height,
+            foot[1] + r * c * radial[1],
+        ]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn grippers_rise_and_fall_at_45_degrees_over_the_line_and_end_at_the_mirror_image() {
+        let line = FoldLine::through([0.0, 0.0], [1.0, 1.0], [1.0, 0.0]).unwrap();
+        let starts = vec![[10.0, 0.4, 0.0], [3.0, 0.4, -1.0]];
+        let fold = GFold::new(line, starts.clone(), 1.5, 0.0, 20.0);
+        // The farthest grasp is 10/√2 from the line; its path is 2√2 · 7.07 = 20 cm long: 1 s.
+        assert!((fold.duration_secs - 1.0).abs() < 1e-12);
+        for (k, start) in starts.iter().enumerate() {
+            let p0 = fold.position_cm(k, 0.0);
+            assert!((0..3).all(|i| (p0[i] - start[i]).abs() < 1e-12));
+            let end = fold.position_cm(k, fold.duration_secs);
+            let mirrored = line.mirror([start[0], start[2]]);
+            assert!((end[0] - mirrored[0]).abs() < 1e-9 && (end[2] - mirrored[1]).abs() < 1e-9);
+            assert!((end[1] - 1.5).abs() < 1e-9);
+            let r = line.signed_distance_cm([start[0], start[2]]);
+            for i in 1..20 {
+                let t = fold.duration_secs * f64::from(i) / 20.0;
+                let p = fold.position_cm(k, t);
+                // On the g-fold triangle |x| + y = r about the line (heights above the
+                // interpolated grasp/release height), in the plane perpendicular to it.
+                let frac = fold.angle_rad(t) / std::f64::consts::PI;
+                let base = start[1] * (1.0 - frac) + 1.5 * frac;
+                let across = line.signed_distance_cm([p[0], p[2]]);
+                assert!((across.abs() + (p[1] - base) - r).abs() < 1e-9);
+                // Never farther from the crease than the flap is long.
+                assert!(across.hypot(p[1] - base) <= r + 1e-9);
+                let foot = line.foot([p[0], p[2]]);
+                let start_foot = line.foot([start[0], start[2]]);
+                assert!((foot[0] - start_foot[0]).abs() < 1e-9);
+            }
+        }
+    }
+
+    #[test]
+    fn the_angle_rises_smoothly_from_zero_to_pi() {
+        let line = FoldLine::through([0.0, 0.0], [0.0, 1.0], [1.0, 0.0]).unwrap();
+        let fold = GFold::new(line, vec![[20.0, 0.3, 0.0]], 1.0, 0.2, 30.0);
+        let dt = fold.duration_secs / 1000.0;
+        let mut last = 0.0;
+        for i in 1..=1000 {
+            let a = fold.angle_rad(f64::from(i) * dt);
+            assert!(a >= last);
+            last = a;
+        }
+        assert!((last - std::f64::consts::PI).abs() < 1e-12);
+        // Zero speed at both ends: the first and last steps turn far less than the mean.
+        let mean_step = std::f64::consts::PI / 1000.0;
+        assert!(fold.angle_rad(dt) < 0.01 * mean_step);
+        assert!(std::f64::consts::PI - fold.angle_rad(fold.duration_secs - dt) < 0.01 * mean_step);
+        // With 20 % slack the apex is 0.8 d above the line: 16 cm over the 0.3 → 1 cm base.
+        let apex = fold.position_cm(0, fold.duration_secs / 2.0);
+        assert!(
+            apex[0].abs() < 1e-9 && (apex[1] - (0.65 + 16.0)).abs() < 1e-9,
+            "{apex:?}"
+        );
+    }
+}
