@@ -5,6 +5,7 @@ mod dataset;
 mod demo;
 mod evaluate;
 mod files;
+mod fold_recording;
 mod generate;
 mod overlay;
 mod plot;

@@ -1,0 +1,478 @@
+//! One rerun recording (`.rrd`) per fold attempt, written while the simulation runs.
+//!
+//! Coordinates: the simulator's world frame, stated once on `world` as right-handed, Y up, in
+//! centimetres; the table top is Y = 0. Time: the `sim_time` timeline (seconds of simulated
+//! time), one frame per `1 / record_rate_hz` (the simulation steps faster; frames in between are
+//! dropped).
+//!
+//! Entities: `world/table` (a box), `world/cloth` (a Mesh3D: triangles and vertex colours from
+//! the garment's fabric logged once, vertex positions per frame), `world/grasped` (the particles
+//! the grippers hold), `world/arms/{left,right}` (base, shoulder, elbow, gripper as a line
+//! strip), `world/plan/fold_K/{line,trajectory}` (the fold line and the planned gripper paths,
+//! from the fold's start), `camera/image` (the bird's-eye image the recognizer saw, with
+//! `contour`, `polygon` and `landmarks`), and `log` (a text log of every step and score).
+//!
+//! The file is written beside its destination and renamed into place by [`FoldRecorder::finish`],
+//! so a recording is either whole or absent.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use rerun::{RecordingStream, RecordingStreamBuilder};
+use sim::cloth_mesh::ClothMesh;
+use sim::cloth_world::Table;
+use sim::folding::{FoldFrame, FoldObserver};
+use sim::g_fold::GFold;
+
+/// What the camera saw and what the recognizer found there, in pixels.
+#[derive(Debug, Clone, Default)]
+pub struct CameraView {
+    pub jpeg: Vec<u8>,
+    pub contour_px: Vec<[f64; 2]>,
+    pub polygon_px: Vec<[f64; 2]>,
+    pub landmarks_px: Vec<(String, [f64; 2])>,
+}
+
+/// Writes one attempt's recording.
+pub struct FoldRecorder {
+    stream: RecordingStream,
+    temporary: PathBuf,
+    path: PathBuf,
+    frame_period_secs: f64,
+    next_frame_secs: f64,
+    frames: usize,
+    extent_cm: f64,
+    centre_cm: [f64; 2],
+    error: Option<anyhow::Error>,
+}
+
+impl std::fmt::Debug for FoldRecorder {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("FoldRecorder")
+            .field("path", &self.path)
+            .field("frames", &self.frames)
+            .finish_non_exhaustive()
+    }
+}
+
+fn f32x3(p: [f64; 3]) -> [f32; 3] {
+    p.map(|v| v as f32)
+}
+
+fn f32x2(p: [f64; 2]) -> [f32; 2] {
+    p.map(|v| v as f32)
+}
+
+impl FoldRecorder {
+    /// Starts the recording `path` (named `recording_id` in the viewer) with the static scene and
+    /// the cloth at `start_cm` as the frame at time 0.
+    pub fn create(
+        path: &Path,
+        recording_id: &str,
+        mesh: &ClothMesh,
+        vertex_colours: &[[u8; 3]],
+        start_cm: &[[f64; 3]],
+        table: Table,
+        view: Option<&CameraView>,
+        record_rate_hz: f64,
+    ) -> Result<Self> {
+        let name = path
+            .file_name()
+            .and_then(|n| n.to_str())
+            .with_context(|| format!("{} does not name a file", path.display()))?;
+        let temporary = path.with_file_name(format!(".{name}.partial"));
+        let stream = RecordingStreamBuilder::new("foldbench")
+            .recording_id(recording_id)
+            .save(&temporary)
+            .with_context(|| format!("creating {}", temporary.display()))?;
+        let n = start_cm.len().max(1) as f64;
+        let centre_cm = [
+            start_cm.iter().map(|p| p[0]).sum::<f64>() / n,
+            start_cm.iter().map(|p| p[2]).sum::<f64>() / n,
+        ];
+        let extent_cm = start_cm
+            .iter()
+            .map(|p| (p[0] - centre_cm[0]).hypot(p[2] - centre_cm[1]))
+            .fold(0.0, f64::max);
+        let mut recorder = Self {
+            stream,
+            temporary,
+            path: path.to_path_buf(),
+            frame_period_secs: 1.0 / record_rate_hz,
+            next_frame_secs: 0.0,
+            frames: 0,
+            extent_cm,
+            centre_cm,
+            error: None,
+        };
+        recorder
+            .log_scene(mesh, vertex_colours, start_cm, table, view)
+            .with_context(|| format!("writing {}", recorder.temporary.display()))?;
+        Ok(recorder)
+    }
+
+    fn log_scene(
+        &mut self,
+        mesh: &ClothMesh,
+        vertex_colours: &[[u8; 3]],
+        start_cm: &[[f64; 3]],
+        table: Table,
+        view: Option<&CameraView>,
+    ) -> Result<()> {
+        let s = &self.stream;
+        s.log_static("world", &rerun::ViewCoordinates::RIGHT_HAND_Y_UP())?;
+        s.log_static(
+            "world/description",
+            &rerun::TextDocument::new(
+                "World frame of the simulator: right-handed, Y up, centimetres; the table top is \
+                 Y = 0. Time: `sim_time`, simulated seconds.",
+            ),
+        )?;
+        const SLAB_CM: f32 = 2.0;
+        s.log_static(
+            "world/table",
+            &rerun::Boxes3D::from_centers_and_half_sizes(
+                [[0.0, -SLAB_CM / 2.0, 0.0]],
+                [[
+                    table.half_size_cm[0] as f32,
+                    SLAB_CM / 2.0,
+                    table.half_size_cm[1] as f32,
+                ]],
+            )
+            .with_colors([rerun::Color::from_rgb(150, 110, 70)])
+            .with_fill_mode(rerun::FillMode::Solid),
+        )?;
+        s.log_static(
+            "world/cloth",
+            &rerun::Mesh3D::new(start_cm.iter().map(|p| f32x3(*p)))
+                .with_triangle_indices(mesh.triangles.iter().copied())
+                .with_vertex_colors(
+                    vertex_colours
+                        .iter()
+                        .map(|c| rerun::Color::from_rgb(c[0], c[1], c[2])),
+                ),
+        )?;
+        if let Some(view) = view {
+            s.log_static(
+                "camera/image",
+                &rerun::EncodedImage::from_file_contents(view.jpeg.clone())
+                    .with_media_type(rerun::MediaType::JPEG),
+            )?;
+            let closed = |points: &[[f64; 2]]| -> Vec<[f32; 2]> {
+                points
+                    .iter()
+                    .chain(points.first())
+                    .map(|p| f32x2(*p))
+                    .collect()
+            };
+            s.log_static(
+                "camera/image/contour",
+                &rerun::LineStrips2D::new([closed(&view.contour_px)])
+                    .with_colors([rerun::Color::from_rgb(0, 200, 255)]),
+            )?;
+            s.log_static(
+                "camera/image/polygon",
+                &rerun::LineStrips2D::new([closed(&view.polygon_px)])
+                    .with_colors([rerun::Color::from_rgb(255, 220, 0)]),
+            )?;
+            s.log_static(
+                "camera/image/landmarks",
+                &rerun::Points2D::new(view.landmarks_px.iter().map(|(_, p)| f32x2(*p)))
+                    .with_labels(view.landmarks_px.iter().map(|(n, _)| n.clone()))
+                    .with_radii([6.0])
+                    .with_colors([rerun::Color::from_rgb(255, 40, 40)]),
+            )?;
+        }
+        s.set_duration_secs("sim_time", 0.0);
+        s.log(
+            "world/cloth",
+            &rerun::Mesh3D::update_fields()
+                .with_vertex_positions(start_cm.iter().map(|p| f32x3(*p))),
+        )?;
+        self.frames = 1;
+        self.next_frame_secs = self.frame_period_secs;
+        Ok(())
+    }
+
+    /// A line in the text log at simulated time `time_secs`.
+    pub fn log_text(&mut self, time_secs: f64, text: &str) {
+        self.stream.set_duration_secs("sim_time", time_secs);
+        let result = self
+            .stream
+            .log("log", &rerun::TextLog::new(text.to_string()));
+        self.keep_error(result);
+    }
+
+    fn keep_error<E: std::error::Error + Send + Sync + 'static>(&mut self, result: Result<(), E>) {
+        if let Err(e) = result {
+            self.error.get_or_insert_with(|| anyhow::Error::new(e));
+        }
+    }
+
+    /// Flushes the recording and renames it into place; the number of frames on `sim_time`.
+    pub fn finish(mut self) -> Result<usize> {
+        if let Some(e) = self.error.take() {
+            let _ = std::fs::remove_file(&self.temporary);
+            return Err(e.context(format!("writing {}", self.temporary.display())));
+        }
+        self.stream
+            .flush_blocking()
+            .with_context(|| format!("flushing {}", self.temporary.display()))?;
+        drop(self.stream);
+        std::fs::rename(&self.temporary, &self.path).with_context(|| {
+            format!(
+                "renaming {} to {}",
+                self.temporary.display(),
+                self.path.display()
+            )
+        })?;
+        Ok(self.frames)
+    }
+
+    /// The temporary file being written (removed by `finish` on error).
+    pub fn temporary_path(&self) -> &Path {
+        &self.temporary
+    }
+}
+
+const ARM_NAMES: [&str; 2] = ["left", "right"];
+
+impl FoldObserver for FoldRecorder {
+    fn fold_started(&mut self, time_secs: f64, fold: usize, motion: &GFold, arms: &[usize]) {
+        self.stream.set_duration_secs("sim_time", time_secs);
+        let n = motion.line.normal;
+        let direction = [-n[1], n[0]];
+        let centre = motion.line.foot(self.centre_cm);
+        let half = self.extent_cm + 5.0;
+        let line = [-half, half].map(|t| {
+            [
+                (centre[0] + t * direction[0]) as f32,
+                0.3,
+                (centre[1] + t * direction[1]) as f32,
+            ]
+        });
+        let result = self.stream.log(
+            format!("world/plan/fold_{}/line", fold + 1),
+            &rerun::LineStrips3D::new([line]).with_colors([rerun::Color::from_rgb(255, 60, 60)]),
+        );
+        self.keep_error(result);
+        const SAMPLES: usize = 48;
+        let paths: Vec<Vec<[f32; 3]>> = (0..motion.starts_cm.len())
+            .map(|g| {
+                (0..=SAMPLES)
+                    .map(|i| {
+                        f32x3(
+                            motion.position_cm(g, motion.duration_secs * i as f64 / SAMPLES as f64),
+                        )
+                    })
+                    .collect()
+            })
+            .collect();
+        let labels: Vec<String> = arms
+            .iter()
+            .map(|&a| format!("{} arm", ARM_NAMES[a]))
+            .collect();
+        let result = self.stream.log(
+            format!("world/plan/fold_{}/trajectory", fold + 1),
+            &rerun::LineStrips3D::new(paths)
+                .with_labels(labels)
+                .with_colors([rerun::Color::from_rgb(255, 170, 0)]),
+        );
+        self.keep_error(result);
+    }
+
+    fn frame(&mut self, frame: &FoldFrame<'_>) {
+        if frame.time_secs + 1e-9 < self.next_frame_secs {
+            return;
+        }
+        self.next_frame_secs += self.frame_period_secs;
+        while self.next_frame_secs <= frame.time_secs + 1e-9 {
+            self.next_frame_secs += self.frame_period_secs;
+        }
+        self.frames += 1;
+        let s = &self.stream;
+        s.set_duration_secs("sim_time", frame.time_secs);
+        let mut results = vec![
+            s.log(
+                "world/cloth",
+                &rerun::Mesh3D::update_fields()
+                    .with_vertex_positions(frame.positions_cm.iter().map(|p| f32x3(*p))),
+            ),
+        ];
+        let grasped: Vec<[f32; 3]> = frame
+            .grasped
+            .iter()
+            .flat_map(|g| g.iter())
+            .map(|&i| f32x3(frame.positions_cm[i as usize]))
+            .collect();
+        results.push(
+            s.log(
+                "world/grasped",
+                &rerun::Points3D::new(grasped)
+                    .with_radii([0.5])
+                    .with_colors([rerun::Color::from_rgb(255, 0, 200)]),
+            ),
+        );
+        for (arm, pose) in frame.arms.iter().enumerate() {
+            let strip = [
+                pose.base_cm,
+                pose.shoulder_cm,
+                pose.elbow_cm,
+                pose.gripper_cm,
+            ]
+            .map(f32x3);
+            results.push(
+                s.log(
+                    format!("world/arms/{}", ARM_NAMES[arm]),
+                    &rerun::LineStrips3D::new([strip])
+                        .with_radii([1.5])
+                        .with_colors([rerun::Color::from_rgb(90, 90, 110)]),
+                ),
+            );
+        }
+        for result in results {
+            self.keep_error(result);
+        }
+    }
+
+    fn event(&mut self, time_secs: f64, text: &str) {
+        self.log_text(time_secs, text);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use garment::Category;
+    use rerun::external::re_log_encoding::DecoderApp;
+    use rerun::external::re_log_types::LogMsg;
+    use rerun::log::Chunk;
+    use sim::fabric::FabricPreset;
+    use sim::fold_plan::plan_folds;
+    use sim::folding::{FoldingParams, execute};
+    use sim::template::towel;
+    use std::collections::{BTreeMap, BTreeSet};
+
+    #[test]
+    fn a_recording_is_renamed_into_place_whole_and_reads_back_with_its_entities_and_frames() {
+        // A small coarse towel folded once: fast, and every entity gets logged.
+        let template = towel(16.0, 24.0);
+        let mesh = ClothMesh::from_template(&template, 2.0).unwrap();
+        let fabric = FabricPreset::Cotton.physics();
+        let start: Vec<[f64; 3]> = mesh
+            .rest_cm
+            .iter()
+            .map(|p| [p[0], fabric.thickness_cm / 2.0, p[1]])
+            .collect();
+        let params = FoldingParams::default();
+        let mut plan = plan_folds(
+            Category::Towel,
+            &template.landmarks_cm(),
+            params.grasp_inset_cm,
+        )
+        .unwrap();
+        plan.folds.truncate(1);
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("towel.rrd");
+        let colours = vec![[200, 40, 40]; mesh.particle_count()];
+        let view = CameraView {
+            jpeg: {
+                let mut bytes = Vec::new();
+                image::RgbImage::from_pixel(8, 8, image::Rgb([10, 20, 30]))
+                    .write_to(
+                        &mut std::io::Cursor::new(&mut bytes),
+                        image::ImageFormat::Jpeg,
+                    )
+                    .unwrap();
+                bytes
+            },
+            contour_px: vec![[1.0, 1.0], [6.0, 1.0], [6.0, 6.0]],
+            polygon_px: vec![[1.0, 1.0], [6.0, 6.0], [1.0, 6.0]],
+            landmarks_px: vec![("top_left".into(), [1.0, 1.0])],
+        };
+        const RATE_HZ: f64 = 20.0;
+        let mut recorder = FoldRecorder::create(
+            &path,
+            "test",
+            &mesh,
+            &colours,
+            &start,
+            Table::default(),
+            Some(&view),
+            RATE_HZ,
+        )
+        .unwrap();
+        let temporary = recorder.temporary_path().to_path_buf();
+        let run = execute(
+            &mesh,
+            &fabric,
+            Table::default(),
+            &start,
+            &plan,
+            &params,
+            &mut recorder,
+        );
+        assert_eq!(run.failure, None);
+        assert!(!path.exists(), "nothing at the destination before finish");
+        assert!(temporary.exists());
+        let frames = recorder.finish().unwrap();
+        assert!(path.exists() && !temporary.exists());
+        // Frames: time 0 and then one per 1/20 s of the run's steps (the step times t_k = k·dt
+        // with the first at or after each multiple of 0.05 s).
+        let dt = 1.0 / params.step_rate_hz;
+        let mut expected_frames = 1;
+        let mut next = 1.0 / RATE_HZ;
+        for k in 1..=run.steps {
+            let t = k as f64 * dt;
+            if t + 1e-9 >= next {
+                expected_frames += 1;
+                while next <= t + 1e-9 {
+                    next += 1.0 / RATE_HZ;
+                }
+            }
+        }
+        assert!(expected_frames > 10);
+        assert_eq!(frames, expected_frames);
+
+        // Read it back with rerun's own decoder.
+        let file = std::io::BufReader::new(std::fs::File::open(&path).unwrap());
+        let mut cloth_times: BTreeSet<i64> = BTreeSet::new();
+        let mut entities: BTreeMap<String, usize> = BTreeMap::new();
+        for msg in DecoderApp::decode_lazy(file) {
+            if let LogMsg::ArrowMsg(_, arrow) = msg.unwrap() {
+                let chunk = Chunk::from_arrow_msg(&arrow).unwrap();
+                let entity = chunk.entity_path().to_string();
+                *entities.entry(entity.clone()).or_default() += chunk.num_rows();
+                if entity == "/world/cloth" {
+                    if let Some(times) = chunk.timelines().get(&"sim_time".into()) {
+                        cloth_times.extend(times.times_raw().iter().copied());
+                    }
+                }
+            }
+        }
+        for expected in [
+            "/world",
+            "/world/table",
+            "/world/cloth",
+            "/world/grasped",
+            "/world/arms/left",
+            "/world/arms/right",
+            "/world/plan/fold_1/line",
+            "/world/plan/fold_1/trajectory",
+            "/camera/image",
+            "/camera/image/contour",
+            "/camera/image/polygon",
+            "/camera/image/landmarks",
+            "/log",
+        ] {
+            assert!(
+                entities.contains_key(expected),
+                "{expected} missing: {entities:?}"
+            );
+        }
+        // Every frame updates the cloth once, at its own time point (the static topology has no
+        // time), the first at 0.
+        assert_eq!(cloth_times.len(), expected_frames);
+        assert_eq!(cloth_times.first(), Some(&0));
+    }
+}
