@@ -205,8 +205,8 @@ pub struct Report {
     pub timing_ms: BTreeMap<String, BTreeMap<Category, f64>>,
     pub classification: Classification,
     pub throughput: Throughput,
-    /// Filled by `fold`.
-    pub folding: Option<serde_json::Value>,
+    /// Filled by `fold` (and `run`).
+    pub folding: Option<crate::fold_cmd::FoldingReport>,
     pub samples: Vec<SampleResult>,
 }
 
@@ -462,7 +462,7 @@ pub fn run(args: &Args) -> Result<()> {
     let model_text = std::fs::read_to_string(&args.model)
         .with_context(|| format!("reading model {}", args.model.display()))?;
     let report = pool.install(|| evaluate(&args.data, &model_text))?;
-    crate::report::write(&args.out, &report, &args.data, &model_text, &[])?;
+    crate::report::write(&args.out, &report, &args.data, &model_text, &[], &[])?;
     crate::report::print_summary(&report);
     Ok(())
 }

@@ -230,6 +230,7 @@ impl FoldRecorder {
     }
 
     /// The temporary file being written (removed by `finish` on error).
+    #[cfg(test)]
     pub fn temporary_path(&self) -> &Path {
         &self.temporary
     }

@@ -5,6 +5,7 @@ mod dataset;
 mod demo;
 mod evaluate;
 mod files;
+mod fold_cmd;
 mod fold_recording;
 mod generate;
 mod overlay;
@@ -33,6 +34,9 @@ struct Cli {
 enum Command {
     /// The whole job: generate the scenario's data set (resuming), train, evaluate, report.
     Run(run_cmd::Args),
+    /// Fold the test split's folding set from recognised (and true) landmarks in simulation:
+    /// scores, rerun recordings, filmstrips, the report.
+    Fold(fold_cmd::Args),
     /// Exit 1 when a report's accuracy is worse than the committed baseline.
     Regress(regress::Args),
     /// Generate a simulated data set from a scenario: images, masks, annotations, COCO files.
@@ -66,6 +70,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Run(args) => run_cmd::run(&args),
+        Command::Fold(args) => fold_cmd::run(&args),
         Command::Regress(args) => match regress::run(&args) {
             Ok(true) => Ok(()),
             Ok(false) => return ExitCode::FAILURE,

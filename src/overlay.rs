@@ -123,6 +123,50 @@ fn rgb_from(pixmap: &Pixmap, w: u32, h: u32) -> RgbImage {
     })
 }
 
+/// One filmstrip frame: the fold line (red; none when its ends coincide), the grasp points
+/// (yellow) and a caption in glyphs large enough to read at a quarter of the size.
+pub fn fold_step(
+    image: &RgbImage,
+    line_px: [[f64; 2]; 2],
+    grasps_px: &[[f64; 2]],
+    caption: &str,
+) -> RgbImage {
+    let (w, h) = image.dimensions();
+    let mut pixmap = Pixmap::new(w, h).expect("non-empty image");
+    for (px, p) in pixmap.pixels_mut().iter_mut().zip(image.pixels()) {
+        *px = tiny_skia::ColorU8::from_rgba(p[0], p[1], p[2], 255).premultiply();
+    }
+    if line_px[0] != line_px[1] {
+        let mut builder = PathBuilder::new();
+        builder.move_to(line_px[0][0] as f32, line_px[0][1] as f32);
+        builder.line_to(line_px[1][0] as f32, line_px[1][1] as f32);
+        if let Some(path) = builder.finish() {
+            let mut paint = Paint::default();
+            paint.set_color(Color::from_rgba8(230, 20, 20, 255));
+            paint.anti_alias = true;
+            let stroke = Stroke {
+                width: 8.0,
+                dash: tiny_skia::StrokeDash::new(vec![40.0, 24.0], 0.0),
+                ..Stroke::default()
+            };
+            pixmap.stroke_path(&path, &paint, &stroke, Transform::identity(), None);
+        }
+    }
+    for g in grasps_px {
+        dot(&mut pixmap, g[0], g[1], 18.0, Color::BLACK);
+        dot(
+            &mut pixmap,
+            g[0],
+            g[1],
+            13.0,
+            Color::from_rgba8(255, 220, 0, 255),
+        );
+    }
+    let mut out = rgb_from(&pixmap, w, h);
+    crate::plot::draw_text(&mut out, 24, 24, caption, [255, 255, 255], 6, 3);
+    out
+}
+
 /// Tiles images (all of the first one's size) into a grid `columns` wide, each shrunk by
 /// `shrink` (block average).
 pub fn contact_sheet(images: &[RgbImage], columns: u32, shrink: u32) -> Option<RgbImage> {

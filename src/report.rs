@@ -51,13 +51,15 @@ pub const GALLERY_SIZE: usize = 5;
 pub type ExtraFile = (String, Vec<u8>);
 
 /// Writes the report folder `out` (replacing it); `split_dir` holds the test images for the
-/// gallery and `model_text` the model that made the report.
+/// gallery and `model_text` the model that made the report. `extra` files are written into it
+/// and `folders` (name, path on the same file system) moved into it.
 pub fn write(
     out: &Path,
     report: &Report,
     split_dir: &Path,
     model_text: &str,
     extra: &[ExtraFile],
+    folders: &[(String, PathBuf)],
 ) -> Result<()> {
     let name = out
         .file_name()
@@ -92,7 +94,16 @@ pub fn write(
     for (path, bytes) in extra {
         files::write_atomic(&dir.join(path), bytes)?;
     }
-    let content = blocks(report, &pngs, &gallery);
+    for (name, from) in folders {
+        std::fs::rename(from, dir.join(name))
+            .with_context(|| format!("moving {} into the report as {name}", from.display()))?;
+    }
+    let filmstrips: Vec<(String, Vec<u8>)> = extra
+        .iter()
+        .filter(|(path, _)| path.starts_with("filmstrips/"))
+        .cloned()
+        .collect();
+    let content = blocks(report, &pngs, &gallery, &filmstrips);
     files::write_atomic(&dir.join("report.md"), markdown(&content).as_bytes())?;
     files::write_atomic(&dir.join("report.html"), html(&content).as_bytes())?;
     swap_in(staging.keep(), out)
@@ -130,7 +141,6 @@ enum Block {
     List(Vec<String>),
     /// Header row, then rows; the first column is a label.
     Table(Vec<String>, Vec<Vec<String>>),
-    Code(String),
     /// An image: its path in the folder and its PNG bytes.
     Image(String, Vec<u8>),
 }
@@ -142,6 +152,7 @@ fn blocks(
     report: &Report,
     plots: &[(String, Vec<u8>)],
     gallery: &[(String, Vec<u8>)],
+    filmstrips: &[(String, Vec<u8>)],
 ) -> Vec<Block> {
     let mut b = Vec::new();
     let sc = &report.scenario;
@@ -304,10 +315,7 @@ fn blocks(
             .collect(),
     ));
     if let Some(folding) = &report.folding {
-        b.push(Block::Heading(2, "Folding".into()));
-        b.push(Block::Code(
-            serde_json::to_string_pretty(folding).unwrap_or_default(),
-        ));
+        folding_blocks(&mut b, folding, filmstrips);
     }
     b.push(Block::Heading(2, "Plots".into()));
     b.extend(
@@ -322,6 +330,105 @@ fn blocks(
             .map(|(p, bytes)| Block::Image(p.clone(), bytes.clone())),
     );
     b
+}
+
+/// The fold table beside the paper's success rate, the failure causes and the filmstrips.
+fn folding_blocks(
+    b: &mut Vec<Block>,
+    folding: &crate::fold_cmd::FoldingReport,
+    filmstrips: &[(String, Vec<u8>)],
+) {
+    let pct = |v: f64| format!("{:.0} %", 100.0 * v);
+    let rate = |s: &crate::fold_cmd::FoldingSummary, c: Option<Category>| -> String {
+        match c {
+            None => format!("{}/{} ({})", s.successes, s.attempts, pct(s.success_rate)),
+            Some(c) => s.categories.get(&c).map_or("–".to_string(), |x| {
+                format!("{}/{} ({})", x.successes, x.attempts, pct(x.success_rate))
+            }),
+        }
+    };
+    let median_iou = |s: &crate::fold_cmd::FoldingSummary, c: Option<Category>| -> String {
+        match c {
+            None => fmt(s.median_sequence_iou, 3),
+            Some(c) => fmt(s.categories.get(&c).and_then(|x| x.median_sequence_iou), 3),
+        }
+    };
+    b.push(Block::Heading(2, "Folding".into()));
+    b.push(Block::Paragraph(format!(
+        "Dual-arm g-folds planned from the landmarks and simulated in rapier. A fold succeeds \
+         when its top-view silhouette reaches IoU ≥ {} against the ideal fold across the line \
+         planned from the ground-truth landmarks; an attempt when every fold and the whole \
+         sequence do. The paper's robot folded about {} of real garments. Median fold IoU {}; \
+         median particle distance to the ideal {} cm. One rerun recording per attempt in \
+         `folds/`.",
+        folding.success_iou,
+        pct(folding.paper_success_rate),
+        fmt(folding.recognized.median_fold_iou, 3),
+        fmt(folding.recognized.median_particle_distance_cm, 2),
+    )));
+    let cats: Vec<Option<Category>> = Category::ALL
+        .into_iter()
+        .map(Some)
+        .chain(std::iter::once(None))
+        .collect();
+    let mut rows = vec![
+        std::iter::once("Recognised landmarks".to_string())
+            .chain(cats.iter().map(|&c| rate(&folding.recognized, c)))
+            .collect::<Vec<_>>(),
+        std::iter::once("Median sequence IoU".to_string())
+            .chain(cats.iter().map(|&c| median_iou(&folding.recognized, c)))
+            .collect(),
+    ];
+    if let Some(gt) = &folding.ground_truth {
+        rows.push(
+            std::iter::once("Ground-truth landmarks".to_string())
+                .chain(cats.iter().map(|&c| rate(gt, c)))
+                .collect(),
+        );
+    }
+    rows.push(
+        std::iter::once("Paper (real robot)".to_string())
+            .chain(cats.iter().map(|&c| {
+                if c.is_none() {
+                    pct(folding.paper_success_rate)
+                } else {
+                    "–".to_string()
+                }
+            }))
+            .collect(),
+    );
+    b.push(Block::Table(
+        CATEGORY_COLUMNS
+            .iter()
+            .map(|s| s.to_string())
+            .chain(std::iter::once("All".to_string()))
+            .collect(),
+        rows,
+    ));
+    let failures: Vec<String> = folding
+        .runs
+        .iter()
+        .filter(|r| !r.success)
+        .map(|r| {
+            format!(
+                "{} {} ({}): {} — {}",
+                r.category,
+                r.index,
+                r.landmarks.as_str().replace('_', " "),
+                r.cause.map_or("?", crate::fold_cmd::FailureCause::as_str),
+                r.message.clone().unwrap_or_default()
+            )
+        })
+        .collect();
+    if !failures.is_empty() {
+        b.push(Block::Paragraph("Failed attempts:".into()));
+        b.push(Block::List(failures));
+    }
+    b.extend(
+        filmstrips
+            .iter()
+            .map(|(p, bytes)| Block::Image(p.clone(), bytes.clone())),
+    );
 }
 
 /// The report as Markdown (images linked by their paths in the folder).
@@ -348,9 +455,6 @@ fn markdown(blocks: &[Block]) -> String {
                     let _ = writeln!(s, "| {} |", row.join(" | "));
                 }
                 s.push('\n');
-            }
-            Block::Code(text) => {
-                let _ = writeln!(s, "```json\n{text}\n```\n");
             }
             Block::Image(path, _) => {
                 let _ = writeln!(s, "![{path}]({path})\n");
@@ -401,9 +505,6 @@ fn html(blocks: &[Block]) -> String {
                     s.push_str("</tr>");
                 }
                 s.push_str("</table>\n");
-            }
-            Block::Code(text) => {
-                let _ = writeln!(s, "<pre>{}</pre>", escape(text));
             }
             Block::Image(path, bytes) => {
                 let _ = writeln!(

@@ -1,7 +1,7 @@
 //! `foldbench run [SCENARIO.toml]`: the whole job. Generates the scenario's data set (resuming
-//! what exists), learns the model from its training split, evaluates it on the test split and
-//! writes the report folder with the model, its `angles.png`, the training summary and the
-//! generation summary beside the report.
+//! what exists), learns the model from its training split, evaluates it on the test split, folds
+//! the scenario's folding set (`fold`), and writes the report folder with the model, its
+//! `angles.png`, the training summary and the generation summary beside the report.
 
 use std::path::PathBuf;
 
@@ -9,7 +9,7 @@ use anyhow::Result;
 
 use crate::generate::{self, load_scenario, split_dir};
 use crate::report::{self, ExtraFile};
-use crate::{evaluate, files, train_cmd};
+use crate::{evaluate, files, fold_cmd, train_cmd};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -38,7 +38,12 @@ pub fn run(args: &Args) -> Result<()> {
         .unwrap_or_else(|| PathBuf::from("reports").join(&scenario.name));
     let pool = generate::thread_pool(args.threads)?;
     pool.install(|| {
-        eprintln!("[1/3] generating {} into {}", scenario.name, data.display());
+        let steps = if scenario.folding.count > 0 { 4 } else { 3 };
+        eprintln!(
+            "[1/{steps}] generating {} into {}",
+            scenario.name,
+            data.display()
+        );
         let generation = generate::generate(&scenario, &data, None)?;
         if !generation.failures.is_empty() {
             eprintln!(
@@ -48,18 +53,18 @@ pub fn run(args: &Args) -> Result<()> {
             );
         }
         eprintln!(
-            "[2/3] training on {}",
+            "[2/{steps}] training on {}",
             split_dir(&data, sim::scenario::Split::Train).display()
         );
         let trained = train_cmd::train(&split_dir(&data, sim::scenario::Split::Train))?;
         let mut model_text = trained.model.to_json();
         model_text.push('\n');
         eprintln!(
-            "[3/3] evaluating on {}",
+            "[3/{steps}] evaluating on {}",
             split_dir(&data, sim::scenario::Split::Test).display()
         );
         let test = split_dir(&data, sim::scenario::Split::Test);
-        let report = evaluate::evaluate(&test, &model_text)?;
+        let mut report = evaluate::evaluate(&test, &model_text)?;
         let extra: Vec<ExtraFile> = vec![
             ("model.json".to_string(), model_text.clone().into_bytes()),
             (
@@ -75,7 +80,16 @@ pub fn run(args: &Args) -> Result<()> {
                 files::json_bytes(&generation)?,
             ),
         ];
-        report::write(&out, &report, &test, &model_text, &extra)?;
+        if scenario.folding.count > 0 {
+            eprintln!(
+                "[4/4] folding {} garments per category",
+                scenario.folding.count
+            );
+            let folded = fold_cmd::fold_test_split(&scenario, &test, &model_text, &out)?;
+            fold_cmd::write_report(&out, &mut report, &test, &model_text, folded, extra)?;
+        } else {
+            report::write(&out, &report, &test, &model_text, &extra, &[])?;
+        }
         report::print_summary(&report);
         eprintln!("wrote {}", out.join("report.html").display());
         Ok(())

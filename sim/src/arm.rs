@@ -6,10 +6,10 @@
 //! The paper's robot (Stria et al. 2014, Sec. 1) has two Motoman MA1400 arms, 1.4 m reach each.
 //! Here an arm turns about the vertical axis through its base, and its upper arm and forearm
 //! (equal links, together the reach) move in the vertical plane through the base and the
-//! gripper, elbow up. That plane's top view is the segment from the base to the gripper, so two
-//! arms cross exactly when those segments intersect.
+//! gripper, elbow up. Links are segments; two arms cross when a link of one comes within the
+//! clearance of a link of the other (segment–segment distance, Ericson 2005, Sec. 5.1.9).
 //!
-//! Cost: O(1) per pose.
+//! Cost: O(1) per pose and per crossing test.
 
 use serde::{Deserialize, Serialize};
 
@@ -94,32 +94,66 @@ impl ArmParams {
     }
 }
 
-/// Whether two arms holding their grippers at `a` and `b` cross: their top-view segments from
-/// base to gripper intersect.
-pub fn arms_cross(arms: &[ArmParams; 2], a: [f64; 3], b: [f64; 3]) -> bool {
-    segments_intersect(arms[0].base_cm, [a[0], a[2]], arms[1].base_cm, [b[0], b[2]])
+impl ArmPose {
+    /// The links as segments: base–shoulder, shoulder–elbow, elbow–gripper.
+    pub fn links(&self) -> [[[f64; 3]; 2]; 3] {
+        [
+            [self.base_cm, self.shoulder_cm],
+            [self.shoulder_cm, self.elbow_cm],
+            [self.elbow_cm, self.gripper_cm],
+        ]
+    }
 }
 
-/// Whether the closed segments pq and rs share a point (collinear overlaps included).
-pub fn segments_intersect(p: [f64; 2], q: [f64; 2], r: [f64; 2], s: [f64; 2]) -> bool {
-    let orient = |a: [f64; 2], b: [f64; 2], c: [f64; 2]| {
-        (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+/// Whether two arms cross: some link of one comes within `clearance_cm` of a link of the other
+/// (the links' thickness plus a margin).
+pub fn arms_cross(a: &ArmPose, b: &ArmPose, clearance_cm: f64) -> bool {
+    a.links().iter().any(|p| {
+        b.links()
+            .iter()
+            .any(|q| segment_distance_cm(p[0], p[1], q[0], q[1]) < clearance_cm)
+    })
+}
+
+/// The distance between the segments p0p1 and q0q1 (Ericson, Real-Time Collision Detection,
+/// Sec. 5.1.9: the closest points by clamped parameters).
+pub fn segment_distance_cm(p0: [f64; 3], p1: [f64; 3], q0: [f64; 3], q1: [f64; 3]) -> f64 {
+    let sub = |a: [f64; 3], b: [f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let (d1, d2, r) = (sub(p1, p0), sub(q1, q0), sub(p0, q0));
+    let (a, e, f) = (dot(d1, d1), dot(d2, d2), dot(d2, r));
+    const EPS: f64 = 1e-12;
+    let (s, t) = if a <= EPS && e <= EPS {
+        (0.0, 0.0)
+    } else if a <= EPS {
+        (0.0, (f / e).clamp(0.0, 1.0))
+    } else {
+        let c = dot(d1, r);
+        if e <= EPS {
+            ((-c / a).clamp(0.0, 1.0), 0.0)
+        } else {
+            let b = dot(d1, d2);
+            let denom = a * e - b * b;
+            let mut s = if denom > EPS {
+                ((b * f - c * e) / denom).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let mut t = (b * s + f) / e;
+            if t < 0.0 {
+                t = 0.0;
+                s = (-c / a).clamp(0.0, 1.0);
+            } else if t > 1.0 {
+                t = 1.0;
+                s = ((b - c) / a).clamp(0.0, 1.0);
+            }
+            (s, t)
+        }
     };
-    let on_segment = |a: [f64; 2], b: [f64; 2], c: [f64; 2]| {
-        c[0] >= a[0].min(b[0])
-            && c[0] <= a[0].max(b[0])
-            && c[1] >= a[1].min(b[1])
-            && c[1] <= a[1].max(b[1])
-    };
-    let (d1, d2) = (orient(r, s, p), orient(r, s, q));
-    let (d3, d4) = (orient(p, q, r), orient(p, q, s));
-    if d1 * d2 < 0.0 && d3 * d4 < 0.0 {
-        return true;
-    }
-    (d1 == 0.0 && on_segment(r, s, p))
-        || (d2 == 0.0 && on_segment(r, s, q))
-        || (d3 == 0.0 && on_segment(p, q, r))
-        || (d4 == 0.0 && on_segment(p, q, s))
+    let cp = [p0[0] + d1[0] * s, p0[1] + d1[1] * s, p0[2] + d1[2] * s];
+    let cq = [q0[0] + d2[0] * t, q0[1] + d2[1] * t, q0[2] + d2[2] * t];
+    let d = sub(cp, cq);
+    dot(d, d).sqrt()
 }
 
 #[cfg(test)]
@@ -181,24 +215,86 @@ mod tests {
     }
 
     #[test]
-    fn arms_cross_when_their_top_view_segments_intersect() {
-        let arms = [
-            ArmParams {
-                base_cm: [-20.0, 70.0],
-                ..arm()
-            },
-            ArmParams {
-                base_cm: [20.0, 70.0],
-                ..arm()
-            },
+    fn segment_distance_matches_a_brute_force_search() {
+        let segments = [
+            (
+                [0.0, 0.0, 0.0],
+                [10.0, 0.0, 0.0],
+                [5.0, 3.0, -4.0],
+                [5.0, 3.0, 4.0],
+            ),
+            (
+                [0.0, 0.0, 0.0],
+                [10.0, 0.0, 0.0],
+                [12.0, 1.0, 0.0],
+                [20.0, 5.0, 0.0],
+            ),
+            (
+                [0.0, 0.0, 0.0],
+                [10.0, 10.0, 0.0],
+                [0.0, 1.0, 0.0],
+                [10.0, 11.0, 0.0],
+            ),
+            (
+                [1.0, 2.0, 3.0],
+                [1.0, 2.0, 3.0],
+                [-4.0, 0.0, 7.0],
+                [6.0, -3.0, 2.0],
+            ),
+            (
+                [-3.0, 5.0, 1.0],
+                [8.0, -2.0, 4.0],
+                [2.0, 2.0, -6.0],
+                [-1.0, 9.0, 5.0],
+            ),
         ];
-        // Left arm to the left, right arm to the right: no crossing.
-        assert!(!arms_cross(&arms, [-30.0, 0.0, 0.0], [30.0, 0.0, 0.0]));
-        // Swapped: the segments cross in front of the bases.
-        assert!(arms_cross(&arms, [30.0, 0.0, 0.0], [-30.0, 0.0, 0.0]));
-        // Both to the same side, one behind the other along the same ray: they overlap.
-        assert!(arms_cross(&arms, [-60.0, 0.0, 70.0], [-100.0, 0.0, 70.0]));
-        // Parallel and apart.
-        assert!(!arms_cross(&arms, [-20.0, 0.0, 0.0], [20.0, 0.0, 0.0]));
+        for (p0, p1, q0, q1) in segments {
+            let at = |a: [f64; 3], b: [f64; 3], u: f64| {
+                std::array::from_fn(|k| a[k] + u * (b[k] - a[k]))
+            };
+            let mut best = f64::INFINITY;
+            const N: usize = 400;
+            for i in 0..=N {
+                for j in 0..=N {
+                    let p: [f64; 3] = at(p0, p1, i as f64 / N as f64);
+                    let q: [f64; 3] = at(q0, q1, j as f64 / N as f64);
+                    best = best.min(distance(p, q));
+                }
+            }
+            let d = segment_distance_cm(p0, p1, q0, q1);
+            assert!(
+                d <= best + 1e-9 && best - d < 0.05,
+                "{d} vs brute force {best}"
+            );
+        }
+        // Hand-computed: the first pair passes 3 cm apart above (5, 0, 0).
+        assert!(
+            (segment_distance_cm(segments[0].0, segments[0].1, segments[0].2, segments[0].3) - 3.0)
+                .abs()
+                < 1e-12
+        );
+    }
+
+    #[test]
+    fn arms_cross_when_their_links_meet() {
+        let left = ArmParams {
+            base_cm: [-20.0, 70.0],
+            ..arm()
+        };
+        let right = ArmParams {
+            base_cm: [20.0, 70.0],
+            ..arm()
+        };
+        let cross = |a: [f64; 3], b: [f64; 3]| {
+            arms_cross(&left.pose(a).unwrap(), &right.pose(b).unwrap(), 10.0)
+        };
+        // Each arm to its own side: apart.
+        assert!(!cross([-30.0, 0.0, 0.0], [30.0, 0.0, 0.0]));
+        // Swapped: by symmetry the arms meet over X = 0 at the same height.
+        assert!(cross([30.0, 0.0, 0.0], [-30.0, 0.0, 0.0]));
+        // Both along the line of the bases: the right arm's upper arm cuts the left one's.
+        assert!(cross([-60.0, 0.0, 70.0], [-100.0, 0.0, 70.0]));
+        // Parallel, 40 cm apart everywhere.
+        assert!(!cross([-20.0, 0.0, 0.0], [20.0, 0.0, 0.0]));
     }
 }

@@ -81,12 +81,23 @@ impl FoldLine {
     }
 }
 
-/// One fold: its line and the one or two cloth points grasped, (X, Z) cm.
+/// One fold: its line and the cloth points the arms may grasp, (X, Z) cm: options in order of
+/// preference, each one or two points (the robot takes the first its arms can carry out).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Fold {
     pub name: String,
     pub line: FoldLine,
-    pub grasps_cm: Vec<[f64; 2]>,
+    pub grasp_options_cm: Vec<Vec<[f64; 2]>>,
+}
+
+/// The grasp options of a flap held at `a` and `b`: both, then the inner half of the segment
+/// between them (closer together: less reach, fewer crossings), then one gripper in the middle.
+fn pair_options(a: [f64; 2], b: [f64; 2]) -> Vec<Vec<[f64; 2]>> {
+    vec![
+        vec![a, b],
+        vec![lerp(a, b, 0.25), lerp(a, b, 0.75)],
+        vec![mid(a, b)],
+    ]
 }
 
 /// The folds of one garment, in order.
@@ -185,7 +196,10 @@ fn half_fold(
     let fold = Fold {
         name: name.to_string(),
         line: fold_line,
-        grasps_cm: vec![inset(c[0], centre, inset_cm), inset(c[3], centre, inset_cm)],
+        grasp_options_cm: pair_options(
+            inset(c[0], centre, inset_cm),
+            inset(c[3], centre, inset_cm),
+        ),
     };
     Ok((fold, [m01, c[1], c[2], m23]))
 }
@@ -205,7 +219,7 @@ fn pants_folds(l: &[[f64; 2]], inset_cm: f64) -> Result<Vec<Fold>, PlanError> {
     let first = Fold {
         name: "left leg onto the right".to_string(),
         line: first_line,
-        grasps_cm: vec![inset(lw, centre, inset_cm), inset(lho, centre, inset_cm)],
+        grasp_options_cm: pair_options(inset(lw, centre, inset_cm), inset(lho, centre, inset_cm)),
     };
     // After the first fold the right leg carries both hems; fold them up to the folded waist.
     let waist = mid(waist_mid, rw);
@@ -218,10 +232,10 @@ fn pants_folds(l: &[[f64; 2]], inset_cm: f64) -> Result<Vec<Fold>, PlanError> {
     let second = Fold {
         name: "hems to the waist".to_string(),
         line: second_line,
-        grasps_cm: vec![
+        grasp_options_cm: pair_options(
             inset(rho, leg_centre, inset_cm),
             inset(rhi, leg_centre, inset_cm),
-        ],
+        ),
     };
     Ok(vec![first, second])
 }
@@ -233,15 +247,23 @@ fn shirt_folds(l: &[[f64; 2]], inset_cm: f64) -> Result<Vec<Fold>, PlanError> {
     // The quarter lines of the body, a quarter of its width in from each side.
     let (left_top, left_bottom) = (lerp(ls, rs, 0.25), lerp(lb, rb, 0.25));
     let (right_top, right_bottom) = (lerp(ls, rs, 0.75), lerp(lb, rb, 0.75));
+    // A side is held by its sleeve's cuff and the bottom corner, or else (when the arms cannot
+    // carry those, as with a long sleeve hanging along the body) by the shoulder and the bottom.
+    let side_options = |cuff: [f64; 2], shoulder: [f64; 2], bottom: [f64; 2]| {
+        let [cuff, shoulder, bottom] = [cuff, shoulder, bottom].map(|p| inset(p, centre, inset_cm));
+        let mut options = vec![vec![cuff, bottom], vec![cuff, shoulder]];
+        options.extend(pair_options(shoulder, bottom));
+        options
+    };
     let left = Fold {
         name: "left side onto the back".to_string(),
         line: line(left_top, left_bottom, ls, "the shirt has no width")?,
-        grasps_cm: vec![inset(lso, centre, inset_cm), inset(lb, centre, inset_cm)],
+        grasp_options_cm: side_options(lso, ls, lb),
     };
     let right = Fold {
         name: "right side onto the back".to_string(),
         line: line(right_top, right_bottom, rs, "the shirt has no width")?,
-        grasps_cm: vec![inset(rso, centre, inset_cm), inset(rb, centre, inset_cm)],
+        grasp_options_cm: side_options(rso, rs, rb),
     };
     // The folded body spans the quarter lines; its bottom corners are where they meet the
     // bottom edge.
@@ -253,10 +275,10 @@ fn shirt_folds(l: &[[f64; 2]], inset_cm: f64) -> Result<Vec<Fold>, PlanError> {
             mid(lb, rb),
             "the shirt has no length",
         )?,
-        grasps_cm: vec![
+        grasp_options_cm: pair_options(
             inset(left_bottom, centre, inset_cm),
             inset(right_bottom, centre, inset_cm),
-        ],
+        ),
     };
     Ok(vec![left, right, bottom])
 }
@@ -319,14 +341,14 @@ mod tests {
             assert!(first.signed_distance_cm(centre).abs() < 1e-9);
             assert!(first.signed_distance_cm(placement.apply([20.0, 0.0])).abs() < 1e-9);
             // The grasped corners are 30 cm away and land on the other two.
-            for g in &plan.folds[0].grasps_cm {
+            for g in &plan.folds[0].grasp_options_cm[0] {
                 assert!((first.signed_distance_cm(*g) - 30.0).abs() < 1e-9);
                 let m = first.mirror(*g);
                 assert!(l.iter().any(|c| close(*c, m)), "{m:?}");
             }
             // After the first fold the towel is 40 × 30; the second line halves the 40 side.
             let second = &plan.folds[1].line;
-            for g in &plan.folds[1].grasps_cm {
+            for g in &plan.folds[1].grasp_options_cm[0] {
                 assert!((second.signed_distance_cm(*g) - 20.0).abs() < 1e-9);
             }
             let ideal = plan.ideal_landmarks_cm(&l);
@@ -383,7 +405,7 @@ mod tests {
                 assert!(bottom.signed_distance_cm(placement.apply([3.0, 1.4])).abs() < 1e-9);
                 assert!(bottom.signed_distance_cm(l[5]) > 0.0);
                 // Its grasps are the folded bottom corners on the quarter lines.
-                let g = &plan.folds[2].grasps_cm;
+                let g = &plan.folds[2].grasp_options_cm[0];
                 assert!(close(g[0], placement.apply([-10.0, 28.0])));
                 assert!(close(g[1], placement.apply([10.0, 28.0])));
             }
@@ -391,10 +413,38 @@ mod tests {
     }
 
     #[test]
+    fn grasp_options_go_from_the_named_points_inwards_to_one_gripper() {
+        let l = towel(40.0, 60.0).landmarks_cm();
+        let plan = plan_folds(Category::Towel, &l, 0.0).unwrap();
+        let options = &plan.folds[0].grasp_options_cm;
+        assert_eq!(
+            options.iter().map(Vec::len).collect::<Vec<_>>(),
+            vec![2, 2, 1]
+        );
+        let [a, b] = [options[0][0], options[0][1]];
+        // The inner pair is half as far apart, centred on the same point, which the single
+        // grasp takes; every option is as far from the line as the pair.
+        assert!((dist(options[1][0], options[1][1]) - dist(a, b) / 2.0).abs() < 1e-9);
+        assert!(close(mid(options[1][0], options[1][1]), mid(a, b)));
+        assert!(close(options[2][0], mid(a, b)));
+        let line = &plan.folds[0].line;
+        for g in options.iter().flatten() {
+            assert!((line.signed_distance_cm(*g) - 30.0).abs() < 1e-9);
+        }
+        // A shirt's side is held by cuff and bottom first, then cuff and shoulder.
+        let t = shirt(Category::LongSleeved, 40.0, 56.0, 50.0, 1.1, 12.0);
+        let l = t.landmarks_cm();
+        let plan = plan_folds(Category::LongSleeved, &l, 0.0).unwrap();
+        let side = &plan.folds[0].grasp_options_cm;
+        assert_eq!(side[0], vec![l[9], l[6]]);
+        assert_eq!(side[1], vec![l[9], l[0]]);
+    }
+
+    #[test]
     fn grasps_are_inset_towards_the_centre_and_bad_landmarks_are_errors() {
         let l = towel(40.0, 60.0).landmarks_cm();
         let plan = plan_folds(Category::Towel, &l, 2.0).unwrap();
-        for g in &plan.folds[0].grasps_cm {
+        for g in &plan.folds[0].grasp_options_cm[0] {
             let corner = l.iter().map(|c| dist(*c, *g)).fold(f64::INFINITY, f64::min);
             assert!((corner - 2.0).abs() < 1e-9);
             assert!(g[0].abs() < 20.0 && g[1].abs() < 30.0);

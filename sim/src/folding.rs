@@ -19,6 +19,8 @@ use rapier3d::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::arm::{ArmParams, ArmPose, arms_cross};
+
+const ARM_NAMES: [&str; 2] = ["left", "right"];
 use crate::cloth_mesh::ClothMesh;
 use crate::cloth_world::{ClothWorld, StepParams, Table, vec_from_cm};
 use crate::fabric::FabricPhysics;
@@ -34,6 +36,8 @@ pub struct FoldingParams {
     pub shoulder_height_cm: f64,
     /// Each arm's reach, cm (the paper's Motoman MA1400: 1.4 m).
     pub reach_cm: f64,
+    /// Two arms cross when their links come closer than this, cm.
+    pub arm_clearance_cm: f64,
     /// A gripper closes on every particle within this top-view distance of its grasp point.
     pub grasp_radius_cm: f64,
     /// Grasp points lie this far inside the garment from their landmark.
@@ -50,7 +54,9 @@ pub struct FoldingParams {
     pub settle_speed_cm_per_s: f64,
     pub min_settle_secs: f64,
     pub max_settle_secs: f64,
-    /// Largest structural edge strain accepted after a fold has settled.
+    /// Largest structural edge strain accepted after a fold has settled: beyond it the
+    /// simulation is taken as unstable. Crease edges pinned by contact and friction stay
+    /// stretched up to ~0.3 after sound folds; a torn or exploding cloth goes far past 0.5.
     pub max_rest_strain: f64,
     pub step_rate_hz: f64,
     pub substeps: usize,
@@ -59,10 +65,11 @@ pub struct FoldingParams {
 impl Default for FoldingParams {
     fn default() -> Self {
         Self {
-            arm_bases_cm: [[-20.0, 65.0], [20.0, 65.0]],
-            shoulder_height_cm: 25.0,
+            arm_bases_cm: [[-45.0, 70.0], [45.0, 70.0]],
+            shoulder_height_cm: 40.0,
             reach_cm: 140.0,
-            grasp_radius_cm: 1.5,
+            arm_clearance_cm: 10.0,
+            grasp_radius_cm: 2.0,
             grasp_inset_cm: 2.0,
             gripper_speed_cm_per_s: 30.0,
             release_height_cm: 2.0,
@@ -71,7 +78,7 @@ impl Default for FoldingParams {
             settle_speed_cm_per_s: 2.0,
             min_settle_secs: 0.3,
             max_settle_secs: 1.5,
-            max_rest_strain: 0.12,
+            max_rest_strain: 0.5,
             step_rate_hz: 60.0,
             substeps: 8,
         }
@@ -102,8 +109,8 @@ impl FoldingParams {
 pub enum FoldFailure {
     #[error("fold {fold}: {reason}")]
     Unreachable { fold: usize, reason: String },
-    #[error("fold {fold}: the arms would cross")]
-    ArmsCross { fold: usize },
+    #[error("fold {fold}: the arms would cross (links closer than {clearance_cm} cm)")]
+    ArmsCross { fold: usize, clearance_cm: f64 },
     #[error(
         "fold {fold}: gripper {gripper} found no cloth within {radius_cm} cm of its grasp point"
     )]
@@ -162,6 +169,8 @@ impl FoldObserver for NoObserver {}
 /// One completed fold.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ExecutedFold {
+    /// The grasp points used (one of the fold's options).
+    pub grasps_cm: Vec<[f64; 2]>,
     pub grippers: Vec<Gripper>,
     pub before_cm: Vec<[f64; 3]>,
     pub after_cm: Vec<[f64; 3]>,
@@ -180,76 +189,107 @@ pub struct Execution {
     pub final_cm: Vec<[f64; 3]>,
 }
 
-/// The arm driving each grasp of each fold, or why the plan cannot be carried out: every
-/// trajectory point must be within reach and two grippers must never cross. With two grasps
-/// both assignments are tried, with one both arms.
-pub fn assign_arms(
-    plan: &FoldPlan,
-    params: &FoldingParams,
-) -> Result<Vec<Vec<usize>>, FoldFailure> {
-    const SAMPLES: usize = 48;
-    let arms = params.arms();
+/// How one fold is carried out: the grasp points chosen among the fold's options and the arm
+/// driving each.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Grasping {
+    pub grasps_cm: Vec<[f64; 2]>,
+    pub arms: Vec<usize>,
+}
+
+/// For each fold, the first of its grasp options (in the plan's order of preference) and arm
+/// assignment with every trajectory point within reach and the arms never crossing; or why
+/// none is. With two grasps both assignments are tried, with one both arms (the idle one
+/// parked).
+pub fn assign_arms(plan: &FoldPlan, params: &FoldingParams) -> Result<Vec<Grasping>, FoldFailure> {
     plan.folds
         .iter()
         .enumerate()
         .map(|(k, fold)| {
-            let starts: Vec<[f64; 3]> = fold.grasps_cm.iter().map(|g| [g[0], 0.0, g[1]]).collect();
-            let motion = GFold::new(
-                fold.line,
-                starts,
-                params.release_height_cm,
-                params.g_fold_slack,
-                params.gripper_speed_cm_per_s,
-            );
-            let candidates: Vec<Vec<usize>> = match fold.grasps_cm.len() {
-                1 => vec![vec![0], vec![1]],
-                2 => vec![vec![0, 1], vec![1, 0]],
-                n => {
-                    return Err(FoldFailure::Unreachable {
-                        fold: k,
-                        reason: format!("{n} grasp points for two arms"),
-                    });
-                }
-            };
-            let check = |assignment: &[usize]| -> Result<(), FoldFailure> {
-                for i in 0..=SAMPLES {
-                    let t = motion.duration_secs * i as f64 / SAMPLES as f64;
-                    let points: Vec<[f64; 3]> = (0..assignment.len())
-                        .map(|g| motion.position_cm(g, t))
-                        .collect();
-                    for (g, &arm) in assignment.iter().enumerate() {
-                        arms[arm]
-                            .pose(points[g])
-                            .map_err(|e| FoldFailure::Unreachable {
-                                fold: k,
-                                reason: format!("{} arm: {e}", ["left", "right"][arm]),
-                            })?;
-                    }
-                    if let [first, _] = assignment {
-                        let (left, right) = if *first == 0 {
-                            (points[0], points[1])
-                        } else {
-                            (points[1], points[0])
-                        };
-                        if arms_cross(&arms, left, right) {
-                            return Err(FoldFailure::ArmsCross { fold: k });
-                        }
-                    }
-                }
-                Ok(())
-            };
             let mut first_failure = None;
-            for candidate in &candidates {
-                match check(candidate) {
-                    Ok(()) => return Ok(candidate.clone()),
+            for grasps in &fold.grasp_options_cm {
+                match assign_option(k, fold.line, grasps, params) {
+                    Ok(arms) => {
+                        return Ok(Grasping {
+                            grasps_cm: grasps.clone(),
+                            arms,
+                        });
+                    }
                     Err(e) => {
                         first_failure.get_or_insert(e);
                     }
                 }
             }
-            Err(first_failure.expect("at least one candidate"))
+            Err(first_failure.unwrap_or(FoldFailure::Unreachable {
+                fold: k,
+                reason: "the fold has no grasp points".to_string(),
+            }))
         })
         .collect()
+}
+
+/// The arms for one set of grasp points of fold `k`.
+fn assign_option(
+    k: usize,
+    line: crate::fold_plan::FoldLine,
+    grasps_cm: &[[f64; 2]],
+    params: &FoldingParams,
+) -> Result<Vec<usize>, FoldFailure> {
+    const SAMPLES: usize = 48;
+    let arms = params.arms();
+    let starts: Vec<[f64; 3]> = grasps_cm.iter().map(|g| [g[0], 0.0, g[1]]).collect();
+    let motion = GFold::new(
+        line,
+        starts,
+        params.release_height_cm,
+        params.g_fold_slack,
+        params.gripper_speed_cm_per_s,
+    );
+    let candidates: Vec<Vec<usize>> = match grasps_cm.len() {
+        1 => vec![vec![0], vec![1]],
+        2 => vec![vec![0, 1], vec![1, 0]],
+        n => {
+            return Err(FoldFailure::Unreachable {
+                fold: k,
+                reason: format!("{n} grasp points for two arms"),
+            });
+        }
+    };
+    let check = |assignment: &[usize]| -> Result<(), FoldFailure> {
+        for i in 0..=SAMPLES {
+            let t = motion.duration_secs * i as f64 / SAMPLES as f64;
+            let mut targets = [params.parked_cm(0), params.parked_cm(1)];
+            for (g, &arm) in assignment.iter().enumerate() {
+                targets[arm] = motion.position_cm(g, t);
+            }
+            let pose = |arm: usize| {
+                arms[arm]
+                    .pose(targets[arm])
+                    .map_err(|e| FoldFailure::Unreachable {
+                        fold: k,
+                        reason: format!("{} arm: {e}", ARM_NAMES[arm]),
+                    })
+            };
+            let (left, right) = (pose(0)?, pose(1)?);
+            if arms_cross(&left, &right, params.arm_clearance_cm) {
+                return Err(FoldFailure::ArmsCross {
+                    fold: k,
+                    clearance_cm: params.arm_clearance_cm,
+                });
+            }
+        }
+        Ok(())
+    };
+    let mut first_failure = None;
+    for candidate in candidates {
+        match check(&candidate) {
+            Ok(()) => return Ok(candidate),
+            Err(e) => {
+                first_failure.get_or_insert(e);
+            }
+        }
+    }
+    Err(first_failure.expect("at least one candidate"))
 }
 
 /// Executes `plan` on the cloth of `mesh` lying at `start_cm`.
@@ -300,8 +340,8 @@ pub fn execute(
         gripper_cm: [0, 1].map(|arm| params.parked_cm(arm)),
         held: [Vec::new(), Vec::new()],
     };
-    for (k, (fold, arms)) in plan.folds.iter().zip(&assignments).enumerate() {
-        match sim.fold(k, fold, arms, observer) {
+    for (k, (fold, grasping)) in plan.folds.iter().zip(&assignments).enumerate() {
+        match sim.fold(k, fold, grasping, observer) {
             Ok(done) => execution.folds.push(done),
             Err(e) => {
                 observer.event(sim.time_secs(), &format!("failed: {e}"));
@@ -378,16 +418,17 @@ impl Simulation<'_> {
         &mut self,
         k: usize,
         fold: &crate::fold_plan::Fold,
-        arms: &[usize],
+        grasping: &Grasping,
         observer: &mut dyn FoldObserver,
     ) -> Result<ExecutedFold, FoldFailure> {
+        let arms = &grasping.arms[..];
         let start_steps = self.world.steps();
         let before = self.world.positions_cm();
         let r = self.params.grasp_radius_cm;
         // Close each gripper on the top of the cloth at its grasp point.
         let mut starts = Vec::new();
         let mut grippers = Vec::new();
-        for (g, (point, &arm)) in fold.grasps_cm.iter().zip(arms).enumerate() {
+        for (g, (point, &arm)) in grasping.grasps_cm.iter().zip(arms).enumerate() {
             let grasped: Vec<u32> = (0..before.len() as u32)
                 .filter(|&i| {
                     let p = before[i as usize];
@@ -448,7 +489,7 @@ impl Simulation<'_> {
                 fold.name,
                 grippers
                     .iter()
-                    .map(|g| format!("{} ({} arm)", g.grasped.len(), ["left", "right"][g.arm]))
+                    .map(|g| format!("{} ({} arm)", g.grasped.len(), ARM_NAMES[g.arm]))
                     .collect::<Vec<_>>()
                     .join(" and ")
             ),
@@ -523,6 +564,7 @@ impl Simulation<'_> {
             })?;
         observer.event(self.time_secs(), &format!("fold {}: settled", k + 1));
         Ok(ExecutedFold {
+            grasps_cm: grasping.grasps_cm.clone(),
             grippers,
             before_cm: before,
             after_cm: self.world.positions_cm(),
@@ -622,6 +664,45 @@ mod tests {
         );
         assert!(run.folds.is_empty() && run.steps == 0);
         // Within reach, the same plan is accepted.
-        assert!(assign_arms(&plan, &FoldingParams::default()).is_ok());
+        let accepted = assign_arms(&plan, &FoldingParams::default());
+        assert!(accepted.is_ok(), "{accepted:?}");
+    }
+
+    #[test]
+    fn an_execution_depends_only_on_its_inputs() {
+        // The same plan on the same cloth, twice (once on another thread): the same particles
+        // at the end, bit for bit, after the same number of steps.
+        let template = towel(16.0, 24.0);
+        let mesh = ClothMesh::from_template(&template, 2.0).unwrap();
+        let fabric = FabricPreset::Cotton.physics();
+        let start: Vec<[f64; 3]> = mesh
+            .rest_cm
+            .iter()
+            .map(|p| [p[0], fabric.thickness_cm / 2.0, p[1]])
+            .collect();
+        let params = FoldingParams::default();
+        let plan = plan_folds(
+            Category::Towel,
+            &template.landmarks_cm(),
+            params.grasp_inset_cm,
+        )
+        .unwrap();
+        let run = || {
+            execute(
+                &mesh,
+                &fabric,
+                Table::default(),
+                &start,
+                &plan,
+                &params,
+                &mut NoObserver,
+            )
+        };
+        let here = run();
+        let there = std::thread::scope(|s| s.spawn(run).join().unwrap());
+        assert_eq!(here.failure, None);
+        assert_eq!(here.folds.len(), 2);
+        assert_eq!(here.steps, there.steps);
+        assert_eq!(here.final_cm, there.final_cm);
     }
 }

@@ -157,9 +157,9 @@ pub struct FoldingSettings {
 impl Default for FoldingSettings {
     fn default() -> Self {
         Self {
-            count: 5,
+            count: 10,
             reference: true,
-            record_rate_hz: 30.0,
+            record_rate_hz: 20.0,
             robot: FoldingParams::default(),
         }
     }
@@ -427,6 +427,12 @@ impl ScenarioFile {
         )?;
         check_value("folding.robot.reach_cm", r.reach_cm, 10.0, 500.0)?;
         check_value(
+            "folding.robot.arm_clearance_cm",
+            r.arm_clearance_cm,
+            0.0,
+            100.0,
+        )?;
+        check_value(
             "folding.robot.grasp_radius_cm",
             r.grasp_radius_cm,
             0.2,
@@ -511,6 +517,8 @@ mod tests {
     fn a_minimal_file_takes_the_defaults() {
         let s = Scenario::from_toml(MINIMAL).unwrap();
         assert_eq!(s.sample, SampleParams::default());
+        assert_eq!(s.folding, FoldingSettings::default());
+        assert_eq!(s.folding.robot.reach_cm, 140.0);
         assert_eq!(s.counts.test.total(), 3);
         assert_eq!(
             s.samples(Split::Test).collect::<Vec<_>>(),
@@ -560,6 +568,8 @@ mod tests {
     fn an_unknown_key_is_named() {
         let e = error_of(&format!("{MINIMAL}[spread]\ndrop_hieght_cm = [1.0, 2.0]\n"));
         assert!(e.contains("drop_hieght_cm"), "{e}");
+        let e = error_of(&format!("{MINIMAL}[folding.robot]\nreach_m = 1.4\n"));
+        assert!(e.contains("reach_m"), "{e}");
         let e = error_of("name = \"x\"\nseed = 1\ncolour = 3\n[counts.test]\ntowel = 1\n");
         assert!(e.contains("colour"), "{e}");
     }
@@ -595,6 +605,20 @@ mod tests {
                 "shapes.towel_aspect",
             ),
             ("appearance", "palette", "[]", "appearance.palette"),
+            ("folding", "record_rate_hz", "0.0", "folding.record_rate_hz"),
+            ("folding.robot", "reach_cm", "5.0", "folding.robot.reach_cm"),
+            (
+                "folding.robot",
+                "gripper_speed_cm_per_s",
+                "inf",
+                "folding.robot.gripper_speed_cm_per_s",
+            ),
+            (
+                "folding.robot",
+                "arm_bases_cm",
+                "[[0.0, 70.0], [1e9, 70.0]]",
+                "folding.robot.arm_bases_cm[1]",
+            ),
         ] {
             let e = error_of(&format!("{MINIMAL}[{table}]\n{key} = {value}\n"));
             assert!(e.contains(field), "{table}.{key} = {value}: {e}");

@@ -1,12 +1,15 @@
-//! `train`, `evaluate`, `run` and `regress` on a tiny generated scenario: the report's content,
-//! the report folder replaced whole, and the regression check failing on a worse report.
+//! `train`, `evaluate`, `fold`, `run` and `regress` on a tiny generated scenario: the report's
+//! content, the fold attempts with their recordings and filmstrips, the report folder replaced
+//! whole, the same folds on one thread and on two, and the regression check failing on a worse
+//! report.
 
 use std::path::Path;
 
 use crate::{fails_with, foldbench, stderr};
 
-/// Four training samples per category (three to learn from, one held out) and one test sample.
-const TINY: &str = "name = \"tiny\"\nseed = 5\n[counts.train]\ntowel = 4\npants = 4\nshort_sleeved = 4\nlong_sleeved = 4\n[counts.test]\ntowel = 1\npants = 1\nshort_sleeved = 1\nlong_sleeved = 1\n";
+/// Four training samples per category (three to learn from, one held out) and one test sample,
+/// folded quickly from its recognised landmarks.
+const TINY: &str = "name = \"tiny\"\nseed = 5\n[counts.train]\ntowel = 4\npants = 4\nshort_sleeved = 4\nlong_sleeved = 4\n[counts.test]\ntowel = 1\npants = 1\nshort_sleeved = 1\nlong_sleeved = 1\n[folding]\ncount = 1\nreference = false\nrecord_rate_hz = 10.0\n[folding.robot]\ngripper_speed_cm_per_s = 60.0\nmax_settle_secs = 0.6\n";
 
 fn run_ok(args: &[&str]) -> std::process::Output {
     let o = foldbench(args);
@@ -120,6 +123,74 @@ fn a_tiny_scenario_end_to_end_and_regress_against_its_own_baseline() {
         .collect();
     assert_eq!(leftovers, vec![std::ffi::OsString::from("tiny")]);
 
+    // fold (one thread): every test garment folded and scored, a recording and a filmstrip each.
+    let fold_dir = d.join("reports").join("fold");
+    run_ok(&[
+        "fold",
+        &s(&scenario),
+        "--model",
+        &s(&model),
+        "--data",
+        &s(&data),
+        "--out",
+        &s(&fold_dir),
+        "--threads",
+        "1",
+    ]);
+    let f = json(&fold_dir.join("report.json"));
+    let folding = &f["folding"];
+    assert_eq!(folding["attempts"], 4);
+    assert!(folding["ground_truth"].is_null());
+    assert_eq!(folding["success_iou"], 0.8);
+    let runs = folding["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 4);
+    for run in runs {
+        let category = run["category"].as_str().unwrap();
+        assert_eq!(run["landmarks"], "recognized");
+        // A success has no cause; a failure names one of the documented causes.
+        let cause = run["cause"].as_str();
+        assert_eq!(run["success"].as_bool().unwrap(), cause.is_none(), "{run}");
+        if let Some(cause) = cause {
+            assert!(
+                [
+                    "recognition",
+                    "unreachable",
+                    "arms_cross",
+                    "grasp_slip",
+                    "physics",
+                    "inaccurate"
+                ]
+                .contains(&cause),
+                "{run}"
+            );
+        }
+        if let Some(recording) = run["recording"].as_str() {
+            let rrd = fold_dir.join(recording);
+            assert!(
+                std::fs::metadata(&rrd).unwrap().len() > 10_000,
+                "{recording}"
+            );
+            assert!(run["frames"].as_u64().unwrap() > 2);
+            assert!(fold_dir.join(format!("filmstrips/{category}.png")).exists());
+            // Every planned fold that ran has its scores in [0, 1].
+            for fold in run["folds"].as_array().unwrap() {
+                let iou = fold["iou"].as_f64().unwrap();
+                assert!((0.0..=1.0).contains(&iou), "{fold}");
+            }
+        }
+    }
+    let successes = runs.iter().filter(|r| r["success"] == true).count();
+    assert_eq!(folding["successes"], successes);
+    let md = std::fs::read_to_string(fold_dir.join("report.md")).unwrap();
+    assert!(md.contains("## Folding") && md.contains("70 %"), "{md}");
+    // No recordings are left beside the report folder.
+    assert!(std::fs::read_dir(d.join("reports")).unwrap().all(|e| {
+        !e.unwrap()
+            .file_name()
+            .to_string_lossy()
+            .starts_with(".folds-")
+    }));
+
     // regress: passes on the report itself, fails on a doctored worse one, ignores timings.
     let baseline = d.join("baseline.json");
     let report_json = report_dir.join("report.json");
@@ -162,7 +233,8 @@ fn a_tiny_scenario_end_to_end_and_regress_against_its_own_baseline() {
         "is not a foldbench.report/1 report",
     );
 
-    // run: the same data set (resumed, nothing regenerated) gives the same scores.
+    // run (two threads): the same data set (resumed, nothing regenerated) gives the same
+    // scores, and the same folds as one thread did.
     let run_dir = d.join("reports").join("run");
     run_ok(&[
         "run",
@@ -171,17 +243,20 @@ fn a_tiny_scenario_end_to_end_and_regress_against_its_own_baseline() {
         &s(&data),
         "--out",
         &s(&run_dir),
+        "--threads",
+        "2",
     ]);
     let again = json(&run_dir.join("report.json"));
     assert_eq!(again["segmentation"], r["segmentation"]);
     assert_eq!(again["landmarks"], r["landmarks"]);
+    assert_eq!(again["folding"]["runs"], f["folding"]["runs"]);
     let generation = json(&run_dir.join("generation.json"));
     assert_eq!(generation["splits"]["test"]["skipped_existing"], 4);
     assert!(run_dir.join("model.json").exists() && run_dir.join("angles.png").exists());
 }
 
 #[test]
-fn train_and_evaluate_reject_folders_that_are_not_splits() {
+fn train_evaluate_and_fold_reject_folders_that_are_not_splits() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path().to_str().unwrap();
     fails_with(
@@ -199,5 +274,17 @@ fn train_and_evaluate_reject_folders_that_are_not_splits() {
             &format!("{d}/r"),
         ],
         "reading the model",
+    );
+    fails_with(
+        &[
+            "fold",
+            "--model",
+            &format!("{d}/model.json"),
+            "--data",
+            &format!("{d}/nothing"),
+            "--out",
+            &format!("{d}/r"),
+        ],
+        "has no test split",
     );
 }

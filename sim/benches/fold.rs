@@ -1,0 +1,58 @@
+//! One complete fold sequence of a towel (both folds, from its true landmarks) at the default
+//! folding settings (60 Hz, 8 solver iterations, self-contacts), against the same with 4
+//! iterations, in one run. The towel is the first data-set sample of a towel (1.25 cm particle
+//! spacing, spread and settled); the setup prints its particles and simulated seconds.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use garment::Category;
+use sim::fold_plan::plan_folds;
+use sim::folding::{FoldingParams, NoObserver, execute};
+use sim::sample::{SampleParams, generate_sample};
+
+fn bench(c: &mut Criterion) {
+    let params = SampleParams::default();
+    let sample = generate_sample(Category::Towel, 1, &params).expect("a towel sample");
+    let truth: Vec<[f64; 2]> = sample
+        .annotation
+        .landmarks
+        .iter()
+        .map(|l| [l.position_cm[0], l.position_cm[2]])
+        .collect();
+    let fabric = sample.annotation.fabric.physics();
+    let mut group = c.benchmark_group("fold");
+    group.sample_size(10);
+    for substeps in [8, 4] {
+        let robot = FoldingParams {
+            substeps,
+            ..FoldingParams::default()
+        };
+        let plan = plan_folds(Category::Towel, &truth, robot.grasp_inset_cm).expect("a plan");
+        let run = || {
+            execute(
+                &sample.mesh,
+                &fabric,
+                params.table,
+                &sample.positions_cm,
+                &plan,
+                &robot,
+                &mut NoObserver,
+            )
+        };
+        let once = run();
+        assert_eq!(once.failure, None, "the benchmark towel folds");
+        eprintln!(
+            "towel: {} particles, {} folds, {:.1} s simulated in {} steps ({substeps} iterations)",
+            sample.mesh.particle_count(),
+            once.folds.len(),
+            once.sim_secs,
+            once.steps
+        );
+        group.bench_function(format!("towel_sequence/{substeps}_iterations"), |b| {
+            b.iter(run)
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
