@@ -809,5 +809,5 @@ fn filmstrip(spread: &Sample, plan: &FoldPlan, execution: &Execution, run: &Fold
         &[],
         &caption,
     ));
-    overlay::contact_sheet(&frames, frames.len() as u32, 4).expect("at least the final frame")
+    overlay::contact_sheet(&frames, frames.len() as u32, 2).expect("at least the final frame")
 }

@@ -124,7 +124,7 @@ fn rgb_from(pixmap: &Pixmap, w: u32, h: u32) -> RgbImage {
 }
 
 /// One filmstrip frame: the fold line (red; none when its ends coincide), the grasp points
-/// (yellow) and a caption in glyphs large enough to read at a quarter of the size.
+/// (yellow) and a caption in glyphs large enough to read at half the size.
 pub fn fold_step(
     image: &RgbImage,
     line_px: [[f64; 2]; 2],
@@ -163,7 +163,7 @@ pub fn fold_step(
         );
     }
     let mut out = rgb_from(&pixmap, w, h);
-    crate::plot::draw_text(&mut out, 24, 24, caption, [255, 255, 255], 6, 3);
+    crate::plot::draw_text(&mut out, 16, 16, caption, [255, 255, 255], 4, 2);
     out
 }
 

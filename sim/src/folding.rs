@@ -103,16 +103,18 @@ impl FoldingParams {
     }
 }
 
-/// Why a fold attempt stopped.
+/// Why a fold attempt stopped. `fold` is the fold's index in the plan, from 0; the messages
+/// number folds from 1, as the recording's log does.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, thiserror::Error)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum FoldFailure {
-    #[error("fold {fold}: {reason}")]
+    #[error("fold {}: {reason}", .fold + 1)]
     Unreachable { fold: usize, reason: String },
-    #[error("fold {fold}: the arms would cross (links closer than {clearance_cm} cm)")]
+    #[error("fold {}: the arms would cross (links closer than {clearance_cm} cm)", .fold + 1)]
     ArmsCross { fold: usize, clearance_cm: f64 },
     #[error(
-        "fold {fold}: gripper {gripper} found no cloth within {radius_cm} cm of its grasp point"
+        "fold {}: gripper {gripper} found no cloth within {radius_cm} cm of its grasp point",
+        .fold + 1
     )]
     GraspMissed {
         fold: usize,
@@ -120,7 +122,8 @@ pub enum FoldFailure {
         radius_cm: f64,
     },
     #[error(
-        "fold {fold}: {particles} grasped particles left gripper {gripper} (up to {distance_cm:.1} cm)"
+        "fold {}: {particles} grasped particles left gripper {gripper} (up to {distance_cm:.1} cm)",
+        .fold + 1
     )]
     GraspSlip {
         fold: usize,
@@ -128,7 +131,7 @@ pub enum FoldFailure {
         particles: usize,
         distance_cm: f64,
     },
-    #[error("fold {fold}: the simulation became unhealthy: {reason}")]
+    #[error("fold {}: the simulation became unhealthy: {reason}", .fold + 1)]
     Physics { fold: usize, reason: String },
 }
 
