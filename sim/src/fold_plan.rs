@@ -241,12 +241,32 @@ fn pants_folds(l: &[[f64; 2]], inset_cm: f64) -> Result<Vec<Fold>, PlanError> {
 }
 
 fn shirt_folds(l: &[[f64; 2]], inset_cm: f64) -> Result<Vec<Fold>, PlanError> {
-    let [ls, rs, rso, _rsi, _ra, rb, lb, _la, _lsi, lso] =
+    let [ls, rs, rso, rsi, ra, rb, lb, la, lsi, lso] =
         [l[0], l[1], l[2], l[3], l[4], l[5], l[6], l[7], l[8], l[9]];
     let centre = mid(mid(ls, rs), mid(lb, rb));
-    // The quarter lines of the body, a quarter of its width in from each side.
-    let (left_top, left_bottom) = (lerp(ls, rs, 0.25), lerp(lb, rb, 0.25));
-    let (right_top, right_bottom) = (lerp(ls, rs, 0.75), lerp(lb, rb, 0.75));
+    let width = dist(ls, rs);
+    if !(width > 1e-6) {
+        return Err(PlanError::Degenerate("the shirt has no width"));
+    }
+    // How far a sleeve's cuff reaches out beyond its side of the body.
+    let beyond = |top: [f64; 2], bottom: [f64; 2], other: [f64; 2], cuff: [[f64; 2]; 2]| {
+        line(top, bottom, other, "a shirt side has no length").map(|side| {
+            cuff.map(|c| -side.signed_distance_cm(c))
+                .into_iter()
+                .fold(0.0, f64::max)
+        })
+    };
+    let reach_cm = beyond(ls, lb, rs, [lso, lsi])?.max(beyond(rs, rb, ls, [rso, rsi])?);
+    // The side lines lie a quarter of the body width in from each side; closer to the sides
+    // (down to an eighth) when a sleeve reaches out so far that, folded over, its cuff would pass
+    // the other side's line and be lifted from under by the other fold: with the lines d in, a
+    // cuff e out lands 2d + e from its side, inside the other line while d ≤ (width − e) / 3.
+    let side_fraction = ((1.0 - reach_cm / width) / 3.0).clamp(0.125, 0.25);
+    let (left_top, left_bottom) = (lerp(ls, rs, side_fraction), lerp(lb, rb, side_fraction));
+    let (right_top, right_bottom) = (
+        lerp(ls, rs, 1.0 - side_fraction),
+        lerp(lb, rb, 1.0 - side_fraction),
+    );
     // A side is held by its sleeve's cuff and the bottom corner, or else (when the arms cannot
     // carry those, as with a long sleeve hanging along the body) by the shoulder and the bottom.
     let side_options = |cuff: [f64; 2], shoulder: [f64; 2], bottom: [f64; 2]| {
@@ -267,18 +287,48 @@ fn shirt_folds(l: &[[f64; 2]], inset_cm: f64) -> Result<Vec<Fold>, PlanError> {
     };
     // The folded body spans the quarter lines; its bottom corners are where they meet the
     // bottom edge.
+    let bottom_line = line(
+        mid(left_top, left_bottom),
+        mid(right_top, right_bottom),
+        mid(lb, rb),
+        "the shirt has no length",
+    )?;
+    // A long sleeve laid onto the back reaches below the bottom's fold line; held only at its
+    // shoulder, it would stay behind when the bottom is lifted from under it. So when both
+    // sleeves reach onto the flap, the bottom is held first by each sleeve with every layer
+    // beneath: at its cuff (where the side fold laid it), or where it crosses the bottom edge
+    // when it hangs beyond.
+    let folded = |p: [f64; 2]| right.line.fold(left.line.fold(p));
+    let limit_cm = bottom_line.signed_distance_cm(mid(lb, rb)) - inset_cm;
+    let sleeve_grasp = |root: [f64; 2], cuff: [f64; 2]| {
+        let (a, b) = (folded(root), folded(cuff));
+        let (da, db) = (
+            bottom_line.signed_distance_cm(a),
+            bottom_line.signed_distance_cm(b),
+        );
+        let t = if db <= limit_cm {
+            1.0
+        } else {
+            ((limit_cm - da) / (db - da)).clamp(0.0, 1.0)
+        };
+        let p = lerp(a, b, t);
+        (bottom_line.signed_distance_cm(p) > inset_cm).then_some(p)
+    };
+    let mut bottom_options = Vec::new();
+    if let (Some(l), Some(r)) = (
+        sleeve_grasp(mid(ls, la), mid(lso, lsi)),
+        sleeve_grasp(mid(rs, ra), mid(rso, rsi)),
+    ) {
+        bottom_options.push(vec![l, r]);
+    }
+    bottom_options.extend(pair_options(
+        inset(left_bottom, centre, inset_cm),
+        inset(right_bottom, centre, inset_cm),
+    ));
     let bottom = Fold {
         name: "bottom up to the shoulders".to_string(),
-        line: line(
-            mid(left_top, left_bottom),
-            mid(right_top, right_bottom),
-            mid(lb, rb),
-            "the shirt has no length",
-        )?,
-        grasp_options_cm: pair_options(
-            inset(left_bottom, centre, inset_cm),
-            inset(right_bottom, centre, inset_cm),
-        ),
+        line: bottom_line,
+        grasp_options_cm: bottom_options,
     };
     Ok(vec![left, right, bottom])
 }
@@ -386,8 +436,10 @@ mod tests {
 
     #[test]
     fn shirt_sides_fold_on_the_quarter_lines_and_the_bottom_onto_the_shoulders() {
+        // A 40 × 56 cm body with 8 cm sleeves at 0.5 rad: the outer cuff corner is
+        // 8 cos 0.5 = 7.0 cm out, less than a quarter of the width, so the lines are the quarters.
         for category in [Category::ShortSleeved, Category::LongSleeved] {
-            let t = shirt(category, 40.0, 56.0, 50.0, 1.1, 12.0);
+            let t = shirt(category, 40.0, 56.0, 8.0, 0.5, 6.0);
             for placement in PLACEMENTS {
                 let l = placed(t.landmarks_cm(), placement);
                 let plan = plan_folds(category, &l, 0.0).unwrap();
@@ -404,12 +456,69 @@ mod tests {
                 let bottom = &plan.folds[2].line;
                 assert!(bottom.signed_distance_cm(placement.apply([3.0, 1.4])).abs() < 1e-9);
                 assert!(bottom.signed_distance_cm(l[5]) > 0.0);
-                // Its grasps are the folded bottom corners on the quarter lines.
+                // The cuffs stay above that line, so the grasps are the folded bottom corners on
+                // the quarter lines.
                 let g = &plan.folds[2].grasp_options_cm[0];
                 assert!(close(g[0], placement.apply([-10.0, 28.0])));
                 assert!(close(g[1], placement.apply([10.0, 28.0])));
             }
         }
+    }
+
+    #[test]
+    fn a_far_reaching_sleeve_moves_the_side_lines_out_and_holds_the_bottom() {
+        // 50 cm sleeves at 1.1 rad from shoulders at X = ±20, Z = −25.2: the outer cuff corner
+        // is e = 50 cos 1.1 = 22.68 cm beyond the side, at Z = −25.2 + 50 sin 1.1 = 19.36.
+        let e = 50.0 * 1.1_f64.cos();
+        let d = (40.0 - e) / 3.0;
+        let t = shirt(Category::LongSleeved, 40.0, 56.0, 50.0, 1.1, 12.0);
+        for placement in PLACEMENTS {
+            let l = placed(t.landmarks_cm(), placement);
+            let plan = plan_folds(Category::LongSleeved, &l, 0.0).unwrap();
+            let (left, right) = (&plan.folds[0].line, &plan.folds[1].line);
+            assert!(
+                left.signed_distance_cm(placement.apply([-20.0 + d, 3.0]))
+                    .abs()
+                    < 1e-9
+            );
+            assert!(
+                right
+                    .signed_distance_cm(placement.apply([20.0 - d, -7.0]))
+                    .abs()
+                    < 1e-9
+            );
+            // Folded over, the outer cuff corner lands on the other line, not beyond it.
+            let cuff = left.mirror(l[9]);
+            assert!(close(
+                cuff,
+                placement.apply([20.0 - d, -25.2 + 50.0 * 1.1_f64.sin()])
+            ));
+            // It lies below the bottom's line, so the bottom is first held by both sleeves at
+            // their folded cuffs' middles (inside the bottom edge, Z = 28).
+            let bottom = &plan.folds[2];
+            assert!(bottom.line.signed_distance_cm(cuff) > 0.0);
+            let g = &bottom.grasp_options_cm[0];
+            assert!(close(g[0], left.mirror(mid(l[9], l[8]))));
+            assert!(close(g[1], right.mirror(mid(l[2], l[3]))));
+            // Then by the folded bottom corners.
+            let corners = &bottom.grasp_options_cm[1];
+            assert!(close(corners[0], placement.apply([-20.0 + d, 28.0])));
+        }
+        // 70 cm sleeves at 1.3 rad hang past the bottom (the outer cuff corner at
+        // Z = −25.2 + 70 sin 1.3 = 42.2): each is held where its folded axis, from the middle of
+        // shoulder and armpit to the middle of the cuff, crosses the bottom edge.
+        let l = shirt(Category::LongSleeved, 40.0, 56.0, 70.0, 1.3, 12.0).landmarks_cm();
+        let plan = plan_folds(Category::LongSleeved, &l, 0.0).unwrap();
+        let (left, bottom) = (&plan.folds[0].line, &plan.folds[2]);
+        let g = bottom.grasp_options_cm[0][0];
+        assert!((g[1] - 28.0).abs() < 1e-9, "{g:?}");
+        let (root, cuff) = (left.mirror(mid(l[0], l[7])), left.mirror(mid(l[9], l[8])));
+        let cross = (cuff[0] - root[0]) * (g[1] - root[1]) - (cuff[1] - root[1]) * (g[0] - root[0]);
+        assert!(cross.abs() < 1e-9);
+        // A sleeve reaching out more than the body is wide: the lines stop at an eighth.
+        let t = shirt(Category::LongSleeved, 40.0, 56.0, 60.0, 0.2, 12.0);
+        let plan = plan_folds(Category::LongSleeved, &t.landmarks_cm(), 0.0).unwrap();
+        assert!(plan.folds[0].line.signed_distance_cm([-15.0, 0.0]).abs() < 1e-9);
     }
 
     #[test]

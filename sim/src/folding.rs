@@ -56,7 +56,9 @@ pub struct FoldingParams {
     pub max_settle_secs: f64,
     /// Largest structural edge strain accepted after a fold has settled: beyond it the
     /// simulation is taken as unstable. Crease edges pinned by contact and friction stay
-    /// stretched up to ~0.3 after sound folds; a torn or exploding cloth goes far past 0.5.
+    /// stretched after sound folds (up to 0.54 measured, on a shirt whose three folds then
+    /// scored IoU 0.92–0.96); 1.0, an edge at twice its rest length, is past anything an intact
+    /// cloth surface shows and well below an exploding one.
     pub max_rest_strain: f64,
     pub step_rate_hz: f64,
     pub substeps: usize,
@@ -78,7 +80,7 @@ impl Default for FoldingParams {
             settle_speed_cm_per_s: 2.0,
             min_settle_secs: 0.3,
             max_settle_secs: 1.5,
-            max_rest_strain: 0.5,
+            max_rest_strain: 1.0,
             step_rate_hz: 60.0,
             substeps: 8,
         }
