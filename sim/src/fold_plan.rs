@@ -8,8 +8,10 @@
 //! - Pants: one leg onto the other (the line through the waist's midpoint and the crotch), then
 //!   the hems up to the waist (the line halfway between them, across the leg).
 //! - Shirts: the left side with its sleeve onto the back (the line a quarter of the body width in
-//!   from the left side), the right side likewise, then the bottom up to the shoulders (the line
-//!   halfway between the bottom and the shoulders).
+//!   from the left side, or nearer the side, down to an eighth, when the folded sleeve would
+//!   otherwise reach past the other side's line), the right side likewise, then the bottom up to
+//!   the shoulders (the line halfway between the bottom and the shoulders), held by the sleeves
+//!   when they reach onto it (a long sleeve left unheld would stay behind), else by its corners.
 //!
 //! Later folds are planned on the ideal result of the earlier ones: a landmark on the moving side
 //! of a fold line lands at its mirror image. Grasp points lie `inset_cm` inside the garment from
@@ -285,8 +287,8 @@ fn shirt_folds(l: &[[f64; 2]], inset_cm: f64) -> Result<Vec<Fold>, PlanError> {
         line: line(right_top, right_bottom, rs, "the shirt has no width")?,
         grasp_options_cm: side_options(rso, rs, rb),
     };
-    // The folded body spans the quarter lines; its bottom corners are where they meet the
-    // bottom edge.
+    // The folded body spans the side lines; its bottom corners are where they meet the bottom
+    // edge.
     let bottom_line = line(
         mid(left_top, left_bottom),
         mid(right_top, right_bottom),
