@@ -40,7 +40,7 @@ use sim::scenario::{Scenario, Split};
 use crate::dataset::{StoredSample, list_samples};
 use crate::evaluate::{Report, median, table_distance_cm};
 use crate::fold_recording::{CameraView, FoldRecorder};
-use crate::generate::{load_scenario, split_dir};
+use crate::generate::{folder_or_default, load_scenario, split_dir};
 use crate::report::{self, ExtraFile};
 use crate::{evaluate, files, overlay};
 
@@ -271,14 +271,8 @@ pub struct Folded {
 
 pub fn run(args: &Args) -> Result<()> {
     let scenario = load_scenario(args.scenario.as_deref())?;
-    let data = args
-        .data
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("data").join(&scenario.name));
-    let out = args
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("reports").join(&scenario.name));
+    let data = folder_or_default(args.data.as_deref(), "data", &scenario);
+    let out = folder_or_default(args.out.as_deref(), "reports", &scenario);
     let model_text = std::fs::read_to_string(&args.model)
         .with_context(|| format!("reading the model {}", args.model.display()))?;
     let test = split_dir(&data, Split::Test);

@@ -92,6 +92,15 @@ pub fn load_scenario(path: Option<&Path>) -> Result<Scenario> {
     }
 }
 
+/// The folder a command was given, else `root/<scenario name>` (`data/NAME` for a data set,
+/// `reports/NAME` for a report).
+pub fn folder_or_default(given: Option<&Path>, root: &str, scenario: &Scenario) -> PathBuf {
+    given.map_or_else(
+        || PathBuf::from(root).join(&scenario.name),
+        Path::to_path_buf,
+    )
+}
+
 /// A pool of `threads` workers (default: `RAYON_NUM_THREADS`, else the number of cores).
 pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
     rayon::ThreadPoolBuilder::new()

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 
-use crate::generate::{self, load_scenario, split_dir};
+use crate::generate::{self, folder_or_default, load_scenario, split_dir};
 use crate::report::{self, ExtraFile};
 use crate::{evaluate, files, fold_cmd, train_cmd};
 
@@ -28,14 +28,8 @@ pub struct Args {
 
 pub fn run(args: &Args) -> Result<()> {
     let scenario = load_scenario(args.scenario.as_deref())?;
-    let data = args
-        .data
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("data").join(&scenario.name));
-    let out = args
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("reports").join(&scenario.name));
+    let data = folder_or_default(args.data.as_deref(), "data", &scenario);
+    let out = folder_or_default(args.out.as_deref(), "reports", &scenario);
     let pool = generate::thread_pool(args.threads)?;
     pool.install(|| {
         let steps = if scenario.folding.count > 0 { 4 } else { 3 };
