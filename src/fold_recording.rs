@@ -444,10 +444,10 @@ mod tests {
                 let chunk = Chunk::from_arrow_msg(&arrow).unwrap();
                 let entity = chunk.entity_path().to_string();
                 *entities.entry(entity.clone()).or_default() += chunk.num_rows();
-                if entity == "/world/cloth" {
-                    if let Some(times) = chunk.timelines().get(&"sim_time".into()) {
-                        cloth_times.extend(times.times_raw().iter().copied());
-                    }
+                if entity == "/world/cloth"
+                    && let Some(times) = chunk.timelines().get(&"sim_time".into())
+                {
+                    cloth_times.extend(times.times_raw().iter().copied());
                 }
             }
         }

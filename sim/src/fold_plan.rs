@@ -39,12 +39,12 @@ impl FoldLine {
     pub fn through(a: [f64; 2], b: [f64; 2], moving: [f64; 2]) -> Option<Self> {
         let d = [b[0] - a[0], b[1] - a[1]];
         let len = d[0].hypot(d[1]);
-        if !(len > 1e-6) {
+        if len.is_nan() || len <= 1e-6 {
             return None;
         }
         let mut normal = [-d[1] / len, d[0] / len];
         let side = (moving[0] - a[0]) * normal[0] + (moving[1] - a[1]) * normal[1];
-        if !(side.abs() > 1e-6) {
+        if side.is_nan() || side.abs() <= 1e-6 {
             return None;
         }
         if side < 0.0 {
@@ -247,7 +247,7 @@ fn shirt_folds(l: &[[f64; 2]], inset_cm: f64) -> Result<Vec<Fold>, PlanError> {
         [l[0], l[1], l[2], l[3], l[4], l[5], l[6], l[7], l[8], l[9]];
     let centre = mid(mid(ls, rs), mid(lb, rb));
     let width = dist(ls, rs);
-    if !(width > 1e-6) {
+    if width <= 1e-6 {
         return Err(PlanError::Degenerate("the shirt has no width"));
     }
     // How far a sleeve's cuff reaches out beyond its side of the body.
