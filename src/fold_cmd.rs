@@ -24,7 +24,6 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use garment::Category;
 use image::RgbImage;
-use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use recognizer::{CategoryChoice, Recognizer};
 use serde::{Deserialize, Serialize};
@@ -34,14 +33,15 @@ use sim::fold_score::{
 };
 use sim::folding::{Execution, FoldFailure, execute};
 use sim::render::ClothSurface;
-use sim::sample::{Sample, generate_sample};
+use sim::sample::{LandmarkTruth, Sample, generate_sample};
 use sim::scenario::{Scenario, Split};
 
 use crate::dataset::{StoredSample, list_samples};
 use crate::evaluate::{Report, median, table_distance_cm};
 use crate::fold_recording::{CameraView, FoldRecorder};
-use crate::generate::{folder_or_default, load_scenario, split_dir};
+use crate::generate::{progress_bar, split_dir};
 use crate::report::{self, ExtraFile};
+use crate::run_cmd::{Job, JobArgs};
 use crate::{evaluate, files, overlay};
 
 /// A fold, and a sequence, succeed at this silhouette IoU against their ideal. A half fold that
@@ -65,20 +65,11 @@ const LAYER_RADIUS_CM: f64 = 1.0;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Scenario file (TOML); the embedded `scenarios/paper.toml` when omitted.
-    pub scenario: Option<PathBuf>,
+    #[command(flatten)]
+    pub job: JobArgs,
     /// The recognizer's model (from `train`).
     #[arg(long)]
     pub model: PathBuf,
-    /// The report folder (default `reports/<scenario name>`), replaced whole.
-    #[arg(long)]
-    pub out: Option<PathBuf>,
-    /// The data set folder (default `data/<scenario name>`), generated before.
-    #[arg(long)]
-    pub data: Option<PathBuf>,
-    /// Worker threads (default: `RAYON_NUM_THREADS`, else the number of cores).
-    #[arg(long)]
-    pub threads: Option<usize>,
 }
 
 /// Where an attempt's landmarks come from.
@@ -270,9 +261,12 @@ pub struct Folded {
 }
 
 pub fn run(args: &Args) -> Result<()> {
-    let scenario = load_scenario(args.scenario.as_deref())?;
-    let data = folder_or_default(args.data.as_deref(), "data", &scenario);
-    let out = folder_or_default(args.out.as_deref(), "reports", &scenario);
+    let Job {
+        scenario,
+        data,
+        out,
+        pool,
+    } = args.job.resolve()?;
     let model_text = std::fs::read_to_string(&args.model)
         .with_context(|| format!("reading the model {}", args.model.display()))?;
     let test = split_dir(&data, Split::Test);
@@ -281,7 +275,6 @@ pub fn run(args: &Args) -> Result<()> {
         "{} has no test split: run `foldbench generate` first",
         data.display()
     );
-    let pool = crate::generate::thread_pool(args.threads)?;
     pool.install(|| {
         let mut report = evaluate::evaluate(&test, &model_text)?;
         let folded = fold_test_split(&scenario, &test, &model_text, &out)?;
@@ -339,18 +332,11 @@ pub fn fold_test_split(
     } else {
         &[LandmarkSource::Recognized]
     };
-    let jobs: Vec<(&StoredSample, LandmarkSource)> = chosen
-        .iter()
-        .flat_map(|s| sources.iter().map(move |&m| (*s, m)))
-        .collect();
-    let parent = match out.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    std::fs::create_dir_all(&parent).with_context(|| format!("creating {}", parent.display()))?;
+    let parent = files::folder_of(out);
+    std::fs::create_dir_all(parent).with_context(|| format!("creating {}", parent.display()))?;
     let recordings = tempfile::Builder::new()
         .prefix(".folds-")
-        .tempdir_in(&parent)
+        .tempdir_in(parent)
         .with_context(|| format!("creating a folder for recordings in {}", parent.display()))?;
     // The filmstrip of a category shows its first recognised attempt.
     let filmstrip_of = |s: &StoredSample, m: LandmarkSource| {
@@ -360,36 +346,48 @@ pub fn fold_test_split(
                 .find(|c| c.annotation.category == s.annotation.category)
                 .is_some_and(|c| c.index == s.index)
     };
-    let bar = ProgressBar::new(jobs.len() as u64).with_style(
-        ProgressStyle::with_template(
-            "{prefix} [{bar:40}] {pos}/{len} attempts, {elapsed} elapsed, eta {eta}",
-        )
-        .expect("a valid template")
-        .progress_chars("=> "),
+    let bar = progress_bar(
+        chosen.len() * sources.len(),
+        "attempts",
+        format!("folding {}", scenario.name),
     );
-    bar.set_prefix(format!("folding {}", scenario.name));
     let start = Instant::now();
-    let outcomes: Vec<(FoldRun, Option<RgbImage>)> = jobs
+    // One job per garment: its image is read, and its spread simulated again, once for all its
+    // attempts.
+    let outcomes: Vec<Vec<(FoldRun, Option<RgbImage>)>> = chosen
         .par_iter()
-        .map(|&(sample, source)| {
-            let outcome = attempt(
-                scenario,
-                &recognizer,
-                sample,
-                source,
-                recordings.path(),
-                filmstrip_of(sample, source),
-            )
-            .with_context(|| format!("folding test sample {} ({})", sample.index, source.as_str()));
-            bar.inc(1);
-            outcome
+        .map(|&sample| {
+            let image = files::read_rgb(&sample.paths.image)?;
+            let jpeg = jpeg_bytes(&image)?;
+            let mut spread = None;
+            sources
+                .iter()
+                .map(|&source| {
+                    let outcome = attempt(
+                        scenario,
+                        &recognizer,
+                        sample,
+                        &image,
+                        &jpeg,
+                        &mut spread,
+                        source,
+                        recordings.path(),
+                        filmstrip_of(sample, source),
+                    )
+                    .with_context(|| {
+                        format!("folding test sample {} ({})", sample.index, source.as_str())
+                    });
+                    bar.inc(1);
+                    outcome
+                })
+                .collect()
         })
         .collect::<Result<_>>()?;
     bar.finish_and_clear();
     let wall_secs = start.elapsed().as_secs_f64();
     let mut filmstrips = Vec::new();
     let mut runs = Vec::new();
-    for (run, strip) in outcomes {
+    for (run, strip) in outcomes.into_iter().flatten() {
         if let Some(strip) = strip {
             filmstrips.push((
                 format!("filmstrips/{}.png", run.category),
@@ -481,11 +479,7 @@ fn recognized_landmarks(
 /// be closest to `like`.
 fn truth_landmarks_cm(sample: &StoredSample, like: &[[f64; 2]]) -> Vec<[f64; 2]> {
     let a = &sample.annotation;
-    let truth: Vec<[f64; 2]> = a
-        .landmarks
-        .iter()
-        .map(|l| [l.position_cm[0], l.position_cm[2]])
-        .collect();
+    let truth: Vec<[f64; 2]> = a.landmarks.iter().map(LandmarkTruth::top_view_cm).collect();
     let cost = |perm: &[usize]| -> f64 {
         perm.iter()
             .zip(like)
@@ -501,11 +495,17 @@ fn truth_landmarks_cm(sample: &StoredSample, like: &[[f64; 2]]) -> Vec<[f64; 2]>
     best.iter().map(|&j| truth[j]).collect()
 }
 
-/// One fold attempt: recognise, simulate, score, record; with a filmstrip when asked.
+/// One fold attempt on `sample` seen in `image` (`jpeg` for the recording): recognise,
+/// simulate, score, record; with a filmstrip when asked. `spread` holds the sample's spread once
+/// simulated again, for its other attempts.
+#[allow(clippy::too_many_arguments)]
 fn attempt(
     scenario: &Scenario,
     recognizer: &Recognizer,
     sample: &StoredSample,
+    image: &RgbImage,
+    jpeg: &[u8],
+    spread: &mut Option<Sample>,
     source: LandmarkSource,
     recordings: &Path,
     want_filmstrip: bool,
@@ -530,16 +530,10 @@ fn attempt(
         recording: None,
         frames: 0,
     };
-    let image = files::read_rgb(&sample.paths.image)?;
-    let truth_identity: Vec<[f64; 2]> = a
-        .landmarks
-        .iter()
-        .map(|l| [l.position_cm[0], l.position_cm[2]])
-        .collect();
     let landmarks = match source {
         LandmarkSource::GroundTruth => Landmarks {
             category: a.category,
-            table_cm: truth_identity.clone(),
+            table_cm: a.landmarks.iter().map(LandmarkTruth::top_view_cm).collect(),
             view: CameraView {
                 landmarks_px: a
                     .landmarks
@@ -550,7 +544,7 @@ fn attempt(
             },
             max_error_cm: None,
         },
-        LandmarkSource::Recognized => match recognized_landmarks(recognizer, &image, sample) {
+        LandmarkSource::Recognized => match recognized_landmarks(recognizer, image, sample) {
             Ok(l) => {
                 run.recognized_category = Some(l.category);
                 l
@@ -581,7 +575,10 @@ fn attempt(
     let truth_cm = truth_landmarks_cm(sample, &landmarks.table_cm);
     let ideal_plan = plan_folds(a.category, &truth_cm, robot.grasp_inset_cm)
         .context("planning from the ground-truth landmarks")?;
-    let spread = respread(scenario, sample)?;
+    let spread = match spread {
+        Some(s) => &*s,
+        None => &*spread.insert(respread(scenario, sample)?),
+    };
     let colours: Vec<[u8; 3]> = spread
         .mesh
         .rest_cm
@@ -594,7 +591,7 @@ fn attempt(
         .collect();
     let name = format!("{}-{:04}-{}.rrd", a.category, sample.index, source.as_str());
     let mut view = landmarks.view;
-    view.jpeg = jpeg_bytes(&image)?;
+    view.jpeg = jpeg.to_vec();
     let mut recorder = FoldRecorder::create(
         &recordings.join(&name),
         &name,
@@ -625,7 +622,7 @@ fn attempt(
         robot,
         &mut recorder,
     );
-    score(&mut run, &spread, &execution, &ideal_plan);
+    score(&mut run, spread, &execution, &ideal_plan);
     let end = execution.sim_secs;
     for (k, f) in run.folds.iter().enumerate() {
         recorder.log_text(
@@ -655,7 +652,7 @@ fn attempt(
     run.frames = recorder.finish()?;
     run.recording = Some(format!("folds/{name}"));
     let strip = if want_filmstrip {
-        Some(filmstrip(&spread, &plan, &execution, &run))
+        Some(filmstrip(spread, &plan, &execution, &run))
     } else {
         None
     };

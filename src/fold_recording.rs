@@ -19,6 +19,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use rerun::{RecordingStream, RecordingStreamBuilder};
+use sim::arm::ARM_NAMES;
 use sim::cloth_mesh::ClothMesh;
 use sim::cloth_world::Table;
 use sim::folding::{FoldFrame, FoldObserver};
@@ -236,8 +237,6 @@ impl FoldRecorder {
     }
 }
 
-const ARM_NAMES: [&str; 2] = ["left", "right"];
-
 impl FoldObserver for FoldRecorder {
     fn fold_started(&mut self, time_secs: f64, fold: usize, motion: &GFold, arms: &[usize]) {
         self.stream.set_duration_secs("sim_time", time_secs);
@@ -351,7 +350,7 @@ mod tests {
     use sim::fabric::FabricPreset;
     use sim::fold_plan::plan_folds;
     use sim::folding::{FoldingParams, execute};
-    use sim::template::towel;
+    use sim::template::{Placement, towel};
     use std::collections::{BTreeMap, BTreeSet};
 
     #[test]
@@ -360,11 +359,11 @@ mod tests {
         let template = towel(16.0, 24.0);
         let mesh = ClothMesh::from_template(&template, 2.0).unwrap();
         let fabric = FabricPreset::Cotton.physics();
-        let start: Vec<[f64; 3]> = mesh
-            .rest_cm
-            .iter()
-            .map(|p| [p[0], fabric.thickness_cm / 2.0, p[1]])
-            .collect();
+        let unmoved = Placement {
+            rotation_rad: 0.0,
+            offset_cm: [0.0, 0.0],
+        };
+        let start = mesh.flat_positions_cm(&unmoved, fabric.thickness_cm / 2.0);
         let params = FoldingParams::default();
         let mut plan = plan_folds(
             Category::Towel,

@@ -92,13 +92,17 @@ pub fn load_scenario(path: Option<&Path>) -> Result<Scenario> {
     }
 }
 
-/// The folder a command was given, else `root/<scenario name>` (`data/NAME` for a data set,
-/// `reports/NAME` for a report).
-pub fn folder_or_default(given: Option<&Path>, root: &str, scenario: &Scenario) -> PathBuf {
-    given.map_or_else(
-        || PathBuf::from(root).join(&scenario.name),
-        Path::to_path_buf,
-    )
+/// A progress bar over `len` `items` with `prefix` before it.
+pub fn progress_bar(len: usize, items: &str, prefix: String) -> ProgressBar {
+    let bar = ProgressBar::new(len as u64).with_style(
+        ProgressStyle::with_template(&format!(
+            "{{prefix}} [{{bar:40}}] {{pos}}/{{len}} {items}, {{elapsed}} elapsed, eta {{eta}}"
+        ))
+        .expect("a valid template")
+        .progress_chars("=> "),
+    );
+    bar.set_prefix(prefix);
+    bar
 }
 
 /// A pool of `threads` workers (default: `RAYON_NUM_THREADS`, else the number of cores).
@@ -197,14 +201,11 @@ pub fn generate(scenario: &Scenario, out: &Path, shard: Option<Shard>) -> Result
         .flat_map(|split| scenario.samples(split).map(move |(i, c)| (split, i, c)))
         .filter(|(_, i, _)| shard.is_none_or(|s| s.owns(*i)))
         .collect();
-    let bar = ProgressBar::new(jobs.len() as u64).with_style(
-        ProgressStyle::with_template(
-            "{prefix} [{bar:40}] {pos}/{len} samples, {elapsed} elapsed, eta {eta}",
-        )
-        .expect("a valid template")
-        .progress_chars("=> "),
+    let bar = progress_bar(
+        jobs.len(),
+        "samples",
+        format!("generating {}", scenario.name),
     );
-    bar.set_prefix(format!("generating {}", scenario.name));
     let outcomes: Vec<Result<Outcome>> = jobs
         .par_iter()
         .map(|&(split, index, category)| {

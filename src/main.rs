@@ -32,8 +32,8 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
-    /// The whole job: generate the scenario's data set (resuming), train, evaluate, report.
-    Run(run_cmd::Args),
+    /// The whole job: generate the scenario's data set (resuming), train, evaluate, fold, report.
+    Run(run_cmd::JobArgs),
     /// Fold the test split's folding set from recognised (and true) landmarks in simulation:
     /// scores, rerun recordings, filmstrips, the report.
     Fold(fold_cmd::Args),

@@ -1,6 +1,6 @@
 //! The picture of the paper's Fig. 2: the automatic trimap (F yellow, B blue, U red,
 //! translucent), the garment contour (green), the approximating polygon (magenta) and the named
-//! landmarks, over the input image.
+//! landmarks, over the input image; the ground truth and fold filmstrip frames drawn the same way.
 
 use image::{Rgb, RgbImage};
 use recognizer::Recognition;
@@ -46,12 +46,12 @@ pub fn draw(image: &RgbImage, recognition: &Recognition) -> RgbImage {
         2.5,
     );
     for landmark in &recognition.landmarks {
-        dot(&mut pixmap, landmark.x, landmark.y, 7.0, Color::WHITE);
-        dot(
+        ringed_dot(
             &mut pixmap,
-            landmark.x,
-            landmark.y,
+            [landmark.x, landmark.y],
             5.0,
+            2.0,
+            Color::WHITE,
             Color::from_rgba8(255, 0, 255, 255),
         );
     }
@@ -80,8 +80,7 @@ pub fn ground_truth(image: &RgbImage, landmarks: &[sim::sample::LandmarkTruth]) 
         } else {
             Color::from_rgba8(230, 0, 0, 255)
         };
-        dot(&mut pixmap, l.x, l.y, 7.0, Color::WHITE);
-        dot(&mut pixmap, l.x, l.y, 5.0, colour);
+        ringed_dot(&mut pixmap, [l.x, l.y], 5.0, 2.0, Color::WHITE, colour);
     }
     let mut out = rgb_from(&pixmap, w, h);
     for l in landmarks {
@@ -95,12 +94,12 @@ pub fn mark(image: &mut RgbImage, points: &[[f64; 2]], colour: [u8; 3]) {
     let (w, h) = image.dimensions();
     let mut pixmap = pixmap_from(image);
     for p in points {
-        dot(&mut pixmap, p[0], p[1], 5.0, Color::WHITE);
-        dot(
+        ringed_dot(
             &mut pixmap,
-            p[0],
-            p[1],
+            *p,
             3.5,
+            1.5,
+            Color::WHITE,
             Color::from_rgba8(colour[0], colour[1], colour[2], 255),
         );
     }
@@ -132,10 +131,7 @@ pub fn fold_step(
     caption: &str,
 ) -> RgbImage {
     let (w, h) = image.dimensions();
-    let mut pixmap = Pixmap::new(w, h).expect("non-empty image");
-    for (px, p) in pixmap.pixels_mut().iter_mut().zip(image.pixels()) {
-        *px = tiny_skia::ColorU8::from_rgba(p[0], p[1], p[2], 255).premultiply();
-    }
+    let mut pixmap = pixmap_from(image);
     if line_px[0] != line_px[1] {
         let mut builder = PathBuilder::new();
         builder.move_to(line_px[0][0] as f32, line_px[0][1] as f32);
@@ -153,12 +149,12 @@ pub fn fold_step(
         }
     }
     for g in grasps_px {
-        dot(&mut pixmap, g[0], g[1], 18.0, Color::BLACK);
-        dot(
+        ringed_dot(
             &mut pixmap,
-            g[0],
-            g[1],
+            *g,
             13.0,
+            5.0,
+            Color::BLACK,
             Color::from_rgba8(255, 220, 0, 255),
         );
     }
@@ -219,18 +215,28 @@ fn stroke_closed(pixmap: &mut Pixmap, points: &[[f64; 2]], colour: Color, width:
     }
 }
 
-fn dot(pixmap: &mut Pixmap, x: f64, y: f64, radius: f32, colour: Color) {
-    if let Some(path) = PathBuilder::from_circle(x as f32, y as f32, radius) {
-        let mut paint = Paint::default();
-        paint.set_color(colour);
-        paint.anti_alias = true;
-        pixmap.fill_path(
-            &path,
-            &paint,
-            tiny_skia::FillRule::Winding,
-            Transform::identity(),
-            None,
-        );
+/// A dot of `radius` px and `colour` at `p`, ringed `ring_px` wide in `ring`.
+fn ringed_dot(
+    pixmap: &mut Pixmap,
+    p: [f64; 2],
+    radius: f32,
+    ring_px: f32,
+    ring: Color,
+    colour: Color,
+) {
+    for (r, c) in [(radius + ring_px, ring), (radius, colour)] {
+        if let Some(path) = PathBuilder::from_circle(p[0] as f32, p[1] as f32, r) {
+            let mut paint = Paint::default();
+            paint.set_color(c);
+            paint.anti_alias = true;
+            pixmap.fill_path(
+                &path,
+                &paint,
+                tiny_skia::FillRule::Winding,
+                Transform::identity(),
+                None,
+            );
+        }
     }
 }
 

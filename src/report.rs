@@ -65,14 +65,11 @@ pub fn write(
         .file_name()
         .and_then(|n| n.to_str())
         .with_context(|| format!("{} does not name a report folder", out.display()))?;
-    let parent = match out.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    std::fs::create_dir_all(&parent).with_context(|| format!("creating {}", parent.display()))?;
+    let parent = files::folder_of(out);
+    std::fs::create_dir_all(parent).with_context(|| format!("creating {}", parent.display()))?;
     let staging = tempfile::Builder::new()
         .prefix(&format!(".{name}.staging-"))
-        .tempdir_in(&parent)
+        .tempdir_in(parent)
         .with_context(|| format!("creating a staging folder in {}", parent.display()))?;
     let dir = staging.path();
     files::write_json(&dir.join("report.json"), report)?;

@@ -6,19 +6,22 @@
 use std::path::PathBuf;
 
 use anyhow::Result;
+use sim::scenario::{Scenario, Split};
 
-use crate::generate::{self, folder_or_default, load_scenario, split_dir};
+use crate::generate::{self, load_scenario, split_dir};
 use crate::report::{self, ExtraFile};
 use crate::{evaluate, files, fold_cmd, train_cmd};
 
+/// The arguments of a job on a scenario (`run`, `fold`): the scenario, its data set and report
+/// folders, and the threads.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub struct JobArgs {
     /// Scenario file (TOML); the embedded `scenarios/paper.toml` when omitted.
     pub scenario: Option<PathBuf>,
     /// The report folder (default `reports/<scenario name>`), replaced whole.
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// The data set folder (default `data/<scenario name>`); finished samples are kept.
+    /// The data set folder (default `data/<scenario name>`); `run` keeps finished samples.
     #[arg(long)]
     pub data: Option<PathBuf>,
     /// Worker threads (default: `RAYON_NUM_THREADS`, else the number of cores).
@@ -26,11 +29,40 @@ pub struct Args {
     pub threads: Option<usize>,
 }
 
-pub fn run(args: &Args) -> Result<()> {
-    let scenario = load_scenario(args.scenario.as_deref())?;
-    let data = folder_or_default(args.data.as_deref(), "data", &scenario);
-    let out = folder_or_default(args.out.as_deref(), "reports", &scenario);
-    let pool = generate::thread_pool(args.threads)?;
+/// A job's arguments resolved: the scenario read and validated, the folders defaulted, the
+/// thread pool built.
+#[derive(Debug)]
+pub struct Job {
+    pub scenario: Scenario,
+    pub data: PathBuf,
+    pub out: PathBuf,
+    pub pool: rayon::ThreadPool,
+}
+
+impl JobArgs {
+    pub fn resolve(&self) -> Result<Job> {
+        let scenario = load_scenario(self.scenario.as_deref())?;
+        let or_default = |given: &Option<PathBuf>, root: &str| {
+            given
+                .clone()
+                .unwrap_or_else(|| PathBuf::from(root).join(&scenario.name))
+        };
+        Ok(Job {
+            data: or_default(&self.data, "data"),
+            out: or_default(&self.out, "reports"),
+            pool: generate::thread_pool(self.threads)?,
+            scenario,
+        })
+    }
+}
+
+pub fn run(args: &JobArgs) -> Result<()> {
+    let Job {
+        scenario,
+        data,
+        out,
+        pool,
+    } = args.resolve()?;
     pool.install(|| {
         let steps = if scenario.folding.count > 0 { 4 } else { 3 };
         eprintln!(
@@ -46,18 +78,15 @@ pub fn run(args: &Args) -> Result<()> {
                 data.join("summary.json").display()
             );
         }
-        eprintln!(
-            "[2/{steps}] training on {}",
-            split_dir(&data, sim::scenario::Split::Train).display()
+        let (train, test) = (
+            split_dir(&data, Split::Train),
+            split_dir(&data, Split::Test),
         );
-        let trained = train_cmd::train(&split_dir(&data, sim::scenario::Split::Train))?;
+        eprintln!("[2/{steps}] training on {}", train.display());
+        let trained = train_cmd::train(&train)?;
         let mut model_text = trained.model.to_json();
         model_text.push('\n');
-        eprintln!(
-            "[3/{steps}] evaluating on {}",
-            split_dir(&data, sim::scenario::Split::Test).display()
-        );
-        let test = split_dir(&data, sim::scenario::Split::Test);
+        eprintln!("[3/{steps}] evaluating on {}", test.display());
         let mut report = evaluate::evaluate(&test, &model_text)?;
         let extra: Vec<ExtraFile> = vec![
             ("model.json".to_string(), model_text.clone().into_bytes()),

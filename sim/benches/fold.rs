@@ -7,7 +7,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use garment::Category;
 use sim::fold_plan::plan_folds;
 use sim::folding::{FoldingParams, NoObserver, execute};
-use sim::sample::{SampleParams, generate_sample};
+use sim::sample::{LandmarkTruth, SampleParams, generate_sample};
 
 fn bench(c: &mut Criterion) {
     let params = SampleParams::default();
@@ -16,7 +16,7 @@ fn bench(c: &mut Criterion) {
         .annotation
         .landmarks
         .iter()
-        .map(|l| [l.position_cm[0], l.position_cm[2]])
+        .map(LandmarkTruth::top_view_cm)
         .collect();
     let fabric = sample.annotation.fabric.physics();
     let mut group = c.benchmark_group("fold");

@@ -13,6 +13,9 @@
 
 use serde::{Deserialize, Serialize};
 
+/// The two arms' names, by index: the left arm first.
+pub const ARM_NAMES: [&str; 2] = ["left", "right"];
+
 /// One arm's fixed geometry (world frame, cm: X, Z on the table plane, Y up).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -20,7 +20,7 @@ use std::collections::HashMap;
 use serde::{Deserialize, Serialize};
 use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation};
 
-use crate::template::GarmentTemplate;
+use crate::template::{GarmentTemplate, Placement};
 
 /// Interior grid points keep at least this many spacings from the outline.
 pub const BOUNDARY_CLEARANCE: f64 = 0.55;
@@ -144,6 +144,18 @@ impl ClothMesh {
 
     pub fn particle_count(&self) -> usize {
         self.rest_cm.len()
+    }
+
+    /// The particles lying flat at `height_cm` above the table, the rest shape placed by
+    /// `placement`, world frame (X, Y, Z) cm.
+    pub fn flat_positions_cm(&self, placement: &Placement, height_cm: f64) -> Vec<[f64; 3]> {
+        self.rest_cm
+            .iter()
+            .map(|&p| {
+                let q = placement.apply(p);
+                [q[0], height_cm, q[1]]
+            })
+            .collect()
     }
 
     /// The triangle edges (structural and shear), each once, sorted.

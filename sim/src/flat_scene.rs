@@ -100,14 +100,7 @@ impl FlatScene {
             rotation_rad: self.rotation_rad,
             offset_cm: self.offset_cm,
         };
-        let positions_cm: Vec<[f64; 3]> = mesh
-            .rest_cm
-            .iter()
-            .map(|&p| {
-                let q = placement.apply(p);
-                [q[0], 0.0, q[1]]
-            })
-            .collect();
+        let positions_cm = mesh.flat_positions_cm(&placement, 0.0);
         let rendered = self.stage().render(
             Some(ClothSurface {
                 positions_cm: &positions_cm,

@@ -18,9 +18,7 @@
 use rapier3d::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::arm::{ArmParams, ArmPose, arms_cross};
-
-const ARM_NAMES: [&str; 2] = ["left", "right"];
+use crate::arm::{ARM_NAMES, ArmParams, ArmPose, arms_cross};
 use crate::cloth_mesh::ClothMesh;
 use crate::cloth_world::{ClothWorld, StepParams, Table, vec_from_cm};
 use crate::fabric::FabricPhysics;
@@ -588,23 +586,21 @@ mod tests {
     use crate::template::{Placement, towel};
     use garment::Category;
 
-    /// A 30 × 45 cm towel lying flat, turned and moved a little.
-    fn flat_towel() -> (ClothMesh, Vec<[f64; 3]>, Vec<[f64; 2]>) {
-        let template = towel(30.0, 45.0);
-        let mesh = ClothMesh::from_template(&template, 1.25).unwrap();
+    /// A terry towel of `width_cm` × `length_cm` with particles `spacing_cm` apart lying flat,
+    /// turned and moved a little: its mesh, particles and landmarks.
+    fn flat_towel(
+        width_cm: f64,
+        length_cm: f64,
+        spacing_cm: f64,
+    ) -> (ClothMesh, Vec<[f64; 3]>, Vec<[f64; 2]>) {
+        let template = towel(width_cm, length_cm);
+        let mesh = ClothMesh::from_template(&template, spacing_cm).unwrap();
         let placement = Placement {
             rotation_rad: 0.4,
             offset_cm: [3.0, -5.0],
         };
         let thickness = FabricPreset::Terry.physics().thickness_cm;
-        let positions = mesh
-            .rest_cm
-            .iter()
-            .map(|&p| {
-                let q = placement.apply(p);
-                [q[0], thickness / 2.0, q[1]]
-            })
-            .collect();
+        let positions = mesh.flat_positions_cm(&placement, thickness / 2.0);
         let landmarks = template
             .landmarks_cm()
             .into_iter()
@@ -615,7 +611,7 @@ mod tests {
 
     #[test]
     fn a_towel_folded_in_half_from_true_landmarks_matches_the_ideal_with_the_moved_half_on_top() {
-        let (mesh, start, landmarks) = flat_towel();
+        let (mesh, start, landmarks) = flat_towel(30.0, 45.0, 1.25);
         let params = FoldingParams::default();
         let mut plan = plan_folds(Category::Towel, &landmarks, params.grasp_inset_cm).unwrap();
         plan.folds.truncate(1);
@@ -646,7 +642,7 @@ mod tests {
 
     #[test]
     fn a_grasp_beyond_the_arms_reach_fails_the_plan_as_unreachable() {
-        let (mesh, start, landmarks) = flat_towel();
+        let (mesh, start, landmarks) = flat_towel(30.0, 45.0, 1.25);
         let params = FoldingParams {
             arm_bases_cm: [[-20.0, 120.0], [20.0, 120.0]],
             reach_cm: 100.0,
@@ -677,21 +673,10 @@ mod tests {
     fn an_execution_depends_only_on_its_inputs() {
         // The same plan on the same cloth, twice (once on another thread): the same particles
         // at the end, bit for bit, after the same number of steps.
-        let template = towel(16.0, 24.0);
-        let mesh = ClothMesh::from_template(&template, 2.0).unwrap();
-        let fabric = FabricPreset::Cotton.physics();
-        let start: Vec<[f64; 3]> = mesh
-            .rest_cm
-            .iter()
-            .map(|p| [p[0], fabric.thickness_cm / 2.0, p[1]])
-            .collect();
+        let (mesh, start, landmarks) = flat_towel(16.0, 24.0, 2.0);
+        let fabric = FabricPreset::Terry.physics();
         let params = FoldingParams::default();
-        let plan = plan_folds(
-            Category::Towel,
-            &template.landmarks_cm(),
-            params.grasp_inset_cm,
-        )
-        .unwrap();
+        let plan = plan_folds(Category::Towel, &landmarks, params.grasp_inset_cm).unwrap();
         let run = || {
             execute(
                 &mesh,

@@ -111,6 +111,13 @@ pub struct LandmarkTruth {
     pub visible: bool,
 }
 
+impl LandmarkTruth {
+    /// The landmark particle seen from above: (X, Z) on the table plane, cm.
+    pub fn top_view_cm(&self) -> [f64; 2] {
+        [self.position_cm[0], self.position_cm[2]]
+    }
+}
+
 /// A sample's annotation (written as JSON beside the image and mask).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Annotation {
