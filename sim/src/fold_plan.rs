@@ -12,6 +12,8 @@
 //!   otherwise reach past the other side's line), the right side likewise, then the bottom up to
 //!   the shoulders (the line halfway between the bottom and the shoulders), held by the sleeves
 //!   when they reach onto it (a long sleeve left unheld would stay behind), else by its corners.
+//!   A side whose sleeve is that long folds in two passes over its line (two grippers cannot
+//!   hold cuff, shoulder and bottom at once): the sleeve alone, then the side.
 //!
 //! Later folds are planned on the ideal result of the earlier ones: a landmark on the moving side
 //! of a fold line lands at its mirror image. Grasp points lie `inset_cm` inside the garment from
@@ -83,13 +85,32 @@ impl FoldLine {
     }
 }
 
-/// One fold: its line and the cloth points the arms may grasp, (X, Z) cm: options in order of
+/// One motion of a fold: the arms grasp, carry the grasped cloth over the line, release, and
+/// the cloth settles. The cloth points they may grasp, (X, Z) cm: options in order of
 /// preference, each one or two points (the robot takes the first its arms can carry out).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Pass {
+    pub grasp_options_cm: Vec<Vec<[f64; 2]>>,
+}
+
+/// One fold: its line and its passes, in order (one, or more when two grippers cannot hold
+/// everything that moves at once).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Fold {
     pub name: String,
     pub line: FoldLine,
-    pub grasp_options_cm: Vec<Vec<[f64; 2]>>,
+    pub passes: Vec<Pass>,
+}
+
+impl Fold {
+    /// A fold in one pass.
+    fn single(name: &str, line: FoldLine, grasp_options_cm: Vec<Vec<[f64; 2]>>) -> Self {
+        Self {
+            name: name.to_string(),
+            line,
+            passes: vec![Pass { grasp_options_cm }],
+        }
+    }
 }
 
 /// The grasp options of a flap held at `a` and `b`: both, then the inner half of the segment
@@ -195,14 +216,11 @@ fn half_fold(
     let centre = mid(m01, m23);
     // The line joins the long sides' midpoints; c0 and c3 move onto c1 and c2.
     let fold_line = line(m01, m23, c[0], "a towel side has no length")?;
-    let fold = Fold {
-        name: name.to_string(),
-        line: fold_line,
-        grasp_options_cm: pair_options(
-            inset(c[0], centre, inset_cm),
-            inset(c[3], centre, inset_cm),
-        ),
-    };
+    let fold = Fold::single(
+        name,
+        fold_line,
+        pair_options(inset(c[0], centre, inset_cm), inset(c[3], centre, inset_cm)),
+    );
     Ok((fold, [m01, c[1], c[2], m23]))
 }
 
@@ -218,11 +236,11 @@ fn pants_folds(l: &[[f64; 2]], inset_cm: f64) -> Result<Vec<Fold>, PlanError> {
     let waist_mid = mid(lw, rw);
     let centre = mid(waist_mid, mid(mid(rho, rhi), mid(lho, lhi)));
     let first_line = line(waist_mid, crotch, lw, "the crotch lies on the waist")?;
-    let first = Fold {
-        name: "left leg onto the right".to_string(),
-        line: first_line,
-        grasp_options_cm: pair_options(inset(lw, centre, inset_cm), inset(lho, centre, inset_cm)),
-    };
+    let first = Fold::single(
+        "left leg onto the right",
+        first_line,
+        pair_options(inset(lw, centre, inset_cm), inset(lho, centre, inset_cm)),
+    );
     // After the first fold the right leg carries both hems; fold them up to the folded waist.
     let waist = mid(waist_mid, rw);
     let hem = mid(rho, rhi);
@@ -231,14 +249,14 @@ fn pants_folds(l: &[[f64; 2]], inset_cm: f64) -> Result<Vec<Fold>, PlanError> {
     let across = [half[0] - axis[1], half[1] + axis[0]];
     let second_line = line(half, across, hem, "the hem lies on the waist")?;
     let leg_centre = mid(mid(waist, hem), crotch);
-    let second = Fold {
-        name: "hems to the waist".to_string(),
-        line: second_line,
-        grasp_options_cm: pair_options(
+    let second = Fold::single(
+        "hems to the waist",
+        second_line,
+        pair_options(
             inset(rho, leg_centre, inset_cm),
             inset(rhi, leg_centre, inset_cm),
         ),
-    };
+    );
     Ok(vec![first, second])
 }
 
@@ -269,24 +287,8 @@ fn shirt_folds(l: &[[f64; 2]], inset_cm: f64) -> Result<Vec<Fold>, PlanError> {
         lerp(ls, rs, 1.0 - side_fraction),
         lerp(lb, rb, 1.0 - side_fraction),
     );
-    // A side is held by its sleeve's cuff and the bottom corner, or else (when the arms cannot
-    // carry those, as with a long sleeve hanging along the body) by the shoulder and the bottom.
-    let side_options = |cuff: [f64; 2], shoulder: [f64; 2], bottom: [f64; 2]| {
-        let [cuff, shoulder, bottom] = [cuff, shoulder, bottom].map(|p| inset(p, centre, inset_cm));
-        let mut options = vec![vec![cuff, bottom], vec![cuff, shoulder]];
-        options.extend(pair_options(shoulder, bottom));
-        options
-    };
-    let left = Fold {
-        name: "left side onto the back".to_string(),
-        line: line(left_top, left_bottom, ls, "the shirt has no width")?,
-        grasp_options_cm: side_options(lso, ls, lb),
-    };
-    let right = Fold {
-        name: "right side onto the back".to_string(),
-        line: line(right_top, right_bottom, rs, "the shirt has no width")?,
-        grasp_options_cm: side_options(rso, rs, rb),
-    };
+    let left_line = line(left_top, left_bottom, ls, "the shirt has no width")?;
+    let right_line = line(right_top, right_bottom, rs, "the shirt has no width")?;
     // The folded body spans the side lines; its bottom corners are where they meet the bottom
     // edge.
     let bottom_line = line(
@@ -295,12 +297,66 @@ fn shirt_folds(l: &[[f64; 2]], inset_cm: f64) -> Result<Vec<Fold>, PlanError> {
         mid(lb, rb),
         "the shirt has no length",
     )?;
+    // A side is held by its sleeve's cuff and the bottom corner, or else by the cuff and the
+    // shoulder, or by the shoulder and the bottom. A sleeve long enough to reach, folded over,
+    // onto the bottom's flap hangs down beside the body with its cuff near the bottom corner,
+    // too close for two grippers, and held at the shoulder instead the side's lower part stays
+    // behind. Such a side folds in two passes: first the sleeve alone, held at its cuff and
+    // halfway along it (only sleeve lies there, beside the body), is laid across the back;
+    // then the side, held at its bottom corner and at the middle of its top edge (the shoulder
+    // corner is pulled in by the sleeve's pass, and a gripper there would close on nothing).
+    let side_fold = |name: &str,
+                     side: FoldLine,
+                     fraction: f64,
+                     [shoulder, armpit, outer, inner, bottom]: [[f64; 2]; 5],
+                     other_shoulder: [f64; 2]| {
+        let at = |p: [f64; 2]| inset(p, centre, inset_cm);
+        let cuff = mid(outer, inner);
+        let mut side_options = pair_options(at(shoulder), at(bottom));
+        if bottom_line.signed_distance_cm(side.mirror(cuff)) <= inset_cm {
+            let mut options = vec![vec![at(outer), at(bottom)], vec![at(outer), at(shoulder)]];
+            options.extend(side_options);
+            return Fold::single(name, side, options);
+        }
+        let sleeve = Pass {
+            grasp_options_cm: vec![
+                vec![at(cuff), lerp(mid(shoulder, armpit), at(cuff), 0.5)],
+                vec![at(cuff)],
+            ],
+        };
+        let top_middle = at(lerp(shoulder, other_shoulder, fraction / 2.0));
+        side_options.insert(0, vec![top_middle, at(bottom)]);
+        Fold {
+            name: name.to_string(),
+            line: side,
+            passes: vec![
+                sleeve,
+                Pass {
+                    grasp_options_cm: side_options,
+                },
+            ],
+        }
+    };
+    let left = side_fold(
+        "left side onto the back",
+        left_line,
+        side_fraction,
+        [ls, la, lso, lsi, lb],
+        rs,
+    );
+    let right = side_fold(
+        "right side onto the back",
+        right_line,
+        side_fraction,
+        [rs, ra, rso, rsi, rb],
+        ls,
+    );
     // A long sleeve laid onto the back reaches below the bottom's fold line; held only at its
     // shoulder, it would stay behind when the bottom is lifted from under it. So when both
     // sleeves reach onto the flap, the bottom is held first by each sleeve with every layer
     // beneath: at its cuff (where the side fold laid it), or where it crosses the bottom edge
     // when it hangs beyond.
-    let folded = |p: [f64; 2]| right.line.fold(left.line.fold(p));
+    let folded = |p: [f64; 2]| right_line.fold(left_line.fold(p));
     let limit_cm = bottom_line.signed_distance_cm(mid(lb, rb)) - inset_cm;
     let sleeve_grasp = |root: [f64; 2], cuff: [f64; 2]| {
         let (a, b) = (folded(root), folded(cuff));
@@ -327,11 +383,7 @@ fn shirt_folds(l: &[[f64; 2]], inset_cm: f64) -> Result<Vec<Fold>, PlanError> {
         inset(left_bottom, centre, inset_cm),
         inset(right_bottom, centre, inset_cm),
     ));
-    let bottom = Fold {
-        name: "bottom up to the shoulders".to_string(),
-        line: bottom_line,
-        grasp_options_cm: bottom_options,
-    };
+    let bottom = Fold::single("bottom up to the shoulders", bottom_line, bottom_options);
     Ok(vec![left, right, bottom])
 }
 
@@ -393,14 +445,14 @@ mod tests {
             assert!(first.signed_distance_cm(centre).abs() < 1e-9);
             assert!(first.signed_distance_cm(placement.apply([20.0, 0.0])).abs() < 1e-9);
             // The grasped corners are 30 cm away and land on the other two.
-            for g in &plan.folds[0].grasp_options_cm[0] {
+            for g in &plan.folds[0].passes[0].grasp_options_cm[0] {
                 assert!((first.signed_distance_cm(*g) - 30.0).abs() < 1e-9);
                 let m = first.mirror(*g);
                 assert!(l.iter().any(|c| close(*c, m)), "{m:?}");
             }
             // After the first fold the towel is 40 × 30; the second line halves the 40 side.
             let second = &plan.folds[1].line;
-            for g in &plan.folds[1].grasp_options_cm[0] {
+            for g in &plan.folds[1].passes[0].grasp_options_cm[0] {
                 assert!((second.signed_distance_cm(*g) - 20.0).abs() < 1e-9);
             }
             let ideal = plan.ideal_landmarks_cm(&l);
@@ -460,7 +512,7 @@ mod tests {
                 assert!(bottom.signed_distance_cm(l[5]) > 0.0);
                 // The cuffs stay above that line, so the grasps are the folded bottom corners on
                 // the quarter lines.
-                let g = &plan.folds[2].grasp_options_cm[0];
+                let g = &plan.folds[2].passes[0].grasp_options_cm[0];
                 assert!(close(g[0], placement.apply([-10.0, 28.0])));
                 assert!(close(g[1], placement.apply([10.0, 28.0])));
             }
@@ -495,15 +547,33 @@ mod tests {
                 cuff,
                 placement.apply([20.0 - d, -25.2 + 50.0 * 1.1_f64.sin()])
             ));
-            // It lies below the bottom's line, so the bottom is first held by both sleeves at
+            // It lies below the bottom's line: the sleeve hangs beside the body, so the side folds
+            // in two passes. First the sleeve alone, held at its cuff's middle and halfway from
+            // the middle of shoulder and armpit to there, both beside the body (outside its
+            // side, from which the right shoulder lies inside).
+            let passes = &plan.folds[0].passes;
+            assert_eq!(passes.len(), 2);
+            let cuff_middle = mid(l[9], l[8]);
+            let halfway = lerp(mid(l[0], l[7]), cuff_middle, 0.5);
+            assert_eq!(passes[0].grasp_options_cm[0], vec![cuff_middle, halfway]);
+            let body_side = FoldLine::through(l[0], l[6], l[1]).unwrap();
+            for g in &passes[0].grasp_options_cm[0] {
+                assert!(body_side.signed_distance_cm(*g) < 0.0);
+            }
+            // Then the side, at the middle of its top edge and its bottom corner.
+            assert_eq!(
+                passes[1].grasp_options_cm[0],
+                vec![lerp(l[0], l[1], d / 40.0 / 2.0), l[6]]
+            );
+            // The bottom is first held by both sleeves at
             // their folded cuffs' middles (inside the bottom edge, Z = 28).
             let bottom = &plan.folds[2];
             assert!(bottom.line.signed_distance_cm(cuff) > 0.0);
-            let g = &bottom.grasp_options_cm[0];
+            let g = &bottom.passes[0].grasp_options_cm[0];
             assert!(close(g[0], left.mirror(mid(l[9], l[8]))));
             assert!(close(g[1], right.mirror(mid(l[2], l[3]))));
             // Then by the folded bottom corners.
-            let corners = &bottom.grasp_options_cm[1];
+            let corners = &bottom.passes[0].grasp_options_cm[1];
             assert!(close(corners[0], placement.apply([-20.0 + d, 28.0])));
         }
         // 70 cm sleeves at 1.3 rad hang past the bottom (the outer cuff corner at
@@ -512,7 +582,7 @@ mod tests {
         let l = shirt(Category::LongSleeved, 40.0, 56.0, 70.0, 1.3, 12.0).landmarks_cm();
         let plan = plan_folds(Category::LongSleeved, &l, 0.0).unwrap();
         let (left, bottom) = (&plan.folds[0].line, &plan.folds[2]);
-        let g = bottom.grasp_options_cm[0][0];
+        let g = bottom.passes[0].grasp_options_cm[0][0];
         assert!((g[1] - 28.0).abs() < 1e-9, "{g:?}");
         let (root, cuff) = (left.mirror(mid(l[0], l[7])), left.mirror(mid(l[9], l[8])));
         let cross = (cuff[0] - root[0]) * (g[1] - root[1]) - (cuff[1] - root[1]) * (g[0] - root[0]);
@@ -527,7 +597,7 @@ mod tests {
     fn grasp_options_go_from_the_named_points_inwards_to_one_gripper() {
         let l = towel(40.0, 60.0).landmarks_cm();
         let plan = plan_folds(Category::Towel, &l, 0.0).unwrap();
-        let options = &plan.folds[0].grasp_options_cm;
+        let options = &plan.folds[0].passes[0].grasp_options_cm;
         assert_eq!(
             options.iter().map(Vec::len).collect::<Vec<_>>(),
             vec![2, 2, 1]
@@ -542,11 +612,13 @@ mod tests {
         for g in options.iter().flatten() {
             assert!((line.signed_distance_cm(*g) - 30.0).abs() < 1e-9);
         }
-        // A shirt's side is held by cuff and bottom first, then cuff and shoulder.
-        let t = shirt(Category::LongSleeved, 40.0, 56.0, 50.0, 1.1, 12.0);
+        // A shirt's side is held by cuff and bottom first, then cuff and shoulder, in one pass
+        // when the sleeve is short.
+        let t = shirt(Category::ShortSleeved, 40.0, 56.0, 8.0, 0.5, 6.0);
         let l = t.landmarks_cm();
-        let plan = plan_folds(Category::LongSleeved, &l, 0.0).unwrap();
-        let side = &plan.folds[0].grasp_options_cm;
+        let plan = plan_folds(Category::ShortSleeved, &l, 0.0).unwrap();
+        assert_eq!(plan.folds[0].passes.len(), 1);
+        let side = &plan.folds[0].passes[0].grasp_options_cm;
         assert_eq!(side[0], vec![l[9], l[6]]);
         assert_eq!(side[1], vec![l[9], l[0]]);
     }
@@ -555,7 +627,7 @@ mod tests {
     fn grasps_are_inset_towards_the_centre_and_bad_landmarks_are_errors() {
         let l = towel(40.0, 60.0).landmarks_cm();
         let plan = plan_folds(Category::Towel, &l, 2.0).unwrap();
-        for g in &plan.folds[0].grasp_options_cm[0] {
+        for g in &plan.folds[0].passes[0].grasp_options_cm[0] {
             let corner = l.iter().map(|c| dist(*c, *g)).fold(f64::INFINITY, f64::min);
             assert!((corner - 2.0).abs() < 1e-9);
             assert!(g[0].abs() < 20.0 && g[1].abs() < 30.0);

@@ -1,9 +1,10 @@
 //! Dual-arm folding in the cloth world: a [`FoldPlan`] is checked against the arms (every
 //! gripper point of every trajectory within reach, the arms never crossing), then executed fold
-//! by fold: each gripper closes on the cloth within `grasp_radius_cm` of its grasp point (every
-//! layer there), the grasped particles are attached to a kinematic gripper body (rapier's
-//! soft-body attachments), the grippers follow the fold's [`GFold`] trajectory, release, and the
-//! cloth settles.
+//! by fold and pass by pass: each gripper closes on the cloth within `grasp_radius_cm` of its
+//! grasp point (every layer there), the grasped particles are attached to a kinematic gripper
+//! body (rapier's soft-body attachments), the grippers follow the pass's [`GFold`] trajectory,
+//! release, and the cloth settles. A fold is scored as a whole, from before its first pass to
+//! after its last.
 //!
 //! A fold attempt fails, with its cause, when the plan needs a point out of reach or crossing
 //! arms, a gripper closes on no cloth or grasped particles leave it (slip), or the simulation
@@ -22,7 +23,7 @@ use crate::arm::{ARM_NAMES, ArmParams, ArmPose, arms_cross};
 use crate::cloth_mesh::ClothMesh;
 use crate::cloth_world::{ClothWorld, StepParams, Table, vec_from_cm};
 use crate::fabric::FabricPhysics;
-use crate::fold_plan::FoldPlan;
+use crate::fold_plan::{Fold, FoldLine, FoldPlan, Pass};
 use crate::g_fold::GFold;
 
 /// The robot and the folding motion.
@@ -172,9 +173,11 @@ impl FoldObserver for NoObserver {}
 /// One completed fold.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ExecutedFold {
-    /// The grasp points used (one of the fold's options).
+    /// The grasp points used (one of the options of each pass, in order).
     pub grasps_cm: Vec<[f64; 2]>,
+    /// The grippers of every pass, in order.
     pub grippers: Vec<Gripper>,
+    /// The cloth before the first pass and after the last.
     pub before_cm: Vec<[f64; 3]>,
     pub after_cm: Vec<[f64; 3]>,
     /// The largest distance of a grasped particle from its place in the gripper, cm.
@@ -200,41 +203,56 @@ pub struct Grasping {
     pub arms: Vec<usize>,
 }
 
-/// For each fold, the first of its grasp options (in the plan's order of preference) and arm
-/// assignment with every trajectory point within reach and the arms never crossing; or why
-/// none is. With two grasps both assignments are tried, with one both arms (the idle one
-/// parked).
-pub fn assign_arms(plan: &FoldPlan, params: &FoldingParams) -> Result<Vec<Grasping>, FoldFailure> {
+/// For each pass of each fold, the first of its grasp options (in the plan's order of
+/// preference) and arm assignment with every trajectory point within reach and the arms never
+/// crossing; or why none is. With two grasps both assignments are tried, with one both arms
+/// (the idle one parked).
+pub fn assign_arms(
+    plan: &FoldPlan,
+    params: &FoldingParams,
+) -> Result<Vec<Vec<Grasping>>, FoldFailure> {
     plan.folds
         .iter()
         .enumerate()
         .map(|(k, fold)| {
-            let mut first_failure = None;
-            for grasps in &fold.grasp_options_cm {
-                match assign_option(k, fold.line, grasps, params) {
-                    Ok(arms) => {
-                        return Ok(Grasping {
-                            grasps_cm: grasps.clone(),
-                            arms,
-                        });
-                    }
-                    Err(e) => {
-                        first_failure.get_or_insert(e);
-                    }
-                }
-            }
-            Err(first_failure.unwrap_or(FoldFailure::Unreachable {
-                fold: k,
-                reason: "the fold has no grasp points".to_string(),
-            }))
+            fold.passes
+                .iter()
+                .map(|pass| assign_pass(k, fold.line, pass, params))
+                .collect()
         })
         .collect()
+}
+
+fn assign_pass(
+    k: usize,
+    line: FoldLine,
+    pass: &Pass,
+    params: &FoldingParams,
+) -> Result<Grasping, FoldFailure> {
+    let mut first_failure = None;
+    for grasps in &pass.grasp_options_cm {
+        match assign_option(k, line, grasps, params) {
+            Ok(arms) => {
+                return Ok(Grasping {
+                    grasps_cm: grasps.clone(),
+                    arms,
+                });
+            }
+            Err(e) => {
+                first_failure.get_or_insert(e);
+            }
+        }
+    }
+    Err(first_failure.unwrap_or(FoldFailure::Unreachable {
+        fold: k,
+        reason: "the fold has no grasp points".to_string(),
+    }))
 }
 
 /// The arms for one set of grasp points of fold `k`.
 fn assign_option(
     k: usize,
-    line: crate::fold_plan::FoldLine,
+    line: FoldLine,
     grasps_cm: &[[f64; 2]],
     params: &FoldingParams,
 ) -> Result<Vec<usize>, FoldFailure> {
@@ -343,8 +361,8 @@ pub fn execute(
         gripper_cm: [0, 1].map(|arm| params.parked_cm(arm)),
         held: [Vec::new(), Vec::new()],
     };
-    for (k, (fold, grasping)) in plan.folds.iter().zip(&assignments).enumerate() {
-        match sim.fold(k, fold, grasping, observer) {
+    for (k, (fold, passes)) in plan.folds.iter().zip(&assignments).enumerate() {
+        match sim.fold(k, fold, passes, observer) {
             Ok(done) => execution.folds.push(done),
             Err(e) => {
                 observer.event(sim.time_secs(), &format!("failed: {e}"));
@@ -417,15 +435,51 @@ impl Simulation<'_> {
         Ok(())
     }
 
+    /// Fold `k`, its passes carried out with `passes`.
     fn fold(
         &mut self,
         k: usize,
-        fold: &crate::fold_plan::Fold,
-        grasping: &Grasping,
+        fold: &Fold,
+        passes: &[Grasping],
         observer: &mut dyn FoldObserver,
     ) -> Result<ExecutedFold, FoldFailure> {
-        let arms = &grasping.arms[..];
         let start_steps = self.world.steps();
+        let before_cm = self.world.positions_cm();
+        let mut done = ExecutedFold {
+            grasps_cm: Vec::new(),
+            grippers: Vec::new(),
+            before_cm,
+            after_cm: Vec::new(),
+            max_slip_cm: 0.0,
+            steps: 0,
+        };
+        for (p, grasping) in passes.iter().enumerate() {
+            let name = if passes.len() == 1 {
+                fold.name.clone()
+            } else {
+                format!("{}, pass {} of {}", fold.name, p + 1, passes.len())
+            };
+            let (grippers, max_slip_cm) = self.pass(k, fold.line, &name, grasping, observer)?;
+            done.grasps_cm.extend(&grasping.grasps_cm);
+            done.grippers.extend(grippers);
+            done.max_slip_cm = done.max_slip_cm.max(max_slip_cm);
+        }
+        done.after_cm = self.world.positions_cm();
+        done.steps = self.world.steps() - start_steps;
+        Ok(done)
+    }
+
+    /// One pass of fold `k` over `line`: grasp, carry, release, settle. The grippers used and
+    /// the largest slip.
+    fn pass(
+        &mut self,
+        k: usize,
+        line: FoldLine,
+        name: &str,
+        grasping: &Grasping,
+        observer: &mut dyn FoldObserver,
+    ) -> Result<(Vec<Gripper>, f64), FoldFailure> {
+        let arms = &grasping.arms[..];
         let before = self.world.positions_cm();
         let r = self.params.grasp_radius_cm;
         // Close each gripper on the top of the cloth at its grasp point.
@@ -453,7 +507,7 @@ impl Simulation<'_> {
             grippers.push(Gripper { arm, grasped });
         }
         let motion = GFold::new(
-            fold.line,
+            line,
             starts.clone(),
             self.params.release_height_cm,
             self.params.g_fold_slack,
@@ -487,9 +541,8 @@ impl Simulation<'_> {
         observer.event(
             self.time_secs(),
             &format!(
-                "fold {}: {}; grasped {} particles",
+                "fold {}: {name}; grasped {} particles",
                 k + 1,
-                fold.name,
                 grippers
                     .iter()
                     .map(|g| format!("{} ({} arm)", g.grasped.len(), ARM_NAMES[g.arm]))
@@ -566,14 +619,7 @@ impl Simulation<'_> {
                 reason: e.to_string(),
             })?;
         observer.event(self.time_secs(), &format!("fold {}: settled", k + 1));
-        Ok(ExecutedFold {
-            grasps_cm: grasping.grasps_cm.clone(),
-            grippers,
-            before_cm: before,
-            after_cm: self.world.positions_cm(),
-            max_slip_cm,
-            steps: self.world.steps() - start_steps,
-        })
+        Ok((grippers, max_slip_cm))
     }
 }
 
