@@ -7,7 +7,7 @@
 //!
 //! Entities: `world/table` (a box), `world/cloth` (a Mesh3D: triangles and vertex colours from
 //! the garment's fabric logged once, vertex positions per frame), `world/grasped` (the particles
-//! the grippers hold), `world/arms/{left,right}` (base, shoulder, elbow, gripper as a line
+//! the grippers hold), `world/arms/{left,right}` (base, shoulder, elbow, wrist, gripper as a line
 //! strip), `world/plan/fold_K/{line,trajectory}` (the fold line and the planned gripper paths,
 //! from the fold's start), `camera/image` (the bird's-eye image the recognizer saw, with
 //! `contour`, `polygon` and `landmarks`), and `log` (a text log of every step and score).
@@ -314,13 +314,7 @@ impl FoldObserver for FoldRecorder {
             ),
         );
         for (arm, pose) in frame.arms.iter().enumerate() {
-            let strip = [
-                pose.base_cm,
-                pose.shoulder_cm,
-                pose.elbow_cm,
-                pose.gripper_cm,
-            ]
-            .map(f32x3);
+            let strip = pose.joints().map(f32x3);
             results.push(
                 s.log(
                     format!("world/arms/{}", ARM_NAMES[arm]),

@@ -6,7 +6,10 @@
 //! The paper's robot (Stria et al. 2014, Sec. 1) has two Motoman MA1400 arms, 1.4 m reach each.
 //! Here an arm turns about the vertical axis through its base, and its upper arm and forearm
 //! (equal links, together the reach) move in the vertical plane through the base and the
-//! gripper, elbow up. Links are segments; two arms cross when a link of one comes within the
+//! wrist, elbow up; the gripper hangs straight down from the wrist by the tool length, as a
+//! gripper closing on cloth on a table does. (Without the tool link a point near the base puts
+//! the elbow out beyond the gripper, and two arms grasping side by side there meet at their
+//! elbows.) Links are segments; two arms cross when a link of one comes within the
 //! clearance of a link of the other (segment–segment distance, Ericson 2005, Sec. 5.1.9).
 //!
 //! Cost: O(1) per pose and per crossing test.
@@ -26,6 +29,8 @@ pub struct ArmParams {
     pub shoulder_height_cm: f64,
     /// Upper arm plus forearm, cm (the MA1400's 1.4 m by default).
     pub reach_cm: f64,
+    /// From the wrist down to the gripper's grasp point, cm.
+    pub tool_length_cm: f64,
 }
 
 /// Where an arm's joints are for one gripper point.
@@ -34,14 +39,15 @@ pub struct ArmPose {
     pub base_cm: [f64; 3],
     pub shoulder_cm: [f64; 3],
     pub elbow_cm: [f64; 3],
+    pub wrist_cm: [f64; 3],
     pub gripper_cm: [f64; 3],
 }
 
 /// A gripper point the arm cannot reach.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 #[error(
-    "the point ({:.1}, {:.1}, {:.1}) cm is {distance_cm:.1} cm from the shoulder, beyond the \
-     {reach_cm:.0} cm reach", point_cm[0], point_cm[1], point_cm[2]
+    "the point ({:.1}, {:.1}, {:.1}) cm puts the wrist {distance_cm:.1} cm from the shoulder, \
+     beyond the {reach_cm:.0} cm reach", point_cm[0], point_cm[1], point_cm[2]
 )]
 pub struct Unreachable {
     pub point_cm: [f64; 3],
@@ -57,9 +63,10 @@ impl ArmParams {
     /// The joints that put the gripper at `point_cm` (elbow up), or why not.
     pub fn pose(&self, point_cm: [f64; 3]) -> Result<ArmPose, Unreachable> {
         let shoulder = self.shoulder_cm();
-        let horizontal = [point_cm[0] - shoulder[0], point_cm[2] - shoulder[2]];
+        let wrist = [point_cm[0], point_cm[1] + self.tool_length_cm, point_cm[2]];
+        let horizontal = [wrist[0] - shoulder[0], wrist[2] - shoulder[2]];
         let r = horizontal[0].hypot(horizontal[1]);
-        let v = point_cm[1] - shoulder[1];
+        let v = wrist[1] - shoulder[1];
         let d = r.hypot(v);
         if d > self.reach_cm {
             return Err(Unreachable {
@@ -92,19 +99,28 @@ impl ArmParams {
             base_cm: [self.base_cm[0], 0.0, self.base_cm[1]],
             shoulder_cm: shoulder,
             elbow_cm: elbow,
+            wrist_cm: wrist,
             gripper_cm: point_cm,
         })
     }
 }
 
 impl ArmPose {
-    /// The links as segments: base–shoulder, shoulder–elbow, elbow–gripper.
-    pub fn links(&self) -> [[[f64; 3]; 2]; 3] {
+    /// The joints from the base to the gripper.
+    pub fn joints(&self) -> [[f64; 3]; 5] {
         [
-            [self.base_cm, self.shoulder_cm],
-            [self.shoulder_cm, self.elbow_cm],
-            [self.elbow_cm, self.gripper_cm],
+            self.base_cm,
+            self.shoulder_cm,
+            self.elbow_cm,
+            self.wrist_cm,
+            self.gripper_cm,
         ]
+    }
+
+    /// The links as segments: base–shoulder, shoulder–elbow, elbow–wrist, wrist–gripper.
+    pub fn links(&self) -> [[[f64; 3]; 2]; 4] {
+        let j = self.joints();
+        std::array::from_fn(|k| [j[k], j[k + 1]])
     }
 }
 
@@ -168,6 +184,7 @@ mod tests {
             base_cm: [10.0, 70.0],
             shoulder_height_cm: 30.0,
             reach_cm: 140.0,
+            tool_length_cm: 20.0,
         }
     }
 
@@ -185,21 +202,25 @@ mod tests {
             [60.0, -10.0, 20.0],
         ] {
             let pose = arm.pose(target).unwrap();
+            // The gripper at the target, the wrist 20 cm straight above it.
+            assert_eq!(pose.gripper_cm, target);
+            let wrist = [target[0], target[1] + 20.0, target[2]];
+            assert!(distance(pose.wrist_cm, wrist) < 1e-12);
             assert!((distance(pose.shoulder_cm, pose.elbow_cm) - 70.0).abs() < 1e-9);
-            assert!((distance(pose.elbow_cm, pose.gripper_cm) - 70.0).abs() < 1e-9);
+            assert!((distance(pose.elbow_cm, pose.wrist_cm) - 70.0).abs() < 1e-9);
             // The elbow lies in the vertical plane through the base and the target.
             let to_target = [target[0] - 10.0, target[2] - 70.0];
             let to_elbow = [pose.elbow_cm[0] - 10.0, pose.elbow_cm[2] - 70.0];
             let cross = to_target[0] * to_elbow[1] - to_target[1] * to_elbow[0];
             assert!(cross.abs() < 1e-6, "{target:?}: {cross}");
-            // Elbow up: above the line from the shoulder to the target.
+            // Elbow up: above the line from the shoulder to the wrist.
             let along = |p: [f64; 3]| {
                 let t = ((p[0] - 10.0) * to_target[0] + (p[2] - 70.0) * to_target[1])
                     / (to_target[0].hypot(to_target[1]).max(1e-9));
                 (t, p[1])
             };
             let (te, ye) = along(pose.elbow_cm);
-            let (tt, yt) = along(target);
+            let (tt, yt) = along(wrist);
             let y_line = 30.0 + (yt - 30.0) * te / tt.max(1e-9);
             assert!(ye > y_line, "{target:?}");
         }
@@ -208,13 +229,15 @@ mod tests {
     #[test]
     fn points_beyond_the_reach_are_unreachable_and_those_within_are_not() {
         let arm = arm();
-        // 140 cm from the shoulder along −Z at shoulder height, then a millimetre more.
-        assert!(arm.pose([10.0, 30.0, 70.0 - 139.9]).is_ok());
-        let e = arm.pose([10.0, 30.0, 70.0 - 140.1]).unwrap_err();
+        // The wrist 140 cm from the shoulder along −Z at shoulder height (the gripper 20 cm
+        // below), then a millimetre more.
+        assert!(arm.pose([10.0, 10.0, 70.0 - 139.9]).is_ok());
+        let e = arm.pose([10.0, 10.0, 70.0 - 140.1]).unwrap_err();
         assert!((e.distance_cm - 140.1).abs() < 1e-9);
-        // At table height the horizontal reach shrinks by Pythagoras: √(140² − 30²) ≈ 136.7.
-        assert!(arm.pose([10.0, 0.0, 70.0 - 136.6]).is_ok());
-        assert!(arm.pose([10.0, 0.0, 70.0 - 136.8]).is_err());
+        // At table height the wrist is 10 cm below the shoulder, so the horizontal reach
+        // shrinks by Pythagoras: √(140² − 10²) ≈ 139.64.
+        assert!(arm.pose([10.0, 0.0, 70.0 - 139.6]).is_ok());
+        assert!(arm.pose([10.0, 0.0, 70.0 - 139.7]).is_err());
     }
 
     #[test]
@@ -299,5 +322,37 @@ mod tests {
         assert!(cross([-60.0, 0.0, 70.0], [-100.0, 0.0, 70.0]));
         // Parallel, 40 cm apart everywhere.
         assert!(!cross([-20.0, 0.0, 0.0], [20.0, 0.0, 0.0]));
+    }
+
+    #[test]
+    fn the_tool_link_keeps_the_elbows_of_arms_grasping_side_by_side_near_their_bases_apart() {
+        // The default robot (bases at X = ±45, Z = 70, shoulders 40 cm up) grasping a shirt's
+        // bottom corners 30 cm apart, 36 cm in front of the bases. With the gripper on the
+        // forearm's end the steep reach down puts each elbow out beyond its gripper, over the
+        // middle, 8 cm from the other; hanging 20 cm below the wrist, the elbows stay about
+        // above the grippers.
+        let arms = |tool_length_cm| {
+            [-45.0, 45.0].map(|x| ArmParams {
+                base_cm: [x, 70.0],
+                shoulder_height_cm: 40.0,
+                reach_cm: 140.0,
+                tool_length_cm,
+            })
+        };
+        let (a, b) = ([-13.75, 0.0, 34.68], [16.07, 0.0, 33.46]);
+        let elbows_apart = |tool| {
+            let [left, right] = arms(tool);
+            let (p, q) = (left.pose(a).unwrap(), right.pose(b).unwrap());
+            (distance(p.elbow_cm, q.elbow_cm), arms_cross(&p, &q, 10.0))
+        };
+        let (bare, bare_cross) = elbows_apart(0.0);
+        let (tooled, tooled_cross) = elbows_apart(20.0);
+        assert!(bare < 10.0 && bare_cross, "{bare}");
+        assert!(tooled > 20.0 && !tooled_cross, "{tooled}");
+        // Beyond the gripper: the bare elbow is farther from its base than the gripper is.
+        let [left, _] = arms(0.0);
+        let pose = left.pose(a).unwrap();
+        let from_base = |p: [f64; 3]| (p[0] + 45.0).hypot(p[2] - 70.0);
+        assert!(from_base(pose.elbow_cm) > from_base(a));
     }
 }

@@ -35,6 +35,8 @@ pub struct FoldingParams {
     pub shoulder_height_cm: f64,
     /// Each arm's reach, cm (the paper's Motoman MA1400: 1.4 m).
     pub reach_cm: f64,
+    /// From each wrist down to its gripper's grasp point, cm.
+    pub tool_length_cm: f64,
     /// Two arms cross when their links come closer than this, cm.
     pub arm_clearance_cm: f64,
     /// A gripper closes on every particle within this top-view distance of its grasp point.
@@ -69,6 +71,7 @@ impl Default for FoldingParams {
             arm_bases_cm: [[-45.0, 70.0], [45.0, 70.0]],
             shoulder_height_cm: 40.0,
             reach_cm: 140.0,
+            tool_length_cm: 20.0,
             arm_clearance_cm: 10.0,
             grasp_radius_cm: 2.0,
             grasp_inset_cm: 2.0,
@@ -92,6 +95,7 @@ impl FoldingParams {
             base_cm,
             shoulder_height_cm: self.shoulder_height_cm,
             reach_cm: self.reach_cm,
+            tool_length_cm: self.tool_length_cm,
         })
     }
 

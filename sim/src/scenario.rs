@@ -426,6 +426,7 @@ impl ScenarioFile {
             300.0,
         )?;
         check_value("folding.robot.reach_cm", r.reach_cm, 10.0, 500.0)?;
+        check_value("folding.robot.tool_length_cm", r.tool_length_cm, 0.0, 100.0)?;
         check_value(
             "folding.robot.arm_clearance_cm",
             r.arm_clearance_cm,
