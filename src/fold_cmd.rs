@@ -133,7 +133,7 @@ pub struct FoldScore {
     pub particle_distance_cm: f64,
     /// Of the moved particles over fixed ones, the fraction on top.
     pub moved_on_top: Option<f64>,
-    /// Particles each gripper held.
+    /// Particles each gripper held, pass after pass.
     pub grasped: Vec<usize>,
     pub max_slip_cm: f64,
 }
