@@ -307,7 +307,6 @@ fn shirt_folds(l: &[[f64; 2]], inset_cm: f64) -> Result<Vec<Fold>, PlanError> {
     // corner is pulled in by the sleeve's pass, and a gripper there would close on nothing).
     let side_fold = |name: &str,
                      side: FoldLine,
-                     fraction: f64,
                      [shoulder, armpit, outer, inner, bottom]: [[f64; 2]; 5],
                      other_shoulder: [f64; 2]| {
         let at = |p: [f64; 2]| inset(p, centre, inset_cm);
@@ -324,7 +323,7 @@ fn shirt_folds(l: &[[f64; 2]], inset_cm: f64) -> Result<Vec<Fold>, PlanError> {
                 vec![at(cuff)],
             ],
         };
-        let top_middle = at(lerp(shoulder, other_shoulder, fraction / 2.0));
+        let top_middle = at(lerp(shoulder, other_shoulder, side_fraction / 2.0));
         side_options.insert(0, vec![top_middle, at(bottom)]);
         Fold {
             name: name.to_string(),
@@ -340,14 +339,12 @@ fn shirt_folds(l: &[[f64; 2]], inset_cm: f64) -> Result<Vec<Fold>, PlanError> {
     let left = side_fold(
         "left side onto the back",
         left_line,
-        side_fraction,
         [ls, la, lso, lsi, lb],
         rs,
     );
     let right = side_fold(
         "right side onto the back",
         right_line,
-        side_fraction,
         [rs, ra, rso, rsi, rb],
         ls,
     );

@@ -449,28 +449,26 @@ impl Simulation<'_> {
     ) -> Result<ExecutedFold, FoldFailure> {
         let start_steps = self.world.steps();
         let before_cm = self.world.positions_cm();
-        let mut done = ExecutedFold {
-            grasps_cm: Vec::new(),
-            grippers: Vec::new(),
-            before_cm,
-            after_cm: Vec::new(),
-            max_slip_cm: 0.0,
-            steps: 0,
-        };
+        let mut all_grippers = Vec::new();
+        let mut max_slip_cm: f64 = 0.0;
         for (p, grasping) in passes.iter().enumerate() {
             let name = if passes.len() == 1 {
                 fold.name.clone()
             } else {
                 format!("{}, pass {} of {}", fold.name, p + 1, passes.len())
             };
-            let (grippers, max_slip_cm) = self.pass(k, fold.line, &name, grasping, observer)?;
-            done.grasps_cm.extend(&grasping.grasps_cm);
-            done.grippers.extend(grippers);
-            done.max_slip_cm = done.max_slip_cm.max(max_slip_cm);
+            let (grippers, slip_cm) = self.pass(k, fold.line, &name, grasping, observer)?;
+            all_grippers.extend(grippers);
+            max_slip_cm = max_slip_cm.max(slip_cm);
         }
-        done.after_cm = self.world.positions_cm();
-        done.steps = self.world.steps() - start_steps;
-        Ok(done)
+        Ok(ExecutedFold {
+            grasps_cm: passes.iter().flat_map(|g| g.grasps_cm.clone()).collect(),
+            grippers: all_grippers,
+            before_cm,
+            after_cm: self.world.positions_cm(),
+            max_slip_cm,
+            steps: self.world.steps() - start_steps,
+        })
     }
 
     /// One pass of fold `k` over `line`: grasp, carry, release, settle. The grippers used and
