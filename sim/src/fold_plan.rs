@@ -13,7 +13,8 @@
 //!   the shoulders (the line halfway between the bottom and the shoulders), held by the sleeves
 //!   when they reach onto it (a long sleeve left unheld would stay behind), else by its corners.
 //!   A side whose sleeve is that long folds in two passes over its line (two grippers cannot
-//!   hold cuff, shoulder and bottom at once): the sleeve alone, then the side.
+//!   hold cuff, shoulder and bottom at once): the sleeve with its root, then the rest of the
+//!   side. Sleeves hanging past the bottom edge are folded up first, then the flap.
 //!
 //! Later folds are planned on the ideal result of the earlier ones: a landmark on the moving side
 //! of a fold line lands at its mirror image. Grasp points lie `inset_cm` inside the garment from
@@ -260,6 +261,13 @@ fn pants_folds(l: &[[f64; 2]], inset_cm: f64) -> Result<Vec<Fold>, PlanError> {
     Ok(vec![first, second])
 }
 
+/// How far back from a folded sleeve's ideal cuff, along its axis, the bottom fold grasps it.
+/// A side fold lays the cuff short of its ideal place and a little aside (2–7 cm on the paper
+/// scenario's long-sleeved test shirts from true landmarks); a gripper at the ideal cuff then
+/// closes on the flap beside it. Grasped 6 cm back, 9 of those 10 shirts folded; 9 cm back, the
+/// tail beyond the gripper doubled under (8 of 10 before, one of them then failing).
+const SLEEVE_GRASP_BACK_CM: f64 = 6.0;
+
 fn shirt_folds(l: &[[f64; 2]], inset_cm: f64) -> Result<Vec<Fold>, PlanError> {
     let [ls, rs, rso, rsi, ra, rb, lb, la, lsi, lso] =
         [l[0], l[1], l[2], l[3], l[4], l[5], l[6], l[7], l[8], l[9]];
@@ -301,37 +309,48 @@ fn shirt_folds(l: &[[f64; 2]], inset_cm: f64) -> Result<Vec<Fold>, PlanError> {
     // shoulder, or by the shoulder and the bottom. A sleeve long enough to reach, folded over,
     // onto the bottom's flap hangs down beside the body with its cuff near the bottom corner,
     // too close for two grippers, and held at the shoulder instead the side's lower part stays
-    // behind. Such a side folds in two passes: first the sleeve alone, held at its cuff and
-    // halfway along it (only sleeve lies there, beside the body), is laid across the back;
-    // then the side, held at its bottom corner and at the middle of its top edge (the shoulder
-    // corner is pulled in by the sleeve's pass, and a gripper there would close on nothing).
+    // behind. Such a side folds in two passes. First the sleeve with its root, held at its cuff
+    // and at the middle of shoulder and armpit: both land where the ideal fold puts them, so
+    // the sleeve between lies straight on the back (held at the cuff and halfway along it, its
+    // root stayed out on the side, and the next pass, lifting the side from under it, dragged
+    // it back up to 7 cm). Then the rest of the side, held at its bottom corner and halfway up
+    // its edge, or higher up; the first pass has pulled some of the side along, so the options
+    // end with the bottom corner alone.
     let side_fold = |name: &str,
                      side: FoldLine,
                      [shoulder, armpit, outer, inner, bottom]: [[f64; 2]; 5],
                      other_shoulder: [f64; 2]| {
         let at = |p: [f64; 2]| inset(p, centre, inset_cm);
         let cuff = mid(outer, inner);
-        let mut side_options = pair_options(at(shoulder), at(bottom));
+        let side_options = pair_options(at(shoulder), at(bottom));
         if bottom_line.signed_distance_cm(side.mirror(cuff)) <= inset_cm {
             let mut options = vec![vec![at(outer), at(bottom)], vec![at(outer), at(shoulder)]];
             options.extend(side_options);
             return Fold::single(name, side, options);
         }
+        let root = at(mid(shoulder, armpit));
         let sleeve = Pass {
             grasp_options_cm: vec![
-                vec![at(cuff), lerp(mid(shoulder, armpit), at(cuff), 0.5)],
+                vec![at(cuff), root],
+                vec![at(cuff), lerp(root, at(cuff), 0.5)],
                 vec![at(cuff)],
             ],
         };
         let top_middle = at(lerp(shoulder, other_shoulder, side_fraction / 2.0));
-        side_options.insert(0, vec![top_middle, at(bottom)]);
+        let mut rest = vec![
+            vec![at(lerp(armpit, bottom, 0.5)), at(bottom)],
+            vec![root, at(bottom)],
+            vec![top_middle, at(bottom)],
+        ];
+        rest.extend(side_options);
+        rest.push(vec![at(bottom)]);
         Fold {
             name: name.to_string(),
             line: side,
             passes: vec![
                 sleeve,
                 Pass {
-                    grasp_options_cm: side_options,
+                    grasp_options_cm: rest,
                 },
             ],
         }
@@ -351,36 +370,54 @@ fn shirt_folds(l: &[[f64; 2]], inset_cm: f64) -> Result<Vec<Fold>, PlanError> {
     // A long sleeve laid onto the back reaches below the bottom's fold line; held only at its
     // shoulder, it would stay behind when the bottom is lifted from under it. So when both
     // sleeves reach onto the flap, the bottom is held first by each sleeve with every layer
-    // beneath: at its cuff (where the side fold laid it), or where it crosses the bottom edge
-    // when it hangs beyond.
+    // beneath, `SLEEVE_GRASP_BACK_CM` back from its cuff along its folded axis. When both
+    // sleeves hang beyond the bottom edge by more than the inset, the bottom folds in two
+    // passes: the sleeves' tails alone, held near their cuffs (held where they crossed the
+    // edge, the tails doubled back under the flap), then the flap by its corners.
     let folded = |p: [f64; 2]| right_line.fold(left_line.fold(p));
-    let limit_cm = bottom_line.signed_distance_cm(mid(lb, rb)) - inset_cm;
     let sleeve_grasp = |root: [f64; 2], cuff: [f64; 2]| {
-        let (a, b) = (folded(root), folded(cuff));
-        let (da, db) = (
-            bottom_line.signed_distance_cm(a),
-            bottom_line.signed_distance_cm(b),
-        );
-        let t = if db <= limit_cm {
-            1.0
-        } else {
-            ((limit_cm - da) / (db - da)).clamp(0.0, 1.0)
-        };
-        let p = lerp(a, b, t);
+        let p = inset(folded(cuff), folded(root), SLEEVE_GRASP_BACK_CM);
         (bottom_line.signed_distance_cm(p) > inset_cm).then_some(p)
     };
-    let mut bottom_options = Vec::new();
-    if let (Some(l), Some(r)) = (
-        sleeve_grasp(mid(ls, la), mid(lso, lsi)),
-        sleeve_grasp(mid(rs, ra), mid(rso, rsi)),
-    ) {
-        bottom_options.push(vec![l, r]);
-    }
-    bottom_options.extend(pair_options(
+    let corner_options = pair_options(
         inset(left_bottom, centre, inset_cm),
         inset(right_bottom, centre, inset_cm),
-    ));
-    let bottom = Fold::single("bottom up to the shoulders", bottom_line, bottom_options);
+    );
+    let edge_cm = bottom_line.signed_distance_cm(mid(lb, rb));
+    let tail = |root: [f64; 2], cuff: [f64; 2]| {
+        let (a, b) = (folded(root), folded(cuff));
+        let g = inset(b, a, inset_cm);
+        (bottom_line.signed_distance_cm(g) > edge_cm + inset_cm).then_some(g)
+    };
+    let name = "bottom up to the shoulders";
+    let bottom = match (
+        tail(mid(ls, la), mid(lso, lsi)),
+        tail(mid(rs, ra), mid(rso, rsi)),
+    ) {
+        (Some(l), Some(r)) => Fold {
+            name: name.to_string(),
+            line: bottom_line,
+            passes: vec![
+                Pass {
+                    grasp_options_cm: vec![vec![l, r]],
+                },
+                Pass {
+                    grasp_options_cm: corner_options,
+                },
+            ],
+        },
+        _ => {
+            let mut options = Vec::new();
+            if let (Some(l), Some(r)) = (
+                sleeve_grasp(mid(ls, la), mid(lso, lsi)),
+                sleeve_grasp(mid(rs, ra), mid(rso, rsi)),
+            ) {
+                options.push(vec![l, r]);
+            }
+            options.extend(corner_options);
+            Fold::single(name, bottom_line, options)
+        }
+    };
     Ok(vec![left, right, bottom])
 }
 
@@ -545,45 +582,61 @@ mod tests {
                 placement.apply([20.0 - d, -25.2 + 50.0 * 1.1_f64.sin()])
             ));
             // It lies below the bottom's line: the sleeve hangs beside the body, so the side folds
-            // in two passes. First the sleeve alone, held at its cuff's middle and halfway from
-            // the middle of shoulder and armpit to there, both beside the body (outside its
-            // side, from which the right shoulder lies inside).
+            // in two passes. First the sleeve with its root, held at its cuff's middle (beside
+            // the body: outside its side, from which the right shoulder lies inside) and at the
+            // middle of shoulder and armpit (on the side).
             let passes = &plan.folds[0].passes;
             assert_eq!(passes.len(), 2);
-            let cuff_middle = mid(l[9], l[8]);
-            let halfway = lerp(mid(l[0], l[7]), cuff_middle, 0.5);
-            assert_eq!(passes[0].grasp_options_cm[0], vec![cuff_middle, halfway]);
+            let (cuff_middle, root) = (mid(l[9], l[8]), mid(l[0], l[7]));
+            assert_eq!(passes[0].grasp_options_cm[0], vec![cuff_middle, root]);
             let body_side = FoldLine::through(l[0], l[6], l[1]).unwrap();
-            for g in &passes[0].grasp_options_cm[0] {
-                assert!(body_side.signed_distance_cm(*g) < 0.0);
-            }
-            // Then the side, at the middle of its top edge and its bottom corner.
-            assert_eq!(
-                passes[1].grasp_options_cm[0],
-                vec![lerp(l[0], l[1], d / 40.0 / 2.0), l[6]]
-            );
-            // The bottom is first held by both sleeves at
-            // their folded cuffs' middles (inside the bottom edge, Z = 28).
+            assert!(body_side.signed_distance_cm(cuff_middle) < 0.0);
+            assert!(body_side.signed_distance_cm(root).abs() < 1e-9);
+            // Then the rest of the side, halfway up its edge and at its bottom corner, else
+            // higher up; last the bottom corner alone.
+            let rest = &passes[1].grasp_options_cm;
+            let same = |a: &[[f64; 2]], b: &[[f64; 2]]| {
+                a.len() == b.len() && a.iter().zip(b).all(|(p, q)| close(*p, *q))
+            };
+            assert!(same(&rest[0], &[mid(l[7], l[6]), l[6]]), "{rest:?}");
+            assert!(same(&rest[1], &[root, l[6]]));
+            assert!(same(&rest[2], &[lerp(l[0], l[1], d / 40.0 / 2.0), l[6]]));
+            assert!(same(&rest[rest.len() - 1], &[l[6]]));
+            // The bottom is first held by both sleeves, 6 cm back from their folded cuffs'
+            // middles along their folded axes (inside the bottom edge, Z = 28).
             let bottom = &plan.folds[2];
+            assert_eq!(bottom.passes.len(), 1);
             assert!(bottom.line.signed_distance_cm(cuff) > 0.0);
             let g = &bottom.passes[0].grasp_options_cm[0];
-            assert!(close(g[0], left.mirror(mid(l[9], l[8]))));
-            assert!(close(g[1], right.mirror(mid(l[2], l[3]))));
+            for (grasp, side, root, cuff) in [
+                (g[0], left, root, cuff_middle),
+                (g[1], right, mid(l[1], l[4]), mid(l[2], l[3])),
+            ] {
+                let (root, cuff) = (side.mirror(root), side.mirror(cuff));
+                assert!((dist(grasp, cuff) - SLEEVE_GRASP_BACK_CM).abs() < 1e-9);
+                assert!((dist(grasp, root) + dist(grasp, cuff) - dist(root, cuff)).abs() < 1e-9);
+            }
             // Then by the folded bottom corners.
             let corners = &bottom.passes[0].grasp_options_cm[1];
             assert!(close(corners[0], placement.apply([-20.0 + d, 28.0])));
         }
         // 70 cm sleeves at 1.3 rad hang past the bottom (the outer cuff corner at
-        // Z = −25.2 + 70 sin 1.3 = 42.2): each is held where its folded axis, from the middle of
-        // shoulder and armpit to the middle of the cuff, crosses the bottom edge.
+        // Z = −25.2 + 70 sin 1.3 = 42.2): the bottom folds in two passes, the tails first, held at
+        // the folded cuffs' middles (beyond the bottom edge), then the flap by its corners.
         let l = shirt(Category::LongSleeved, 40.0, 56.0, 70.0, 1.3, 12.0).landmarks_cm();
         let plan = plan_folds(Category::LongSleeved, &l, 0.0).unwrap();
-        let (left, bottom) = (&plan.folds[0].line, &plan.folds[2]);
-        let g = bottom.passes[0].grasp_options_cm[0][0];
-        assert!((g[1] - 28.0).abs() < 1e-9, "{g:?}");
-        let (root, cuff) = (left.mirror(mid(l[0], l[7])), left.mirror(mid(l[9], l[8])));
-        let cross = (cuff[0] - root[0]) * (g[1] - root[1]) - (cuff[1] - root[1]) * (g[0] - root[0]);
-        assert!(cross.abs() < 1e-9);
+        let (left, right, bottom) = (&plan.folds[0].line, &plan.folds[1].line, &plan.folds[2]);
+        assert_eq!(bottom.passes.len(), 2);
+        let tails = &bottom.passes[0].grasp_options_cm;
+        assert_eq!(tails.len(), 1);
+        assert!(close(tails[0][0], left.mirror(mid(l[9], l[8]))));
+        assert!(close(tails[0][1], right.mirror(mid(l[2], l[3]))));
+        assert!(tails[0].iter().all(|g| g[1] > 28.0), "{tails:?}");
+        let corners = &bottom.passes[1].grasp_options_cm[0];
+        assert!(
+            corners.iter().all(|g| (g[1] - 28.0).abs() < 1e-9),
+            "{corners:?}"
+        );
         // A sleeve reaching out more than the body is wide: the lines stop at an eighth.
         let t = shirt(Category::LongSleeved, 40.0, 56.0, 60.0, 0.2, 12.0);
         let plan = plan_folds(Category::LongSleeved, &t.landmarks_cm(), 0.0).unwrap();

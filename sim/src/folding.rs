@@ -1,13 +1,14 @@
 //! Dual-arm folding in the cloth world: a [`FoldPlan`] is checked against the arms (every
 //! gripper point of every trajectory within reach, the arms never crossing), then executed fold
 //! by fold and pass by pass: each gripper closes on the cloth within `grasp_radius_cm` of its
-//! grasp point (every layer there), the grasped particles are attached to a kinematic gripper
-//! body (rapier's soft-body attachments), the grippers follow the pass's [`GFold`] trajectory,
-//! release, and the cloth settles. A fold is scored as a whole, from before its first pass to
+//! grasp point (every layer there) — when one closes on nothing, the grippers open and the arms
+//! take the pass's next feasible option, as a robot that feels an empty gripper would — the
+//! grasped particles are attached to a kinematic gripper body (rapier's soft-body attachments),
+//! the grippers follow the pass's [`GFold`] trajectory, release, and the cloth settles. A fold is scored as a whole, from before its first pass to
 //! after its last.
 //!
 //! A fold attempt fails, with its cause, when the plan needs a point out of reach or crossing
-//! arms, a gripper closes on no cloth or grasped particles leave it (slip), or the simulation
+//! arms, every option of a pass has a gripper closing on no cloth, or grasped particles leave it (slip), or the simulation
 //! becomes unhealthy. How well a completed fold matches its ideal is scored by the caller
 //! ([`crate::fold_score`]) against the ground-truth fold lines.
 //!
@@ -207,14 +208,14 @@ pub struct Grasping {
     pub arms: Vec<usize>,
 }
 
-/// For each pass of each fold, the first of its grasp options (in the plan's order of
-/// preference) and arm assignment with every trajectory point within reach and the arms never
-/// crossing; or why none is. With two grasps both assignments are tried, with one both arms
-/// (the idle one parked).
+/// For each pass of each fold, every grasp option (in the plan's order of preference) with an
+/// arm assignment that keeps every trajectory point within reach and the arms from crossing, at
+/// least one; or why the pass has none (its first option's failure). With two grasps both
+/// assignments are tried, with one both arms (the idle one parked).
 pub fn assign_arms(
     plan: &FoldPlan,
     params: &FoldingParams,
-) -> Result<Vec<Vec<Grasping>>, FoldFailure> {
+) -> Result<Vec<Vec<Vec<Grasping>>>, FoldFailure> {
     plan.folds
         .iter()
         .enumerate()
@@ -232,25 +233,27 @@ fn assign_pass(
     line: FoldLine,
     pass: &Pass,
     params: &FoldingParams,
-) -> Result<Grasping, FoldFailure> {
+) -> Result<Vec<Grasping>, FoldFailure> {
     let mut first_failure = None;
+    let mut feasible = Vec::new();
     for grasps in &pass.grasp_options_cm {
         match assign_option(k, line, grasps, params) {
-            Ok(arms) => {
-                return Ok(Grasping {
-                    grasps_cm: grasps.clone(),
-                    arms,
-                });
-            }
+            Ok(arms) => feasible.push(Grasping {
+                grasps_cm: grasps.clone(),
+                arms,
+            }),
             Err(e) => {
                 first_failure.get_or_insert(e);
             }
         }
     }
-    Err(first_failure.unwrap_or(FoldFailure::Unreachable {
-        fold: k,
-        reason: "the fold has no grasp points".to_string(),
-    }))
+    if feasible.is_empty() {
+        return Err(first_failure.unwrap_or(FoldFailure::Unreachable {
+            fold: k,
+            reason: "the fold has no grasp points".to_string(),
+        }));
+    }
+    Ok(feasible)
 }
 
 /// The arms for one set of grasp points of fold `k`.
@@ -439,30 +442,34 @@ impl Simulation<'_> {
         Ok(())
     }
 
-    /// Fold `k`, its passes carried out with `passes`.
+    /// Fold `k`, each of its passes carried out with the first of its feasible graspings whose
+    /// grippers all close on cloth.
     fn fold(
         &mut self,
         k: usize,
         fold: &Fold,
-        passes: &[Grasping],
+        passes: &[Vec<Grasping>],
         observer: &mut dyn FoldObserver,
     ) -> Result<ExecutedFold, FoldFailure> {
         let start_steps = self.world.steps();
         let before_cm = self.world.positions_cm();
         let mut all_grippers = Vec::new();
         let mut max_slip_cm: f64 = 0.0;
-        for (p, grasping) in passes.iter().enumerate() {
+        let mut grasps_cm = Vec::new();
+        for (p, graspings) in passes.iter().enumerate() {
             let name = if passes.len() == 1 {
                 fold.name.clone()
             } else {
                 format!("{}, pass {} of {}", fold.name, p + 1, passes.len())
             };
-            let (grippers, slip_cm) = self.pass(k, fold.line, &name, grasping, observer)?;
+            let (grasping, grippers) = self.close_grippers(k, graspings, observer)?;
+            let slip_cm = self.pass(k, fold.line, &name, grasping, &grippers, observer)?;
+            grasps_cm.extend(&grasping.grasps_cm);
             all_grippers.extend(grippers);
             max_slip_cm = max_slip_cm.max(slip_cm);
         }
         Ok(ExecutedFold {
-            grasps_cm: passes.iter().flat_map(|g| g.grasps_cm.clone()).collect(),
+            grasps_cm,
             grippers: all_grippers,
             before_cm,
             after_cm: self.world.positions_cm(),
@@ -471,43 +478,87 @@ impl Simulation<'_> {
         })
     }
 
-    /// One pass of fold `k` over `line`: grasp, carry, release, settle. The grippers used and
-    /// the largest slip.
+    /// The first of `graspings` whose every gripper finds cloth within the grasp radius of its
+    /// point (in the top view, every layer), with the particles each grasps; an option with an
+    /// empty gripper is logged and passed over. When every option has one, the first option's
+    /// empty gripper is the failure.
+    fn close_grippers<'g>(
+        &self,
+        k: usize,
+        graspings: &'g [Grasping],
+        observer: &mut dyn FoldObserver,
+    ) -> Result<(&'g Grasping, Vec<Gripper>), FoldFailure> {
+        let positions = self.world.positions_cm();
+        let r = self.params.grasp_radius_cm;
+        let mut first_miss = None;
+        for (o, grasping) in graspings.iter().enumerate() {
+            let grippers: Vec<Gripper> = grasping
+                .grasps_cm
+                .iter()
+                .zip(&grasping.arms)
+                .map(|(point, &arm)| Gripper {
+                    arm,
+                    grasped: (0..positions.len() as u32)
+                        .filter(|&i| {
+                            let p = positions[i as usize];
+                            (p[0] - point[0]).hypot(p[2] - point[1]) <= r
+                        })
+                        .collect(),
+                })
+                .collect();
+            match grippers.iter().position(|g| g.grasped.is_empty()) {
+                None => return Ok((grasping, grippers)),
+                Some(gripper) => {
+                    let miss = FoldFailure::GraspMissed {
+                        fold: k,
+                        gripper,
+                        radius_cm: r,
+                    };
+                    observer.event(
+                        self.time_secs(),
+                        &format!(
+                            "{miss}; grasp option {} of {} passed over",
+                            o + 1,
+                            graspings.len()
+                        ),
+                    );
+                    first_miss.get_or_insert(miss);
+                }
+            }
+        }
+        Err(first_miss.unwrap_or(FoldFailure::Unreachable {
+            fold: k,
+            reason: "the pass has no grasp points".to_string(),
+        }))
+    }
+
+    /// One pass of fold `k` over `line` with `grippers` closed on the cloth at the points of
+    /// `grasping`: carry, release, settle. The largest slip.
     fn pass(
         &mut self,
         k: usize,
         line: FoldLine,
         name: &str,
         grasping: &Grasping,
+        grippers: &[Gripper],
         observer: &mut dyn FoldObserver,
-    ) -> Result<(Vec<Gripper>, f64), FoldFailure> {
+    ) -> Result<f64, FoldFailure> {
         let arms = &grasping.arms[..];
         let before = self.world.positions_cm();
-        let r = self.params.grasp_radius_cm;
-        // Close each gripper on the top of the cloth at its grasp point.
-        let mut starts = Vec::new();
-        let mut grippers = Vec::new();
-        for (g, (point, &arm)) in grasping.grasps_cm.iter().zip(arms).enumerate() {
-            let grasped: Vec<u32> = (0..before.len() as u32)
-                .filter(|&i| {
-                    let p = before[i as usize];
-                    (p[0] - point[0]).hypot(p[2] - point[1]) <= r
-                })
-                .collect();
-            if grasped.is_empty() {
-                return Err(FoldFailure::GraspMissed {
-                    fold: k,
-                    gripper: g,
-                    radius_cm: r,
-                });
-            }
-            let top = grasped
-                .iter()
-                .map(|&i| before[i as usize][1])
-                .fold(f64::NEG_INFINITY, f64::max);
-            starts.push([point[0], top, point[1]]);
-            grippers.push(Gripper { arm, grasped });
-        }
+        // Each gripper closes on the top of the cloth at its grasp point.
+        let starts: Vec<[f64; 3]> = grasping
+            .grasps_cm
+            .iter()
+            .zip(grippers)
+            .map(|(point, gripper)| {
+                let top = gripper
+                    .grasped
+                    .iter()
+                    .map(|&i| before[i as usize][1])
+                    .fold(f64::NEG_INFINITY, f64::max);
+                [point[0], top, point[1]]
+            })
+            .collect();
         let motion = GFold::new(
             line,
             starts.clone(),
@@ -564,7 +615,7 @@ impl Simulation<'_> {
         // Slip: a grasped particle away from its place in the gripper.
         let positions = self.world.positions_cm();
         let mut max_slip_cm: f64 = 0.0;
-        for gripper in &grippers {
+        for gripper in grippers {
             let at = self.gripper_cm[gripper.arm];
             let mut slipped = 0;
             let mut worst: f64 = 0.0;
@@ -588,7 +639,7 @@ impl Simulation<'_> {
             }
         }
         // Release and lift the grippers away, then let the cloth settle.
-        for gripper in &grippers {
+        for gripper in grippers {
             let soft = &mut self.world.world.soft_bodies[self.world.cloth];
             for &(i, _) in &self.held[gripper.arm] {
                 soft.detach_particle(i as usize);
@@ -621,7 +672,7 @@ impl Simulation<'_> {
                 reason: e.to_string(),
             })?;
         observer.event(self.time_secs(), &format!("fold {}: settled", k + 1));
-        Ok((grippers, max_slip_cm))
+        Ok(max_slip_cm)
     }
 }
 
@@ -715,6 +766,66 @@ mod tests {
         // Within reach, the same plan is accepted.
         let accepted = assign_arms(&plan, &FoldingParams::default());
         assert!(accepted.is_ok(), "{accepted:?}");
+    }
+
+    #[test]
+    fn an_option_whose_gripper_closes_on_no_cloth_is_passed_over_for_the_next() {
+        let (mesh, start, landmarks) = flat_towel(16.0, 24.0, 2.0);
+        let fabric = FabricPreset::Terry.physics();
+        let params = FoldingParams::default();
+        let mut plan = plan_folds(Category::Towel, &landmarks, params.grasp_inset_cm).unwrap();
+        plan.folds.truncate(1);
+        let run = |plan: &FoldPlan| {
+            execute(
+                &mesh,
+                &fabric,
+                Table::default(),
+                &start,
+                plan,
+                &params,
+                &mut NoObserver,
+            )
+        };
+        let plain = run(&plan);
+        assert_eq!(plain.failure, None);
+        // A first option with one point 5 cm beyond the towel's corner (out along the diagonal
+        // from the centre through the grasp point, which lies the inset inside the corner).
+        let options = &plan.folds[0].passes[0].grasp_options_cm;
+        let [a, b] = [options[0][0], options[0][1]];
+        let centre = [0, 1].map(|c| landmarks.iter().map(|p| p[c]).sum::<f64>() / 4.0);
+        let out = [a[0] - centre[0], a[1] - centre[1]];
+        let scale = (params.grasp_inset_cm + 5.0) / out[0].hypot(out[1]);
+        let off = [a[0] + out[0] * scale, a[1] + out[1] * scale];
+        assert!(
+            start
+                .iter()
+                .all(|p| (p[0] - off[0]).hypot(p[2] - off[1]) > 4.0)
+        );
+        let mut missing = plan.clone();
+        missing.folds[0].passes[0]
+            .grasp_options_cm
+            .insert(0, vec![off, b]);
+        // The arms can carry it out, so only the empty gripper rules it out.
+        let feasible = assign_arms(&missing, &params).unwrap();
+        assert_eq!(feasible[0][0][0].grasps_cm, vec![off, b]);
+        // Passed over without moving the cloth: the same fold as without it, bit for bit.
+        let passed = run(&missing);
+        assert_eq!(passed.failure, None);
+        assert_eq!(passed.folds[0].grasps_cm, plain.folds[0].grasps_cm);
+        assert_eq!(passed.steps, plain.steps);
+        assert_eq!(passed.final_cm, plain.final_cm);
+        // With no other option the fold fails there, before any step.
+        missing.folds[0].passes[0].grasp_options_cm.truncate(1);
+        let failed = run(&missing);
+        assert_eq!(
+            failed.failure,
+            Some(FoldFailure::GraspMissed {
+                fold: 0,
+                gripper: 0,
+                radius_cm: params.grasp_radius_cm
+            })
+        );
+        assert!(failed.folds.is_empty() && failed.steps == 0);
     }
 
     #[test]
