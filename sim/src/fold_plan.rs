@@ -237,11 +237,15 @@ fn pants_folds(l: &[[f64; 2]], inset_cm: f64) -> Result<Vec<Fold>, PlanError> {
     let waist_mid = mid(lw, rw);
     let centre = mid(waist_mid, mid(mid(rho, rhi), mid(lho, lhi)));
     let first_line = line(waist_mid, crotch, lw, "the crotch lies on the waist")?;
-    let first = Fold::single(
-        "left leg onto the right",
-        first_line,
-        pair_options(inset(lw, centre, inset_cm), inset(lho, centre, inset_cm)),
-    );
+    // The leg is held at its outer hem corner and a third of the way down its outer side from
+    // the waist corner: held at the waist corner, the 70 cm between the grippers sagged, touched
+    // down early and lay curved (on the paper scenario's test pants from true landmarks the
+    // first fold reached IoU 0.86–0.92 and the hems fold then missed the moved hem twice in 10;
+    // held a third of the way down, 0.85–0.94 and none).
+    let (waist_corner, hem_corner) = (inset(lw, centre, inset_cm), inset(lho, centre, inset_cm));
+    let mut leg_options = vec![vec![lerp(waist_corner, hem_corner, 1.0 / 3.0), hem_corner]];
+    leg_options.extend(pair_options(waist_corner, hem_corner));
+    let first = Fold::single("left leg onto the right", first_line, leg_options);
     // After the first fold the right leg carries both hems; fold them up to the folded waist.
     let waist = mid(waist_mid, rw);
     let hem = mid(rho, rhi);
@@ -509,6 +513,17 @@ mod tests {
             let l = placed(t.landmarks_cm(), placement);
             let plan = plan_folds(Category::Pants, &l, 0.0).unwrap();
             let first = &plan.folds[0].line;
+            // The leg is held a third of the way down its outer side and at its outer hem
+            // corner, then at the waist corner and the hem corner.
+            let options = &plan.folds[0].passes[0].grasp_options_cm;
+            assert!(close(options[0][0], lerp(l[0], l[6], 1.0 / 3.0)));
+            assert!(close(options[0][1], l[6]) && close(options[1][0], l[0]));
+            assert!(
+                options
+                    .iter()
+                    .flatten()
+                    .all(|g| first.signed_distance_cm(*g) > 0.0)
+            );
             // Straight legs: the left hem lands exactly on the right one.
             let m = first.mirror(l[6]);
             assert!(close(m, l[2]), "{m:?} vs {:?}", l[2]);
