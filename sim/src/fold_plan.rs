@@ -88,7 +88,8 @@ impl FoldLine {
 
 /// One motion of a fold: the arms grasp, carry the grasped cloth over the line, release, and
 /// the cloth settles. The cloth points they may grasp, (X, Z) cm: options in order of
-/// preference, each one or two points (the robot takes the first its arms can carry out).
+/// preference, each one or two points (the robot takes the first its arms can carry out and
+/// whose grippers all close on cloth).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Pass {
     pub grasp_options_cm: Vec<Vec<[f64; 2]>>,
