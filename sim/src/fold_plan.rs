@@ -269,8 +269,8 @@ fn pants_folds(l: &[[f64; 2]], inset_cm: f64) -> Result<Vec<Fold>, PlanError> {
 /// How far back from a folded sleeve's ideal cuff, along its axis, the bottom fold grasps it.
 /// A side fold lays the cuff short of its ideal place and a little aside (2–7 cm on the paper
 /// scenario's long-sleeved test shirts from true landmarks); a gripper at the ideal cuff then
-/// closes on the flap beside it. Grasped 6 cm back, 9 of those 10 shirts folded; 9 cm back, the
-/// tail beyond the gripper doubled under (8 of 10 before, one of them then failing).
+/// closes on the flap beside it (4 of the 10 folded). Grasped 6 cm back, 9 of the 10 folded;
+/// 9 cm back, tried on two of them, one of the nine then failed (bottom fold IoU 0.63).
 const SLEEVE_GRASP_BACK_CM: f64 = 6.0;
 
 fn shirt_folds(l: &[[f64; 2]], inset_cm: f64) -> Result<Vec<Fold>, PlanError> {
