@@ -4,13 +4,14 @@
 //! grasp point (every layer there) — when one closes on nothing, the grippers open and the arms
 //! take the pass's next feasible option, as a robot that feels an empty gripper would — the
 //! grasped particles are attached to a kinematic gripper body (rapier's soft-body attachments),
-//! the grippers follow the pass's [`GFold`] trajectory, release, and the cloth settles. A fold is scored as a whole, from before its first pass to
-//! after its last.
+//! the grippers follow the pass's [`GFold`] trajectory, release, and the cloth settles. A fold
+//! is scored as a whole, from before its first pass to after its last.
 //!
 //! A fold attempt fails, with its cause, when the plan needs a point out of reach or crossing
-//! arms, every option of a pass has a gripper closing on no cloth, or grasped particles leave it (slip), or the simulation
-//! becomes unhealthy. How well a completed fold matches its ideal is scored by the caller
-//! ([`crate::fold_score`]) against the ground-truth fold lines.
+//! arms, every feasible option of a pass has a gripper closing on no cloth, grasped particles
+//! leave a gripper (slip), or the simulation becomes unhealthy. How well a completed fold
+//! matches its ideal is scored by the caller ([`crate::fold_score`]) against the ground-truth
+//! fold lines.
 //!
 //! Self-contacts stay on: without them the moved layer passes through the one below.
 //!
