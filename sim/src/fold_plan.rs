@@ -105,13 +105,21 @@ pub struct Fold {
 }
 
 impl Fold {
-    /// A fold in one pass.
-    fn single(name: &str, line: FoldLine, grasp_options_cm: Vec<Vec<[f64; 2]>>) -> Self {
+    /// A fold whose passes have these grasp options, in order.
+    fn new(name: &str, line: FoldLine, passes: Vec<Vec<Vec<[f64; 2]>>>) -> Self {
         Self {
             name: name.to_string(),
             line,
-            passes: vec![Pass { grasp_options_cm }],
+            passes: passes
+                .into_iter()
+                .map(|grasp_options_cm| Pass { grasp_options_cm })
+                .collect(),
         }
+    }
+
+    /// A fold in one pass.
+    fn single(name: &str, line: FoldLine, grasp_options_cm: Vec<Vec<[f64; 2]>>) -> Self {
+        Self::new(name, line, vec![grasp_options_cm])
     }
 }
 
@@ -334,13 +342,11 @@ fn shirt_folds(l: &[[f64; 2]], inset_cm: f64) -> Result<Vec<Fold>, PlanError> {
             return Fold::single(name, side, options);
         }
         let root = at(mid(shoulder, armpit));
-        let sleeve = Pass {
-            grasp_options_cm: vec![
-                vec![at(cuff), root],
-                vec![at(cuff), lerp(root, at(cuff), 0.5)],
-                vec![at(cuff)],
-            ],
-        };
+        let sleeve = vec![
+            vec![at(cuff), root],
+            vec![at(cuff), lerp(root, at(cuff), 0.5)],
+            vec![at(cuff)],
+        ];
         let top_middle = at(lerp(shoulder, other_shoulder, side_fraction / 2.0));
         let mut rest = vec![
             vec![at(lerp(armpit, bottom, 0.5)), at(bottom)],
@@ -349,16 +355,7 @@ fn shirt_folds(l: &[[f64; 2]], inset_cm: f64) -> Result<Vec<Fold>, PlanError> {
         ];
         rest.extend(side_options);
         rest.push(vec![at(bottom)]);
-        Fold {
-            name: name.to_string(),
-            line: side,
-            passes: vec![
-                sleeve,
-                Pass {
-                    grasp_options_cm: rest,
-                },
-            ],
-        }
+        Fold::new(name, side, vec![sleeve, rest])
     };
     let left = side_fold(
         "left side onto the back",
@@ -380,48 +377,37 @@ fn shirt_folds(l: &[[f64; 2]], inset_cm: f64) -> Result<Vec<Fold>, PlanError> {
     // passes: the sleeves' tails alone, held near their cuffs (held where they crossed the
     // edge, the tails doubled back under the flap), then the flap by its corners.
     let folded = |p: [f64; 2]| right_line.fold(left_line.fold(p));
-    let sleeve_grasp = |root: [f64; 2], cuff: [f64; 2]| {
-        let p = inset(folded(cuff), folded(root), SLEEVE_GRASP_BACK_CM);
-        (bottom_line.signed_distance_cm(p) > inset_cm).then_some(p)
-    };
+    // Each sleeve's folded axis, root to cuff, and the point `back_cm` back from its cuff.
+    let sleeves = [(mid(ls, la), mid(lso, lsi)), (mid(rs, ra), mid(rso, rsi))]
+        .map(|(root, cuff)| (folded(root), folded(cuff)));
+    let along = |back_cm: f64| sleeves.map(|(root, cuff)| inset(cuff, root, back_cm));
     let corner_options = pair_options(
         inset(left_bottom, centre, inset_cm),
         inset(right_bottom, centre, inset_cm),
     );
-    let edge_cm = bottom_line.signed_distance_cm(mid(lb, rb));
-    let tail = |root: [f64; 2], cuff: [f64; 2]| {
-        let (a, b) = (folded(root), folded(cuff));
-        let g = inset(b, a, inset_cm);
-        (bottom_line.signed_distance_cm(g) > edge_cm + inset_cm).then_some(g)
-    };
     let name = "bottom up to the shoulders";
-    let bottom = match (
-        tail(mid(ls, la), mid(lso, lsi)),
-        tail(mid(rs, ra), mid(rso, rsi)),
-    ) {
-        (Some(l), Some(r)) => Fold {
-            name: name.to_string(),
-            line: bottom_line,
-            passes: vec![
-                Pass {
-                    grasp_options_cm: vec![vec![l, r]],
-                },
-                Pass {
-                    grasp_options_cm: corner_options,
-                },
-            ],
-        },
-        _ => {
-            let mut options = Vec::new();
-            if let (Some(l), Some(r)) = (
-                sleeve_grasp(mid(ls, la), mid(lso, lsi)),
-                sleeve_grasp(mid(rs, ra), mid(rso, rsi)),
-            ) {
-                options.push(vec![l, r]);
-            }
-            options.extend(corner_options);
-            Fold::single(name, bottom_line, options)
+    let edge_cm = bottom_line.signed_distance_cm(mid(lb, rb));
+    let tails = along(inset_cm);
+    let bottom = if tails
+        .iter()
+        .all(|&g| bottom_line.signed_distance_cm(g) > edge_cm + inset_cm)
+    {
+        Fold::new(
+            name,
+            bottom_line,
+            vec![vec![tails.to_vec()], corner_options],
+        )
+    } else {
+        let grasps = along(SLEEVE_GRASP_BACK_CM);
+        let mut options = Vec::new();
+        if grasps
+            .iter()
+            .all(|&g| bottom_line.signed_distance_cm(g) > inset_cm)
+        {
+            options.push(grasps.to_vec());
         }
+        options.extend(corner_options);
+        Fold::single(name, bottom_line, options)
     };
     Ok(vec![left, right, bottom])
 }

@@ -463,8 +463,11 @@ impl Simulation<'_> {
             } else {
                 format!("{}, pass {} of {}", fold.name, p + 1, passes.len())
             };
-            let (grasping, grippers) = self.close_grippers(k, graspings, observer)?;
-            let slip_cm = self.pass(k, fold.line, &name, grasping, &grippers, observer)?;
+            let positions = self.world.positions_cm();
+            let (grasping, grippers) = self.close_grippers(k, &positions, graspings, observer)?;
+            let slip_cm = self.pass(
+                k, fold.line, &name, &positions, grasping, &grippers, observer,
+            )?;
             grasps_cm.extend(&grasping.grasps_cm);
             all_grippers.extend(grippers);
             max_slip_cm = max_slip_cm.max(slip_cm);
@@ -479,17 +482,17 @@ impl Simulation<'_> {
         })
     }
 
-    /// The first of `graspings` whose every gripper finds cloth within the grasp radius of its
-    /// point (in the top view, every layer), with the particles each grasps; an option with an
-    /// empty gripper is logged and passed over. When every option has one, the first option's
-    /// empty gripper is the failure.
+    /// The first of `graspings` whose every gripper finds cloth (the particles at `positions`)
+    /// within the grasp radius of its point (in the top view, every layer), with the particles
+    /// each grasps; an option with an empty gripper is logged and passed over. When every option
+    /// has one, the first option's empty gripper is the failure.
     fn close_grippers<'g>(
         &self,
         k: usize,
+        positions: &[[f64; 3]],
         graspings: &'g [Grasping],
         observer: &mut dyn FoldObserver,
     ) -> Result<(&'g Grasping, Vec<Gripper>), FoldFailure> {
-        let positions = self.world.positions_cm();
         let r = self.params.grasp_radius_cm;
         let mut first_miss = None;
         for (o, grasping) in graspings.iter().enumerate() {
@@ -533,19 +536,19 @@ impl Simulation<'_> {
         }))
     }
 
-    /// One pass of fold `k` over `line` with `grippers` closed on the cloth at the points of
-    /// `grasping`: carry, release, settle. The largest slip.
+    /// One pass of fold `k` over `line` with `grippers` closed on the cloth (at `before`) at
+    /// the points of `grasping`: carry, release, settle. The largest slip.
     fn pass(
         &mut self,
         k: usize,
         line: FoldLine,
         name: &str,
+        before: &[[f64; 3]],
         grasping: &Grasping,
         grippers: &[Gripper],
         observer: &mut dyn FoldObserver,
     ) -> Result<f64, FoldFailure> {
         let arms = &grasping.arms[..];
-        let before = self.world.positions_cm();
         // Each gripper closes on the top of the cloth at its grasp point.
         let starts: Vec<[f64; 3]> = grasping
             .grasps_cm
