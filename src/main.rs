@@ -1,25 +1,15 @@
-//! `foldbench`: the command line over the `sim` and `recognizer` crates.
+//! `foldbench`: the command line over the harness. Each command parses its arguments, builds
+//! the thread pool and progress bars, and calls the `harness` library.
 
-mod coco;
-mod dataset;
-mod demo;
-mod evaluate;
-mod files;
-mod fold_cmd;
-mod fold_recording;
-mod generate;
-mod overlay;
-mod plot;
-mod recognize_cmd;
-mod regress;
-mod report;
-mod run_cmd;
-mod train_cmd;
+mod args;
+mod commands;
+mod progress_bars;
 
-use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
+
+use crate::commands::{demo, draw, evaluate, fold, generate, merge, recognize, regress, run, train};
 
 /// Perceive and fold spread garments: "Polygonal Models for Clothing" (Stria, Průša, Hlaváč 2014)
 /// in a simulation-backed evaluation harness.
@@ -33,56 +23,46 @@ struct Cli {
 #[derive(Debug, Subcommand)]
 enum Command {
     /// The whole job: generate the scenario's data set (resuming), train, evaluate, fold, report.
-    Run(run_cmd::JobArgs),
+    Run(run::Args),
     /// Fold the test split's folding set from recognised (and true) landmarks in simulation:
     /// scores, rerun recordings, filmstrips, the report.
-    Fold(fold_cmd::Args),
+    Fold(fold::Args),
     /// Exit 1 when a report's accuracy is worse than the committed baseline.
     Regress(regress::Args),
     /// Generate a simulated data set from a scenario: images, masks, annotations, COCO files.
     Generate(generate::Args),
     /// Join the COCO files of a data set generated in shards.
-    Merge(generate::MergeArgs),
+    Merge(merge::Args),
     /// Learn the recognizer's model from a generated training split.
-    Train(train_cmd::Args),
+    Train(train::Args),
     /// Recognise every image of a generated test split and write the report.
     Evaluate(evaluate::Args),
     /// Recognise the garment in one bird's-eye image and print its landmarks as JSON.
-    Recognize(recognize_cmd::Args),
+    Recognize(recognize::Args),
     /// Draw a flat garment on the table: image, ground-truth mask and annotation.
-    Draw(demo::DrawArgs),
+    Draw(draw::Args),
     /// Draw garments of each category, recognise them (category given, and `auto`), report
     /// the landmark errors and the classification.
-    Demo {
-        /// Folder for the images, overlays and `demo.json`.
-        #[arg(long, default_value = "demo")]
-        out: PathBuf,
-        /// Seed of the first scene.
-        #[arg(long, default_value_t = 1)]
-        seed: u64,
-        /// Scenes per category.
-        #[arg(long, default_value_t = 5)]
-        count: u64,
-    },
+    Demo(demo::Args),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Run(args) => run_cmd::run(&args),
-        Command::Fold(args) => fold_cmd::run(&args),
+        Command::Run(args) => run::run(&args),
+        Command::Fold(args) => fold::run(&args),
         Command::Regress(args) => match regress::run(&args) {
-            Ok(true) => Ok(()),
-            Ok(false) => return ExitCode::FAILURE,
+            Ok(regress::Outcome::Passed) => Ok(()),
+            Ok(regress::Outcome::Regressed) => return ExitCode::FAILURE,
             Err(e) => Err(e),
         },
         Command::Generate(args) => generate::run(&args),
-        Command::Merge(args) => generate::merge(&args),
-        Command::Train(args) => train_cmd::run(&args),
+        Command::Merge(args) => merge::run(&args),
+        Command::Train(args) => train::run(&args),
         Command::Evaluate(args) => evaluate::run(&args),
-        Command::Recognize(args) => recognize_cmd::run(&args),
-        Command::Draw(args) => demo::draw(&args),
-        Command::Demo { out, seed, count } => demo::demo(&out, seed, count),
+        Command::Recognize(args) => recognize::run(&args),
+        Command::Draw(args) => draw::run(&args),
+        Command::Demo(args) => demo::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

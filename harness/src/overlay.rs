@@ -2,9 +2,10 @@
 //! translucent), the garment contour (green), the approximating polygon (magenta) and the named
 //! landmarks, over the input image; the ground truth and fold filmstrip frames drawn the same way.
 
+use font8x8::UnicodeFonts;
 use image::{Rgb, RgbImage};
-use recognizer::Recognition;
-use recognizer::background_model::TrimapLabel;
+use recognizer::background_model::{Trimap, TrimapLabel};
+use recognizer::{Landmark, Recognition};
 use tiny_skia::{Color, LineCap, LineJoin, Paint, PathBuilder, Pixmap, Stroke, Transform};
 
 const TRIMAP_ALPHA: f32 = 0.3;
@@ -17,10 +18,31 @@ fn trimap_colour(label: TrimapLabel) -> [f32; 3] {
     }
 }
 
+/// What Fig. 2 draws of a recognition: the trimap, the contour, the approximating polygon and
+/// the landmarks (pixels of the input image).
+#[derive(Debug, Clone)]
+pub struct RecognitionOverlay {
+    pub trimap: Trimap,
+    pub contour_px: Vec<[f64; 2]>,
+    pub polygon_px: Vec<[f64; 2]>,
+    pub landmarks: Vec<Landmark>,
+}
+
+impl RecognitionOverlay {
+    pub fn of(recognition: &Recognition) -> Self {
+        Self {
+            trimap: recognition.mask.trimap.clone(),
+            contour_px: recognition.contour.clone(),
+            polygon_px: recognition.polygon.clone(),
+            landmarks: recognition.landmarks.clone(),
+        }
+    }
+}
+
 /// Draws the overlay of a recognition on its input image.
-pub fn draw(image: &RgbImage, recognition: &Recognition) -> RgbImage {
+pub fn draw(image: &RgbImage, recognition: &RecognitionOverlay) -> RgbImage {
     let (w, h) = image.dimensions();
-    let trimap = &recognition.mask.trimap;
+    let trimap = &recognition.trimap;
     let (tw, th) = (trimap.width() as u32, trimap.height() as u32);
     let mut pixmap = Pixmap::new(w, h).expect("non-empty image");
     for (i, px) in pixmap.pixels_mut().iter_mut().enumerate() {
@@ -35,13 +57,13 @@ pub fn draw(image: &RgbImage, recognition: &Recognition) -> RgbImage {
     }
     stroke_closed(
         &mut pixmap,
-        &recognition.contour,
+        &recognition.contour_px,
         Color::from_rgba8(0, 220, 0, 255),
         1.5,
     );
     stroke_closed(
         &mut pixmap,
-        &recognition.polygon,
+        &recognition.polygon_px,
         Color::from_rgba8(255, 0, 255, 255),
         2.5,
     );
@@ -159,7 +181,7 @@ pub fn fold_step(
         );
     }
     let mut out = rgb_from(&pixmap, w, h);
-    crate::plot::draw_text(&mut out, 16, 16, caption, [255, 255, 255], 4, 2);
+    draw_text(&mut out, 16, 16, caption, [255, 255, 255], 4, 2);
     out
 }
 
@@ -242,5 +264,58 @@ fn ringed_dot(
 
 /// White text with a dark outline, 8×8 glyphs scaled ×2.
 fn label(image: &mut RgbImage, x: f64, y: f64, text: &str) {
-    crate::plot::draw_text(image, x as i64, y as i64, text, [255, 255, 255], 2, 1);
+    draw_text(image, x as i64, y as i64, text, [255, 255, 255], 2, 1);
+}
+
+/// Draws `text` with its top-left at (x, y), 8×8 glyphs scaled by `scale`, with an outline of
+/// `outline` pixels in the opposite brightness.
+pub fn draw_text(
+    image: &mut RgbImage,
+    x: i64,
+    y: i64,
+    text: &str,
+    colour: [u8; 3],
+    scale: i64,
+    outline: i64,
+) {
+    let (w, h) = (i64::from(image.width()), i64::from(image.height()));
+    let bright = colour.iter().map(|&c| u32::from(c)).sum::<u32>() > 3 * 128;
+    let halo = if bright {
+        [20, 20, 20]
+    } else {
+        [255, 255, 255]
+    };
+    let passes: &[([u8; 3], i64)] = if outline > 0 {
+        &[(halo, outline), (colour, 0)]
+    } else {
+        &[(colour, 0)]
+    };
+    for &(c, reach) in passes {
+        for (k, ch) in text.chars().enumerate() {
+            let Some(glyph) = font8x8::BASIC_FONTS.get(ch) else {
+                continue;
+            };
+            for (row, bits) in glyph.iter().enumerate() {
+                for col in 0..8 {
+                    if bits >> col & 1 == 0 {
+                        continue;
+                    }
+                    for sy in 0..scale {
+                        for sx in 0..scale {
+                            let px = x + (k as i64 * 8 + col) * scale + sx;
+                            let py = y + row as i64 * scale + sy;
+                            for dy in -reach..=reach {
+                                for dx in -reach..=reach {
+                                    let (qx, qy) = (px + dx, py + dy);
+                                    if (0..w).contains(&qx) && (0..h).contains(&qy) {
+                                        image.put_pixel(qx as u32, qy as u32, Rgb(c));
+                                    }
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
 }

@@ -1,4 +1,5 @@
-//! `foldbench recognize`: one image in, one JSON object out.
+//! `foldbench recognize IMAGE`: one image in, one JSON object out (the recognizer itself, with
+//! the harness's file reading and overlay).
 
 use std::path::{Path, PathBuf};
 
@@ -10,7 +11,8 @@ use recognizer::{
 };
 use serde::Serialize;
 
-use crate::files;
+use harness::files;
+use harness::overlay::{self, RecognitionOverlay};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -59,7 +61,7 @@ impl<'a> From<&'a Recognition> for Output<'a> {
 }
 
 /// Parses `--category`.
-pub fn parse_choice(text: &str) -> Result<CategoryChoice> {
+fn parse_choice(text: &str) -> Result<CategoryChoice> {
     if text.eq_ignore_ascii_case("auto") {
         return Ok(CategoryChoice::Auto);
     }
@@ -67,7 +69,7 @@ pub fn parse_choice(text: &str) -> Result<CategoryChoice> {
 }
 
 /// Reads and validates a model file.
-pub fn load_model(path: &Path) -> Result<Model> {
+fn load_model(path: &Path) -> Result<Model> {
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("reading model {}", path.display()))?;
     Model::from_json(&text).with_context(|| format!("model {}", path.display()))
@@ -95,7 +97,7 @@ pub fn run(args: &Args) -> Result<()> {
         .recognize(&image, choice)
         .with_context(|| format!("recognising {}", args.image.display()))?;
     if let Some(path) = &args.overlay {
-        files::write_png(path, &crate::overlay::draw(&image, &recognition))?;
+        files::write_png(path, &overlay::draw(&image, &RecognitionOverlay::of(&recognition)))?;
     }
     if let Some(path) = &args.mask {
         let m = &recognition.mask;
@@ -106,10 +108,7 @@ pub fn run(args: &Args) -> Result<()> {
                 0
             }])
         });
-        files::write_atomic(
-            path,
-            &files::png_bytes(&image::DynamicImage::ImageLuma8(gray))?,
-        )?;
+        files::write_atomic(path, &files::gray_png_bytes(&gray)?)?;
     }
     let text = serde_json::to_string(&Output::from(&recognition))?;
     #[allow(clippy::print_stdout)]

@@ -1,34 +1,22 @@
-//! `foldbench regress REPORT.json --baseline BASELINE.json [--update-baseline]`: guards the
-//! accuracy of a report against a committed baseline.
+//! The regression check: the accuracy of a report against a committed baseline.
 //!
 //! The baseline lists metrics (a dotted path into `report.json`), their baseline value, which way
 //! is better and a tolerance; a metric regresses when it is worse than the baseline by more than
 //! its tolerance, or missing. The exit status is 1 when any metric regresses. Timings are printed
 //! beside their baseline but never fail the check: CI machines are shared and noisy.
-//! `--update-baseline` writes the report's values into the baseline (keeping its tolerances).
+//! [`update_baseline`] writes the report's values into the baseline (keeping its tolerances).
 
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-use anyhow::{Context, Result, bail};
 use garment::Category;
 use serde::{Deserialize, Serialize};
 
+use crate::error::{Error, Result};
 use crate::files;
+use crate::report::model::REPORT_SCHEMA;
 
 pub const BASELINE_SCHEMA: &str = "foldbench.baseline/1";
-
-#[derive(Debug, clap::Args)]
-pub struct Args {
-    /// The report to check (`reports/NAME/report.json`).
-    pub report: PathBuf,
-    /// The committed baseline (`reports/baseline/NAME.json`).
-    #[arg(long)]
-    pub baseline: PathBuf,
-    /// Write the report's values into the baseline instead of checking.
-    #[arg(long)]
-    pub update_baseline: bool,
-}
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -124,8 +112,16 @@ pub fn baseline_from(report: &serde_json::Value, previous: Option<&Baseline>) ->
     }
 }
 
+/// A report checked against a baseline.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Comparison {
+    /// The side-by-side table, one metric per line.
+    pub table: String,
+    pub regressed: bool,
+}
+
 /// The side-by-side table and whether any metric regressed.
-pub fn compare(report: &serde_json::Value, baseline: &Baseline) -> (String, bool) {
+pub fn compare(report: &serde_json::Value, baseline: &Baseline) -> Comparison {
     let mut table = String::new();
     let mut regressed = false;
     let _ = writeln!(
@@ -169,66 +165,41 @@ pub fn compare(report: &serde_json::Value, baseline: &Baseline) -> (String, bool
             ""
         );
     }
-    (table, regressed)
+    Comparison { table, regressed }
 }
 
-fn read_json(path: &Path) -> Result<serde_json::Value> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    serde_json::from_str(&text).with_context(|| format!("{} is not JSON", path.display()))
+/// Reads a `report.json` as JSON, checking its schema.
+pub fn read_report(path: &Path) -> Result<serde_json::Value> {
+    let report: serde_json::Value = files::read_json(path, "JSON")?;
+    if report.get("schema").and_then(|s| s.as_str()) != Some(REPORT_SCHEMA) {
+        return Err(Error::Invalid(format!(
+            "{} is not a {REPORT_SCHEMA} report",
+            path.display()
+        )));
+    }
+    Ok(report)
 }
 
-fn read_baseline(path: &Path) -> Result<Baseline> {
-    let baseline: Baseline = serde_json::from_value(read_json(path)?)
-        .with_context(|| format!("{} is not a foldbench baseline", path.display()))?;
+/// Reads a baseline file, checking its schema.
+pub fn read_baseline(path: &Path) -> Result<Baseline> {
+    let baseline: Baseline = files::read_json(path, "a foldbench baseline")?;
     if baseline.schema != BASELINE_SCHEMA {
-        bail!(
+        return Err(Error::Invalid(format!(
             "{} has schema {:?}; this build reads {BASELINE_SCHEMA:?}",
             path.display(),
             baseline.schema
-        );
+        )));
     }
     Ok(baseline)
 }
 
-/// Runs the check; `Ok(false)` when a metric regressed.
-pub fn run(args: &Args) -> Result<bool> {
-    let report = read_json(&args.report)?;
-    if report.get("schema").and_then(|s| s.as_str()) != Some(crate::evaluate::REPORT_SCHEMA) {
-        bail!(
-            "{} is not a {} report",
-            args.report.display(),
-            crate::evaluate::REPORT_SCHEMA
-        );
-    }
-    if args.update_baseline {
-        let previous = args
-            .baseline
-            .exists()
-            .then(|| read_baseline(&args.baseline))
-            .transpose()?;
-        let baseline = baseline_from(&report, previous.as_ref());
-        files::write_json(&args.baseline, &baseline)?;
-        eprintln!(
-            "wrote {} ({} metrics)",
-            args.baseline.display(),
-            baseline.metrics.len()
-        );
-        return Ok(true);
-    }
-    let baseline = read_baseline(&args.baseline)?;
-    let (table, regressed) = compare(&report, &baseline);
-    #[allow(clippy::print_stdout)]
-    {
-        print!("{table}");
-    }
-    if regressed {
-        eprintln!(
-            "error: accuracy regressed against {}",
-            args.baseline.display()
-        );
-    }
-    Ok(!regressed)
+/// Writes the report's values into the baseline file `path`, keeping the tolerances of the
+/// baseline there (if any); returns the new baseline.
+pub fn update_baseline(report: &serde_json::Value, path: &Path) -> Result<Baseline> {
+    let previous = path.exists().then(|| read_baseline(path)).transpose()?;
+    let baseline = baseline_from(report, previous.as_ref());
+    files::write_json(path, &baseline)?;
+    Ok(baseline)
 }
 
 #[cfg(test)]
@@ -237,7 +208,7 @@ mod tests {
 
     fn report(towel_mean: f64, accuracy: f64) -> serde_json::Value {
         serde_json::json!({
-            "schema": crate::evaluate::REPORT_SCHEMA,
+            "schema": REPORT_SCHEMA,
             "scenario": {"name": "t"},
             "segmentation": {"success_rate": 1.0},
             "classification": {"accuracy": accuracy},
@@ -250,20 +221,20 @@ mod tests {
     fn a_metric_worse_beyond_its_tolerance_regresses_and_within_it_does_not() {
         let baseline = baseline_from(&report(0.2, 0.9), None);
         assert_eq!(baseline.metrics.len(), 4, "{:?}", baseline.metrics);
-        assert!(!compare(&report(0.2, 0.9), &baseline).1);
+        assert!(!compare(&report(0.2, 0.9), &baseline).regressed);
         // Tolerances: mean 0.1 cm, accuracy 0.03.
-        assert!(!compare(&report(0.29, 0.88), &baseline).1);
-        assert!(compare(&report(0.31, 0.9), &baseline).1);
-        assert!(compare(&report(0.2, 0.86), &baseline).1);
+        assert!(!compare(&report(0.29, 0.88), &baseline).regressed);
+        assert!(compare(&report(0.31, 0.9), &baseline).regressed);
+        assert!(compare(&report(0.2, 0.86), &baseline).regressed);
         // Better is never a regression; a missing metric is.
-        assert!(!compare(&report(0.0, 1.0), &baseline).1);
+        assert!(!compare(&report(0.0, 1.0), &baseline).regressed);
         let mut missing = report(0.2, 0.9);
         missing["landmarks"] = serde_json::json!({});
-        let (table, regressed) = compare(&missing, &baseline);
-        assert!(regressed && table.contains("missing"));
+        let c = compare(&missing, &baseline);
+        assert!(c.regressed && c.table.contains("missing"));
         // Timings never fail.
         let mut slow = report(0.2, 0.9);
         slow["timing_ms"]["total"]["towel"] = serde_json::json!(3000.0);
-        assert!(!compare(&slow, &baseline).1);
+        assert!(!compare(&slow, &baseline).regressed);
     }
 }

@@ -17,22 +17,15 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result};
 use rerun::{RecordingStream, RecordingStreamBuilder};
 use sim::arm::ARM_NAMES;
-use sim::cloth_mesh::ClothMesh;
-use sim::cloth_world::Table;
 use sim::folding::{FoldFrame, FoldObserver};
 use sim::g_fold::GFold;
 
-/// What the camera saw and what the recognizer found there, in pixels.
-#[derive(Debug, Clone, Default)]
-pub struct CameraView {
-    pub jpeg: Vec<u8>,
-    pub contour_px: Vec<[f64; 2]>,
-    pub polygon_px: Vec<[f64; 2]>,
-    pub landmarks_px: Vec<(String, [f64; 2])>,
-}
+use super::RecordingScene;
+use crate::error::{Error, Result};
+
+type BoxedError = Box<dyn std::error::Error + Send + Sync>;
 
 /// Writes one attempt's recording.
 pub struct FoldRecorder {
@@ -44,7 +37,7 @@ pub struct FoldRecorder {
     frames: usize,
     extent_cm: f64,
     centre_cm: [f64; 2],
-    error: Option<anyhow::Error>,
+    error: Option<BoxedError>,
 }
 
 impl std::fmt::Debug for FoldRecorder {
@@ -66,26 +59,22 @@ fn f32x2(p: [f64; 2]) -> [f32; 2] {
 
 impl FoldRecorder {
     /// Starts the recording `path` (named `recording_id` in the viewer) with the static scene and
-    /// the cloth at `start_cm` as the frame at time 0.
-    pub fn create(
-        path: &Path,
-        recording_id: &str,
-        mesh: &ClothMesh,
-        vertex_colours: &[[u8; 3]],
-        start_cm: &[[f64; 3]],
-        table: Table,
-        view: Option<&CameraView>,
-        record_rate_hz: f64,
-    ) -> Result<Self> {
+    /// the cloth at its start as the frame at time 0.
+    pub fn create(path: &Path, recording_id: &str, scene: &RecordingScene<'_>) -> Result<Self> {
+        let failed = |source: BoxedError| Error::Recording {
+            path: path.to_path_buf(),
+            source,
+        };
         let name = path
             .file_name()
             .and_then(|n| n.to_str())
-            .with_context(|| format!("{} does not name a file", path.display()))?;
+            .ok_or_else(|| failed("the path does not name a file".into()))?;
         let temporary = path.with_file_name(format!(".{name}.partial"));
         let stream = RecordingStreamBuilder::new("foldbench")
             .recording_id(recording_id)
             .save(&temporary)
-            .with_context(|| format!("creating {}", temporary.display()))?;
+            .map_err(|e| failed(e.into()))?;
+        let start_cm = scene.start_cm;
         let n = start_cm.len().max(1) as f64;
         let centre_cm = [
             start_cm.iter().map(|p| p[0]).sum::<f64>() / n,
@@ -99,27 +88,26 @@ impl FoldRecorder {
             stream,
             temporary,
             path: path.to_path_buf(),
-            frame_period_secs: 1.0 / record_rate_hz,
+            frame_period_secs: 1.0 / scene.record_rate_hz,
             next_frame_secs: 0.0,
             frames: 0,
             extent_cm,
             centre_cm,
             error: None,
         };
-        recorder
-            .log_scene(mesh, vertex_colours, start_cm, table, view)
-            .with_context(|| format!("writing {}", recorder.temporary.display()))?;
+        recorder.log_scene(scene).map_err(|e| failed(e.into()))?;
         Ok(recorder)
     }
 
-    fn log_scene(
-        &mut self,
-        mesh: &ClothMesh,
-        vertex_colours: &[[u8; 3]],
-        start_cm: &[[f64; 3]],
-        table: Table,
-        view: Option<&CameraView>,
-    ) -> Result<()> {
+    fn log_scene(&mut self, scene: &RecordingScene<'_>) -> Result<(), rerun::RecordingStreamError> {
+        let RecordingScene {
+            mesh,
+            vertex_colours,
+            start_cm,
+            table,
+            view,
+            ..
+        } = *scene;
         let s = &self.stream;
         s.log_static("world", &rerun::ViewCoordinates::RIGHT_HAND_Y_UP())?;
         s.log_static(
@@ -178,8 +166,8 @@ impl FoldRecorder {
             )?;
             s.log_static(
                 "camera/image/landmarks",
-                &rerun::Points2D::new(view.landmarks_px.iter().map(|(_, p)| f32x2(*p)))
-                    .with_labels(view.landmarks_px.iter().map(|(n, _)| n.clone()))
+                &rerun::Points2D::new(view.landmarks.iter().map(|l| f32x2(l.px)))
+                    .with_labels(view.landmarks.iter().map(|l| l.name.clone()))
                     .with_radii([6.0])
                     .with_colors([rerun::Color::from_rgb(255, 40, 40)]),
             )?;
@@ -206,27 +194,26 @@ impl FoldRecorder {
 
     fn keep_error<E: std::error::Error + Send + Sync + 'static>(&mut self, result: Result<(), E>) {
         if let Err(e) = result {
-            self.error.get_or_insert_with(|| anyhow::Error::new(e));
+            self.error.get_or_insert_with(|| Box::new(e));
         }
     }
 
     /// Flushes the recording and renames it into place; the number of frames on `sim_time`.
     pub fn finish(mut self) -> Result<usize> {
+        let failed = |path: &Path, source: BoxedError| Error::Recording {
+            path: path.to_path_buf(),
+            source,
+        };
         if let Some(e) = self.error.take() {
             let _ = std::fs::remove_file(&self.temporary);
-            return Err(e.context(format!("writing {}", self.temporary.display())));
+            return Err(failed(&self.path, e));
         }
         self.stream
             .flush_blocking()
-            .with_context(|| format!("flushing {}", self.temporary.display()))?;
+            .map_err(|e| failed(&self.path, e.into()))?;
         drop(self.stream);
-        std::fs::rename(&self.temporary, &self.path).with_context(|| {
-            format!(
-                "renaming {} to {}",
-                self.temporary.display(),
-                self.path.display()
-            )
-        })?;
+        std::fs::rename(&self.temporary, &self.path)
+            .map_err(Error::io("renaming the finished recording to", &self.path))?;
         Ok(self.frames)
     }
 
@@ -337,7 +324,10 @@ impl FoldObserver for FoldRecorder {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::recording::{CameraView, ViewLandmark};
     use garment::Category;
+    use sim::cloth_mesh::ClothMesh;
+    use sim::cloth_world::Table;
     use rerun::external::re_log_encoding::DecoderApp;
     use rerun::external::re_log_types::LogMsg;
     use rerun::log::Chunk;
@@ -382,20 +372,21 @@ mod tests {
             },
             contour_px: vec![[1.0, 1.0], [6.0, 1.0], [6.0, 6.0]],
             polygon_px: vec![[1.0, 1.0], [6.0, 6.0], [1.0, 6.0]],
-            landmarks_px: vec![("top_left".into(), [1.0, 1.0])],
+            landmarks: vec![ViewLandmark {
+                name: "top_left".into(),
+                px: [1.0, 1.0],
+            }],
         };
         const RATE_HZ: f64 = 20.0;
-        let mut recorder = FoldRecorder::create(
-            &path,
-            "test",
-            &mesh,
-            &colours,
-            &start,
-            Table::default(),
-            Some(&view),
-            RATE_HZ,
-        )
-        .unwrap();
+        let scene = RecordingScene {
+            mesh: &mesh,
+            vertex_colours: &colours,
+            start_cm: &start,
+            table: Table::default(),
+            view: Some(&view),
+            record_rate_hz: RATE_HZ,
+        };
+        let mut recorder = FoldRecorder::create(&path, "test", &scene).unwrap();
         let temporary = recorder.temporary_path().to_path_buf();
         let run = execute(
             &mesh,

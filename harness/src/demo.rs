@@ -1,9 +1,9 @@
-//! `foldbench draw` and `foldbench demo`: flat garments drawn by the simulator's renderer, and
-//! the recognizer run on them against their exact landmarks.
+//! Flat garments drawn by the simulator's renderer without physics (`foldbench draw`), and the
+//! recognizer run on them against their exact landmarks (`foldbench demo`): a quick check of the
+//! recognizer that needs no data set and no training.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-use anyhow::Result;
 use garment::Category;
 use recognizer::{CategoryChoice, Model, Recognizer};
 use serde::Serialize;
@@ -11,50 +11,33 @@ use sim::camera::Camera;
 use sim::flat_scene::FlatScene;
 use sim::template::ShapeRanges;
 
+use crate::error::Result;
 use crate::files;
-
-#[derive(Debug, clap::Args)]
-pub struct DrawArgs {
-    /// towel, pants, short-sleeved or long-sleeved.
-    #[arg(long)]
-    category: String,
-    #[arg(long, default_value_t = 1)]
-    seed: u64,
-    /// The image (PNG).
-    #[arg(long)]
-    out: PathBuf,
-    /// The ground-truth mask (PNG, 255 on the garment).
-    #[arg(long)]
-    mask: Option<PathBuf>,
-    /// The annotation (JSON): landmarks in pixels and table centimetres, camera, seed.
-    #[arg(long)]
-    annotation: Option<PathBuf>,
-    /// The same table without the garment (PNG), to learn the background from.
-    #[arg(long)]
-    empty_table: Option<PathBuf>,
-}
+use crate::overlay::{self, RecognitionOverlay};
+use crate::stats::median;
 
 /// One landmark of an annotation.
-#[derive(Debug, Serialize)]
-struct AnnotatedLandmark {
-    name: &'static str,
-    x: f64,
-    y: f64,
-    x_cm: f64,
-    y_cm: f64,
+#[derive(Debug, Clone, Serialize)]
+pub struct AnnotatedLandmark {
+    pub name: &'static str,
+    pub x: f64,
+    pub y: f64,
+    pub x_cm: f64,
+    pub y_cm: f64,
 }
 
-#[derive(Debug, Serialize)]
-struct Annotation {
-    category: Category,
-    seed: u64,
-    landmarks: Vec<AnnotatedLandmark>,
-    camera: Camera,
+/// A drawn garment's annotation: its landmarks in pixels and on the table, and the camera.
+#[derive(Debug, Clone, Serialize)]
+pub struct FlatAnnotation {
+    pub category: Category,
+    pub seed: u64,
+    pub landmarks: Vec<AnnotatedLandmark>,
+    pub camera: Camera,
 }
 
-fn annotation(scene: &FlatScene, landmarks_px: &[[f64; 2]]) -> Annotation {
+fn annotation(scene: &FlatScene, landmarks_px: &[[f64; 2]]) -> FlatAnnotation {
     let cm = scene.placed().landmarks_cm();
-    Annotation {
+    FlatAnnotation {
         category: scene.template.category,
         seed: scene.seed,
         landmarks: scene
@@ -75,24 +58,26 @@ fn annotation(scene: &FlatScene, landmarks_px: &[[f64; 2]]) -> Annotation {
     }
 }
 
-pub fn draw(args: &DrawArgs) -> Result<()> {
-    let category: Category = args.category.parse()?;
-    let scene = FlatScene::sample(category, args.seed, &ShapeRanges::default());
+/// One flat garment drawn on the table: the image, its exact mask, its annotation and the same
+/// table without the garment.
+#[derive(Debug, Clone)]
+pub struct DrawnGarment {
+    pub image: image::RgbImage,
+    pub mask: image::GrayImage,
+    pub annotation: FlatAnnotation,
+    pub empty_table: image::RgbImage,
+}
+
+/// Draws a flat garment of `category` from `seed` (the default shape ranges).
+pub fn draw(category: Category, seed: u64) -> DrawnGarment {
+    let scene = FlatScene::sample(category, seed, &ShapeRanges::default());
     let rendered = scene.render();
-    files::write_png(&args.out, &rendered.image)?;
-    if let Some(path) = &args.mask {
-        files::write_atomic(
-            path,
-            &files::png_bytes(&image::DynamicImage::ImageLuma8(rendered.mask.clone()))?,
-        )?;
+    DrawnGarment {
+        annotation: annotation(&scene, &rendered.landmarks_px),
+        image: rendered.image,
+        mask: rendered.mask,
+        empty_table: scene.render_empty_table(),
     }
-    if let Some(path) = &args.annotation {
-        files::write_json(path, &annotation(&scene, &rendered.landmarks_px))?;
-    }
-    if let Some(path) = &args.empty_table {
-        files::write_png(path, &scene.render_empty_table())?;
-    }
-    Ok(())
 }
 
 /// One demo scene's result.
@@ -115,11 +100,29 @@ struct LandmarkError {
     error_px: f64,
 }
 
-/// `count` scenes of each category from `seed` on: the first of each is written with its
-/// overlay; every result goes to `demo.json`; a summary line per category is printed.
-pub fn demo(out: &Path, seed: u64, count: u64) -> Result<()> {
-    let recognizer = Recognizer::new(Model::default())?;
+/// One category's demo scores.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DemoSummary {
+    pub category: Category,
+    pub scenes: u64,
+    /// Scenes where `auto` named the category.
+    pub auto_right: usize,
+    /// Scenes where every landmark was within 3 px.
+    pub within_3_px: usize,
+    pub median_error_cm: Option<f64>,
+    pub mean_error_cm: f64,
+    pub median_recognize_ms: Option<f64>,
+}
+
+/// `count` scenes of each category from `seed` on, recognised with the embedded model: the first
+/// of each is written to `out` with its overlay; every result goes to `out/demo.json`.
+pub fn demo(out: &Path, seed: u64, count: u64) -> Result<Vec<DemoSummary>> {
+    let recognizer = Recognizer::new(Model::default()).map_err(|source| crate::Error::Model {
+        origin: "(embedded)".to_string(),
+        source,
+    })?;
     let mut rows = Vec::new();
+    let mut summaries = Vec::new();
     for (k, category) in Category::ALL.into_iter().enumerate() {
         let (mut cm, mut total_ms) = (Vec::new(), Vec::new());
         let (mut auto_right, mut within_3_px) = (0, 0);
@@ -139,7 +142,7 @@ pub fn demo(out: &Path, seed: u64, count: u64) -> Result<()> {
                 if let Ok(r) = &known {
                     files::write_png(
                         &out.join(format!("{name}_overlay.png")),
-                        &crate::overlay::draw(&rendered.image, r),
+                        &overlay::draw(&rendered.image, &RecognitionOverlay::of(r)),
                     )?;
                 }
             }
@@ -188,15 +191,16 @@ pub fn demo(out: &Path, seed: u64, count: u64) -> Result<()> {
                 timings_ms: known.as_ref().ok().map(|r| r.timings_ms),
             });
         }
-        let mean_cm = cm.iter().sum::<f64>() / cm.len().max(1) as f64;
-        eprintln!(
-            "{:<14} {count} scenes: auto right {auto_right}, every landmark within 3 px {within_3_px}; landmark error median {} cm, mean {mean_cm:.3} cm; recognize median {} ms",
-            category.as_str(),
-            crate::evaluate::median(&cm).map_or("-".into(), |m| format!("{m:.3}")),
-            crate::evaluate::median(&total_ms).map_or("-".into(), |m| format!("{m:.1}")),
-        );
+        summaries.push(DemoSummary {
+            category,
+            scenes: count,
+            auto_right,
+            within_3_px,
+            median_error_cm: median(&cm),
+            mean_error_cm: cm.iter().sum::<f64>() / cm.len().max(1) as f64,
+            median_recognize_ms: median(&total_ms),
+        });
     }
     files::write_json(&out.join("demo.json"), &rows)?;
-    eprintln!("wrote {}", out.join("demo.json").display());
-    Ok(())
+    Ok(summaries)
 }

@@ -1,0 +1,443 @@
+//! Evaluation: every test image recognised with its category known (the paper's setting) and
+//! with `auto`, scored as the paper's Sec. 4 does, and assembled into a [`Report`].
+//!
+//! Scoring: a segmentation succeeds when its IoU with the ground-truth mask is at least
+//! [`IOU_THRESHOLD`] (the paper counts 153 of 158 correct); failed segmentations are excluded
+//! from the landmark scores, as in the paper, and listed. A landmark's error is the distance on
+//! the table plane between the table points seen at the found and the true pixel
+//! ([`crate::landmark_error`]). Timings are the medians of the category-known runs; one
+//! segmentation serves both runs of an image. An image that cannot be read is an error naming
+//! it; one that cannot be recognised is a recorded failure.
+//!
+//! The evaluation keeps what the report's gallery shows (the worst [`GALLERY_SIZE`] images per
+//! category with their trimap, contour, polygon and landmarks), so the writers never run the
+//! recognizer.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::time::Instant;
+
+use garment::Category;
+use rayon::prelude::*;
+use recognizer::{CategoryChoice, Recognizer};
+
+use crate::coco::Coco;
+use crate::dataset::{StoredSample, list_samples, read_image_and_mask};
+use crate::error::{Result, error_chain};
+use crate::files;
+use crate::landmark_error::table_errors_cm;
+use crate::model_file::ModelFile;
+use crate::overlay::RecognitionOverlay;
+use crate::progress::Progress;
+use crate::report::model::{
+    CategoryLandmarks, Classification, IOU_THRESHOLD, REPORT_SCHEMA, Report, SampleResult,
+    ScenarioInfo, SegmentationFailure, SegmentationScores, Throughput, Timings,
+};
+use crate::report::{GALLERY_SIZE, GalleryImage};
+use crate::stats::{ErrorStats, median};
+
+/// An evaluation's report and the gallery images it keeps for the report folder.
+#[derive(Debug)]
+pub struct Evaluation {
+    pub report: Report,
+    pub gallery: Vec<GalleryImage>,
+}
+
+/// One image scored, with what the gallery would draw of it.
+struct Scored {
+    result: SampleResult,
+    overlay: Option<RecognitionOverlay>,
+}
+
+/// Recognises and scores one test sample.
+fn evaluate_sample(recognizer: &Recognizer, sample: &StoredSample) -> Result<Scored> {
+    let a = &sample.annotation;
+    let (image, truth_mask) = read_image_and_mask(&sample.paths)?;
+    let mut result = SampleResult {
+        index: sample.index,
+        category: a.category,
+        iou: None,
+        error: None,
+        found_px: Vec::new(),
+        truth_px: a.landmarks.iter().map(|l| [l.x, l.y]).collect(),
+        errors_cm: Vec::new(),
+        auto_category: None,
+        timings_ms: None,
+    };
+    let segmented = match recognizer.segment(&image) {
+        Ok(s) => s,
+        Err(e) => {
+            result.error = Some(error_chain(&e));
+            return Ok(Scored {
+                result,
+                overlay: None,
+            });
+        }
+    };
+    let (mut inter, mut union) = (0usize, 0usize);
+    for (&p, &t) in segmented.mask.mask.iter().zip(&truth_mask.pixels) {
+        inter += usize::from(p && t);
+        union += usize::from(p || t);
+    }
+    result.iou = Some(if union == 0 {
+        0.0
+    } else {
+        inter as f64 / union as f64
+    });
+    let mut overlay = None;
+    match recognizer.recognize_segmented(&segmented, CategoryChoice::Known(a.category)) {
+        Ok(r) => {
+            result.found_px = r.landmarks.iter().map(|l| [l.x, l.y]).collect();
+            result.errors_cm =
+                table_errors_cm(a.category, &a.camera, &result.found_px, &result.truth_px);
+            result.timings_ms = Some(r.timings_ms.into());
+            overlay = Some(RecognitionOverlay::of(&r));
+        }
+        Err(e) => result.error = Some(error_chain(&e)),
+    }
+    result.auto_category = recognizer
+        .recognize_segmented(&segmented, CategoryChoice::Auto)
+        .ok()
+        .map(|r| r.category);
+    Ok(Scored { result, overlay })
+}
+
+/// Scenario name and seed from the split's COCO file, counts from the samples.
+fn scenario_info(split_dir: &Path, samples: &[StoredSample]) -> ScenarioInfo {
+    let info = files::read_json::<Coco>(&split_dir.join("coco.json"), "a COCO file")
+        .ok()
+        .map(|c| (c.info.scenario, c.info.seed));
+    let mut counts = BTreeMap::new();
+    for s in samples {
+        *counts.entry(s.annotation.category).or_default() += 1;
+    }
+    let (name, seed) = info.unwrap_or_else(|| ("unknown".to_string(), 0));
+    ScenarioInfo { name, seed, counts }
+}
+
+/// Recognises every sample of the test split folder `split_dir` with `model` on the current
+/// rayon pool and builds the report, keeping the gallery's images.
+pub fn evaluate(split_dir: &Path, model: &ModelFile, progress: &dyn Progress) -> Result<Evaluation> {
+    let samples = list_samples(split_dir)?;
+    progress.start(
+        &format!("evaluating {}", split_dir.display()),
+        samples.len(),
+        "images",
+    );
+    let start = Instant::now();
+    let scored: Vec<Scored> = samples
+        .par_iter()
+        .map(|s| {
+            let scored = evaluate_sample(&model.recognizer, s)
+                .map_err(|e| e.in_sample("test sample", s.index));
+            progress.advance();
+            scored
+        })
+        .collect::<Result<_>>()?;
+    progress.finish();
+    let wall_secs = start.elapsed().as_secs_f64();
+    let (results, overlays): (Vec<SampleResult>, Vec<Option<RecognitionOverlay>>) =
+        scored.into_iter().map(|s| (s.result, s.overlay)).unzip();
+    let report = build_report(
+        scenario_info(split_dir, &samples),
+        model.hash(),
+        results,
+        Throughput {
+            threads: rayon::current_num_threads(),
+            wall_secs,
+            images_per_second: samples.len() as f64 / wall_secs.max(1e-9),
+        },
+    );
+    let mut overlays: Vec<Option<RecognitionOverlay>> = overlays;
+    let mut gallery = Vec::new();
+    for (category, ranked) in gallery_choice(&report) {
+        for (rank, k) in ranked.into_iter().enumerate() {
+            gallery.push(GalleryImage {
+                category,
+                rank: rank + 1,
+                index: samples[k].index,
+                image: files::read_rgb(&samples[k].paths.image)?,
+                overlay: overlays[k].take(),
+            });
+        }
+    }
+    Ok(Evaluation { report, gallery })
+}
+
+/// Per category, the positions in `report.samples` of its worst [`GALLERY_SIZE`] images:
+/// failures first, then by mean landmark error, ties by index.
+pub fn gallery_choice(report: &Report) -> Vec<(Category, Vec<usize>)> {
+    let key = |s: &SampleResult| {
+        if s.scored() {
+            s.mean_error_cm().unwrap_or(f64::INFINITY)
+        } else {
+            f64::INFINITY
+        }
+    };
+    Category::ALL
+        .into_iter()
+        .map(|category| {
+            let mut of: Vec<usize> = (0..report.samples.len())
+                .filter(|&k| report.samples[k].category == category)
+                .collect();
+            of.sort_by(|&a, &b| {
+                let (a, b) = (&report.samples[a], &report.samples[b]);
+                key(b).total_cmp(&key(a)).then(a.index.cmp(&b.index))
+            });
+            of.truncate(GALLERY_SIZE);
+            (category, of)
+        })
+        .collect()
+}
+
+/// The report's scores from the per-sample results: failed segmentations listed and left out
+/// of the landmark scores, the per-category and per-landmark error statistics, the stage time
+/// medians and `auto`'s confusion matrix.
+pub fn build_report(
+    scenario: ScenarioInfo,
+    model_hash: String,
+    samples: Vec<SampleResult>,
+    throughput: Throughput,
+) -> Report {
+    let failure = |s: &SampleResult| SegmentationFailure {
+        index: s.index,
+        category: s.category,
+        iou: s.iou,
+        error: s.error.clone(),
+    };
+    let failures: Vec<SegmentationFailure> = samples
+        .iter()
+        .filter(|s| !s.segmentation_ok())
+        .map(failure)
+        .collect();
+    let ious: Vec<f64> = samples.iter().map(|s| s.iou.unwrap_or(0.0)).collect();
+    let successes = samples.len() - failures.len();
+    let segmentation = SegmentationScores {
+        images: samples.len(),
+        successes,
+        success_rate: successes as f64 / samples.len().max(1) as f64,
+        mean_iou: ious.iter().sum::<f64>() / ious.len().max(1) as f64,
+        iou_threshold: IOU_THRESHOLD,
+        failures,
+    };
+    let recognition_failures = samples
+        .iter()
+        .filter(|s| s.segmentation_ok() && s.errors_cm.is_empty())
+        .map(failure)
+        .collect();
+    let mut landmarks = BTreeMap::new();
+    for category in Category::ALL {
+        let scored: Vec<&SampleResult> = samples
+            .iter()
+            .filter(|s| s.category == category && s.scored())
+            .collect();
+        let all: Vec<f64> = scored
+            .iter()
+            .flat_map(|s| s.errors_cm.iter().copied())
+            .collect();
+        let Some(stats) = ErrorStats::of(&all) else {
+            continue;
+        };
+        let per_landmark = category
+            .landmark_names()
+            .iter()
+            .enumerate()
+            .filter_map(|(i, &name)| {
+                let v: Vec<f64> = scored.iter().map(|s| s.errors_cm[i]).collect();
+                ErrorStats::of(&v).map(|e| (name.to_string(), e))
+            })
+            .collect();
+        landmarks.insert(
+            category,
+            CategoryLandmarks {
+                all: stats,
+                per_landmark,
+            },
+        );
+    }
+    let mut timing_ms: BTreeMap<String, BTreeMap<Category, f64>> = BTreeMap::new();
+    type Stage = fn(&Timings) -> f64;
+    let stages: [(&str, Stage); 5] = [
+        ("segmentation", |t| t.segmentation),
+        ("contour", |t| t.contour),
+        ("simplification", |t| t.simplification),
+        ("matching", |t| t.matching),
+        ("total", |t| t.total),
+    ];
+    for (name, get) in stages {
+        for category in Category::ALL {
+            let v: Vec<f64> = samples
+                .iter()
+                .filter(|s| s.category == category)
+                .filter_map(|s| s.timings_ms.as_ref().map(get))
+                .collect();
+            if let Some(m) = median(&v) {
+                timing_ms
+                    .entry(name.to_string())
+                    .or_default()
+                    .insert(category, m);
+            }
+        }
+    }
+    let mut confusion = vec![vec![0usize; Category::ALL.len() + 1]; Category::ALL.len()];
+    let position = |c: Category| {
+        Category::ALL
+            .iter()
+            .position(|&x| x == c)
+            .expect("every category is in Category::ALL")
+    };
+    for s in &samples {
+        let column = s.auto_category.map_or(Category::ALL.len(), position);
+        confusion[position(s.category)][column] += 1;
+    }
+    let right: usize = (0..Category::ALL.len()).map(|i| confusion[i][i]).sum();
+    let classification = Classification {
+        n: samples.len(),
+        accuracy: right as f64 / samples.len().max(1) as f64,
+        labels: Category::ALL
+            .iter()
+            .map(|c| c.to_string())
+            .chain(std::iter::once("failed".to_string()))
+            .collect(),
+        confusion,
+    };
+    Report {
+        schema: REPORT_SCHEMA.to_string(),
+        binary_version: env!("CARGO_PKG_VERSION").to_string(),
+        scenario,
+        model_hash,
+        segmentation,
+        landmarks,
+        recognition_failures,
+        timing_ms,
+        classification,
+        throughput,
+        folding: None,
+        samples,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A result of `category` with IoU `iou`, errors `errors_cm` (none: the fit failed) and
+    /// `auto`'s answer.
+    fn result(
+        index: usize,
+        category: Category,
+        iou: Option<f64>,
+        errors_cm: &[f64],
+        auto: Option<Category>,
+    ) -> SampleResult {
+        let n = category.landmark_count();
+        SampleResult {
+            index,
+            category,
+            iou,
+            error: (iou.is_none() || errors_cm.is_empty()).then(|| "failed".to_string()),
+            found_px: vec![[0.0; 2]; if errors_cm.is_empty() { 0 } else { n }],
+            truth_px: vec![[0.0; 2]; n],
+            errors_cm: errors_cm.to_vec(),
+            auto_category: auto,
+            timings_ms: (!errors_cm.is_empty()).then_some(Timings {
+                segmentation: 10.0 * (index + 1) as f64,
+                contour: 1.0,
+                simplification: 2.0,
+                matching: 0.1,
+                total: 20.0,
+            }),
+        }
+    }
+
+    fn report(samples: Vec<SampleResult>) -> Report {
+        build_report(
+            ScenarioInfo {
+                name: "t".to_string(),
+                seed: 1,
+                counts: BTreeMap::new(),
+            },
+            "0".repeat(16),
+            samples,
+            Throughput {
+                threads: 1,
+                wall_secs: 1.0,
+                images_per_second: 1.0,
+            },
+        )
+    }
+
+    #[test]
+    fn failed_segmentations_and_fits_are_listed_and_left_out_of_the_landmark_scores() {
+        use Category::{Pants, Towel};
+        let r = report(vec![
+            result(0, Towel, Some(0.99), &[1.0, 2.0, 3.0, 4.0], Some(Towel)),
+            // Segmented below the threshold: its errors do not count.
+            result(1, Towel, Some(0.90), &[50.0, 50.0, 50.0, 50.0], Some(Towel)),
+            // Segmentation failed outright.
+            result(2, Towel, None, &[], None),
+            // Segmented, but the fit failed.
+            result(3, Pants, Some(0.98), &[], Some(Towel)),
+        ]);
+        let seg = &r.segmentation;
+        assert_eq!((seg.images, seg.successes), (4, 2));
+        assert_eq!(seg.success_rate, 0.5);
+        assert!((seg.mean_iou - (0.99 + 0.90 + 0.0 + 0.98) / 4.0).abs() < 1e-12);
+        let failed: Vec<usize> = seg.failures.iter().map(|f| f.index).collect();
+        assert_eq!(failed, vec![1, 2]);
+        let fit_failed: Vec<usize> = r.recognition_failures.iter().map(|f| f.index).collect();
+        assert_eq!(fit_failed, vec![3]);
+        // Only sample 0's errors: median 2.5, mean 2.5, per landmark its own error.
+        let towel = &r.landmarks[&Towel];
+        assert_eq!((towel.all.n, towel.all.median_cm, towel.all.mean_cm), (4, 2.5, 2.5));
+        assert_eq!(towel.per_landmark["bottom_right"].mean_cm, 3.0);
+        assert!(!r.landmarks.contains_key(&Pants));
+        // Timings: medians over the fitted images of a category (samples 0 and 1: 10 and 20).
+        assert_eq!(r.timing_ms["segmentation"][&Towel], 15.0);
+        assert!(!r.timing_ms["segmentation"].contains_key(&Pants));
+    }
+
+    #[test]
+    fn the_confusion_matrix_counts_autos_answers_by_true_category_with_failures_last() {
+        use Category::{LongSleeved, Pants, ShortSleeved, Towel};
+        let errors = [0.1; 10];
+        let r = report(vec![
+            result(0, Towel, Some(1.0), &errors[..4], Some(Towel)),
+            result(1, Towel, Some(1.0), &errors[..4], Some(ShortSleeved)),
+            result(2, Pants, Some(1.0), &errors[..7], Some(Pants)),
+            result(3, LongSleeved, Some(1.0), &errors, None),
+            result(4, LongSleeved, Some(1.0), &errors, Some(LongSleeved)),
+        ]);
+        let c = &r.classification;
+        assert_eq!(
+            c.labels,
+            ["towel", "pants", "short_sleeved", "long_sleeved", "failed"]
+        );
+        assert_eq!(
+            c.confusion,
+            vec![
+                vec![1, 0, 1, 0, 0],
+                vec![0, 1, 0, 0, 0],
+                vec![0, 0, 0, 0, 0],
+                vec![0, 0, 0, 1, 1],
+            ]
+        );
+        assert_eq!((c.n, c.accuracy), (5, 3.0 / 5.0));
+    }
+
+    #[test]
+    fn the_gallery_takes_failures_first_then_the_largest_mean_errors() {
+        use Category::Towel;
+        let samples: Vec<SampleResult> = (0..7)
+            .map(|i| match i {
+                2 => result(i, Towel, None, &[], None),
+                _ => result(i, Towel, Some(1.0), &[i as f64; 4], Some(Towel)),
+            })
+            .collect();
+        let choice = gallery_choice(&report(samples));
+        let (category, towels) = &choice[0];
+        assert_eq!(*category, Towel);
+        assert_eq!(towels, &vec![2, 6, 5, 4, 3]);
+        assert!(choice[1].1.is_empty());
+    }
+}

@@ -1,0 +1,606 @@
+//! One fold attempt on a test garment: recognise its image (`auto`), simulate its spread again
+//! from its seed (checked against the stored annotation), plan the folds from the landmarks on
+//! the table plane (`sim::fold_plan`, where the plan is described), execute the plan in rapier
+//! with both arms (`sim::folding`), record it, and score each fold against the ideal fold across
+//! the line planned from the ground-truth landmarks (labelled like the recognised ones where the
+//! towel's symmetry allows either), and the whole sequence against all ideal folds in turn.
+//!
+//! Success ([`verdict`]): every fold and the sequence reach a silhouette IoU of [`SUCCESS_IOU`]
+//! against their ideals. A failed attempt's cause is the first that applies: `recognition` (no
+//! usable recognition, a wrong category, or a landmark more than [`RECOGNITION_ERROR_CM`] from
+//! its truth), `unreachable`, `arms_cross`, `grasp_slip` (a gripper closed on no cloth, or held
+//! particles left it), `physics` (the simulation became unhealthy), else `inaccurate`.
+
+use std::path::Path;
+
+use garment::Category;
+use image::RgbImage;
+use recognizer::{CategoryChoice, Recognizer};
+use sim::fold_plan::{FoldPlan, plan_folds};
+use sim::fold_score::{
+    ideal_fold_cm, mean_distance_cm, moved_on_top_fraction, silhouette_iou, top_view_cm,
+};
+use sim::folding::{Execution, FoldFailure, FoldObserver, execute};
+use sim::render::ClothSurface;
+use sim::sample::{LandmarkTruth, Sample, generate_sample};
+use sim::scenario::Scenario;
+
+use crate::dataset::StoredSample;
+use crate::error::{Error, Result};
+use crate::landmark_error::table_errors_cm;
+use crate::overlay;
+use crate::recording::{CameraView, Recorder, RecordingScene, ViewLandmark};
+use crate::report::model::{
+    FailureCause, FoldRun, FoldScore, LandmarkSource, RECOGNITION_ERROR_CM, SUCCESS_IOU,
+};
+
+/// Silhouette raster cell, cm.
+const SILHOUETTE_CELL_CM: f64 = 0.5;
+/// A moved particle lies over a fixed one within this top-view distance, cm.
+const LAYER_RADIUS_CM: f64 = 1.0;
+
+impl FailureCause {
+    /// The cause of an execution that stopped with `failure`.
+    pub fn of(failure: &FoldFailure) -> Self {
+        match failure {
+            FoldFailure::Unreachable { .. } => FailureCause::Unreachable,
+            FoldFailure::ArmsCross { .. } => FailureCause::ArmsCross,
+            FoldFailure::GraspMissed { .. } | FoldFailure::GraspSlip { .. } => {
+                FailureCause::GraspSlip
+            }
+            FoldFailure::Physics { .. } => FailureCause::Physics,
+        }
+    }
+}
+
+/// A test garment to fold: the sample, its image as the camera took it, and that image as JPEG
+/// for the recording.
+#[derive(Debug, Clone, Copy)]
+pub struct Garment<'a> {
+    pub sample: &'a StoredSample,
+    pub image: &'a RgbImage,
+    pub jpeg: &'a [u8],
+}
+
+/// An attempt's scores, and the filmstrip when one was asked for.
+#[derive(Debug)]
+pub struct AttemptOutcome {
+    pub run: FoldRun,
+    pub filmstrip: Option<RgbImage>,
+}
+
+/// The landmarks an attempt folds by, on the table (X, Z) cm, with what the recognizer saw.
+struct Landmarks {
+    category: Category,
+    table_cm: Vec<[f64; 2]>,
+    view: CameraView,
+    max_error_cm: Option<f64>,
+}
+
+/// A recognition that gives nothing to fold by: the category `auto` named (if any) and why.
+struct Unusable {
+    category: Option<Category>,
+    message: String,
+}
+
+/// Recognises the image.
+fn recognized_landmarks(
+    recognizer: &Recognizer,
+    garment: &Garment<'_>,
+) -> std::result::Result<Landmarks, Unusable> {
+    let a = &garment.sample.annotation;
+    let r = recognizer
+        .recognize(garment.image, CategoryChoice::Auto)
+        .map_err(|e| Unusable {
+            category: None,
+            message: format!("recognition failed: {e}"),
+        })?;
+    if r.category != a.category {
+        return Err(Unusable {
+            category: Some(r.category),
+            message: format!("recognised as {} instead of {}", r.category, a.category),
+        });
+    }
+    let found_px: Vec<[f64; 2]> = r.landmarks.iter().map(|l| [l.x, l.y]).collect();
+    let truth_px: Vec<[f64; 2]> = a.landmarks.iter().map(|l| [l.x, l.y]).collect();
+    let errors = table_errors_cm(a.category, &a.camera, &found_px, &truth_px);
+    let table_cm = found_px
+        .iter()
+        .map(|&p| a.camera.table_from_pixel(p))
+        .collect::<Option<Vec<_>>>()
+        .ok_or(Unusable {
+            category: Some(r.category),
+            message: "a landmark's ray misses the table".to_string(),
+        })?;
+    Ok(Landmarks {
+        category: r.category,
+        table_cm,
+        view: CameraView {
+            jpeg: Vec::new(),
+            contour_px: r.contour.clone(),
+            polygon_px: r.polygon.clone(),
+            landmarks: r
+                .landmarks
+                .iter()
+                .map(|l| ViewLandmark {
+                    name: l.name.to_string(),
+                    px: [l.x, l.y],
+                })
+                .collect(),
+        },
+        max_error_cm: Some(errors.iter().copied().fold(0.0, f64::max)),
+    })
+}
+
+/// The true landmarks on the table, relabelled (among the category's equivalent labelings) to
+/// be closest to `like`.
+fn truth_landmarks_cm(sample: &StoredSample, like: &[[f64; 2]]) -> Vec<[f64; 2]> {
+    let a = &sample.annotation;
+    let truth: Vec<[f64; 2]> = a.landmarks.iter().map(LandmarkTruth::top_view_cm).collect();
+    let cost = |perm: &[usize]| -> f64 {
+        perm.iter()
+            .zip(like)
+            .map(|(&j, p)| (truth[j][0] - p[0]).hypot(truth[j][1] - p[1]))
+            .sum()
+    };
+    let best = a
+        .category
+        .equivalent_labelings()
+        .iter()
+        .min_by(|x, y| cost(x).total_cmp(&cost(y)))
+        .expect("every category has the identity labeling");
+    best.iter().map(|&j| truth[j]).collect()
+}
+
+/// One fold attempt on `garment` from `source` landmarks: recognise, simulate, score, record
+/// (into `recordings` when given); with a filmstrip when asked. `spread` holds the sample's
+/// spread once simulated again, for its other attempts.
+pub fn attempt(
+    scenario: &Scenario,
+    recognizer: &Recognizer,
+    garment: &Garment<'_>,
+    spread: &mut Option<Sample>,
+    source: LandmarkSource,
+    recordings: Option<&Path>,
+    want_filmstrip: bool,
+) -> Result<AttemptOutcome> {
+    let sample = garment.sample;
+    let a = &sample.annotation;
+    let settings = &scenario.folding;
+    let mut run = FoldRun::new(sample.index, a.category, source);
+    let unfolded = |run: FoldRun| AttemptOutcome {
+        run,
+        filmstrip: None,
+    };
+    let landmarks = match source {
+        LandmarkSource::GroundTruth => Landmarks {
+            category: a.category,
+            table_cm: a.landmarks.iter().map(LandmarkTruth::top_view_cm).collect(),
+            view: CameraView {
+                landmarks: a
+                    .landmarks
+                    .iter()
+                    .map(|l| ViewLandmark {
+                        name: l.name.clone(),
+                        px: [l.x, l.y],
+                    })
+                    .collect(),
+                ..CameraView::default()
+            },
+            max_error_cm: None,
+        },
+        LandmarkSource::Recognized => match recognized_landmarks(recognizer, garment) {
+            Ok(l) => {
+                run.recognized_category = Some(l.category);
+                l
+            }
+            Err(unusable) => {
+                run.recognized_category = unusable.category;
+                run.fail(FailureCause::Recognition, unusable.message);
+                return Ok(unfolded(run));
+            }
+        },
+    };
+    run.max_landmark_error_cm = landmarks.max_error_cm;
+    let robot = &settings.robot;
+    let plan = match plan_folds(
+        landmarks.category,
+        &landmarks.table_cm,
+        robot.grasp_inset_cm,
+    ) {
+        Ok(p) => p,
+        Err(e) => {
+            run.fail(
+                FailureCause::Recognition,
+                format!("no fold plan from the landmarks: {e}"),
+            );
+            return Ok(unfolded(run));
+        }
+    };
+    run.planned_folds = plan.folds.len();
+    let truth_cm = truth_landmarks_cm(sample, &landmarks.table_cm);
+    let ideal_plan =
+        plan_folds(a.category, &truth_cm, robot.grasp_inset_cm).map_err(|source| Error::Plan {
+            index: sample.index,
+            source,
+        })?;
+    let spread = match spread {
+        Some(s) => &*s,
+        None => &*spread.insert(respread(scenario, sample)?),
+    };
+    let colours: Vec<[u8; 3]> = spread
+        .mesh
+        .rest_cm
+        .iter()
+        .map(|&p| {
+            a.pattern
+                .albedo(p)
+                .map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8)
+        })
+        .collect();
+    let name = format!("{}-{:04}-{}.rrd", a.category, sample.index, source.as_str());
+    let mut view = landmarks.view;
+    view.jpeg = garment.jpeg.to_vec();
+    let mut recorder = match recordings {
+        Some(folder) => Some(Recorder::create(
+            &folder.join(&name),
+            &name,
+            &RecordingScene {
+                mesh: &spread.mesh,
+                vertex_colours: &colours,
+                start_cm: &spread.positions_cm,
+                table: scenario.sample.table,
+                view: Some(&view),
+                record_rate_hz: settings.record_rate_hz,
+            },
+        )?),
+        None => None,
+    };
+    let log = |recorder: &mut Option<Recorder>, time_secs: f64, text: &str| {
+        if let Some(r) = recorder {
+            r.log_text(time_secs, text);
+        }
+    };
+    log(
+        &mut recorder,
+        0.0,
+        &format!(
+            "{} test sample {}, folded from {} landmarks{}",
+            a.category,
+            sample.index,
+            source.as_str().replace('_', " "),
+            run.max_landmark_error_cm
+                .map_or(String::new(), |e| format!(" (largest error {e:.2} cm)"))
+        ),
+    );
+    let mut no_observer = sim::folding::NoObserver;
+    let observer: &mut dyn FoldObserver = match &mut recorder {
+        Some(r) => r,
+        None => &mut no_observer,
+    };
+    let execution = execute(
+        &spread.mesh,
+        &a.fabric.physics(),
+        scenario.sample.table,
+        &spread.positions_cm,
+        &plan,
+        robot,
+        observer,
+    );
+    score(&mut run, spread, &execution, &ideal_plan);
+    let end = execution.sim_secs;
+    for (k, f) in run.folds.iter().enumerate() {
+        log(
+            &mut recorder,
+            end,
+            &format!(
+                "score fold {}: IoU {:.3}, mean particle distance {:.2} cm",
+                k + 1,
+                f.iou,
+                f.particle_distance_cm
+            ),
+        );
+    }
+    log(
+        &mut recorder,
+        end,
+        &match (run.success, &run.cause) {
+            (true, _) => format!(
+                "success: sequence IoU {:.3}",
+                run.sequence_iou.unwrap_or_default()
+            ),
+            (false, cause) => format!(
+                "failure ({}): {}",
+                cause.map_or("?", FailureCause::as_str),
+                run.message.clone().unwrap_or_default()
+            ),
+        },
+    );
+    if let Some(recorder) = recorder {
+        run.frames = recorder.finish()?;
+        run.recording = Some(format!("folds/{name}"));
+    }
+    let filmstrip = want_filmstrip.then(|| filmstrip(spread, &plan, &execution, &run));
+    Ok(AttemptOutcome { run, filmstrip })
+}
+
+/// The sample's cloth simulated again from its seed, checked against the stored annotation.
+fn respread(scenario: &Scenario, sample: &StoredSample) -> Result<Sample> {
+    let a = &sample.annotation;
+    let spread =
+        generate_sample(a.category, a.seed, &scenario.sample).map_err(|source| Error::Simulation {
+            what: format!("test sample {} again", sample.index),
+            source,
+        })?;
+    let drift = spread
+        .annotation
+        .landmarks
+        .iter()
+        .zip(&a.landmarks)
+        .map(|(x, y)| {
+            (0..3)
+                .map(|k| (x.position_cm[k] - y.position_cm[k]).abs())
+                .fold(0.0, f64::max)
+        })
+        .fold(0.0, f64::max);
+    if spread.annotation.attempt != a.attempt || drift >= 1e-3 {
+        return Err(Error::Invalid(format!(
+            "test sample {} simulated again differs from its annotation (landmarks {drift:.3} cm \
+             apart): was the data set generated from another scenario than {}?",
+            sample.index, scenario.name
+        )));
+    }
+    Ok(spread)
+}
+
+/// Fills `run`'s scores and outcome from the execution, against `ideal_plan`'s fold lines.
+fn score(run: &mut FoldRun, spread: &Sample, execution: &Execution, ideal_plan: &FoldPlan) {
+    let triangles = &spread.mesh.triangles;
+    for (fold, ideal) in execution.folds.iter().zip(&ideal_plan.folds) {
+        let target = ideal_fold_cm(&fold.before_cm, &ideal.line);
+        let after = top_view_cm(&fold.after_cm);
+        let moved: Vec<bool> = fold
+            .before_cm
+            .iter()
+            .map(|p| ideal.line.signed_distance_cm([p[0], p[2]]) > 0.0)
+            .collect();
+        run.folds.push(FoldScore {
+            name: ideal.name.clone(),
+            iou: silhouette_iou(triangles, &after, &target, SILHOUETTE_CELL_CM),
+            particle_distance_cm: mean_distance_cm(&after, &target),
+            moved_on_top: moved_on_top_fraction(&fold.after_cm, &moved, LAYER_RADIUS_CM),
+            grasped: fold.grippers.iter().map(|g| g.grasped.len()).collect(),
+            max_slip_cm: fold.max_slip_cm,
+        });
+    }
+    let mut ideal = top_view_cm(&spread.positions_cm);
+    for fold in &ideal_plan.folds {
+        ideal = ideal.iter().map(|&p| fold.line.fold(p)).collect();
+    }
+    let last = top_view_cm(&execution.final_cm);
+    let sequence_iou = silhouette_iou(triangles, &last, &ideal, SILHOUETTE_CELL_CM);
+    run.sequence_iou = Some(sequence_iou);
+    run.sequence_particle_distance_cm = Some(mean_distance_cm(&last, &ideal));
+    run.sim_secs = execution.sim_secs;
+    run.steps = execution.steps;
+    let v = verdict(
+        &run.folds,
+        sequence_iou,
+        ideal_plan.folds.len(),
+        execution.failure.as_ref(),
+        run.max_landmark_error_cm,
+    );
+    run.success = v.cause.is_none();
+    (run.cause, run.message) = (v.cause, v.message);
+}
+
+/// Whether an executed attempt succeeded, and if not, why.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Verdict {
+    /// None on success.
+    pub cause: Option<FailureCause>,
+    pub message: Option<String>,
+}
+
+/// The success/cause decision of an executed attempt: `folds` are the scores of the folds that
+/// ran (of `planned` ideal folds), `failure` why the execution stopped, if it did, and
+/// `max_landmark_error_cm` the largest recognised landmark error (none from true landmarks).
+pub fn verdict(
+    folds: &[FoldScore],
+    sequence_iou: f64,
+    planned: usize,
+    failure: Option<&FoldFailure>,
+    max_landmark_error_cm: Option<f64>,
+) -> Verdict {
+    let complete = failure.is_none() && folds.len() == planned;
+    if complete && sequence_iou >= SUCCESS_IOU && folds.iter().all(|f| f.iou >= SUCCESS_IOU) {
+        return Verdict {
+            cause: None,
+            message: None,
+        };
+    }
+    let (cause, message) = if let Some(e) =
+        max_landmark_error_cm.filter(|&e| e > RECOGNITION_ERROR_CM)
+    {
+        (
+            FailureCause::Recognition,
+            format!("a landmark is {e:.1} cm from its truth"),
+        )
+    } else if let Some(f) = failure {
+        (FailureCause::of(f), f.to_string())
+    } else {
+        let worst = folds
+            .iter()
+            .enumerate()
+            .min_by(|x, y| x.1.iou.total_cmp(&y.1.iou))
+            .map(|(k, f)| format!("fold {} IoU {:.3}", k + 1, f.iou))
+            .unwrap_or_default();
+        (
+            FailureCause::Inaccurate,
+            format!("sequence IoU {sequence_iou:.3}, worst {worst}"),
+        )
+    };
+    Verdict {
+        cause: Some(cause),
+        message: Some(message),
+    }
+}
+
+/// The camera's view before each fold (with its line and grasps) and at the end.
+fn filmstrip(spread: &Sample, plan: &FoldPlan, execution: &Execution, run: &FoldRun) -> RgbImage {
+    let stage = &spread.stage;
+    let camera = &stage.camera;
+    let render = |positions: &[[f64; 3]]| {
+        stage
+            .render(
+                Some(ClothSurface {
+                    positions_cm: positions,
+                    triangles: &spread.mesh.triangles,
+                    rest_cm: &spread.mesh.rest_cm,
+                    fabric: &spread.annotation.pattern,
+                }),
+                0,
+            )
+            .image
+    };
+    let px = |p: [f64; 2]| camera.pixel_from_table(p).unwrap_or([0.0, 0.0]);
+    let mut frames = Vec::new();
+    for (k, (fold, planned)) in execution.folds.iter().zip(&plan.folds).enumerate() {
+        let n = planned.line.normal;
+        let centre = planned.line.foot(fold.grasps_cm[0]);
+        let d = [-n[1], n[0]];
+        let line_px = [-80.0, 80.0].map(|t| px([centre[0] + t * d[0], centre[1] + t * d[1]]));
+        let grasps_px: Vec<[f64; 2]> = fold.grasps_cm.iter().map(|&g| px(g)).collect();
+        let score = run
+            .folds
+            .get(k)
+            .map_or(String::new(), |f| format!(" IoU {:.2}", f.iou));
+        frames.push(overlay::fold_step(
+            &render(&fold.before_cm),
+            line_px,
+            &grasps_px,
+            &format!("{}. {}{score}", k + 1, planned.name),
+        ));
+    }
+    let caption = match (run.success, run.cause) {
+        (true, _) => format!("done: IoU {:.2}", run.sequence_iou.unwrap_or_default()),
+        (false, cause) => format!("failed: {}", cause.map_or("?", FailureCause::as_str)),
+    };
+    frames.push(overlay::fold_step(
+        &render(&execution.final_cm),
+        [[0.0; 2]; 2],
+        &[],
+        &caption,
+    ));
+    overlay::contact_sheet(&frames, frames.len() as u32, 2).expect("at least the final frame")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn fold(iou: f64) -> FoldScore {
+        FoldScore {
+            name: "fold".to_string(),
+            iou,
+            particle_distance_cm: 1.0,
+            moved_on_top: Some(1.0),
+            grasped: vec![10, 10],
+            max_slip_cm: 0.1,
+        }
+    }
+
+    #[test]
+    fn every_fold_and_the_sequence_at_the_success_iou_is_a_success() {
+        let v = verdict(&[fold(0.95), fold(SUCCESS_IOU)], SUCCESS_IOU, 2, None, Some(1.0));
+        assert_eq!(
+            v,
+            Verdict {
+                cause: None,
+                message: None
+            }
+        );
+        // From true landmarks there is no landmark error at all.
+        assert_eq!(verdict(&[fold(0.9)], 0.9, 1, None, None).cause, None);
+    }
+
+    #[test]
+    fn a_fold_or_a_sequence_below_the_success_iou_is_inaccurate_naming_the_worst_fold() {
+        let v = verdict(&[fold(0.95), fold(0.7), fold(0.9)], 0.85, 3, None, Some(0.5));
+        assert_eq!(v.cause, Some(FailureCause::Inaccurate));
+        assert_eq!(
+            v.message.as_deref(),
+            Some("sequence IoU 0.850, worst fold 2 IoU 0.700")
+        );
+        // Every fold good, the sequence not.
+        let v = verdict(&[fold(0.9), fold(0.9)], 0.79, 2, None, None);
+        assert_eq!(v.cause, Some(FailureCause::Inaccurate));
+    }
+
+    #[test]
+    fn fewer_folds_than_planned_are_no_success_even_when_each_was_good() {
+        let v = verdict(&[fold(0.95)], 0.9, 2, None, None);
+        assert_eq!(v.cause, Some(FailureCause::Inaccurate));
+    }
+
+    #[test]
+    fn an_execution_failure_is_the_cause_unless_a_landmark_was_too_far_off() {
+        let slip = FoldFailure::GraspSlip {
+            fold: 1,
+            gripper: 0,
+            particles: 3,
+            distance_cm: 2.5,
+        };
+        let v = verdict(&[fold(0.9)], 0.6, 2, Some(&slip), Some(RECOGNITION_ERROR_CM));
+        assert_eq!(v.cause, Some(FailureCause::GraspSlip));
+        assert_eq!(v.message, Some(slip.to_string()));
+        let unreachable = FoldFailure::Unreachable {
+            fold: 0,
+            reason: "left arm: out of reach".to_string(),
+        };
+        assert_eq!(
+            verdict(&[], 0.5, 2, Some(&unreachable), None).cause,
+            Some(FailureCause::Unreachable)
+        );
+        // A landmark beyond the bound makes any failure the recognizer's.
+        let v = verdict(&[fold(0.9)], 0.6, 2, Some(&slip), Some(4.3));
+        assert_eq!(v.cause, Some(FailureCause::Recognition));
+        assert_eq!(
+            v.message.as_deref(),
+            Some("a landmark is 4.3 cm from its truth")
+        );
+        // ... but not a success: a far landmark that still folds well succeeds.
+        assert_eq!(verdict(&[fold(0.9)], 0.9, 1, None, Some(4.3)).cause, None);
+    }
+
+    #[test]
+    fn each_execution_failure_has_its_cause() {
+        let cases = [
+            (
+                FoldFailure::ArmsCross {
+                    fold: 0,
+                    clearance_cm: 10.0,
+                },
+                FailureCause::ArmsCross,
+            ),
+            (
+                FoldFailure::GraspMissed {
+                    fold: 0,
+                    gripper: 1,
+                    radius_cm: 2.0,
+                },
+                FailureCause::GraspSlip,
+            ),
+            (
+                FoldFailure::Physics {
+                    fold: 2,
+                    reason: "exploded".to_string(),
+                },
+                FailureCause::Physics,
+            ),
+        ];
+        for (failure, cause) in cases {
+            assert_eq!(FailureCause::of(&failure), cause, "{failure}");
+        }
+    }
+}

@@ -1,0 +1,209 @@
+//! Folding a test split: the first `[folding] count` test garments of each category, each from
+//! its recognised landmarks and (with `[folding] reference = true`) from its true ones, one
+//! [`fold_attempt::attempt`] each, in parallel (each attempt on one thread, so the scores are the
+//! same with any thread count); the folding part of the report, the filmstrips and the folder of
+//! recordings.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::time::Instant;
+
+use garment::Category;
+use rayon::prelude::*;
+use sim::scenario::Scenario;
+
+use crate::dataset::{StoredSample, list_samples};
+use crate::error::{Error, Result};
+use crate::files;
+use crate::fold_attempt::{self, AttemptOutcome, Garment};
+use crate::model_file::ModelFile;
+use crate::progress::Progress;
+use crate::report::Filmstrip;
+use crate::report::model::{
+    CategoryFolding, FoldRun, FoldingReport, FoldingSummary, LandmarkSource, PAPER_SUCCESS_RATE,
+    RECOGNITION_ERROR_CM, SUCCESS_IOU,
+};
+use crate::stats::median;
+
+/// JPEG quality of the camera image in a recording.
+const RECORDING_JPEG_QUALITY: u8 = 85;
+
+/// The folding part of a report folder: the scores, the filmstrips, and the folder of recordings
+/// (beside the report folder, to be moved into it as `folds/`).
+#[derive(Debug)]
+pub struct Folded {
+    pub report: FoldingReport,
+    pub filmstrips: Vec<Filmstrip>,
+    pub recordings: Option<tempfile::TempDir>,
+}
+
+/// Folds the scenario's folding set of the test split folder `test` on the current rayon pool;
+/// recordings (with the `recording` feature) go to a temporary folder beside the report folder
+/// `out`.
+pub fn fold_test_split(
+    scenario: &Scenario,
+    test: &Path,
+    model: &ModelFile,
+    out: &Path,
+    progress: &dyn Progress,
+) -> Result<Folded> {
+    let samples = list_samples(test)?;
+    let settings = &scenario.folding;
+    let mut chosen: Vec<&StoredSample> = Vec::new();
+    for c in Category::ALL {
+        chosen.extend(
+            samples
+                .iter()
+                .filter(|s| s.annotation.category == c)
+                .take(settings.count),
+        );
+    }
+    let sources: &[LandmarkSource] = if settings.reference {
+        &[LandmarkSource::Recognized, LandmarkSource::GroundTruth]
+    } else {
+        &[LandmarkSource::Recognized]
+    };
+    let recordings = if cfg!(feature = "recording") {
+        let parent = files::folder_of(out);
+        files::create_folder(parent)?;
+        Some(
+            tempfile::Builder::new()
+                .prefix(".folds-")
+                .tempdir_in(parent)
+                .map_err(Error::io("creating a folder for recordings in", parent))?,
+        )
+    } else {
+        None
+    };
+    // The filmstrip of a category shows its first recognised attempt.
+    let filmstrip_of = |s: &StoredSample, source: LandmarkSource| {
+        source == LandmarkSource::Recognized
+            && chosen
+                .iter()
+                .find(|c| c.annotation.category == s.annotation.category)
+                .is_some_and(|c| c.index == s.index)
+    };
+    progress.start(
+        &format!("folding {}", scenario.name),
+        chosen.len() * sources.len(),
+        "attempts",
+    );
+    let start = Instant::now();
+    // One job per garment: its image is read, and its spread simulated again, once for all its
+    // attempts.
+    let outcomes: Vec<Vec<AttemptOutcome>> = chosen
+        .par_iter()
+        .map(|&sample| {
+            let image = files::read_rgb(&sample.paths.image)?;
+            let jpeg = files::jpeg_bytes(&image, RECORDING_JPEG_QUALITY)?;
+            let garment = Garment {
+                sample,
+                image: &image,
+                jpeg: &jpeg,
+            };
+            let mut spread = None;
+            sources
+                .iter()
+                .map(|&source| {
+                    let outcome = fold_attempt::attempt(
+                        scenario,
+                        &model.recognizer,
+                        &garment,
+                        &mut spread,
+                        source,
+                        recordings.as_ref().map(tempfile::TempDir::path),
+                        filmstrip_of(sample, source),
+                    )
+                    .map_err(|e| e.in_sample("folding test sample", sample.index));
+                    progress.advance();
+                    outcome
+                })
+                .collect()
+        })
+        .collect::<Result<_>>()?;
+    progress.finish();
+    let wall_secs = start.elapsed().as_secs_f64();
+    let mut filmstrips = Vec::new();
+    let mut runs = Vec::new();
+    for outcome in outcomes.into_iter().flatten() {
+        if let Some(image) = outcome.filmstrip {
+            filmstrips.push(Filmstrip {
+                category: outcome.run.category,
+                image,
+            });
+        }
+        runs.push(outcome.run);
+    }
+    let of_source = |source: LandmarkSource| {
+        summarise(runs.iter().filter(move |r| r.landmarks == source))
+    };
+    let recognized = of_source(LandmarkSource::Recognized);
+    let ground_truth = settings
+        .reference
+        .then(|| of_source(LandmarkSource::GroundTruth));
+    Ok(Folded {
+        report: FoldingReport {
+            success_iou: SUCCESS_IOU,
+            recognition_error_cm: RECOGNITION_ERROR_CM,
+            paper_success_rate: PAPER_SUCCESS_RATE,
+            recognized,
+            ground_truth,
+            wall_secs,
+            runs,
+        },
+        filmstrips,
+        recordings,
+    })
+}
+
+/// The scores of a set of attempts: success rates overall and per category, median IoUs and
+/// particle distance, failure causes.
+pub fn summarise<'a>(runs: impl Iterator<Item = &'a FoldRun> + Clone) -> FoldingSummary {
+    let rate = |s: usize, n: usize| if n == 0 { 0.0 } else { s as f64 / n as f64 };
+    let attempts = runs.clone().count();
+    let successes = runs.clone().filter(|r| r.success).count();
+    let fold_ious: Vec<f64> = runs
+        .clone()
+        .flat_map(|r| r.folds.iter().map(|f| f.iou))
+        .collect();
+    let sequence_ious: Vec<f64> = runs.clone().filter_map(|r| r.sequence_iou).collect();
+    let distances: Vec<f64> = runs
+        .clone()
+        .filter_map(|r| r.sequence_particle_distance_cm)
+        .collect();
+    let mut failure_causes = BTreeMap::new();
+    for cause in runs.clone().filter_map(|r| r.cause) {
+        *failure_causes
+            .entry(cause.as_str().to_string())
+            .or_default() += 1;
+    }
+    let categories = Category::ALL
+        .into_iter()
+        .filter_map(|c| {
+            let of: Vec<&FoldRun> = runs.clone().filter(|r| r.category == c).collect();
+            (!of.is_empty()).then(|| {
+                let s = of.iter().filter(|r| r.success).count();
+                let ious: Vec<f64> = of.iter().filter_map(|r| r.sequence_iou).collect();
+                (
+                    c,
+                    CategoryFolding {
+                        attempts: of.len(),
+                        successes: s,
+                        success_rate: rate(s, of.len()),
+                        median_sequence_iou: median(&ious),
+                    },
+                )
+            })
+        })
+        .collect();
+    FoldingSummary {
+        attempts,
+        successes,
+        success_rate: rate(successes, attempts),
+        median_fold_iou: median(&fold_ious),
+        median_sequence_iou: median(&sequence_ious),
+        median_particle_distance_cm: median(&distances),
+        failure_causes,
+        categories,
+    }
+}

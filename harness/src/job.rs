@@ -1,0 +1,147 @@
+//! The jobs the commands run, from their inputs to a report folder: the whole job on a scenario
+//! ([`run`]: generate, train, evaluate, fold), folding a generated data set ([`fold`]), and
+//! evaluating a model on a test split ([`evaluate`]). Each runs on the caller's rayon pool and
+//! reports its steps through [`Progress`].
+
+use std::path::Path;
+
+use recognizer::polygonal_model::class_names;
+use sim::scenario::{Scenario, Split};
+
+use crate::charts;
+use crate::dataset::split_dir;
+use crate::error::{Error, Result};
+use crate::evaluation::{self, Evaluation};
+use crate::files;
+use crate::fold_set::{self, Folded};
+use crate::generation;
+use crate::model_file::ModelFile;
+use crate::progress::Progress;
+use crate::report::{self, Artifacts, NamedFile, Report};
+use crate::training::{self, Trained};
+
+/// The report folder's artifacts from an evaluation, with folding's when there is one.
+fn artifacts(evaluation: Evaluation, folded: Option<Folded>, files: Vec<NamedFile>) -> (Report, Artifacts) {
+    let mut report = evaluation.report;
+    let mut artifacts = Artifacts {
+        gallery: evaluation.gallery,
+        files,
+        ..Artifacts::default()
+    };
+    if let Some(folded) = folded {
+        report.folding = Some(folded.report);
+        artifacts.filmstrips = folded.filmstrips;
+        artifacts.recordings = folded.recordings;
+    }
+    (report, artifacts)
+}
+
+/// The model file and the angles chart (the paper's Fig. 5) of a training.
+pub fn trained_files(trained: &Trained, model: &ModelFile) -> Vec<NamedFile> {
+    vec![
+        NamedFile {
+            path: "model.json".to_string(),
+            bytes: model.text.clone().into_bytes(),
+        },
+        NamedFile {
+            path: "angles.svg".to_string(),
+            bytes: charts::angles_svg(&angle_data(trained)).into_bytes(),
+        },
+    ]
+}
+
+/// The angles chart's data: per category, each class's learned distribution and training angles.
+fn angle_data(trained: &Trained) -> charts::AngleData {
+    charts::AngleData {
+        categories: trained
+            .angles
+            .iter()
+            .map(|a| {
+                let learned = &trained.model.garment(a.category).angles;
+                let classes = class_names(a.category)
+                    .iter()
+                    .zip(learned)
+                    .zip(&a.by_class_deg)
+                    .map(|((name, d), samples)| charts::AngleClass {
+                        name: name.to_string(),
+                        mean_deg: d.mean_rad().to_degrees(),
+                        std_deg: d.variance_rad2().sqrt().to_degrees(),
+                        samples_deg: samples.clone(),
+                    })
+                    .collect();
+                (a.category, classes)
+            })
+            .collect(),
+    }
+}
+
+/// Evaluates `model` on the test split folder `test` and writes the report folder `out`.
+pub fn evaluate(test: &Path, model: &ModelFile, out: &Path, progress: &dyn Progress) -> Result<Report> {
+    let (report, artifacts) = artifacts(evaluation::evaluate(test, model, progress)?, None, Vec::new());
+    report::write_folder(out, &report, &artifacts)?;
+    Ok(report)
+}
+
+/// Evaluates `model` on the test split of the data set `data` and folds the scenario's folding
+/// set there; writes the report folder `out`.
+pub fn fold(
+    scenario: &Scenario,
+    data: &Path,
+    model: &ModelFile,
+    out: &Path,
+    progress: &dyn Progress,
+) -> Result<Report> {
+    let test = split_dir(data, Split::Test);
+    if !test.is_dir() {
+        return Err(Error::Invalid(format!(
+            "{} has no test split: run `foldbench generate` first",
+            data.display()
+        )));
+    }
+    let evaluation = evaluation::evaluate(&test, model, progress)?;
+    let folded = fold_set::fold_test_split(scenario, &test, model, out, progress)?;
+    let (report, artifacts) = artifacts(evaluation, Some(folded), Vec::new());
+    report::write_folder(out, &report, &artifacts)?;
+    Ok(report)
+}
+
+/// The whole job: generates the scenario's data set into `data` (resuming what exists), learns
+/// the model from its training split, evaluates it on the test split, folds the scenario's
+/// folding set, and writes the report folder `out` with the model, its angles chart, the
+/// training summary and the generation summary beside the report.
+pub fn run(scenario: &Scenario, data: &Path, out: &Path, progress: &dyn Progress) -> Result<Report> {
+    let steps = if scenario.folding.count > 0 { 4 } else { 3 };
+    progress.note(&format!(
+        "[1/{steps}] generating {} into {}",
+        scenario.name,
+        data.display()
+    ));
+    let generation = generation::generate(scenario, data, None, progress)?;
+    let (train, test) = (split_dir(data, Split::Train), split_dir(data, Split::Test));
+    progress.note(&format!("[2/{steps}] training on {}", train.display()));
+    let trained = training::train(&training::load_training_split(&train, progress)?)?;
+    let model = ModelFile::from_model(&trained.model)?;
+    progress.note(&format!("[3/{steps}] evaluating on {}", test.display()));
+    let evaluation = evaluation::evaluate(&test, &model, progress)?;
+    let mut files = trained_files(&trained, &model);
+    files.push(NamedFile {
+        path: "training.json".to_string(),
+        bytes: files::json_bytes(&trained.summary)?,
+    });
+    files.push(NamedFile {
+        path: "generation.json".to_string(),
+        bytes: files::json_bytes(&generation)?,
+    });
+    let folded = if scenario.folding.count > 0 {
+        progress.note(&format!(
+            "[4/4] folding {} garments per category",
+            scenario.folding.count
+        ));
+        Some(fold_set::fold_test_split(scenario, &test, &model, out, progress)?)
+    } else {
+        None
+    };
+    let (report, artifacts) = artifacts(evaluation, folded, files);
+    report::write_folder(out, &report, &artifacts)?;
+    Ok(report)
+}

@@ -1,0 +1,50 @@
+//! A model file: its text (kept for the report folder and its hash) and the recognizer made
+//! from it, parsed and validated once.
+
+use std::path::Path;
+
+use recognizer::{Model, Recognizer};
+
+use crate::error::{Error, Result};
+use crate::files;
+use crate::stats::fnv1a64;
+
+/// A validated model with the text it was read from.
+#[derive(Debug, Clone)]
+pub struct ModelFile {
+    /// The file's text, as written (JSON and a final newline).
+    pub text: String,
+    pub recognizer: Recognizer,
+}
+
+impl ModelFile {
+    /// Parses and validates `text`; `origin` names it in errors (a path, or "learned").
+    pub fn from_text(text: String, origin: &str) -> Result<Self> {
+        let model = Model::from_json(&text).map_err(|source| Error::Model {
+            origin: origin.to_string(),
+            source,
+        })?;
+        let recognizer = Recognizer::new(model).map_err(|source| Error::Model {
+            origin: origin.to_string(),
+            source,
+        })?;
+        Ok(Self { text, recognizer })
+    }
+
+    /// A learned model, as its file will read.
+    pub fn from_model(model: &Model) -> Result<Self> {
+        let mut text = model.to_json();
+        text.push('\n');
+        Self::from_text(text, "learned")
+    }
+
+    /// Reads and validates a model file.
+    pub fn read(path: &Path) -> Result<Self> {
+        Self::from_text(files::read_text(path)?, &path.display().to_string())
+    }
+
+    /// FNV-1a 64 of the text: the report's `model_hash`.
+    pub fn hash(&self) -> String {
+        fnv1a64(self.text.as_bytes())
+    }
+}

@@ -1,0 +1,459 @@
+//! The report's content as one document model ([`Block`]s), rendered as Markdown and as one
+//! self-contained HTML page: Table 1 (times per stage and category) and Table 2 (landmark
+//! displacements in cm) of the paper (Stria et al. 2014, Sec. 4) with the paper's numbers beside
+//! ours, the segmentation line, `auto`'s confusion matrix, the fold table, the charts and the
+//! gallery.
+
+use std::fmt::Write as _;
+
+use base64::Engine;
+use garment::Category;
+
+use super::NamedFile;
+use super::model::{FailureCause, FoldingReport, FoldingSummary, Report};
+
+/// The paper's Table 2 (cm): median, mean, standard deviation per category.
+pub const PAPER_TABLE2: [(Category, [f64; 3]); 4] = [
+    (Category::Towel, [0.41, 0.43, 0.23]),
+    (Category::Pants, [0.52, 0.69, 1.00]),
+    (Category::ShortSleeved, [0.53, 1.07, 1.40]),
+    (Category::LongSleeved, [0.59, 1.26, 1.79]),
+];
+
+/// The paper's Table 1 (s): contour simplification and matching per category.
+pub const PAPER_TABLE1: [(Category, [f64; 2]); 4] = [
+    (Category::Towel, [1.33, 0.01]),
+    (Category::Pants, [3.95, 0.01]),
+    (Category::ShortSleeved, [0.64, 0.03]),
+    (Category::LongSleeved, [1.88, 0.03]),
+];
+
+/// The paper's segmentation: 153 of 158 correct, 0.87 s on average.
+pub const PAPER_SEGMENTATION: (usize, usize, f64) = (153, 158, 0.87);
+
+/// `v` with `digits` decimals, or a dash.
+pub fn fmt(v: Option<f64>, digits: usize) -> String {
+    v.map_or("–".to_string(), |v| format!("{v:.digits$}"))
+}
+
+/// A piece of the report, rendered as Markdown or HTML.
+#[derive(Debug)]
+pub enum Block {
+    Heading(u8, String),
+    Paragraph(String),
+    List(Vec<String>),
+    /// Header row, then rows; the first column is a label.
+    Table(Vec<String>, Vec<Vec<String>>),
+    /// A picture: its file in the folder (PNG or SVG, by its extension).
+    Image(NamedFile),
+}
+
+const CATEGORY_COLUMNS: [&str; 5] = ["", "Towel", "Pants", "Short-sleeved", "Long-sleeved"];
+
+/// The report's content, once for both formats.
+pub fn blocks(
+    report: &Report,
+    plots: &[NamedFile],
+    gallery: &[NamedFile],
+    filmstrips: &[NamedFile],
+) -> Vec<Block> {
+    let mut b = Vec::new();
+    let sc = &report.scenario;
+    b.push(Block::Heading(1, format!("foldbench report: {}", sc.name)));
+    b.push(Block::Paragraph(format!(
+        "Scenario `{}` (seed {}), {} test images ({}); model `{}`; foldbench {}; {} threads, {:.1} images/s.",
+        sc.name,
+        sc.seed,
+        report.segmentation.images,
+        sc.counts.iter().map(|(c, n)| format!("{n} {c}")).collect::<Vec<_>>().join(", "),
+        report.model_hash,
+        report.binary_version,
+        report.throughput.threads,
+        report.throughput.images_per_second
+    )));
+    let seg = &report.segmentation;
+    let (pc, pn, paper_secs) = PAPER_SEGMENTATION;
+    b.push(Block::Paragraph(format!(
+        "Segmentation: {} of {} correct (IoU ≥ {}), {:.1} %; mean IoU {:.4}. The paper: {pc} of {pn}, {:.0} %.",
+        seg.successes,
+        seg.images,
+        seg.iou_threshold,
+        100.0 * seg.success_rate,
+        seg.mean_iou,
+        100.0 * pc as f64 / pn as f64
+    )));
+    let failures: Vec<String> = seg
+        .failures
+        .iter()
+        .map(|f| {
+            format!(
+                "segmentation failure: {} {:05} (IoU {}){}",
+                f.category,
+                f.index,
+                fmt(f.iou, 3),
+                f.error
+                    .as_ref()
+                    .map(|e| format!(": {e}"))
+                    .unwrap_or_default()
+            )
+        })
+        .chain(report.recognition_failures.iter().map(|f| {
+            format!(
+                "fit failure: {} {:05}: {}",
+                f.category,
+                f.index,
+                f.error.clone().unwrap_or_default()
+            )
+        }))
+        .collect();
+    if !failures.is_empty() {
+        b.push(Block::List(failures));
+    }
+    let head: Vec<String> = CATEGORY_COLUMNS.iter().map(|s| s.to_string()).collect();
+    let mut rows: Vec<Vec<String>> = [
+        "segmentation",
+        "contour",
+        "simplification",
+        "matching",
+        "total",
+    ]
+    .iter()
+    .map(|stage| {
+        std::iter::once(format!("{stage} (ours, ms)"))
+            .chain(Category::ALL.iter().map(|c| {
+                fmt(
+                    report.timing_ms.get(*stage).and_then(|m| m.get(c)).copied(),
+                    2,
+                )
+            }))
+            .collect()
+    })
+    .collect();
+    for (k, label) in ["simplification (paper, s)", "matching (paper, s)"]
+        .iter()
+        .enumerate()
+    {
+        rows.push(
+            std::iter::once(label.to_string())
+                .chain(PAPER_TABLE1.iter().map(|(_, v)| format!("{:.2}", v[k])))
+                .collect(),
+        );
+    }
+    rows.push(vec![
+        format!("segmentation (paper, s, all categories): {paper_secs:.2}"),
+        String::new(),
+        String::new(),
+        String::new(),
+        String::new(),
+    ]);
+    b.push(Block::Heading(
+        2,
+        "Table 1: time per stage (median ms; the paper's in seconds)".into(),
+    ));
+    b.push(Block::Table(head.clone(), rows));
+    let mut rows: Vec<Vec<String>> = ["Median", "Mean", "Std. dev."]
+        .iter()
+        .enumerate()
+        .map(|(k, label)| {
+            std::iter::once(label.to_string())
+                .chain(PAPER_TABLE2.iter().map(|(c, paper)| {
+                    let ours = report
+                        .landmarks
+                        .get(c)
+                        .map(|l| [l.all.median_cm, l.all.mean_cm, l.all.std_cm][k]);
+                    format!("{} / {:.2}", fmt(ours, 2), paper[k])
+                }))
+                .collect()
+        })
+        .collect();
+    rows.push(
+        std::iter::once("landmarks scored".to_string())
+            .chain(Category::ALL.iter().map(|c| {
+                report
+                    .landmarks
+                    .get(c)
+                    .map_or("0".into(), |l| l.all.n.to_string())
+            }))
+            .collect(),
+    );
+    b.push(Block::Heading(
+        2,
+        "Table 2: landmark displacement (cm), ours / paper".into(),
+    ));
+    b.push(Block::Table(head, rows));
+    b.push(Block::Heading(3, "Per landmark (median / mean cm)".into()));
+    b.push(Block::List(
+        report
+            .landmarks
+            .iter()
+            .map(|(category, l)| {
+                let cells: Vec<String> = l
+                    .per_landmark
+                    .iter()
+                    .map(|(name, e)| format!("{name} {:.2} / {:.2}", e.median_cm, e.mean_cm))
+                    .collect();
+                format!("{category}: {}", cells.join("; "))
+            })
+            .collect(),
+    ));
+    let c = &report.classification;
+    b.push(Block::Heading(2, "Classification (auto)".into()));
+    b.push(Block::Paragraph(format!(
+        "Accuracy {:.1} % of {} images. Rows: true category; columns: auto's answer.",
+        100.0 * c.accuracy,
+        c.n
+    )));
+    b.push(Block::Table(
+        std::iter::once(String::new())
+            .chain(c.labels.iter().cloned())
+            .collect(),
+        c.labels
+            .iter()
+            .zip(&c.confusion)
+            .map(|(label, row)| {
+                std::iter::once(label.clone())
+                    .chain(row.iter().map(usize::to_string))
+                    .collect()
+            })
+            .collect(),
+    ));
+    if let Some(folding) = &report.folding {
+        folding_blocks(&mut b, folding, filmstrips);
+    }
+    b.push(Block::Heading(2, "Plots".into()));
+    b.extend(
+        plots
+            .iter()
+            .map(|f| Block::Image(f.clone())),
+    );
+    b.push(Block::Heading(2, "Worst images per category".into()));
+    b.extend(
+        gallery
+            .iter()
+            .map(|f| Block::Image(f.clone())),
+    );
+    b
+}
+
+/// The fold table beside the paper's success rate, the failure causes and the filmstrips.
+fn folding_blocks(
+    b: &mut Vec<Block>,
+    folding: &FoldingReport,
+    filmstrips: &[NamedFile],
+) {
+    let pct = |v: f64| format!("{:.0} %", 100.0 * v);
+    let rate = |s: &FoldingSummary, c: Option<Category>| -> String {
+        match c {
+            None => format!("{}/{} ({})", s.successes, s.attempts, pct(s.success_rate)),
+            Some(c) => s.categories.get(&c).map_or("–".to_string(), |x| {
+                format!("{}/{} ({})", x.successes, x.attempts, pct(x.success_rate))
+            }),
+        }
+    };
+    let median_iou = |s: &FoldingSummary, c: Option<Category>| -> String {
+        match c {
+            None => fmt(s.median_sequence_iou, 3),
+            Some(c) => fmt(s.categories.get(&c).and_then(|x| x.median_sequence_iou), 3),
+        }
+    };
+    b.push(Block::Heading(2, "Folding".into()));
+    b.push(Block::Paragraph(format!(
+        "Dual-arm g-folds planned from the landmarks and simulated in rapier. A fold succeeds \
+         when its top-view silhouette reaches IoU ≥ {} against the ideal fold across the line \
+         planned from the ground-truth landmarks; an attempt when every fold and the whole \
+         sequence do. The paper's robot folded about {} of real garments. Median fold IoU {}; \
+         median particle distance to the ideal {} cm. One rerun recording per attempt in \
+         `folds/`.",
+        folding.success_iou,
+        pct(folding.paper_success_rate),
+        fmt(folding.recognized.median_fold_iou, 3),
+        fmt(folding.recognized.median_particle_distance_cm, 2),
+    )));
+    let cats: Vec<Option<Category>> = Category::ALL
+        .into_iter()
+        .map(Some)
+        .chain(std::iter::once(None))
+        .collect();
+    let mut rows = vec![
+        std::iter::once("Recognised landmarks".to_string())
+            .chain(cats.iter().map(|&c| rate(&folding.recognized, c)))
+            .collect::<Vec<_>>(),
+        std::iter::once("Median sequence IoU".to_string())
+            .chain(cats.iter().map(|&c| median_iou(&folding.recognized, c)))
+            .collect(),
+    ];
+    if let Some(gt) = &folding.ground_truth {
+        rows.push(
+            std::iter::once("Ground-truth landmarks".to_string())
+                .chain(cats.iter().map(|&c| rate(gt, c)))
+                .collect(),
+        );
+    }
+    rows.push(
+        std::iter::once("Paper (real robot)".to_string())
+            .chain(cats.iter().map(|&c| {
+                if c.is_none() {
+                    pct(folding.paper_success_rate)
+                } else {
+                    "–".to_string()
+                }
+            }))
+            .collect(),
+    );
+    b.push(Block::Table(
+        CATEGORY_COLUMNS
+            .iter()
+            .map(|s| s.to_string())
+            .chain(std::iter::once("All".to_string()))
+            .collect(),
+        rows,
+    ));
+    let failures: Vec<String> = folding
+        .runs
+        .iter()
+        .filter(|r| !r.success)
+        .map(|r| {
+            format!(
+                "{} {} ({}): {} — {}",
+                r.category,
+                r.index,
+                r.landmarks.as_str().replace('_', " "),
+                r.cause.map_or("?", FailureCause::as_str),
+                r.message.clone().unwrap_or_default()
+            )
+        })
+        .collect();
+    if !failures.is_empty() {
+        b.push(Block::Paragraph("Failed attempts:".into()));
+        b.push(Block::List(failures));
+    }
+    b.extend(
+        filmstrips
+            .iter()
+            .map(|f| Block::Image(f.clone())),
+    );
+}
+
+/// The report as Markdown (images linked by their paths in the folder).
+pub fn markdown(blocks: &[Block]) -> String {
+    let mut s = String::new();
+    for block in blocks {
+        match block {
+            Block::Heading(level, text) => {
+                let _ = writeln!(s, "{} {text}\n", "#".repeat(usize::from(*level)));
+            }
+            Block::Paragraph(text) => {
+                let _ = writeln!(s, "{text}\n");
+            }
+            Block::List(items) => {
+                for item in items {
+                    let _ = writeln!(s, "- {item}");
+                }
+                s.push('\n');
+            }
+            Block::Table(head, rows) => {
+                let _ = writeln!(s, "| {} |", head.join(" | "));
+                let _ = writeln!(s, "|{}", "---|".repeat(head.len()));
+                for row in rows {
+                    let _ = writeln!(s, "| {} |", row.join(" | "));
+                }
+                s.push('\n');
+            }
+            Block::Image(file) => {
+                let _ = writeln!(s, "![{0}]({0})\n", file.path);
+            }
+        }
+    }
+    s
+}
+
+fn escape(text: &str) -> String {
+    text.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+/// The report as one self-contained HTML page (images inline).
+pub fn html(blocks: &[Block]) -> String {
+    let engine = base64::engine::general_purpose::STANDARD;
+    let mut s = String::from(
+        "<!doctype html><html><head><meta charset=\"utf-8\"><title>foldbench report</title><style>body{font-family:sans-serif;max-width:1300px;margin:2em auto;padding:0 1em}table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:4px 8px;text-align:right}th:first-child,td:first-child{text-align:left}img{max-width:100%}</style></head><body>\n",
+    );
+    for block in blocks {
+        match block {
+            Block::Heading(level, text) => {
+                let _ = writeln!(s, "<h{level}>{}</h{level}>", escape(text));
+            }
+            Block::Paragraph(text) => {
+                let _ = writeln!(s, "<p>{}</p>", escape(text));
+            }
+            Block::List(items) => {
+                s.push_str("<ul>");
+                for item in items {
+                    let _ = write!(s, "<li>{}</li>", escape(item));
+                }
+                s.push_str("</ul>\n");
+            }
+            Block::Table(head, rows) => {
+                s.push_str("<table><tr>");
+                for h in head {
+                    let _ = write!(s, "<th>{}</th>", escape(h));
+                }
+                s.push_str("</tr>");
+                for row in rows {
+                    s.push_str("<tr>");
+                    for cell in row {
+                        let _ = write!(s, "<td>{}</td>", escape(cell));
+                    }
+                    s.push_str("</tr>");
+                }
+                s.push_str("</table>\n");
+            }
+            Block::Image(file) => {
+                let mime = if file.path.ends_with(".svg") {
+                    "image/svg+xml"
+                } else {
+                    "image/png"
+                };
+                let _ = writeln!(
+                    s,
+                    "<figure><img alt=\"{0}\" src=\"data:{mime};base64,{1}\"><figcaption>{0}</figcaption></figure>",
+                    escape(&file.path),
+                    engine.encode(&file.bytes)
+                );
+            }
+        }
+    }
+    s.push_str("</body></html>\n");
+    s
+}
+
+/// What a user wants to see after a run: the segmentation and classification line, then one line
+/// per category.
+pub fn summary_lines(report: &Report) -> Vec<String> {
+    let seg = &report.segmentation;
+    let mut lines = vec![format!(
+        "segmentation {}/{} ({:.1} %), auto accuracy {:.1} %, {:.1} images/s",
+        seg.successes,
+        seg.images,
+        100.0 * seg.success_rate,
+        100.0 * report.classification.accuracy,
+        report.throughput.images_per_second
+    )];
+    for (c, l) in &report.landmarks {
+        lines.push(format!(
+            "{c:>14}: median {:.2} cm, mean {:.2} cm, std {:.2} cm over {} landmarks",
+            l.all.median_cm, l.all.mean_cm, l.all.std_cm, l.all.n
+        ));
+    }
+    if let Some(f) = &report.folding {
+        lines.push(format!(
+            "folding from recognised landmarks {}/{} ({:.1} %)",
+            f.recognized.successes,
+            f.recognized.attempts,
+            100.0 * f.recognized.success_rate
+        ));
+    }
+    lines
+}
+

@@ -1,0 +1,311 @@
+//! The report data model, `report.json` (schema [`REPORT_SCHEMA`]): what an evaluation scores
+//! and what folding adds. Evaluation ([`crate::evaluation`]) and folding ([`crate::fold_set`])
+//! produce it; the writers ([`crate::report`]) and `regress` read it.
+
+use std::collections::BTreeMap;
+
+use garment::Category;
+use recognizer::StageTimings;
+use serde::{Deserialize, Serialize};
+
+use crate::stats::ErrorStats;
+
+/// The report's schema name; bump the number when a field changes meaning.
+pub const REPORT_SCHEMA: &str = "foldbench.report/1";
+
+/// IoU with the ground-truth mask at which a segmentation counts as correct.
+pub const IOU_THRESHOLD: f64 = 0.95;
+
+/// `report.json`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Report {
+    pub schema: String,
+    pub binary_version: String,
+    pub scenario: ScenarioInfo,
+    /// FNV-1a 64 of the model file's text, hex (identifies the model, not a security hash).
+    pub model_hash: String,
+    pub segmentation: SegmentationScores,
+    pub landmarks: BTreeMap<Category, CategoryLandmarks>,
+    /// Images segmented correctly whose category-known fit failed.
+    pub recognition_failures: Vec<SegmentationFailure>,
+    /// Median ms per stage, per category (category-known runs).
+    pub timing_ms: BTreeMap<String, BTreeMap<Category, f64>>,
+    pub classification: Classification,
+    pub throughput: Throughput,
+    /// Filled by folding (`fold` and `run`).
+    pub folding: Option<FoldingReport>,
+    pub samples: Vec<SampleResult>,
+}
+
+/// The scenario a test split was generated from.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct ScenarioInfo {
+    pub name: String,
+    pub seed: u64,
+    pub counts: BTreeMap<Category, usize>,
+}
+
+/// How fast the evaluation ran.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Throughput {
+    pub threads: usize,
+    pub wall_secs: f64,
+    pub images_per_second: f64,
+}
+
+/// One test image's outcome.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct SampleResult {
+    pub index: usize,
+    pub category: Category,
+    /// IoU of the segmentation with the ground-truth mask (absent when segmentation failed).
+    pub iou: Option<f64>,
+    /// Why segmentation or the category-known fit failed.
+    pub error: Option<String>,
+    /// Landmarks found with the category known, pixels, in landmark order.
+    pub found_px: Vec<[f64; 2]>,
+    pub truth_px: Vec<[f64; 2]>,
+    /// Error of each found landmark, cm on the table (empty without a fit).
+    pub errors_cm: Vec<f64>,
+    /// `auto`'s category, or none when it failed.
+    pub auto_category: Option<Category>,
+    pub timings_ms: Option<Timings>,
+}
+
+impl SampleResult {
+    /// Segmented with an IoU of at least [`IOU_THRESHOLD`].
+    pub fn segmentation_ok(&self) -> bool {
+        self.iou.is_some_and(|iou| iou >= IOU_THRESHOLD)
+    }
+
+    /// Scored for landmarks: segmented correctly and fitted.
+    pub fn scored(&self) -> bool {
+        self.segmentation_ok() && !self.errors_cm.is_empty()
+    }
+
+    pub fn mean_error_cm(&self) -> Option<f64> {
+        (!self.errors_cm.is_empty())
+            .then(|| self.errors_cm.iter().sum::<f64>() / self.errors_cm.len() as f64)
+    }
+}
+
+/// Stage times of one image, ms.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
+pub struct Timings {
+    pub segmentation: f64,
+    pub contour: f64,
+    pub simplification: f64,
+    pub matching: f64,
+    pub total: f64,
+}
+
+impl From<StageTimings> for Timings {
+    fn from(t: StageTimings) -> Self {
+        Self {
+            segmentation: t.segmentation,
+            contour: t.contour,
+            simplification: t.simplification,
+            matching: t.matching,
+            total: t.total,
+        }
+    }
+}
+
+/// A category's landmark errors, overall and per landmark.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct CategoryLandmarks {
+    #[serde(flatten)]
+    pub all: ErrorStats,
+    pub per_landmark: BTreeMap<String, ErrorStats>,
+}
+
+/// An image left out of the landmark scores.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct SegmentationFailure {
+    pub index: usize,
+    pub category: Category,
+    pub iou: Option<f64>,
+    pub error: Option<String>,
+}
+
+/// The segmentation line of the paper's Sec. 4.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct SegmentationScores {
+    pub images: usize,
+    pub successes: usize,
+    pub success_rate: f64,
+    pub mean_iou: f64,
+    pub iou_threshold: f64,
+    pub failures: Vec<SegmentationFailure>,
+}
+
+/// `auto`'s answers against the true categories.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Classification {
+    pub n: usize,
+    pub accuracy: f64,
+    /// Row: true category, column: `auto`'s answer; the last column counts failures.
+    pub labels: Vec<String>,
+    pub confusion: Vec<Vec<usize>>,
+}
+
+/// A fold, and a sequence, succeed at this silhouette IoU against their ideal. A half fold that
+/// does not happen scores 0.5 (the unfolded cloth covers twice the ideal), and a flap laid
+/// down shifted across the line by s of its depth D scores about D / (D + s): 0.8 allows a
+/// quarter of the flap's depth, about the accuracy the paper's grasps achieve; below it the
+/// fold is visibly wrong.
+pub const SUCCESS_IOU: f64 = 0.8;
+
+/// A recognised landmark farther than this from its truth makes a failure the recognizer's:
+/// twice the gripper's default grasp radius, where a grasp starts to miss its corner.
+pub const RECOGNITION_ERROR_CM: f64 = 3.0;
+
+/// The paper's robot folded about 70 % of the garments successfully (Sec. 4).
+pub const PAPER_SUCCESS_RATE: f64 = 0.7;
+
+/// `report.json`'s `folding`: the recognised attempts' summary at the top (what `regress`
+/// checks), the reference attempts' beside it, then every attempt.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct FoldingReport {
+    pub success_iou: f64,
+    pub recognition_error_cm: f64,
+    pub paper_success_rate: f64,
+    #[serde(flatten)]
+    pub recognized: FoldingSummary,
+    pub ground_truth: Option<FoldingSummary>,
+    pub wall_secs: f64,
+    pub runs: Vec<FoldRun>,
+}
+
+/// Scores of a set of attempts.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct FoldingSummary {
+    pub attempts: usize,
+    pub successes: usize,
+    pub success_rate: f64,
+    pub median_fold_iou: Option<f64>,
+    pub median_sequence_iou: Option<f64>,
+    pub median_particle_distance_cm: Option<f64>,
+    pub failure_causes: BTreeMap<String, usize>,
+    pub categories: BTreeMap<Category, CategoryFolding>,
+}
+
+/// Scores of one category's attempts.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct CategoryFolding {
+    pub attempts: usize,
+    pub successes: usize,
+    pub success_rate: f64,
+    pub median_sequence_iou: Option<f64>,
+}
+
+/// Where an attempt's landmarks come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LandmarkSource {
+    Recognized,
+    GroundTruth,
+}
+
+impl LandmarkSource {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            LandmarkSource::Recognized => "recognized",
+            LandmarkSource::GroundTruth => "ground_truth",
+        }
+    }
+}
+
+/// Why an attempt failed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FailureCause {
+    Recognition,
+    Unreachable,
+    ArmsCross,
+    GraspSlip,
+    Physics,
+    Inaccurate,
+}
+
+impl FailureCause {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            FailureCause::Recognition => "recognition",
+            FailureCause::Unreachable => "unreachable",
+            FailureCause::ArmsCross => "arms_cross",
+            FailureCause::GraspSlip => "grasp_slip",
+            FailureCause::Physics => "physics",
+            FailureCause::Inaccurate => "inaccurate",
+        }
+    }
+}
+
+/// One executed fold's scores.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct FoldScore {
+    pub name: String,
+    pub iou: f64,
+    pub particle_distance_cm: f64,
+    /// Of the moved particles over fixed ones, the fraction on top.
+    pub moved_on_top: Option<f64>,
+    /// Particles each gripper held, pass after pass.
+    pub grasped: Vec<usize>,
+    pub max_slip_cm: f64,
+}
+
+/// One fold attempt.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct FoldRun {
+    pub index: usize,
+    pub category: Category,
+    pub landmarks: LandmarkSource,
+    pub success: bool,
+    pub cause: Option<FailureCause>,
+    /// What went wrong, in words.
+    pub message: Option<String>,
+    /// `auto`'s category (recognised attempts).
+    pub recognized_category: Option<Category>,
+    /// The largest recognised landmark error on the table, cm (recognised attempts).
+    pub max_landmark_error_cm: Option<f64>,
+    pub planned_folds: usize,
+    pub folds: Vec<FoldScore>,
+    pub sequence_iou: Option<f64>,
+    pub sequence_particle_distance_cm: Option<f64>,
+    pub sim_secs: f64,
+    pub steps: usize,
+    /// The recording, relative to the report folder.
+    pub recording: Option<String>,
+    pub frames: usize,
+}
+
+impl FoldRun {
+    /// An attempt on test sample `index` not yet carried out.
+    pub fn new(index: usize, category: Category, landmarks: LandmarkSource) -> Self {
+        Self {
+            index,
+            category,
+            landmarks,
+            success: false,
+            cause: None,
+            message: None,
+            recognized_category: None,
+            max_landmark_error_cm: None,
+            planned_folds: 0,
+            folds: Vec::new(),
+            sequence_iou: None,
+            sequence_particle_distance_cm: None,
+            sim_secs: 0.0,
+            steps: 0,
+            recording: None,
+            frames: 0,
+        }
+    }
+
+    /// Fails the attempt with `cause`, described by `message`.
+    pub fn fail(&mut self, cause: FailureCause, message: impl Into<String>) {
+        self.success = false;
+        self.cause = Some(cause);
+        self.message = Some(message.into());
+    }
+}

@@ -1,0 +1,598 @@
+//! The training procedure: a recognizer model learned from annotated images (the paper's
+//! Sec. 2.1, 3.1; the learning algorithms are `recognizer::training`), with the choices the paper
+//! leaves open made on held-out samples.
+//!
+//! Every [`HELD_OUT_EVERY`]th sample of each category (in the order given) is held out. The
+//! background GMM and the angle distributions are learned from the others (the angles measured
+//! on each image's approximating polygon with the default N at the vertices nearest the true
+//! landmarks, as the matcher sees them: see `recognizer::training`). The floor of the angle
+//! deviations is chosen among [`ANGLE_FLOOR_CANDIDATES_DEG`] by `auto`'s accuracy on the held-out
+//! samples; then N, the number of approximation vertices, is chosen per category as the
+//! candidate with the lowest mean landmark error on the held-out samples (each segmented once,
+//! then fitted with every candidate N; a failed fit counts [`FAILURE_PENALTY_PX`] per landmark).
+//! A category with no held-out sample keeps the embedded N = 2M + 4.
+//!
+//! The procedure works on samples in memory ([`TrainingSample`]); [`load_training_split`] reads a
+//! generated split into them.
+//!
+//! Cost: one segmentation per sample, then per held-out sample one fit per floor candidate and
+//! per N candidate (matching is O(N²) per candidate, milliseconds).
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use garment::Category;
+use image::RgbImage;
+use rayon::prelude::*;
+use recognizer::polygon_approximation::Point;
+use recognizer::polygonal_model::{class_names, inner_angles, vertex_classes};
+use recognizer::training::{
+    MAX_BACKGROUND_SAMPLES, approximation_angles, background_cells, learn_angles, learn_background,
+};
+use recognizer::{CategoryChoice, Model, Recognizer, Segmented};
+use serde::Serialize;
+
+use crate::dataset::{Mask, list_samples, read_image_and_mask};
+use crate::error::{Error, Result};
+use crate::progress::Progress;
+
+/// The error a failed held-out fit counts per landmark.
+pub const FAILURE_PENALTY_PX: f64 = 200.0;
+
+/// A landmark farther than this from every approximation vertex is not measured on the
+/// approximation (its landmark polygon's angles are used for that image).
+pub const APPROXIMATION_MATCH_PX: f64 = 10.0;
+
+/// Candidate floors of the angle deviations, degrees; the one with the best `auto` accuracy on
+/// the held-out samples is kept (the smallest on ties).
+pub const ANGLE_FLOOR_CANDIDATES_DEG: [f64; 4] = [2.0, 4.0, 6.0, 8.0];
+
+/// The floor without held-out samples to choose on.
+pub const DEFAULT_ANGLE_FLOOR_DEG: f64 = 4.0;
+
+/// One of every this many samples of a category is held out for the choices.
+pub const HELD_OUT_EVERY: usize = 4;
+
+/// One annotated training image.
+#[derive(Debug, Clone)]
+pub struct TrainingSample {
+    pub category: Category,
+    pub image: RgbImage,
+    /// The garment's ground-truth mask, of the image's size.
+    pub mask: Mask,
+    /// The true landmarks, pixels, in the category's landmark order.
+    pub landmarks_px: Vec<Point>,
+}
+
+/// Reads every sample of a generated split folder into memory (in index order).
+pub fn load_training_split(split_dir: &Path, progress: &dyn Progress) -> Result<Vec<TrainingSample>> {
+    let stored = list_samples(split_dir)?;
+    progress.start(
+        &format!("reading {}", split_dir.display()),
+        stored.len(),
+        "samples",
+    );
+    let samples = stored
+        .par_iter()
+        .map(|s| {
+            let (image, mask) = read_image_and_mask(&s.paths)?;
+            progress.advance();
+            Ok(TrainingSample {
+                category: s.annotation.category,
+                image,
+                mask,
+                landmarks_px: s.annotation.landmarks.iter().map(|l| [l.x, l.y]).collect(),
+            })
+        })
+        .collect::<Result<Vec<_>>>();
+    progress.finish();
+    samples
+}
+
+/// One angle class's learned distribution.
+#[derive(Debug, Clone, Serialize)]
+pub struct ClassSummary {
+    pub class: &'static str,
+    pub mean_deg: f64,
+    pub std_deg: f64,
+    pub samples: usize,
+}
+
+/// `auto`'s held-out accuracy with one floor of the angle deviations.
+#[derive(Debug, Clone, Serialize)]
+pub struct FloorCandidate {
+    pub min_std_deg: f64,
+    pub held_out_accuracy: f64,
+}
+
+/// The held-out landmark error with one N.
+#[derive(Debug, Clone, Serialize)]
+pub struct Candidate {
+    pub polygon_vertices: usize,
+    pub mean_error_px: f64,
+    pub failures: usize,
+}
+
+/// What was learned for one category.
+#[derive(Debug, Clone, Serialize)]
+pub struct CategorySummary {
+    pub fit_samples: usize,
+    /// Fit samples whose angles were measured on the approximating polygon (the others on
+    /// their landmark polygon).
+    pub measured_on_approximation: usize,
+    pub held_out_samples: usize,
+    pub angles: Vec<ClassSummary>,
+    pub candidates: Vec<Candidate>,
+    pub polygon_vertices: usize,
+}
+
+/// `training.json`: what was learned and chosen.
+#[derive(Debug, Clone, Serialize)]
+pub struct TrainingSummary {
+    pub samples: usize,
+    pub background_cells: usize,
+    pub background_components: usize,
+    pub log_p_f: f64,
+    pub log_p_b: f64,
+    pub angle_floor_candidates: Vec<FloorCandidate>,
+    pub min_angle_std_deg: f64,
+    pub categories: BTreeMap<Category, CategorySummary>,
+}
+
+/// The training angles of one category, degrees, by angle class (the paper's Fig. 5 data).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClassAngles {
+    pub category: Category,
+    pub by_class_deg: Vec<Vec<f64>>,
+}
+
+/// The learned model, what was learned, and the angles it was learned from.
+#[derive(Debug, Clone)]
+pub struct Trained {
+    pub model: Model,
+    pub summary: TrainingSummary,
+    pub angles: Vec<ClassAngles>,
+}
+
+/// Whether each sample is held out: every [`HELD_OUT_EVERY`]th of its category, in order.
+fn held_out_flags(samples: &[TrainingSample]) -> Vec<bool> {
+    let mut seen: BTreeMap<Category, usize> = BTreeMap::new();
+    samples
+        .iter()
+        .map(|s| {
+            let k = seen.entry(s.category).or_default();
+            *k += 1;
+            (*k).is_multiple_of(HELD_OUT_EVERY)
+        })
+        .collect()
+}
+
+/// A held-out sample and its segmentation (none when segmentation failed).
+struct HeldOut<'a> {
+    sample: &'a TrainingSample,
+    segmented: Option<Segmented>,
+}
+
+/// An angle set measured on one fit sample.
+struct MeasuredAngles {
+    category: Category,
+    angles_rad: Vec<f64>,
+    on_approximation: bool,
+}
+
+fn invalid_model(e: recognizer::ModelError) -> Error {
+    Error::Model {
+        origin: "learned".to_string(),
+        source: e,
+    }
+}
+
+/// Learns a model from `samples` on the current rayon pool.
+pub fn train(samples: &[TrainingSample]) -> Result<Trained> {
+    if samples.is_empty() {
+        return Err(Error::Invalid("no training samples".to_string()));
+    }
+    let held_out = held_out_flags(samples);
+    let fit: Vec<&TrainingSample> = samples
+        .iter()
+        .zip(&held_out)
+        .filter(|(_, h)| !**h)
+        .map(|(s, _)| s)
+        .collect();
+    let mut model = Model::default();
+    let params = model.segmentation;
+
+    // Background: cells of every fit image, evenly thinned to the cap.
+    let per_image: Vec<Vec<[f32; 3]>> = fit
+        .par_iter()
+        .map(|s| background_cells(&s.image, &s.mask.pixels, &params))
+        .collect::<Result<_, _>>()
+        .map_err(|source| Error::Training {
+            what: "the table's colours".to_string(),
+            source,
+        })?;
+    let total: usize = per_image.iter().map(Vec::len).sum();
+    let stride = total.div_ceil(MAX_BACKGROUND_SAMPLES).max(1);
+    let cells: Vec<[f32; 3]> = per_image
+        .iter()
+        .flat_map(|c| c.iter().step_by(stride).copied())
+        .collect();
+    let background = learn_background(&cells, &params).map_err(|source| Error::Training {
+        what: "the table's colours".to_string(),
+        source,
+    })?;
+    let (log_p_f, log_p_b) = (background.log_p_f(), background.log_p_b());
+    model.background = Some(background);
+
+    // Angles at the landmarks as the matcher sees them: on each fit image's approximating
+    // polygon (default N); the landmark polygon's own where the approximation misses one.
+    let with_background = Recognizer::new(model.clone()).map_err(invalid_model)?;
+    let measured: Vec<MeasuredAngles> = fit
+        .par_iter()
+        .map(|s| {
+            let on_approximation = with_background
+                .recognize(&s.image, CategoryChoice::Known(s.category))
+                .ok()
+                .and_then(|r| {
+                    approximation_angles(&r.polygon, &s.landmarks_px, APPROXIMATION_MATCH_PX)
+                });
+            match on_approximation {
+                Some(angles_rad) => MeasuredAngles {
+                    category: s.category,
+                    angles_rad,
+                    on_approximation: true,
+                },
+                None => MeasuredAngles {
+                    category: s.category,
+                    angles_rad: inner_angles(&s.landmarks_px),
+                    on_approximation: false,
+                },
+            }
+        })
+        .collect();
+    let mut training_angles: BTreeMap<Category, Vec<Vec<f64>>> = BTreeMap::new();
+    let mut from_approximation: BTreeMap<Category, usize> = BTreeMap::new();
+    for category in Category::ALL {
+        let sets: Vec<Vec<f64>> = measured
+            .iter()
+            .filter(|m| m.category == category)
+            .map(|m| m.angles_rad.clone())
+            .collect();
+        from_approximation.insert(
+            category,
+            measured
+                .iter()
+                .filter(|m| m.category == category && m.on_approximation)
+                .count(),
+        );
+        if !sets.is_empty() {
+            training_angles.insert(category, sets);
+        }
+    }
+    let with_floor = |floor_deg: f64| -> Result<Model> {
+        let mut m = model.clone();
+        for (&category, sets) in &training_angles {
+            m.garments
+                .get_mut(&category)
+                .expect("the default model has every category")
+                .angles = learn_angles(category, sets, floor_deg).map_err(|source| {
+                Error::Training {
+                    what: format!("the {category} angles"),
+                    source,
+                }
+            })?;
+        }
+        Ok(m)
+    };
+    // The held-out samples, each segmented once: segmentation depends on neither the angles nor
+    // N, so the floor and every N candidate are fitted to the same segmentations.
+    let held: Vec<HeldOut> = samples
+        .iter()
+        .zip(&held_out)
+        .filter(|(_, h)| **h)
+        .collect::<Vec<_>>()
+        .par_iter()
+        .map(|(s, _)| HeldOut {
+            sample: s,
+            segmented: with_background.segment(&s.image).ok(),
+        })
+        .collect();
+    // The deviation floor: `auto`'s accuracy on the held-out samples.
+    let mut floors = Vec::new();
+    for floor_deg in ANGLE_FLOOR_CANDIDATES_DEG {
+        let recognizer = Recognizer::new(with_floor(floor_deg)?).map_err(invalid_model)?;
+        let right = held
+            .par_iter()
+            .filter(|h| {
+                h.segmented.as_ref().is_some_and(|seg| {
+                    recognizer
+                        .recognize_segmented(seg, CategoryChoice::Auto)
+                        .is_ok_and(|r| r.category == h.sample.category)
+                })
+            })
+            .count();
+        floors.push(FloorCandidate {
+            min_std_deg: floor_deg,
+            held_out_accuracy: right as f64 / held.len().max(1) as f64,
+        });
+    }
+    let floor_deg = if held.is_empty() {
+        DEFAULT_ANGLE_FLOOR_DEG
+    } else {
+        floors
+            .iter()
+            .max_by(|a, b| {
+                a.held_out_accuracy
+                    .total_cmp(&b.held_out_accuracy)
+                    .then(b.min_std_deg.total_cmp(&a.min_std_deg))
+            })
+            .map_or(DEFAULT_ANGLE_FLOOR_DEG, |f| f.min_std_deg)
+    };
+    model = with_floor(floor_deg)?;
+    let angles: Vec<ClassAngles> = training_angles
+        .iter()
+        .map(|(&category, sets)| {
+            let mut by_class_deg = vec![Vec::new(); class_names(category).len()];
+            for set in sets {
+                for (a, &k) in set.iter().zip(vertex_classes(category)) {
+                    by_class_deg[k].push(a.to_degrees());
+                }
+            }
+            ClassAngles {
+                category,
+                by_class_deg,
+            }
+        })
+        .collect();
+
+    // N per category on the held-out samples.
+    let mut categories = BTreeMap::new();
+    for category in Category::ALL {
+        let of_category: Vec<&HeldOut> = held
+            .iter()
+            .filter(|h| h.sample.category == category)
+            .collect();
+        let candidates = polygon_vertex_candidates(&model, category, &of_category)?;
+        let default_n = model.garment(category).polygon_vertices;
+        let chosen = candidates
+            .iter()
+            .min_by(|a, b| {
+                a.mean_error_px.total_cmp(&b.mean_error_px).then(
+                    a.polygon_vertices
+                        .abs_diff(default_n)
+                        .cmp(&b.polygon_vertices.abs_diff(default_n)),
+                )
+            })
+            .map_or(default_n, |c| c.polygon_vertices);
+        model
+            .garments
+            .get_mut(&category)
+            .expect("the default model has every category")
+            .polygon_vertices = chosen;
+        let params = model.garment(category);
+        let angle_counts = angles
+            .iter()
+            .find(|a| a.category == category)
+            .map(|a| a.by_class_deg.iter().map(Vec::len).collect::<Vec<_>>());
+        categories.insert(
+            category,
+            CategorySummary {
+                fit_samples: fit.iter().filter(|s| s.category == category).count(),
+                measured_on_approximation: from_approximation.get(&category).copied().unwrap_or(0),
+                held_out_samples: of_category.len(),
+                angles: class_names(category)
+                    .iter()
+                    .enumerate()
+                    .map(|(k, &class)| ClassSummary {
+                        class,
+                        mean_deg: params.angles[k].mean_rad().to_degrees(),
+                        std_deg: params.angles[k].variance_rad2().sqrt().to_degrees(),
+                        samples: angle_counts.as_ref().map_or(0, |c| c[k]),
+                    })
+                    .collect(),
+                candidates,
+                polygon_vertices: chosen,
+            },
+        );
+    }
+    let model = Recognizer::new(model)
+        .map_err(invalid_model)?
+        .model()
+        .clone();
+    Ok(Trained {
+        summary: TrainingSummary {
+            samples: samples.len(),
+            background_cells: cells.len(),
+            background_components: params.background_components,
+            log_p_f,
+            log_p_b,
+            angle_floor_candidates: floors,
+            min_angle_std_deg: floor_deg,
+            categories,
+        },
+        model,
+        angles,
+    })
+}
+
+/// The mean held-out landmark error of every candidate N of `category`.
+fn polygon_vertex_candidates(
+    model: &Model,
+    category: Category,
+    held: &[&HeldOut],
+) -> Result<Vec<Candidate>> {
+    if held.is_empty() {
+        return Ok(Vec::new());
+    }
+    let m = category.landmark_count();
+    let default_n = model.garment(category).polygon_vertices;
+    let mut ns: Vec<usize> = (m + 2..=3 * m + 4).step_by(2).collect();
+    if !ns.contains(&default_n) {
+        ns.push(default_n);
+        ns.sort_unstable();
+    }
+    let recognizers: Vec<Recognizer> = ns
+        .iter()
+        .map(|&n| {
+            let mut candidate = model.clone();
+            candidate
+                .garments
+                .get_mut(&category)
+                .expect("the default model has every category")
+                .polygon_vertices = n;
+            Recognizer::new(candidate).map_err(invalid_model)
+        })
+        .collect::<Result<_>>()?;
+    // Per held-out sample, per candidate: the summed error and whether the fit failed.
+    let per_sample: Vec<Vec<(f64, bool)>> = held
+        .par_iter()
+        .map(|h| {
+            let Some(segmented) = &h.segmented else {
+                return vec![(FAILURE_PENALTY_PX * m as f64, true); ns.len()];
+            };
+            recognizers
+                .iter()
+                .map(
+                    |r| match r.recognize_segmented(segmented, CategoryChoice::Known(category)) {
+                        Ok(found) => {
+                            let found: Vec<Point> =
+                                found.landmarks.iter().map(|l| [l.x, l.y]).collect();
+                            let errors = garment::landmark_errors(
+                                category,
+                                &found,
+                                &h.sample.landmarks_px,
+                                |a, b| (a[0] - b[0]).hypot(a[1] - b[1]),
+                            );
+                            (errors.iter().sum(), false)
+                        }
+                        Err(_) => (FAILURE_PENALTY_PX * m as f64, true),
+                    },
+                )
+                .collect()
+        })
+        .collect();
+    Ok(ns
+        .iter()
+        .enumerate()
+        .map(|(k, &n)| Candidate {
+            polygon_vertices: n,
+            mean_error_px: per_sample.iter().map(|s| s[k].0).sum::<f64>() / (held.len() * m) as f64,
+            failures: per_sample.iter().filter(|s| s[k].1).count(),
+        })
+        .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model_file::ModelFile;
+    use sim::flat_scene::FlatScene;
+    use sim::template::ShapeRanges;
+
+    /// A flat garment drawn by the renderer, with its exact mask and landmarks.
+    fn drawn(category: Category, seed: u64) -> TrainingSample {
+        let rendered = FlatScene::sample(category, seed, &ShapeRanges::default()).render();
+        let (width, height) = rendered.mask.dimensions();
+        TrainingSample {
+            category,
+            mask: Mask {
+                width,
+                height,
+                pixels: rendered.mask.pixels().map(|p| p[0] > 127).collect(),
+            },
+            image: rendered.image,
+            landmarks_px: rendered.landmarks_px,
+        }
+    }
+
+    #[test]
+    fn every_fourth_sample_of_a_category_is_held_out_in_order() {
+        let categories = [
+            Category::Towel,
+            Category::Pants,
+            Category::Towel,
+            Category::Towel,
+            Category::Pants,
+            Category::Towel,
+            Category::Towel,
+        ];
+        let samples: Vec<TrainingSample> = categories
+            .iter()
+            .map(|&category| TrainingSample {
+                category,
+                image: RgbImage::new(1, 1),
+                mask: Mask {
+                    width: 1,
+                    height: 1,
+                    pixels: vec![false],
+                },
+                landmarks_px: Vec::new(),
+            })
+            .collect();
+        // The fourth towel is the sixth sample; pants have only two.
+        assert_eq!(
+            held_out_flags(&samples),
+            vec![false, false, false, false, false, true, false]
+        );
+    }
+
+    #[test]
+    fn training_on_drawn_garments_learns_their_angles_and_table_and_recognises_a_new_one() {
+        // Four of each category (three to learn from, one held out), drawn flat on the table.
+        let samples: Vec<TrainingSample> = Category::ALL
+            .iter()
+            .flat_map(|&c| (0..4).map(move |k| drawn(c, 100 + 10 * c as u64 + k)))
+            .collect();
+        let trained = train(&samples).unwrap();
+        let s = &trained.summary;
+        assert_eq!(s.samples, 16);
+        for c in Category::ALL {
+            let summary = &s.categories[&c];
+            assert_eq!((summary.fit_samples, summary.held_out_samples), (3, 1), "{c}");
+            // Every held-out candidate N was tried, and the chosen one is among them.
+            assert!(
+                summary
+                    .candidates
+                    .iter()
+                    .any(|k| k.polygon_vertices == summary.polygon_vertices)
+            );
+        }
+        // A towel's corners are right angles; the pants crotch is reflex.
+        let corner = s.categories[&Category::Towel].angles[0].mean_deg;
+        assert!((corner - 90.0).abs() < 3.0, "towel corner {corner}°");
+        let crotch = s.categories[&Category::Pants].angles[2].mean_deg;
+        assert!(crotch > 200.0, "crotch {crotch}°");
+        // Each class's training angles are what the summary counts.
+        for a in &trained.angles {
+            for (k, class) in s.categories[&a.category].angles.iter().enumerate() {
+                assert_eq!(a.by_class_deg[k].len(), class.samples);
+            }
+        }
+        // The table is learned (P_F below P_B), and the learned model finds the landmarks of a
+        // towel it has not seen within 3 px.
+        assert!(s.log_p_f < s.log_p_b);
+        let model = ModelFile::from_model(&trained.model).unwrap();
+        let unseen = drawn(Category::Towel, 999);
+        let found = model
+            .recognizer
+            .recognize(&unseen.image, CategoryChoice::Known(Category::Towel))
+            .unwrap();
+        let found_px: Vec<Point> = found.landmarks.iter().map(|l| [l.x, l.y]).collect();
+        let errors = garment::landmark_errors(
+            Category::Towel,
+            &found_px,
+            &unseen.landmarks_px,
+            |a, b| (a[0] - b[0]).hypot(a[1] - b[1]),
+        );
+        assert!(errors.iter().all(|&e| e < 3.0), "{errors:?}");
+    }
+
+    #[test]
+    fn no_samples_or_a_mask_of_another_size_are_errors() {
+        assert!(train(&[]).is_err());
+        let mut bad = drawn(Category::Towel, 1);
+        bad.mask.pixels.truncate(10);
+        let e = train(&[bad.clone(), bad.clone(), bad]).unwrap_err();
+        assert!(e.to_string().contains("learning the table's colours"), "{e}");
+    }
+}
