@@ -9,7 +9,9 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use crate::commands::{demo, draw, evaluate, fold, generate, merge, recognize, regress, run, train};
+use crate::commands::{
+    demo, draw, evaluate, fold, generate, merge, recognize, regress, run, train,
+};
 
 /// Perceive and fold spread garments: "Polygonal Models for Clothing" (Stria, Průša, Hlaváč 2014)
 /// in a simulation-backed evaluation harness.

@@ -12,7 +12,10 @@ pub struct ProgressBars {
 
 impl ProgressBars {
     fn with_bar(&self, f: impl FnOnce(&ProgressBar)) {
-        let guard = self.bar.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        let guard = self
+            .bar
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
         if let Some(bar) = guard.as_ref() {
             f(bar);
         }
@@ -28,7 +31,10 @@ impl harness::Progress for ProgressBars {
         .progress_chars("=> ");
         let bar = ProgressBar::new(total as u64).with_style(style);
         bar.set_prefix(title.to_string());
-        let mut guard = self.bar.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        let mut guard = self
+            .bar
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
         if let Some(old) = guard.replace(bar) {
             old.finish_and_clear();
         }
@@ -39,14 +45,20 @@ impl harness::Progress for ProgressBars {
     }
 
     fn finish(&self) {
-        let mut guard = self.bar.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        let mut guard = self
+            .bar
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
         if let Some(bar) = guard.take() {
             bar.finish_and_clear();
         }
     }
 
     fn note(&self, text: &str) {
-        let guard = self.bar.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        let guard = self
+            .bar
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
         match guard.as_ref() {
             Some(bar) => bar.suspend(|| eprintln!("{text}")),
             None => eprintln!("{text}"),

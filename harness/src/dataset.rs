@@ -88,7 +88,10 @@ pub fn list_samples(split_dir: &Path) -> Result<Vec<StoredSample>> {
         });
     }
     if samples.is_empty() {
-        return Err(Error::Invalid(format!("{} holds no samples", dir.display())));
+        return Err(Error::Invalid(format!(
+            "{} holds no samples",
+            dir.display()
+        )));
     }
     samples.sort_by_key(|s| s.index);
     Ok(samples)

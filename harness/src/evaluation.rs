@@ -117,7 +117,11 @@ fn scenario_info(split_dir: &Path, samples: &[StoredSample]) -> ScenarioInfo {
 
 /// Recognises every sample of the test split folder `split_dir` with `model` on the current
 /// rayon pool and builds the report, keeping the gallery's images.
-pub fn evaluate(split_dir: &Path, model: &ModelFile, progress: &dyn Progress) -> Result<Evaluation> {
+pub fn evaluate(
+    split_dir: &Path,
+    model: &ModelFile,
+    progress: &dyn Progress,
+) -> Result<Evaluation> {
     let samples = list_samples(split_dir)?;
     progress.start(
         &format!("evaluating {}", split_dir.display()),
@@ -389,7 +393,10 @@ mod tests {
         assert_eq!(fit_failed, vec![3]);
         // Only sample 0's errors: median 2.5, mean 2.5, per landmark its own error.
         let towel = &r.landmarks[&Towel];
-        assert_eq!((towel.all.n, towel.all.median_cm, towel.all.mean_cm), (4, 2.5, 2.5));
+        assert_eq!(
+            (towel.all.n, towel.all.median_cm, towel.all.mean_cm),
+            (4, 2.5, 2.5)
+        );
         assert_eq!(towel.per_landmark["bottom_right"].mean_cm, 3.0);
         assert!(!r.landmarks.contains_key(&Pants));
         // Timings: medians over the fitted images of a category (samples 0 and 1: 10 and 20).

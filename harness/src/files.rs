@@ -167,6 +167,9 @@ mod tests {
         let path = dir.path().join("bad.png");
         std::fs::write(&path, b"not a png").unwrap();
         let e = read_rgb(&path).unwrap_err();
-        assert!(e.to_string().contains("bad.png is not a readable image"), "{e}");
+        assert!(
+            e.to_string().contains("bad.png is not a readable image"),
+            "{e}"
+        );
     }
 }

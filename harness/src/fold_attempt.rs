@@ -327,11 +327,12 @@ pub fn attempt(
 /// The sample's cloth simulated again from its seed, checked against the stored annotation.
 fn respread(scenario: &Scenario, sample: &StoredSample) -> Result<Sample> {
     let a = &sample.annotation;
-    let spread =
-        generate_sample(a.category, a.seed, &scenario.sample).map_err(|source| Error::Simulation {
+    let spread = generate_sample(a.category, a.seed, &scenario.sample).map_err(|source| {
+        Error::Simulation {
             what: format!("test sample {} again", sample.index),
             source,
-        })?;
+        }
+    })?;
     let drift = spread
         .annotation
         .landmarks
@@ -419,27 +420,26 @@ pub fn verdict(
             message: None,
         };
     }
-    let (cause, message) = if let Some(e) =
-        max_landmark_error_cm.filter(|&e| e > RECOGNITION_ERROR_CM)
-    {
-        (
-            FailureCause::Recognition,
-            format!("a landmark is {e:.1} cm from its truth"),
-        )
-    } else if let Some(f) = failure {
-        (FailureCause::of(f), f.to_string())
-    } else {
-        let worst = folds
-            .iter()
-            .enumerate()
-            .min_by(|x, y| x.1.iou.total_cmp(&y.1.iou))
-            .map(|(k, f)| format!("fold {} IoU {:.3}", k + 1, f.iou))
-            .unwrap_or_default();
-        (
-            FailureCause::Inaccurate,
-            format!("sequence IoU {sequence_iou:.3}, worst {worst}"),
-        )
-    };
+    let (cause, message) =
+        if let Some(e) = max_landmark_error_cm.filter(|&e| e > RECOGNITION_ERROR_CM) {
+            (
+                FailureCause::Recognition,
+                format!("a landmark is {e:.1} cm from its truth"),
+            )
+        } else if let Some(f) = failure {
+            (FailureCause::of(f), f.to_string())
+        } else {
+            let worst = folds
+                .iter()
+                .enumerate()
+                .min_by(|x, y| x.1.iou.total_cmp(&y.1.iou))
+                .map(|(k, f)| format!("fold {} IoU {:.3}", k + 1, f.iou))
+                .unwrap_or_default();
+            (
+                FailureCause::Inaccurate,
+                format!("sequence IoU {sequence_iou:.3}, worst {worst}"),
+            )
+        };
     Verdict {
         cause: Some(cause),
         message: Some(message),
@@ -512,7 +512,13 @@ mod tests {
 
     #[test]
     fn every_fold_and_the_sequence_at_the_success_iou_is_a_success() {
-        let v = verdict(&[fold(0.95), fold(SUCCESS_IOU)], SUCCESS_IOU, 2, None, Some(1.0));
+        let v = verdict(
+            &[fold(0.95), fold(SUCCESS_IOU)],
+            SUCCESS_IOU,
+            2,
+            None,
+            Some(1.0),
+        );
         assert_eq!(
             v,
             Verdict {
@@ -526,7 +532,13 @@ mod tests {
 
     #[test]
     fn a_fold_or_a_sequence_below_the_success_iou_is_inaccurate_naming_the_worst_fold() {
-        let v = verdict(&[fold(0.95), fold(0.7), fold(0.9)], 0.85, 3, None, Some(0.5));
+        let v = verdict(
+            &[fold(0.95), fold(0.7), fold(0.9)],
+            0.85,
+            3,
+            None,
+            Some(0.5),
+        );
         assert_eq!(v.cause, Some(FailureCause::Inaccurate));
         assert_eq!(
             v.message.as_deref(),
@@ -551,7 +563,13 @@ mod tests {
             particles: 3,
             distance_cm: 2.5,
         };
-        let v = verdict(&[fold(0.9)], 0.6, 2, Some(&slip), Some(RECOGNITION_ERROR_CM));
+        let v = verdict(
+            &[fold(0.9)],
+            0.6,
+            2,
+            Some(&slip),
+            Some(RECOGNITION_ERROR_CM),
+        );
         assert_eq!(v.cause, Some(FailureCause::GraspSlip));
         assert_eq!(v.message, Some(slip.to_string()));
         let unreachable = FoldFailure::Unreachable {

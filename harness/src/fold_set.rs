@@ -134,9 +134,8 @@ pub fn fold_test_split(
         }
         runs.push(outcome.run);
     }
-    let of_source = |source: LandmarkSource| {
-        summarise(runs.iter().filter(move |r| r.landmarks == source))
-    };
+    let of_source =
+        |source: LandmarkSource| summarise(runs.iter().filter(move |r| r.landmarks == source));
     let recognized = of_source(LandmarkSource::Recognized);
     let ground_truth = settings
         .reference

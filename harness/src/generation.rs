@@ -365,8 +365,8 @@ pub fn merge(dir: &Path) -> Result<Vec<MergedSplit>> {
             .iter()
             .map(|(_, path)| files::read_json::<Coco>(path, "a COCO file"))
             .collect::<Result<Vec<_>>>()?;
-        let merged = coco::merge(parts)
-            .map_err(|e| Error::Invalid(format!("{}: {e}", folder.display())))?;
+        let merged =
+            coco::merge(parts).map_err(|e| Error::Invalid(format!("{}: {e}", folder.display())))?;
         files::write_json(&folder.join("coco.json"), &merged)?;
         merged_splits.push(MergedSplit {
             split,

@@ -21,7 +21,11 @@ use crate::report::{self, Artifacts, NamedFile, Report};
 use crate::training::{self, Trained};
 
 /// The report folder's artifacts from an evaluation, with folding's when there is one.
-fn artifacts(evaluation: Evaluation, folded: Option<Folded>, files: Vec<NamedFile>) -> (Report, Artifacts) {
+fn artifacts(
+    evaluation: Evaluation,
+    folded: Option<Folded>,
+    files: Vec<NamedFile>,
+) -> (Report, Artifacts) {
     let mut report = evaluation.report;
     let mut artifacts = Artifacts {
         gallery: evaluation.gallery,
@@ -76,8 +80,17 @@ fn angle_data(trained: &Trained) -> charts::AngleData {
 }
 
 /// Evaluates `model` on the test split folder `test` and writes the report folder `out`.
-pub fn evaluate(test: &Path, model: &ModelFile, out: &Path, progress: &dyn Progress) -> Result<Report> {
-    let (report, artifacts) = artifacts(evaluation::evaluate(test, model, progress)?, None, Vec::new());
+pub fn evaluate(
+    test: &Path,
+    model: &ModelFile,
+    out: &Path,
+    progress: &dyn Progress,
+) -> Result<Report> {
+    let (report, artifacts) = artifacts(
+        evaluation::evaluate(test, model, progress)?,
+        None,
+        Vec::new(),
+    );
     report::write_folder(out, &report, &artifacts)?;
     Ok(report)
 }
@@ -109,7 +122,12 @@ pub fn fold(
 /// the model from its training split, evaluates it on the test split, folds the scenario's
 /// folding set, and writes the report folder `out` with the model, its angles chart, the
 /// training summary and the generation summary beside the report.
-pub fn run(scenario: &Scenario, data: &Path, out: &Path, progress: &dyn Progress) -> Result<Report> {
+pub fn run(
+    scenario: &Scenario,
+    data: &Path,
+    out: &Path,
+    progress: &dyn Progress,
+) -> Result<Report> {
     let steps = if scenario.folding.count > 0 { 4 } else { 3 };
     progress.note(&format!(
         "[1/{steps}] generating {} into {}",
@@ -137,7 +155,9 @@ pub fn run(scenario: &Scenario, data: &Path, out: &Path, progress: &dyn Progress
             "[4/4] folding {} garments per category",
             scenario.folding.count
         ));
-        Some(fold_set::fold_test_split(scenario, &test, &model, out, progress)?)
+        Some(fold_set::fold_test_split(
+            scenario, &test, &model, out, progress,
+        )?)
     } else {
         None
     };

@@ -51,7 +51,12 @@ mod tests {
     #[test]
     fn a_towel_found_turned_by_half_a_turn_has_no_error() {
         let camera = Camera::overhead(1280, 1024, 0.1, 150.0, [0.0, 0.0], 0.0, 0.0);
-        let truth = [[100.0, 100.0], [300.0, 100.0], [300.0, 400.0], [100.0, 400.0]];
+        let truth = [
+            [100.0, 100.0],
+            [300.0, 100.0],
+            [300.0, 400.0],
+            [100.0, 400.0],
+        ];
         let turned = [truth[2], truth[3], truth[0], truth[1]];
         let errors = table_errors_cm(Category::Towel, &camera, &turned, &truth);
         assert!(errors.iter().all(|&e| e < 1e-9), "{errors:?}");

@@ -65,7 +65,10 @@ pub struct TrainingSample {
 }
 
 /// Reads every sample of a generated split folder into memory (in index order).
-pub fn load_training_split(split_dir: &Path, progress: &dyn Progress) -> Result<Vec<TrainingSample>> {
+pub fn load_training_split(
+    split_dir: &Path,
+    progress: &dyn Progress,
+) -> Result<Vec<TrainingSample>> {
     let stored = list_samples(split_dir)?;
     progress.start(
         &format!("reading {}", split_dir.display()),
@@ -275,12 +278,11 @@ pub fn train(samples: &[TrainingSample]) -> Result<Trained> {
             m.garments
                 .get_mut(&category)
                 .expect("the default model has every category")
-                .angles = learn_angles(category, sets, floor_deg).map_err(|source| {
-                Error::Training {
+                .angles =
+                learn_angles(category, sets, floor_deg).map_err(|source| Error::Training {
                     what: format!("the {category} angles"),
                     source,
-                }
-            })?;
+                })?;
         }
         Ok(m)
     };
@@ -548,7 +550,11 @@ mod tests {
         assert_eq!(s.samples, 16);
         for c in Category::ALL {
             let summary = &s.categories[&c];
-            assert_eq!((summary.fit_samples, summary.held_out_samples), (3, 1), "{c}");
+            assert_eq!(
+                (summary.fit_samples, summary.held_out_samples),
+                (3, 1),
+                "{c}"
+            );
             // Every held-out candidate N was tried, and the chosen one is among them.
             assert!(
                 summary
@@ -578,12 +584,10 @@ mod tests {
             .recognize(&unseen.image, CategoryChoice::Known(Category::Towel))
             .unwrap();
         let found_px: Vec<Point> = found.landmarks.iter().map(|l| [l.x, l.y]).collect();
-        let errors = garment::landmark_errors(
-            Category::Towel,
-            &found_px,
-            &unseen.landmarks_px,
-            |a, b| (a[0] - b[0]).hypot(a[1] - b[1]),
-        );
+        let errors =
+            garment::landmark_errors(Category::Towel, &found_px, &unseen.landmarks_px, |a, b| {
+                (a[0] - b[0]).hypot(a[1] - b[1])
+            });
         assert!(errors.iter().all(|&e| e < 3.0), "{errors:?}");
     }
 
@@ -593,6 +597,9 @@ mod tests {
         let mut bad = drawn(Category::Towel, 1);
         bad.mask.pixels.truncate(10);
         let e = train(&[bad.clone(), bad.clone(), bad]).unwrap_err();
-        assert!(e.to_string().contains("learning the table's colours"), "{e}");
+        assert!(
+            e.to_string().contains("learning the table's colours"),
+            "{e}"
+        );
     }
 }

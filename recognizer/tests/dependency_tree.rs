@@ -33,9 +33,19 @@ fn the_recognizers_normal_dependencies_hold_no_simulator_renderer_or_recorder() 
         .collect();
     // The tree is the real one: the recognizer and what it does use are in it.
     for present in ["recognizer", "garment", "nalgebra"] {
-        assert!(crates.contains(&present), "{present} missing from {crates:?}");
+        assert!(
+            crates.contains(&present),
+            "{present} missing from {crates:?}"
+        );
     }
-    for absent in ["sim", "rapier3d", "parry3d", "tiny-skia", "rerun", "harness"] {
+    for absent in [
+        "sim",
+        "rapier3d",
+        "parry3d",
+        "tiny-skia",
+        "rerun",
+        "harness",
+    ] {
         assert!(!crates.contains(&absent), "{absent} in {crates:?}");
     }
 }

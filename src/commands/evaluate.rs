@@ -26,8 +26,9 @@ pub struct Args {
 pub fn run(args: &Args) -> Result<()> {
     let pool = args.threads.pool()?;
     let model = ModelFile::read(&args.model)?;
-    let report = pool
-        .install(|| harness::job::evaluate(&args.data, &model, &args.out, &ProgressBars::default()))?;
+    let report = pool.install(|| {
+        harness::job::evaluate(&args.data, &model, &args.out, &ProgressBars::default())
+    })?;
     print_summary(&report);
     Ok(())
 }

@@ -26,9 +26,8 @@ pub fn run(args: &Args) -> Result<()> {
         pool,
     } = args.job.resolve()?;
     let model = ModelFile::read(&args.model)?;
-    let report = pool.install(|| {
-        harness::job::fold(&scenario, &data, &model, &out, &ProgressBars::default())
-    })?;
+    let report = pool
+        .install(|| harness::job::fold(&scenario, &data, &model, &out, &ProgressBars::default()))?;
     print_summary(&report);
     eprintln!("wrote {}", out.join("report.html").display());
     Ok(())

@@ -97,7 +97,10 @@ pub fn run(args: &Args) -> Result<()> {
         .recognize(&image, choice)
         .with_context(|| format!("recognising {}", args.image.display()))?;
     if let Some(path) = &args.overlay {
-        files::write_png(path, &overlay::draw(&image, &RecognitionOverlay::of(&recognition)))?;
+        files::write_png(
+            path,
+            &overlay::draw(&image, &RecognitionOverlay::of(&recognition)),
+        )?;
     }
     if let Some(path) = &args.mask {
         let m = &recognition.mask;

@@ -14,7 +14,8 @@ pub fn run(args: &Args) -> Result<()> {
         out,
         pool,
     } = args.resolve()?;
-    let report = pool.install(|| harness::job::run(&scenario, &data, &out, &ProgressBars::default()))?;
+    let report =
+        pool.install(|| harness::job::run(&scenario, &data, &out, &ProgressBars::default()))?;
     print_summary(&report);
     eprintln!("wrote {}", out.join("report.html").display());
     Ok(())

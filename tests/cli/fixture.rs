@@ -62,7 +62,11 @@ pub fn tiny() -> &'static Tiny {
 }
 
 /// A report folder of the tiny scenario made once by `make` (given its path) and kept.
-fn report_once(cell: &'static OnceLock<PathBuf>, name: &str, make: fn(&Tiny, &Path)) -> &'static Path {
+fn report_once(
+    cell: &'static OnceLock<PathBuf>,
+    name: &str,
+    make: fn(&Tiny, &Path),
+) -> &'static Path {
     cell.get_or_init(|| {
         let t = tiny();
         let out = t.root.join("reports").join(name);

@@ -26,7 +26,10 @@ fn train_learns_the_categories_angles_and_the_table_and_writes_the_angles_chart(
         .unwrap();
     assert!((320.0..360.0).contains(&crotch), "crotch {crotch}");
     let angles = std::fs::read_to_string(t.model.with_file_name("angles.svg")).unwrap();
-    assert!(angles.starts_with("<svg") && angles.contains("crotch"), "{angles:.200}");
+    assert!(
+        angles.starts_with("<svg") && angles.contains("crotch"),
+        "{angles:.200}"
+    );
     let m = json(&t.model);
     assert_eq!(m["version"], 1);
     assert!(

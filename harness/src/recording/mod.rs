@@ -38,7 +38,6 @@ pub struct RecordingScene<'a> {
     pub record_rate_hz: f64,
 }
 
-
 /// Without the `recording` feature there is no recorder: a value of this type cannot exist, and
 /// asking for one is an error.
 #[cfg(not(feature = "recording"))]

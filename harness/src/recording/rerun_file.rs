@@ -326,11 +326,11 @@ mod tests {
     use super::*;
     use crate::recording::{CameraView, ViewLandmark};
     use garment::Category;
-    use sim::cloth_mesh::ClothMesh;
-    use sim::cloth_world::Table;
     use rerun::external::re_log_encoding::DecoderApp;
     use rerun::external::re_log_types::LogMsg;
     use rerun::log::Chunk;
+    use sim::cloth_mesh::ClothMesh;
+    use sim::cloth_world::Table;
     use sim::fabric::FabricPreset;
     use sim::fold_plan::plan_folds;
     use sim::folding::{FoldingParams, execute};

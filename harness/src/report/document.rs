@@ -221,26 +221,14 @@ pub fn blocks(
         folding_blocks(&mut b, folding, filmstrips);
     }
     b.push(Block::Heading(2, "Plots".into()));
-    b.extend(
-        plots
-            .iter()
-            .map(|f| Block::Image(f.clone())),
-    );
+    b.extend(plots.iter().map(|f| Block::Image(f.clone())));
     b.push(Block::Heading(2, "Worst images per category".into()));
-    b.extend(
-        gallery
-            .iter()
-            .map(|f| Block::Image(f.clone())),
-    );
+    b.extend(gallery.iter().map(|f| Block::Image(f.clone())));
     b
 }
 
 /// The fold table beside the paper's success rate, the failure causes and the filmstrips.
-fn folding_blocks(
-    b: &mut Vec<Block>,
-    folding: &FoldingReport,
-    filmstrips: &[NamedFile],
-) {
+fn folding_blocks(b: &mut Vec<Block>, folding: &FoldingReport, filmstrips: &[NamedFile]) {
     let pct = |v: f64| format!("{:.0} %", 100.0 * v);
     let rate = |s: &FoldingSummary, c: Option<Category>| -> String {
         match c {
@@ -327,11 +315,7 @@ fn folding_blocks(
         b.push(Block::Paragraph("Failed attempts:".into()));
         b.push(Block::List(failures));
     }
-    b.extend(
-        filmstrips
-            .iter()
-            .map(|f| Block::Image(f.clone())),
-    );
+    b.extend(filmstrips.iter().map(|f| Block::Image(f.clone())));
 }
 
 /// The report as Markdown (images linked by their paths in the folder).
@@ -456,4 +440,3 @@ pub fn summary_lines(report: &Report) -> Vec<String> {
     }
     lines
 }
-

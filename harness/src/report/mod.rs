@@ -69,10 +69,9 @@ pub struct Artifacts {
 
 /// Writes the report folder `out` (replacing it) from the report and its artifacts.
 pub fn write_folder(out: &Path, report: &Report, artifacts: &Artifacts) -> Result<()> {
-    let name = out
-        .file_name()
-        .and_then(|n| n.to_str())
-        .ok_or_else(|| Error::Invalid(format!("{} does not name a report folder", out.display())))?;
+    let name = out.file_name().and_then(|n| n.to_str()).ok_or_else(|| {
+        Error::Invalid(format!("{} does not name a report folder", out.display()))
+    })?;
     let parent = files::folder_of(out);
     files::create_folder(parent)?;
     let staging = tempfile::Builder::new()
@@ -147,7 +146,10 @@ fn gallery_pictures(report: &Report, gallery: &[GalleryImage]) -> Result<Vec<Nam
                 .iter()
                 .find(|s| s.index == g.index)
                 .ok_or_else(|| {
-                    Error::Invalid(format!("the gallery's sample {} is not in the report", g.index))
+                    Error::Invalid(format!(
+                        "the gallery's sample {} is not in the report",
+                        g.index
+                    ))
                 })?;
             let mut picture = match &g.overlay {
                 Some(o) => overlay::draw(&g.image, o),

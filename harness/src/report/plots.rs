@@ -72,9 +72,18 @@ pub fn charts(report: &Report) -> Vec<NamedFile> {
             .collect(),
     };
     [
-        ("plots/error_histogram.svg", error_histograms_svg(&histograms)),
-        ("plots/canonical_landmarks.svg", canonical_landmarks_svg(&canonical)),
-        ("plots/landmark_errors.svg", landmark_errors_svg(&per_landmark)),
+        (
+            "plots/error_histogram.svg",
+            error_histograms_svg(&histograms),
+        ),
+        (
+            "plots/canonical_landmarks.svg",
+            canonical_landmarks_svg(&canonical),
+        ),
+        (
+            "plots/landmark_errors.svg",
+            landmark_errors_svg(&per_landmark),
+        ),
     ]
     .into_iter()
     .map(|(path, svg)| NamedFile {
