@@ -21,9 +21,9 @@ fn bench(c: &mut Criterion) {
     let fabric = sample.annotation.fabric.physics();
     let mut group = c.benchmark_group("fold");
     group.sample_size(10);
-    for substeps in [8, 4] {
+    for solver_iterations in [8, 4] {
         let robot = FoldingParams {
-            substeps,
+            solver_iterations,
             ..FoldingParams::default()
         };
         let plan = plan_folds(Category::Towel, &truth, robot.grasp_inset_cm).expect("a plan");
@@ -41,15 +41,16 @@ fn bench(c: &mut Criterion) {
         let once = run();
         assert_eq!(once.failure, None, "the benchmark towel folds");
         eprintln!(
-            "towel: {} particles, {} folds, {:.1} s simulated in {} steps ({substeps} iterations)",
+            "towel: {} particles, {} folds, {:.1} s simulated in {} steps ({solver_iterations} iterations)",
             sample.mesh.particle_count(),
             once.folds.len(),
             once.sim_secs,
             once.steps
         );
-        group.bench_function(format!("towel_sequence/{substeps}_iterations"), |b| {
-            b.iter(run)
-        });
+        group.bench_function(
+            format!("towel_sequence/{solver_iterations}_iterations"),
+            |b| b.iter(run),
+        );
     }
     group.finish();
 }

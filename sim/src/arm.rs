@@ -16,6 +16,8 @@
 
 use serde::{Deserialize, Serialize};
 
+pub use crate::geometry::segment_distance_cm;
+
 /// The two arms' names, by index: the left arm first.
 pub const ARM_NAMES: [&str; 2] = ["left", "right"];
 
@@ -134,50 +136,10 @@ pub fn arms_cross(a: &ArmPose, b: &ArmPose, clearance_cm: f64) -> bool {
     })
 }
 
-/// The distance between the segments p0p1 and q0q1 (Ericson, Real-Time Collision Detection,
-/// Sec. 5.1.9: the closest points by clamped parameters).
-pub fn segment_distance_cm(p0: [f64; 3], p1: [f64; 3], q0: [f64; 3], q1: [f64; 3]) -> f64 {
-    let sub = |a: [f64; 3], b: [f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
-    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-    let (d1, d2, r) = (sub(p1, p0), sub(q1, q0), sub(p0, q0));
-    let (a, e, f) = (dot(d1, d1), dot(d2, d2), dot(d2, r));
-    const EPS: f64 = 1e-12;
-    let (s, t) = if a <= EPS && e <= EPS {
-        (0.0, 0.0)
-    } else if a <= EPS {
-        (0.0, (f / e).clamp(0.0, 1.0))
-    } else {
-        let c = dot(d1, r);
-        if e <= EPS {
-            ((-c / a).clamp(0.0, 1.0), 0.0)
-        } else {
-            let b = dot(d1, d2);
-            let denom = a * e - b * b;
-            let mut s = if denom > EPS {
-                ((b * f - c * e) / denom).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            let mut t = (b * s + f) / e;
-            if t < 0.0 {
-                t = 0.0;
-                s = (-c / a).clamp(0.0, 1.0);
-            } else if t > 1.0 {
-                t = 1.0;
-                s = ((b - c) / a).clamp(0.0, 1.0);
-            }
-            (s, t)
-        }
-    };
-    let cp = [p0[0] + d1[0] * s, p0[1] + d1[1] * s, p0[2] + d1[2] * s];
-    let cq = [q0[0] + d2[0] * t, q0[1] + d2[1] * t, q0[2] + d2[2] * t];
-    let d = sub(cp, cq);
-    dot(d, d).sqrt()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::dist3;
 
     fn arm() -> ArmParams {
         ArmParams {
@@ -186,10 +148,6 @@ mod tests {
             reach_cm: 140.0,
             tool_length_cm: 20.0,
         }
-    }
-
-    fn distance(a: [f64; 3], b: [f64; 3]) -> f64 {
-        (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f64>().sqrt()
     }
 
     #[test]
@@ -205,9 +163,9 @@ mod tests {
             // The gripper at the target, the wrist 20 cm straight above it.
             assert_eq!(pose.gripper_cm, target);
             let wrist = [target[0], target[1] + 20.0, target[2]];
-            assert!(distance(pose.wrist_cm, wrist) < 1e-12);
-            assert!((distance(pose.shoulder_cm, pose.elbow_cm) - 70.0).abs() < 1e-9);
-            assert!((distance(pose.elbow_cm, pose.wrist_cm) - 70.0).abs() < 1e-9);
+            assert!(dist3(pose.wrist_cm, wrist) < 1e-12);
+            assert!((dist3(pose.shoulder_cm, pose.elbow_cm) - 70.0).abs() < 1e-9);
+            assert!((dist3(pose.elbow_cm, pose.wrist_cm) - 70.0).abs() < 1e-9);
             // The elbow lies in the vertical plane through the base and the target.
             let to_target = [target[0] - 10.0, target[2] - 70.0];
             let to_elbow = [pose.elbow_cm[0] - 10.0, pose.elbow_cm[2] - 70.0];
@@ -238,67 +196,6 @@ mod tests {
         // shrinks by Pythagoras: √(140² − 10²) ≈ 139.64.
         assert!(arm.pose([10.0, 0.0, 70.0 - 139.6]).is_ok());
         assert!(arm.pose([10.0, 0.0, 70.0 - 139.7]).is_err());
-    }
-
-    #[test]
-    fn segment_distance_matches_a_brute_force_search() {
-        let segments = [
-            (
-                [0.0, 0.0, 0.0],
-                [10.0, 0.0, 0.0],
-                [5.0, 3.0, -4.0],
-                [5.0, 3.0, 4.0],
-            ),
-            (
-                [0.0, 0.0, 0.0],
-                [10.0, 0.0, 0.0],
-                [12.0, 1.0, 0.0],
-                [20.0, 5.0, 0.0],
-            ),
-            (
-                [0.0, 0.0, 0.0],
-                [10.0, 10.0, 0.0],
-                [0.0, 1.0, 0.0],
-                [10.0, 11.0, 0.0],
-            ),
-            (
-                [1.0, 2.0, 3.0],
-                [1.0, 2.0, 3.0],
-                [-4.0, 0.0, 7.0],
-                [6.0, -3.0, 2.0],
-            ),
-            (
-                [-3.0, 5.0, 1.0],
-                [8.0, -2.0, 4.0],
-                [2.0, 2.0, -6.0],
-                [-1.0, 9.0, 5.0],
-            ),
-        ];
-        for (p0, p1, q0, q1) in segments {
-            let at = |a: [f64; 3], b: [f64; 3], u: f64| {
-                std::array::from_fn(|k| a[k] + u * (b[k] - a[k]))
-            };
-            let mut best = f64::INFINITY;
-            const N: usize = 400;
-            for i in 0..=N {
-                for j in 0..=N {
-                    let p: [f64; 3] = at(p0, p1, i as f64 / N as f64);
-                    let q: [f64; 3] = at(q0, q1, j as f64 / N as f64);
-                    best = best.min(distance(p, q));
-                }
-            }
-            let d = segment_distance_cm(p0, p1, q0, q1);
-            assert!(
-                d <= best + 1e-9 && best - d < 0.05,
-                "{d} vs brute force {best}"
-            );
-        }
-        // Hand-computed: the first pair passes 3 cm apart above (5, 0, 0).
-        assert!(
-            (segment_distance_cm(segments[0].0, segments[0].1, segments[0].2, segments[0].3) - 3.0)
-                .abs()
-                < 1e-12
-        );
     }
 
     #[test]
@@ -343,7 +240,7 @@ mod tests {
         let elbows_apart = |tool| {
             let [left, right] = arms(tool);
             let (p, q) = (left.pose(a).unwrap(), right.pose(b).unwrap());
-            (distance(p.elbow_cm, q.elbow_cm), arms_cross(&p, &q, 10.0))
+            (dist3(p.elbow_cm, q.elbow_cm), arms_cross(&p, &q, 10.0))
         };
         let (bare, bare_cross) = elbows_apart(0.0);
         let (tooled, tooled_cross) = elbows_apart(20.0);

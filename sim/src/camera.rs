@@ -11,6 +11,8 @@
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use serde::{Deserialize, Serialize};
 
+use crate::geometry::dist;
+
 /// A pinhole camera: intrinsics and pose.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Camera {
@@ -106,7 +108,7 @@ impl Camera {
         let b = self
             .table_from_pixel([c[0] + 1.0, c[1]])
             .expect("the centre sees the table");
-        (a[0] - b[0]).hypot(a[1] - b[1])
+        dist(a, b)
     }
 }
 

@@ -20,6 +20,7 @@ use std::collections::HashMap;
 use serde::{Deserialize, Serialize};
 use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation};
 
+use crate::geometry::dist;
 use crate::template::{GarmentTemplate, Placement};
 
 /// Interior grid points keep at least this many spacings from the outline.
@@ -65,9 +66,7 @@ impl ClothMesh {
         let mut particle_of_vertex = Vec::with_capacity(outline.len());
         for (i, &a) in outline.iter().enumerate() {
             let b = outline[(i + 1) % outline.len()];
-            let pieces = ((b[0] - a[0]).hypot(b[1] - a[1]) / spacing_cm)
-                .ceil()
-                .max(1.0) as usize;
+            let pieces = (dist(a, b) / spacing_cm).ceil().max(1.0) as usize;
             particle_of_vertex.push(rest_cm.len() as u32);
             for k in 0..pieces {
                 let t = k as f64 / pieces as f64;
@@ -296,10 +295,11 @@ mod tests {
             for (&particle, cm) in m.landmark_particles.iter().zip(t.landmarks_cm()) {
                 assert_eq!(m.rest_cm[particle as usize], cm);
                 // No other particle within a third of the spacing.
-                let crowded = m.rest_cm.iter().enumerate().any(|(i, p)| {
-                    i != particle as usize
-                        && (p[0] - cm[0]).hypot(p[1] - cm[1]) < m.spacing_cm / 3.0
-                });
+                let crowded = m
+                    .rest_cm
+                    .iter()
+                    .enumerate()
+                    .any(|(i, p)| i != particle as usize && dist(*p, cm) < m.spacing_cm / 3.0);
                 assert!(!crowded, "{}", t.category);
             }
         }

@@ -15,6 +15,7 @@ use rapier3d::prelude::*;
 
 use crate::cloth_mesh::ClothMesh;
 use crate::fabric::FabricPhysics;
+use crate::geometry::dist3;
 
 const M_PER_CM: f32 = 0.01;
 
@@ -39,7 +40,8 @@ impl Default for Table {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepParams {
     pub rate_hz: f64,
-    pub substeps: usize,
+    /// Rapier's solver iterations per step (`num_solver_iterations`, at least 1).
+    pub solver_iterations: usize,
     pub self_contacts: bool,
 }
 
@@ -47,7 +49,7 @@ impl Default for StepParams {
     fn default() -> Self {
         Self {
             rate_hz: 60.0,
-            substeps: 4,
+            solver_iterations: 4,
             self_contacts: true,
         }
     }
@@ -66,10 +68,11 @@ pub enum Unhealthy {
     BelowTable { particle: usize, depth_cm: f64 },
 }
 
-/// The world: table plus cloth.
+/// The world: table plus cloth, and any kinematic bodies (grippers) the cloth's particles are
+/// attached to.
 pub struct ClothWorld {
-    pub world: PhysicsWorld,
-    pub cloth: SoftBodyHandle,
+    world: PhysicsWorld,
+    cloth: SoftBodyHandle,
     pub table: Table,
     steps: usize,
     start_centre_cm: [f64; 3],
@@ -89,7 +92,7 @@ impl ClothWorld {
         assert_eq!(positions_cm.len(), mesh.particle_count());
         let mut world = PhysicsWorld::new();
         world.integration_parameters.dt = (1.0 / step.rate_hz) as f32;
-        world.integration_parameters.num_solver_iterations = step.substeps.max(1);
+        world.integration_parameters.num_solver_iterations = step.solver_iterations.max(1);
         world.integration_parameters.normalized_prediction_distance = 0.005;
         const SLAB_HALF_THICKNESS_M: f32 = 0.02;
         world.insert(
@@ -144,7 +147,7 @@ impl ClothWorld {
             std::array::from_fn(|k| positions_cm.iter().map(|p| p[k]).sum::<f64>() / n);
         let extent_cm = positions_cm
             .iter()
-            .map(|p| distance(*p, start_centre_cm))
+            .map(|p| dist3(*p, start_centre_cm))
             .fold(0.0, f64::max);
         Self {
             world,
@@ -173,7 +176,7 @@ impl ClothWorld {
             if !p.is_finite() {
                 return Err(Unhealthy::NonFinite { step: self.steps });
             }
-            let d = distance(cm_from_vec(p), self.start_centre_cm);
+            let d = dist3(cm_from_vec(p), self.start_centre_cm);
             if d > 3.0 * self.extent_cm + 50.0 {
                 return Err(Unhealthy::Exploded {
                     particle: i,
@@ -214,6 +217,40 @@ impl ClothWorld {
 
     pub fn is_sleeping(&self) -> bool {
         self.world.soft_bodies[self.cloth].is_sleeping()
+    }
+
+    /// Wakes the cloth, so that it moves with the bodies its particles are attached to.
+    pub fn wake_cloth(&mut self) {
+        self.world.soft_bodies[self.cloth].wake_up();
+    }
+
+    /// Adds a kinematic (position-based) body at `position_cm`: a body the caller moves, such
+    /// as a gripper.
+    pub fn insert_kinematic_body(&mut self, position_cm: [f64; 3]) -> RigidBodyHandle {
+        self.world.insert_body(
+            RigidBodyBuilder::kinematic_position_based().translation(vec_from_cm(position_cm)),
+        )
+    }
+
+    /// Puts `body` at `position_cm` at once (and wakes it).
+    pub fn set_body_translation(&mut self, body: RigidBodyHandle, position_cm: [f64; 3]) {
+        self.world.bodies[body].set_translation(vec_from_cm(position_cm), true);
+    }
+
+    /// Where the kinematic `body` is to be after the next step.
+    pub fn set_next_kinematic_translation(&mut self, body: RigidBodyHandle, position_cm: [f64; 3]) {
+        self.world.bodies[body].set_next_kinematic_translation(vec_from_cm(position_cm));
+    }
+
+    /// Attaches cloth particle `particle` to `body` (rapier's soft-body attachment): it follows
+    /// the body until detached.
+    pub fn attach_particle(&mut self, particle: usize, body: RigidBodyHandle) {
+        self.world.soft_bodies[self.cloth].attach_particle(particle, body, &self.world.bodies);
+    }
+
+    /// Frees cloth particle `particle` from the body it is attached to.
+    pub fn detach_particle(&mut self, particle: usize) {
+        self.world.soft_bodies[self.cloth].detach_particle(particle);
     }
 
     /// The largest relative stretch of a structural edge, length / rest − 1 (compression, as in a
@@ -270,10 +307,6 @@ pub(crate) fn vec_from_cm(p: [f64; 3]) -> Vec3 {
 
 pub(crate) fn cm_from_vec(v: Vec3) -> [f64; 3] {
     (v / M_PER_CM).to_array().map(f64::from)
-}
-
-fn distance(a: [f64; 3], b: [f64; 3]) -> f64 {
-    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
 }
 
 #[cfg(test)]

@@ -1,90 +1,74 @@
 //! Fold plans from landmarks: for each category the sequence of folds the paper's robot performs
-//! (Stria et al. 2014, Sec. 1, 4), each a fold line on the table and the cloth points the arms
-//! grasp, derived from the garment's landmarks on the table plane (recognised, or the ground
-//! truth for reference runs).
+//! (Stria et al. 2014, Sec. 1, 4), derived from the garment's landmarks on the table plane
+//! (recognised, or the ground truth for reference runs). This is the one description of the
+//! plan; the code below follows it.
 //!
-//! - Towel: in half across the long side (the fold line joins the midpoints of the long sides),
-//!   then the folded rectangle in half again across its own long side.
-//! - Pants: one leg onto the other (the line through the waist's midpoint and the crotch), then
-//!   the hems up to the waist (the line halfway between them, across the leg).
-//! - Shirts: the left side with its sleeve onto the back (the line a quarter of the body width in
-//!   from the left side, or nearer the side, down to an eighth, when the folded sleeve would
-//!   otherwise reach past the other side's line), the right side likewise, then the bottom up to
-//!   the shoulders (the line halfway between the bottom and the shoulders), held by the sleeves
-//!   when they reach onto it (a long sleeve left unheld would stay behind), else by its corners.
-//!   A side whose sleeve is that long folds in two passes over its line (two grippers cannot
-//!   hold cuff, shoulder and bottom at once): the sleeve with its root, then the rest of the
-//!   side. Sleeves hanging past the bottom edge are folded up first, then the flap.
+//! A fold is a fold line on the table with the side that moves ([`FoldLine`]) and one or more
+//! passes. A pass is one motion of the arms: they grasp, carry the grasped cloth over the line,
+//! release, and the cloth settles. A pass lists grasp options in order of preference, each one or
+//! two points; the robot takes the first its arms can carry out (`crate::folding` checks reach
+//! and crossing) and whose grippers all close on cloth. A flap held at two points `a` and `b` has
+//! the *pair options*: `a` and `b`; the inner half of the segment between them (its quarter and
+//! three-quarter points: closer together, less reach, fewer crossings); one gripper at its
+//! middle.
 //!
-//! Later folds are planned on the ideal result of the earlier ones: a landmark on the moving side
-//! of a fold line lands at its mirror image. Grasp points lie `inset_cm` inside the garment from
-//! the landmark or crease corner they name (towards the garment's centre), where a gripper finds
-//! cloth even when the landmark is a little off.
+//! Grasp points lie `inset_cm` inside the garment from the landmark or crease corner they name,
+//! towards the garment's centre (the body's for shirts), where a gripper finds cloth even when
+//! the landmark is a little off. Later folds are planned on the ideal result of the earlier
+//! ones: a landmark on the moving side of a fold line lands at its mirror image.
+//!
+//! **Towel** (two folds, one pass each):
+//! 1. *In half across the long side*: the line joins the midpoints of the two long sides; the
+//!    half with the first corner of the first long side (in landmark order) moves, held by the
+//!    pair options of its two corners.
+//! 2. *In half again*: the folded rectangle likewise, across its own long side, held by the pair
+//!    options of the two corners of its moving half.
+//!
+//! **Pants** (two folds, one pass each):
+//! 1. *Left leg onto the right*: the line through the waist's midpoint and the crotch. Options: a
+//!    third of the way down the leg's outer side from the waist corner with the outer hem corner,
+//!    then the pair options of the waist corner and the outer hem corner. Held at the waist
+//!    corner, the long span between the grippers sags, touches down early and leaves the leg
+//!    curved; a third of the way down the span is shorter and the leg lies straight.
+//! 2. *Hems to the waist*: the folded leg carries both hems; the line crosses the leg halfway
+//!    between the folded waist's middle and the hem's middle, perpendicular to the leg's axis.
+//!    Options: the pair options of the right hem's corners, inset towards the folded leg's centre.
+//!
+//! **Shirts** (short- and long-sleeved alike; three folds):
+//! 1. *Left side onto the back*: the line runs from the shoulder line to the bottom edge a
+//!    quarter of the body width in from the left side; nearer the side, down to an eighth, when a
+//!    sleeve reaches out so far that, folded over, its cuff would pass the other side's line and
+//!    be lifted from under by the other side's fold. When the folded sleeve's cuff stays off the
+//!    bottom's flap (no farther onto it than the inset), one pass, options: the outer cuff corner
+//!    with the bottom corner; the outer cuff corner with the shoulder; the pair options of the
+//!    shoulder and the bottom corner. A longer sleeve hangs beside the body with its cuff near the
+//!    bottom corner, too close for two grippers, and the side folds in two passes: first the
+//!    sleeve with its root (options: the cuff's middle with the middle of shoulder and armpit;
+//!    the cuff's middle with the point halfway from there to the cuff; the cuff's middle alone),
+//!    then the rest of the side (options: halfway down the side from the armpit with the bottom
+//!    corner; the middle of shoulder and armpit with the bottom corner; the shoulder line's point
+//!    halfway between the shoulder and the fold line with the bottom corner; the pair options of
+//!    the shoulder and the bottom corner; the bottom corner alone).
+//! 2. *Right side onto the back*: the same, mirrored.
+//! 3. *Bottom up to the shoulders*: the line joins the middles of the two side lines (halfway
+//!    between the bottom and the shoulders), and the bottom moves. The folded bottom corners are
+//!    where the side lines meet the bottom edge. When both folded sleeves reach onto the flap
+//!    (the points 6 cm back from their folded cuffs' middles along their folded axes lie farther
+//!    onto it than the inset), the first option holds each sleeve there, with every layer
+//!    beneath; then the pair options of the folded bottom corners. A side fold lays a long
+//!    sleeve's cuff a little short of its ideal place and aside, so a gripper at the ideal cuff
+//!    closes on the flap beside it; 6 cm back it closes on the sleeve. When both sleeves' tails
+//!    (the points the inset back from their folded cuffs' middles) lie beyond the bottom edge by
+//!    more than the inset, the bottom folds in two passes instead: the tails alone (one option,
+//!    both tails), then the flap by the pair options of its corners.
 //!
 //! Cost: O(landmarks) per plan.
 
 use garment::Category;
 use serde::{Deserialize, Serialize};
 
-/// A fold line on the table with the side that moves: points with a positive signed distance are
-/// lifted over the line and laid down at their mirror image.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct FoldLine {
-    /// A point on the line, (X, Z) cm.
-    pub point_cm: [f64; 2],
-    /// Unit normal towards the moving side.
-    pub normal: [f64; 2],
-}
-
-impl FoldLine {
-    /// The line through `a` and `b` whose moving side holds `moving`; `None` when `a` and `b`
-    /// coincide or `moving` lies on the line.
-    pub fn through(a: [f64; 2], b: [f64; 2], moving: [f64; 2]) -> Option<Self> {
-        let d = [b[0] - a[0], b[1] - a[1]];
-        let len = d[0].hypot(d[1]);
-        if len.is_nan() || len <= 1e-6 {
-            return None;
-        }
-        let mut normal = [-d[1] / len, d[0] / len];
-        let side = (moving[0] - a[0]) * normal[0] + (moving[1] - a[1]) * normal[1];
-        if side.is_nan() || side.abs() <= 1e-6 {
-            return None;
-        }
-        if side < 0.0 {
-            normal = [-normal[0], -normal[1]];
-        }
-        Some(Self {
-            point_cm: a,
-            normal,
-        })
-    }
-
-    /// Distance from the line, positive on the moving side, cm.
-    pub fn signed_distance_cm(&self, p: [f64; 2]) -> f64 {
-        (p[0] - self.point_cm[0]) * self.normal[0] + (p[1] - self.point_cm[1]) * self.normal[1]
-    }
-
-    /// `p` reflected across the line.
-    pub fn mirror(&self, p: [f64; 2]) -> [f64; 2] {
-        let d = 2.0 * self.signed_distance_cm(p);
-        [p[0] - d * self.normal[0], p[1] - d * self.normal[1]]
-    }
-
-    /// `p` after the ideal fold: mirrored when on the moving side, else where it is.
-    pub fn fold(&self, p: [f64; 2]) -> [f64; 2] {
-        if self.signed_distance_cm(p) > 0.0 {
-            self.mirror(p)
-        } else {
-            p
-        }
-    }
-
-    /// The foot of the perpendicular from `p`.
-    pub fn foot(&self, p: [f64; 2]) -> [f64; 2] {
-        let d = self.signed_distance_cm(p);
-        [p[0] - d * self.normal[0], p[1] - d * self.normal[1]]
-    }
-}
+pub use crate::geometry::FoldLine;
+use crate::geometry::{dist, lerp, mid};
 
 /// One motion of a fold: the arms grasp, carry the grasped cloth over the line, release, and
 /// the cloth settles. The cloth points they may grasp, (X, Z) cm: options in order of
@@ -151,18 +135,6 @@ pub enum PlanError {
     },
     #[error("the landmarks are degenerate: {0}")]
     Degenerate(&'static str),
-}
-
-fn mid(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
-    [(a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0]
-}
-
-fn lerp(a: [f64; 2], b: [f64; 2], t: f64) -> [f64; 2] {
-    [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]
-}
-
-fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
-    (a[0] - b[0]).hypot(a[1] - b[1])
 }
 
 /// `p` moved `inset_cm` towards `centre`.
@@ -247,10 +219,8 @@ fn pants_folds(l: &[[f64; 2]], inset_cm: f64) -> Result<Vec<Fold>, PlanError> {
     let centre = mid(waist_mid, mid(mid(rho, rhi), mid(lho, lhi)));
     let first_line = line(waist_mid, crotch, lw, "the crotch lies on the waist")?;
     // The leg is held at its outer hem corner and a third of the way down its outer side from
-    // the waist corner: held at the waist corner, the 70 cm between the grippers sagged, touched
-    // down early and lay curved (on the paper scenario's test pants from true landmarks the
-    // first fold reached IoU 0.86–0.92 and the hems fold then missed the moved hem twice in 10;
-    // held a third of the way down, 0.85–0.94 and none).
+    // the waist corner: held at the waist corner, the long span between the grippers sags,
+    // touches down early and leaves the leg curved.
     let (waist_corner, hem_corner) = (inset(lw, centre, inset_cm), inset(lho, centre, inset_cm));
     let mut leg_options = vec![vec![lerp(waist_corner, hem_corner, 1.0 / 3.0), hem_corner]];
     leg_options.extend(pair_options(waist_corner, hem_corner));
@@ -275,10 +245,9 @@ fn pants_folds(l: &[[f64; 2]], inset_cm: f64) -> Result<Vec<Fold>, PlanError> {
 }
 
 /// How far back from a folded sleeve's ideal cuff, along its axis, the bottom fold grasps it.
-/// A side fold lays the cuff short of its ideal place and a little aside (2–7 cm on the paper
-/// scenario's long-sleeved test shirts from true landmarks); a gripper at the ideal cuff then
-/// closes on the flap beside it (4 of the 10 folded). Grasped 6 cm back, 9 of the 10 folded;
-/// 9 cm back, tried on two of them, one of the nine then failed (bottom fold IoU 0.63).
+/// A side fold lays the cuff a few centimetres short of its ideal place and a little aside, so a
+/// gripper at the ideal cuff closes on the flap beside the sleeve; this far back it closes on the
+/// sleeve.
 const SLEEVE_GRASP_BACK_CM: f64 = 6.0;
 
 fn shirt_folds(l: &[[f64; 2]], inset_cm: f64) -> Result<Vec<Fold>, PlanError> {
@@ -325,10 +294,10 @@ fn shirt_folds(l: &[[f64; 2]], inset_cm: f64) -> Result<Vec<Fold>, PlanError> {
     // behind. Such a side folds in two passes. First the sleeve with its root, held at its cuff
     // and at the middle of shoulder and armpit: both land where the ideal fold puts them, so
     // the sleeve between lies straight on the back (held at the cuff and halfway along it, its
-    // root stayed out on the side, and the next pass, lifting the side from under it, dragged
-    // it back up to 7 cm). Then the rest of the side, held at its bottom corner and halfway up
-    // its edge, or higher up; the first pass has pulled some of the side along, so the options
-    // end with the bottom corner alone.
+    // root stays out on the side, and the next pass, lifting the side from under it, drags it
+    // back). Then the rest of the side, held at its bottom corner and halfway up its edge, or
+    // higher up; the first pass pulls some of the side along, so the options end with the
+    // bottom corner alone.
     let side_fold = |name: &str,
                      side: FoldLine,
                      [shoulder, armpit, outer, inner, bottom]: [[f64; 2]; 5],
@@ -374,8 +343,8 @@ fn shirt_folds(l: &[[f64; 2]], inset_cm: f64) -> Result<Vec<Fold>, PlanError> {
     // sleeves reach onto the flap, the bottom is held first by each sleeve with every layer
     // beneath, `SLEEVE_GRASP_BACK_CM` back from its cuff along its folded axis. When both
     // sleeves hang beyond the bottom edge by more than the inset, the bottom folds in two
-    // passes: the sleeves' tails alone, held near their cuffs (held where they crossed the
-    // edge, the tails doubled back under the flap), then the flap by its corners.
+    // passes: the sleeves' tails alone, held near their cuffs (held where they cross the edge,
+    // the tails double back under the flap), then the flap by its corners.
     let folded = |p: [f64; 2]| right_line.fold(left_line.fold(p));
     // Each sleeve's folded axis, root to cuff, and the point `back_cm` back from its cuff.
     let sleeves = [(mid(ls, la), mid(lso, lsi)), (mid(rs, ra), mid(rso, rsi))]

@@ -13,19 +13,19 @@
 
 use std::collections::HashMap;
 
-use crate::fold_plan::FoldLine;
+use crate::geometry::{FoldLine, dist, top_view};
 
 /// The top view of `positions_cm` after the ideal fold across `line`, (X, Z) cm.
 pub fn ideal_fold_cm(positions_cm: &[[f64; 3]], line: &FoldLine) -> Vec<[f64; 2]> {
     positions_cm
         .iter()
-        .map(|p| line.fold([p[0], p[2]]))
+        .map(|&p| line.fold(top_view(p)))
         .collect()
 }
 
 /// The top view of world points, (X, Z) cm.
 pub fn top_view_cm(positions_cm: &[[f64; 3]]) -> Vec<[f64; 2]> {
-    positions_cm.iter().map(|p| [p[0], p[2]]).collect()
+    positions_cm.iter().map(|&p| top_view(p)).collect()
 }
 
 /// The cells of a grid covered by a triangle soup in the top view.
@@ -127,7 +127,7 @@ pub fn mean_distance_cm(a_cm: &[[f64; 2]], b_cm: &[[f64; 2]]) -> f64 {
     }
     a_cm.iter()
         .zip(b_cm)
-        .map(|(a, b)| (a[0] - b[0]).hypot(a[1] - b[1]))
+        .map(|(&a, &b)| dist(a, b))
         .sum::<f64>()
         / n as f64
 }
@@ -163,7 +163,7 @@ pub fn moved_on_top_fraction(
             for di in -1..=1 {
                 for &f in fixed.get(&(ci + di, cj + dj)).into_iter().flatten() {
                     let q = positions_cm[f];
-                    let d = (p[0] - q[0]).hypot(p[2] - q[2]);
+                    let d = dist(top_view(*p), top_view(q));
                     if d <= radius_cm && nearest.is_none_or(|(best, _)| d < best) {
                         nearest = Some((d, f));
                     }

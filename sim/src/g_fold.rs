@@ -16,7 +16,7 @@
 //!
 //! Cost: O(1) per evaluated point.
 
-use crate::fold_plan::FoldLine;
+use crate::geometry::{FoldLine, top_view};
 
 /// The motion of one fold's grippers.
 #[derive(Debug, Clone, PartialEq)]
@@ -44,7 +44,7 @@ impl GFold {
     ) -> Self {
         let farthest_cm = starts_cm
             .iter()
-            .map(|s| line.signed_distance_cm([s[0], s[2]]).abs())
+            .map(|&s| line.signed_distance_cm(top_view(s)).abs())
             .fold(0.0, f64::max);
         let duration_secs =
             (2.0 * std::f64::consts::SQRT_2 * farthest_cm / speed_cm_per_s).max(0.25);
@@ -67,7 +67,7 @@ impl GFold {
     pub fn position_cm(&self, k: usize, t_secs: f64) -> [f64; 3] {
         let start = self.starts_cm[k];
         let theta = self.angle_rad(t_secs);
-        let foot = self.line.foot([start[0], start[2]]);
+        let foot = self.line.foot(top_view(start));
         let radial = [start[0] - foot[0], start[2] - foot[1]];
         let d = radial[0].hypot(radial[1]);
         let (s, c) = theta.sin_cos();

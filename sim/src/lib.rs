@@ -11,6 +11,7 @@ pub mod fold_plan;
 pub mod fold_score;
 pub mod folding;
 pub mod g_fold;
+pub mod geometry;
 pub mod render;
 pub mod sample;
 pub mod scenario;

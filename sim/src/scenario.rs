@@ -1,9 +1,11 @@
 //! Scenarios: what a data set is drawn from, as a TOML file (`scenarios/*.toml`).
 //!
-//! Parsing is strict: an unknown key is an error naming it (serde's `deny_unknown_fields`),
-//! every table is optional and falls back to the defaults of [`SampleParams`], and the parsed
-//! file is validated into a [`Scenario`] whose values are all in range, each error naming its
-//! field. The scenario does not read files: callers pass the text.
+//! Parsing is strict: an unknown key is an error naming it (serde's `deny_unknown_fields`), a
+//! renamed key an error naming its new name (`spread.substeps` and `folding.robot.substeps` are
+//! `solver_iterations`: they set rapier's solver iterations per step), every table is optional
+//! and falls back to the defaults of [`SampleParams`], and the parsed file is validated into a
+//! [`Scenario`] whose values are all in range, each error naming its field. The scenario does
+//! not read files: callers pass the text.
 //!
 //! Cost: O(file length).
 
@@ -207,6 +209,46 @@ pub enum ScenarioError {
     Invalid { field: &'static str, reason: String },
 }
 
+/// A key that has been renamed: where it was and what to write instead.
+struct RenamedKey {
+    /// The key's table, from the top.
+    table: &'static [&'static str],
+    key: &'static str,
+    /// The old key in full, as the error names it.
+    field: &'static str,
+    reason: &'static str,
+}
+
+const RENAMED_KEYS: [RenamedKey; 2] = [
+    RenamedKey {
+        table: &["spread"],
+        key: "substeps",
+        field: "spread.substeps",
+        reason: "was renamed: use `spread.solver_iterations` (rapier's solver iterations per step)",
+    },
+    RenamedKey {
+        table: &["folding", "robot"],
+        key: "substeps",
+        field: "folding.robot.substeps",
+        reason: "was renamed: use `folding.robot.solver_iterations` (rapier's solver iterations \
+                 per step)",
+    },
+];
+
+/// The error for the first renamed key of `text`, when `text` is TOML and has one.
+fn renamed_key(text: &str) -> Option<ScenarioError> {
+    let raw: toml::Table = toml::from_str(text).ok()?;
+    RENAMED_KEYS.iter().find_map(|renamed| {
+        let table = renamed
+            .table
+            .iter()
+            .try_fold(&raw, |t, part| t.get(*part)?.as_table())?;
+        table
+            .contains_key(renamed.key)
+            .then(|| invalid(renamed.field, renamed.reason))
+    })
+}
+
 fn invalid(field: &'static str, reason: impl Into<String>) -> ScenarioError {
     ScenarioError::Invalid {
         field,
@@ -241,7 +283,8 @@ fn check_value(field: &'static str, v: f64, lo: f64, hi: f64) -> Result<(), Scen
 impl Scenario {
     /// Parses and validates the text of a scenario file.
     pub fn from_toml(text: &str) -> Result<Self, ScenarioError> {
-        let file: ScenarioFile = toml::from_str(text)?;
+        let file: ScenarioFile = toml::from_str(text)
+            .map_err(|e| renamed_key(text).unwrap_or(ScenarioError::Parse(e)))?;
         file.validate()
     }
 
@@ -365,7 +408,12 @@ impl ScenarioFile {
         )?;
         check_value("spread.max_strain", p.max_strain, 0.001, 1.0)?;
         check_value("spread.step_rate_hz", p.step_rate_hz, 30.0, 1000.0)?;
-        check_value("spread.substeps", p.substeps as f64, 1.0, 64.0)?;
+        check_value(
+            "spread.solver_iterations",
+            p.solver_iterations as f64,
+            1.0,
+            64.0,
+        )?;
         let ph = &self.physics;
         check_value(
             "physics.particle_spacing_cm",
@@ -479,7 +527,12 @@ impl ScenarioFile {
             1.0,
         )?;
         check_value("folding.robot.step_rate_hz", r.step_rate_hz, 30.0, 1000.0)?;
-        check_value("folding.robot.substeps", r.substeps as f64, 1.0, 64.0)?;
+        check_value(
+            "folding.robot.solver_iterations",
+            r.solver_iterations as f64,
+            1.0,
+            64.0,
+        )?;
         Ok(Scenario {
             name: self.name,
             seed: self.seed,
@@ -573,6 +626,39 @@ mod tests {
         assert!(e.contains("reach_m"), "{e}");
         let e = error_of("name = \"x\"\nseed = 1\ncolour = 3\n[counts.test]\ntowel = 1\n");
         assert!(e.contains("colour"), "{e}");
+    }
+
+    #[test]
+    fn a_renamed_key_names_its_new_name() {
+        for (table, new) in [
+            ("spread", "`spread.solver_iterations`"),
+            ("folding.robot", "`folding.robot.solver_iterations`"),
+        ] {
+            let e = error_of(&format!("{MINIMAL}[{table}]\nsubsteps = 4\n"));
+            assert_eq!(
+                e,
+                format!(
+                    "`{table}.substeps` was renamed: use {new} (rapier's solver iterations per step)"
+                )
+            );
+            let s = Scenario::from_toml(&format!("{MINIMAL}[{table}]\nsolver_iterations = 5\n"))
+                .unwrap();
+            let iterations = match table {
+                "spread" => s.sample.spread.solver_iterations,
+                _ => s.folding.robot.solver_iterations,
+            };
+            assert_eq!(iterations, 5);
+        }
+        // Inline and dotted tables too; other keys in the table do not hide it.
+        let e = error_of(&format!(
+            "{MINIMAL}[folding]\ncount = 1\nrobot = {{ reach_cm = 120.0, substeps = 8 }}\n"
+        ));
+        assert!(e.starts_with("`folding.robot.substeps` was renamed"), "{e}");
+        let e = error_of(&format!("spread.substeps = 4\n{MINIMAL}"));
+        assert!(e.starts_with("`spread.substeps` was renamed"), "{e}");
+        // Out of range under its new name.
+        let e = error_of(&format!("{MINIMAL}[spread]\nsolver_iterations = 0\n"));
+        assert!(e.contains("`spread.solver_iterations`"), "{e}");
     }
 
     #[test]

@@ -40,7 +40,8 @@ pub struct SpreadParams {
     /// Largest structural edge strain accepted at rest.
     pub max_strain: f64,
     pub step_rate_hz: f64,
-    pub substeps: usize,
+    /// Rapier's solver iterations per step.
+    pub solver_iterations: usize,
     pub self_contacts: bool,
 }
 
@@ -55,7 +56,7 @@ impl Default for SpreadParams {
             max_settle_secs: 2.5,
             max_strain: 0.08,
             step_rate_hz: 60.0,
-            substeps: 4,
+            solver_iterations: 4,
             self_contacts: true,
         }
     }
@@ -166,7 +167,7 @@ pub fn spread(
         table,
         StepParams {
             rate_hz: params.step_rate_hz,
-            substeps: params.substeps,
+            solver_iterations: params.solver_iterations,
             self_contacts: params.self_contacts,
         },
         released_cm,

@@ -310,6 +310,7 @@ pub fn shirt(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::dist;
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
     use std::f64::consts::PI;
@@ -378,7 +379,6 @@ mod tests {
         // armpit → inner sleeve corner against armpit → bottom corner (Sec. 3.1).
         let ranges = ShapeRanges::default();
         let mut rng = ChaCha8Rng::seed_from_u64(3);
-        let d = |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).hypot(a[1] - b[1]);
         for (category, long) in [
             (Category::ShortSleeved, false),
             (Category::LongSleeved, true),
@@ -386,8 +386,8 @@ mod tests {
             for _ in 0..200 {
                 let l = GarmentTemplate::sample(category, &ranges, &mut rng).landmarks_cm();
                 let idx = |n| category.landmark_index(n).unwrap();
-                let ratio = d(l[idx("right_armpit")], l[idx("right_sleeve_inner")])
-                    / d(l[idx("right_armpit")], l[idx("right_bottom")]);
+                let ratio = dist(l[idx("right_armpit")], l[idx("right_sleeve_inner")])
+                    / dist(l[idx("right_armpit")], l[idx("right_bottom")]);
                 assert_eq!(ratio >= 0.5, long, "{category}: ratio {ratio}");
             }
         }

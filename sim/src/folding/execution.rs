@@ -1,146 +1,30 @@
-//! Dual-arm folding in the cloth world: a [`FoldPlan`] is checked against the arms (every
-//! gripper point of every trajectory within reach, the arms never crossing), then executed fold
-//! by fold and pass by pass: each gripper closes on the cloth within `grasp_radius_cm` of its
-//! grasp point (every layer there) — when one closes on nothing, the grippers open and the arms
-//! take the pass's next feasible option, as a robot that feels an empty gripper would — the
-//! grasped particles are attached to a kinematic gripper body (rapier's soft-body attachments),
-//! the grippers follow the pass's [`GFold`] trajectory, release, and the cloth settles. A fold
-//! is scored as a whole, from before its first pass to after its last.
-//!
-//! A fold attempt fails, with its cause, when the plan needs a point out of reach or crossing
-//! arms, every feasible option of a pass has a gripper closing on no cloth, grasped particles
-//! leave a gripper (slip), or the simulation becomes unhealthy. How well a completed fold
-//! matches its ideal is scored by the caller ([`crate::fold_score`]) against the ground-truth
-//! fold lines.
+//! Executing a plan in the cloth world: the grippers are kinematic bodies of a [`ClothWorld`];
+//! fold by fold and pass by pass, each gripper closes on the cloth within `grasp_radius_cm` of
+//! its grasp point (every layer there), and when one closes on nothing the grippers open and the
+//! arms take the pass's next feasible option, as a robot that feels an empty gripper does. The
+//! grasped particles are attached to their gripper (rapier's soft-body attachments), the grippers
+//! follow the pass's [`GFold`] trajectory, release and park, and the cloth settles. Every step is
+//! reported to the [`FoldObserver`].
 //!
 //! Self-contacts stay on: without them the moved layer passes through the one below.
 //!
-//! Cost: O(steps · (P + C)) like any cloth simulation; steps ≈ (π d / v + settle) · rate per
-//! fold for a flap of depth d carried at speed v.
+//! Cost: O(steps · (P + C)) for P particles and C contact candidates; a pass takes about
+//! rate · (2√2 d / v + settle) steps for a flap of depth d carried at mean speed v.
 
-use rapier3d::prelude::*;
-use serde::{Deserialize, Serialize};
+use rapier3d::prelude::RigidBodyHandle;
 
-use crate::arm::{ARM_NAMES, ArmParams, ArmPose, arms_cross};
+use crate::arm::ARM_NAMES;
 use crate::cloth_mesh::ClothMesh;
-use crate::cloth_world::{ClothWorld, StepParams, Table, vec_from_cm};
+use crate::cloth_world::{ClothWorld, StepParams, Table};
 use crate::fabric::FabricPhysics;
-use crate::fold_plan::{Fold, FoldLine, FoldPlan, Pass};
+use crate::fold_plan::{Fold, FoldLine, FoldPlan};
 use crate::g_fold::GFold;
+use crate::geometry::{dist, top_view};
 
-/// The robot and the folding motion.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct FoldingParams {
-    /// The left and right arm bases, (X, Z) cm on the table plane (beside the table).
-    pub arm_bases_cm: [[f64; 2]; 2],
-    pub shoulder_height_cm: f64,
-    /// Each arm's reach, cm (the paper's Motoman MA1400: 1.4 m).
-    pub reach_cm: f64,
-    /// From each wrist down to its gripper's grasp point, cm.
-    pub tool_length_cm: f64,
-    /// Two arms cross when their links come closer than this, cm.
-    pub arm_clearance_cm: f64,
-    /// A gripper closes on every particle within this top-view distance of its grasp point.
-    pub grasp_radius_cm: f64,
-    /// Grasp points lie this far inside the garment from their landmark.
-    pub grasp_inset_cm: f64,
-    /// Mean speed of the farthest gripper along its arc.
-    pub gripper_speed_cm_per_s: f64,
-    /// Gripper height above the table at release.
-    pub release_height_cm: f64,
-    /// The g-fold path's slack at its apex, a fraction of the flap depth ([`GFold::slack`]).
-    pub g_fold_slack: f64,
-    /// A grasped particle farther than this from its place in the gripper has slipped.
-    pub slip_cm: f64,
-    /// After a release: settled when no particle is faster than this.
-    pub settle_speed_cm_per_s: f64,
-    pub min_settle_secs: f64,
-    pub max_settle_secs: f64,
-    /// Largest structural edge strain accepted after a fold has settled: beyond it the
-    /// simulation is taken as unstable. Crease edges pinned by contact and friction stay
-    /// stretched after sound folds (up to 0.54 measured, on a shirt whose three folds then
-    /// scored IoU 0.92–0.96); 1.0, an edge at twice its rest length, is past anything an intact
-    /// cloth surface shows and well below an exploding one.
-    pub max_rest_strain: f64,
-    pub step_rate_hz: f64,
-    pub substeps: usize,
-}
-
-impl Default for FoldingParams {
-    fn default() -> Self {
-        Self {
-            arm_bases_cm: [[-45.0, 70.0], [45.0, 70.0]],
-            shoulder_height_cm: 40.0,
-            reach_cm: 140.0,
-            tool_length_cm: 20.0,
-            arm_clearance_cm: 10.0,
-            grasp_radius_cm: 2.0,
-            grasp_inset_cm: 2.0,
-            gripper_speed_cm_per_s: 30.0,
-            release_height_cm: 2.0,
-            g_fold_slack: 0.1,
-            slip_cm: 1.5,
-            settle_speed_cm_per_s: 2.0,
-            min_settle_secs: 0.3,
-            max_settle_secs: 1.5,
-            max_rest_strain: 1.0,
-            step_rate_hz: 60.0,
-            substeps: 8,
-        }
-    }
-}
-
-impl FoldingParams {
-    pub fn arms(&self) -> [ArmParams; 2] {
-        self.arm_bases_cm.map(|base_cm| ArmParams {
-            base_cm,
-            shoulder_height_cm: self.shoulder_height_cm,
-            reach_cm: self.reach_cm,
-            tool_length_cm: self.tool_length_cm,
-        })
-    }
-
-    /// Where an idle gripper waits: 30 cm in front of its base towards the table centre, 30 cm up.
-    fn parked_cm(&self, arm: usize) -> [f64; 3] {
-        let b = self.arm_bases_cm[arm];
-        let len = b[0].hypot(b[1]).max(1e-9);
-        let step = 30.0_f64.min(len);
-        [b[0] - b[0] / len * step, 30.0, b[1] - b[1] / len * step]
-    }
-}
-
-/// Why a fold attempt stopped. `fold` is the fold's index in the plan, from 0; the messages
-/// number folds from 1, as the recording's log does.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, thiserror::Error)]
-#[serde(tag = "kind", rename_all = "snake_case")]
-pub enum FoldFailure {
-    #[error("fold {}: {reason}", .fold + 1)]
-    Unreachable { fold: usize, reason: String },
-    #[error("fold {}: the arms would cross (links closer than {clearance_cm} cm)", .fold + 1)]
-    ArmsCross { fold: usize, clearance_cm: f64 },
-    #[error(
-        "fold {}: gripper {gripper} found no cloth within {radius_cm} cm of its grasp point",
-        .fold + 1
-    )]
-    GraspMissed {
-        fold: usize,
-        gripper: usize,
-        radius_cm: f64,
-    },
-    #[error(
-        "fold {}: {particles} grasped particles left gripper {gripper} (up to {distance_cm:.1} cm)",
-        .fold + 1
-    )]
-    GraspSlip {
-        fold: usize,
-        gripper: usize,
-        particles: usize,
-        distance_cm: f64,
-    },
-    #[error("fold {}: the simulation became unhealthy: {reason}", .fold + 1)]
-    Physics { fold: usize, reason: String },
-}
+use super::arm_assignment::{FeasiblePasses, Grasping, PassOptions, assign_arms};
+use super::failure::FoldFailure;
+use super::observer::{FoldFrame, FoldObserver};
+use super::params::FoldingParams;
 
 /// One gripper during a fold.
 #[derive(Debug, Clone, PartialEq)]
@@ -148,33 +32,6 @@ pub struct Gripper {
     pub arm: usize,
     pub grasped: Vec<u32>,
 }
-
-/// What the simulation shows at one step.
-#[derive(Debug)]
-pub struct FoldFrame<'a> {
-    pub time_secs: f64,
-    pub step: usize,
-    pub fold: usize,
-    pub positions_cm: &'a [[f64; 3]],
-    /// Both arms' joints, left then right.
-    pub arms: [ArmPose; 2],
-    /// The particles each arm holds (empty when open).
-    pub grasped: [&'a [u32]; 2],
-}
-
-/// Watches an execution (the recording, a progress bar); every method has a no-op default.
-pub trait FoldObserver {
-    /// A fold begins: its motion, and which arm drives each of its grippers.
-    fn fold_started(&mut self, _time_secs: f64, _fold: usize, _motion: &GFold, _arms: &[usize]) {}
-    fn frame(&mut self, _frame: &FoldFrame<'_>) {}
-    fn event(&mut self, _time_secs: f64, _text: &str) {}
-}
-
-/// An observer that watches nothing.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct NoObserver;
-
-impl FoldObserver for NoObserver {}
 
 /// One completed fold.
 #[derive(Debug, Clone, PartialEq)]
@@ -199,126 +56,6 @@ pub struct Execution {
     pub steps: usize,
     pub sim_secs: f64,
     pub final_cm: Vec<[f64; 3]>,
-}
-
-/// How one fold is carried out: the grasp points chosen among the fold's options and the arm
-/// driving each.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Grasping {
-    pub grasps_cm: Vec<[f64; 2]>,
-    pub arms: Vec<usize>,
-}
-
-/// For each pass of each fold, every grasp option (in the plan's order of preference) with an
-/// arm assignment that keeps every trajectory point within reach and the arms from crossing, at
-/// least one; or why the pass has none (its first option's failure). With two grasps both
-/// assignments are tried, with one both arms (the idle one parked).
-pub fn assign_arms(
-    plan: &FoldPlan,
-    params: &FoldingParams,
-) -> Result<Vec<Vec<Vec<Grasping>>>, FoldFailure> {
-    plan.folds
-        .iter()
-        .enumerate()
-        .map(|(k, fold)| {
-            fold.passes
-                .iter()
-                .map(|pass| assign_pass(k, fold.line, pass, params))
-                .collect()
-        })
-        .collect()
-}
-
-fn assign_pass(
-    k: usize,
-    line: FoldLine,
-    pass: &Pass,
-    params: &FoldingParams,
-) -> Result<Vec<Grasping>, FoldFailure> {
-    let mut first_failure = None;
-    let mut feasible = Vec::new();
-    for grasps in &pass.grasp_options_cm {
-        match assign_option(k, line, grasps, params) {
-            Ok(arms) => feasible.push(Grasping {
-                grasps_cm: grasps.clone(),
-                arms,
-            }),
-            Err(e) => {
-                first_failure.get_or_insert(e);
-            }
-        }
-    }
-    if feasible.is_empty() {
-        return Err(first_failure.unwrap_or(FoldFailure::Unreachable {
-            fold: k,
-            reason: "the fold has no grasp points".to_string(),
-        }));
-    }
-    Ok(feasible)
-}
-
-/// The arms for one set of grasp points of fold `k`.
-fn assign_option(
-    k: usize,
-    line: FoldLine,
-    grasps_cm: &[[f64; 2]],
-    params: &FoldingParams,
-) -> Result<Vec<usize>, FoldFailure> {
-    const SAMPLES: usize = 48;
-    let arms = params.arms();
-    let starts: Vec<[f64; 3]> = grasps_cm.iter().map(|g| [g[0], 0.0, g[1]]).collect();
-    let motion = GFold::new(
-        line,
-        starts,
-        params.release_height_cm,
-        params.g_fold_slack,
-        params.gripper_speed_cm_per_s,
-    );
-    let candidates: Vec<Vec<usize>> = match grasps_cm.len() {
-        1 => vec![vec![0], vec![1]],
-        2 => vec![vec![0, 1], vec![1, 0]],
-        n => {
-            return Err(FoldFailure::Unreachable {
-                fold: k,
-                reason: format!("{n} grasp points for two arms"),
-            });
-        }
-    };
-    let check = |assignment: &[usize]| -> Result<(), FoldFailure> {
-        for i in 0..=SAMPLES {
-            let t = motion.duration_secs * i as f64 / SAMPLES as f64;
-            let mut targets = [params.parked_cm(0), params.parked_cm(1)];
-            for (g, &arm) in assignment.iter().enumerate() {
-                targets[arm] = motion.position_cm(g, t);
-            }
-            let pose = |arm: usize| {
-                arms[arm]
-                    .pose(targets[arm])
-                    .map_err(|e| FoldFailure::Unreachable {
-                        fold: k,
-                        reason: format!("{} arm: {e}", ARM_NAMES[arm]),
-                    })
-            };
-            let (left, right) = (pose(0)?, pose(1)?);
-            if arms_cross(&left, &right, params.arm_clearance_cm) {
-                return Err(FoldFailure::ArmsCross {
-                    fold: k,
-                    clearance_cm: params.arm_clearance_cm,
-                });
-            }
-        }
-        Ok(())
-    };
-    let mut first_failure = None;
-    for candidate in candidates {
-        match check(&candidate) {
-            Ok(()) => return Ok(candidate),
-            Err(e) => {
-                first_failure.get_or_insert(e);
-            }
-        }
-    }
-    Err(first_failure.expect("at least one candidate"))
 }
 
 /// Executes `plan` on the cloth of `mesh` lying at `start_cm`.
@@ -352,18 +89,13 @@ pub fn execute(
         table,
         StepParams {
             rate_hz: params.step_rate_hz,
-            substeps: params.substeps,
+            solver_iterations: params.solver_iterations,
             self_contacts: true,
         },
         start_cm,
     );
     let mut sim = Simulation {
-        grippers: [0, 1].map(|arm| {
-            world.world.insert_body(
-                RigidBodyBuilder::kinematic_position_based()
-                    .translation(vec_from_cm(params.parked_cm(arm))),
-            )
-        }),
+        grippers: [0, 1].map(|arm| world.insert_kinematic_body(params.parked_cm(arm))),
         world,
         params,
         gripper_cm: [0, 1].map(|arm| params.parked_cm(arm)),
@@ -391,8 +123,15 @@ struct Simulation<'p> {
     grippers: [RigidBodyHandle; 2],
     params: &'p FoldingParams,
     gripper_cm: [[f64; 3]; 2],
-    /// Per arm: (particle, its offset from the gripper at the grasp, cm).
-    held: [Vec<(u32, [f64; 3])>; 2],
+    /// The particles each arm holds.
+    held: [Vec<HeldParticle>; 2],
+}
+
+/// A particle in a gripper, with its offset from the gripper at the grasp, cm.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct HeldParticle {
+    particle: u32,
+    offset_cm: [f64; 3],
 }
 
 impl Simulation<'_> {
@@ -408,11 +147,11 @@ impl Simulation<'_> {
         observer: &mut dyn FoldObserver,
     ) -> Result<(), FoldFailure> {
         for arm in 0..2 {
-            self.world.world.bodies[self.grippers[arm]]
-                .set_next_kinematic_translation(vec_from_cm(targets[arm]));
+            self.world
+                .set_next_kinematic_translation(self.grippers[arm], targets[arm]);
         }
         if self.held.iter().any(|h| !h.is_empty()) {
-            self.world.world.soft_bodies[self.world.cloth].wake_up();
+            self.world.wake_cloth();
         }
         self.world.step().map_err(|e| FoldFailure::Physics {
             fold: k,
@@ -430,7 +169,8 @@ impl Simulation<'_> {
                 });
             }
         };
-        let held: [Vec<u32>; 2] = [0, 1].map(|arm| self.held[arm].iter().map(|h| h.0).collect());
+        let held: [Vec<u32>; 2] =
+            [0, 1].map(|arm| self.held[arm].iter().map(|h| h.particle).collect());
         let positions = self.world.positions_cm();
         observer.frame(&FoldFrame {
             time_secs: self.time_secs(),
@@ -449,7 +189,7 @@ impl Simulation<'_> {
         &mut self,
         k: usize,
         fold: &Fold,
-        passes: &[Vec<Grasping>],
+        passes: &FeasiblePasses,
         observer: &mut dyn FoldObserver,
     ) -> Result<ExecutedFold, FoldFailure> {
         let start_steps = self.world.steps();
@@ -457,14 +197,15 @@ impl Simulation<'_> {
         let mut all_grippers = Vec::new();
         let mut max_slip_cm: f64 = 0.0;
         let mut grasps_cm = Vec::new();
-        for (p, graspings) in passes.iter().enumerate() {
-            let name = if passes.len() == 1 {
+        let count = passes.passes.len();
+        for (p, options) in passes.passes.iter().enumerate() {
+            let name = if count == 1 {
                 fold.name.clone()
             } else {
-                format!("{}, pass {} of {}", fold.name, p + 1, passes.len())
+                format!("{}, pass {} of {}", fold.name, p + 1, count)
             };
             let positions = self.world.positions_cm();
-            let (grasping, grippers) = self.close_grippers(k, &positions, graspings, observer)?;
+            let (grasping, grippers) = self.close_grippers(k, &positions, options, observer)?;
             let slip_cm = self.pass(
                 k, fold.line, &name, &positions, grasping, &grippers, observer,
             )?;
@@ -482,7 +223,7 @@ impl Simulation<'_> {
         })
     }
 
-    /// The first of `graspings` whose every gripper finds cloth (the particles at `positions`)
+    /// The first of `options` whose every gripper finds cloth (the particles at `positions`)
     /// within the grasp radius of its point (in the top view, every layer), with the particles
     /// each grasps; an option with an empty gripper is logged and passed over. When every option
     /// has one, the first option's empty gripper is the failure.
@@ -490,12 +231,12 @@ impl Simulation<'_> {
         &self,
         k: usize,
         positions: &[[f64; 3]],
-        graspings: &'g [Grasping],
+        options: &'g PassOptions,
         observer: &mut dyn FoldObserver,
     ) -> Result<(&'g Grasping, Vec<Gripper>), FoldFailure> {
         let r = self.params.grasp_radius_cm;
         let mut first_miss = None;
-        for (o, grasping) in graspings.iter().enumerate() {
+        for (o, grasping) in options.options.iter().enumerate() {
             let grippers: Vec<Gripper> = grasping
                 .grasps_cm
                 .iter()
@@ -503,10 +244,7 @@ impl Simulation<'_> {
                 .map(|(point, &arm)| Gripper {
                     arm,
                     grasped: (0..positions.len() as u32)
-                        .filter(|&i| {
-                            let p = positions[i as usize];
-                            (p[0] - point[0]).hypot(p[2] - point[1]) <= r
-                        })
+                        .filter(|&i| dist(top_view(positions[i as usize]), *point) <= r)
                         .collect(),
                 })
                 .collect();
@@ -523,7 +261,7 @@ impl Simulation<'_> {
                         &format!(
                             "{miss}; grasp option {} of {} passed over",
                             o + 1,
-                            graspings.len()
+                            options.options.len()
                         ),
                     );
                     first_miss.get_or_insert(miss);
@@ -574,24 +312,23 @@ impl Simulation<'_> {
         let mut targets = self.gripper_cm;
         for (g, gripper) in grippers.iter().enumerate() {
             targets[gripper.arm] = starts[g];
-            self.world.world.bodies[self.grippers[gripper.arm]]
-                .set_translation(vec_from_cm(starts[g]), true);
+            self.world
+                .set_body_translation(self.grippers[gripper.arm], starts[g]);
         }
         self.gripper_cm = targets;
         for (g, gripper) in grippers.iter().enumerate() {
             let body = self.grippers[gripper.arm];
-            let soft = &mut self.world.world.soft_bodies[self.world.cloth];
             for &i in &gripper.grasped {
-                soft.attach_particle(i as usize, body, &self.world.world.bodies);
+                self.world.attach_particle(i as usize, body);
                 let p = before[i as usize];
-                self.held[gripper.arm].push((
-                    i,
-                    [
+                self.held[gripper.arm].push(HeldParticle {
+                    particle: i,
+                    offset_cm: [
                         p[0] - starts[g][0],
                         p[1] - starts[g][1],
                         p[2] - starts[g][2],
                     ],
-                ));
+                });
             }
         }
         observer.fold_started(self.time_secs(), k, &motion, arms);
@@ -623,10 +360,10 @@ impl Simulation<'_> {
             let at = self.gripper_cm[gripper.arm];
             let mut slipped = 0;
             let mut worst: f64 = 0.0;
-            for &(i, offset) in &self.held[gripper.arm] {
-                let p = positions[i as usize];
+            for held in &self.held[gripper.arm] {
+                let p = positions[held.particle as usize];
                 let d = (0..3)
-                    .map(|c| (p[c] - at[c] - offset[c]).powi(2))
+                    .map(|c| (p[c] - at[c] - held.offset_cm[c]).powi(2))
                     .sum::<f64>()
                     .sqrt();
                 worst = worst.max(d);
@@ -644,9 +381,8 @@ impl Simulation<'_> {
         }
         // Release and lift the grippers away, then let the cloth settle.
         for gripper in grippers {
-            let soft = &mut self.world.world.soft_bodies[self.world.cloth];
-            for &(i, _) in &self.held[gripper.arm] {
-                soft.detach_particle(i as usize);
+            for h in &self.held[gripper.arm] {
+                self.world.detach_particle(h.particle as usize);
             }
             self.held[gripper.arm].clear();
         }
@@ -686,31 +422,9 @@ mod tests {
     use crate::fabric::FabricPreset;
     use crate::fold_plan::plan_folds;
     use crate::fold_score::{ideal_fold_cm, moved_on_top_fraction, silhouette_iou, top_view_cm};
-    use crate::template::{Placement, towel};
+    use crate::folding::NoObserver;
+    use crate::folding::fixtures::flat_towel;
     use garment::Category;
-
-    /// A terry towel of `width_cm` × `length_cm` with particles `spacing_cm` apart lying flat,
-    /// turned and moved a little: its mesh, particles and landmarks.
-    fn flat_towel(
-        width_cm: f64,
-        length_cm: f64,
-        spacing_cm: f64,
-    ) -> (ClothMesh, Vec<[f64; 3]>, Vec<[f64; 2]>) {
-        let template = towel(width_cm, length_cm);
-        let mesh = ClothMesh::from_template(&template, spacing_cm).unwrap();
-        let placement = Placement {
-            rotation_rad: 0.4,
-            offset_cm: [3.0, -5.0],
-        };
-        let thickness = FabricPreset::Terry.physics().thickness_cm;
-        let positions = mesh.flat_positions_cm(&placement, thickness / 2.0);
-        let landmarks = template
-            .landmarks_cm()
-            .into_iter()
-            .map(|p| placement.apply(p))
-            .collect();
-        (mesh, positions, landmarks)
-    }
 
     #[test]
     fn a_towel_folded_in_half_from_true_landmarks_matches_the_ideal_with_the_moved_half_on_top() {
@@ -741,35 +455,6 @@ mod tests {
             .collect();
         let on_top = moved_on_top_fraction(&fold.after_cm, &moved, 1.0).unwrap();
         assert!(on_top >= 0.95, "{on_top}");
-    }
-
-    #[test]
-    fn a_grasp_beyond_the_arms_reach_fails_the_plan_as_unreachable() {
-        let (mesh, start, landmarks) = flat_towel(30.0, 45.0, 1.25);
-        let params = FoldingParams {
-            arm_bases_cm: [[-20.0, 120.0], [20.0, 120.0]],
-            reach_cm: 100.0,
-            ..FoldingParams::default()
-        };
-        let plan = plan_folds(Category::Towel, &landmarks, params.grasp_inset_cm).unwrap();
-        let run = execute(
-            &mesh,
-            &FabricPreset::Terry.physics(),
-            Table::default(),
-            &start,
-            &plan,
-            &params,
-            &mut NoObserver,
-        );
-        assert!(
-            matches!(run.failure, Some(FoldFailure::Unreachable { fold: 0, .. })),
-            "{:?}",
-            run.failure
-        );
-        assert!(run.folds.is_empty() && run.steps == 0);
-        // Within reach, the same plan is accepted.
-        let accepted = assign_arms(&plan, &FoldingParams::default());
-        assert!(accepted.is_ok(), "{accepted:?}");
     }
 
     #[test]
@@ -811,7 +496,7 @@ mod tests {
             .insert(0, vec![off, b]);
         // The arms can carry it out, so only the empty gripper rules it out.
         let feasible = assign_arms(&missing, &params).unwrap();
-        assert_eq!(feasible[0][0][0].grasps_cm, vec![off, b]);
+        assert_eq!(feasible[0].passes[0].options[0].grasps_cm, vec![off, b]);
         // Passed over without moving the cloth: the same fold as without it, bit for bit.
         let passed = run(&missing);
         assert_eq!(passed.failure, None);

@@ -1,0 +1,37 @@
+//! Dual-arm folding in the cloth world: a [`FoldPlan`] is checked against the arms, then carried
+//! out fold by fold and pass by pass in rapier, the grippers following g-fold trajectories.
+//!
+//! - `params`: [`FoldingParams`], the robot (arm bases, reach, tool, clearance), the grippers
+//!   (grasp radius and inset, slip bound), the motion (speed, release height, g-fold slack) and
+//!   the simulation (step rate, solver iterations, settling, the strain bound after a fold).
+//! - `arm_assignment`: [`assign_arms`], for every pass of every fold the grasp options the arms
+//!   can carry out (every gripper point of the trajectory within reach, the arms never crossing),
+//!   each as a [`Grasping`], in the plan's order ([`FeasiblePasses`], [`PassOptions`]).
+//! - `execution`: [`execute`], the simulation: grippers as kinematic bodies holding the grasped
+//!   particles by soft-body attachments; the next feasible option of a pass is taken when a
+//!   gripper closes on no cloth; the result is an [`Execution`] of [`ExecutedFold`]s.
+//! - `observer`: [`FoldObserver`], which sees every step as a [`FoldFrame`] and every event
+//!   (recordings, progress bars); [`NoObserver`] sees nothing.
+//! - `failure`: [`FoldFailure`], why an attempt stops: a point out of reach or crossing arms,
+//!   every feasible option of a pass closing a gripper on no cloth, grasped particles leaving a
+//!   gripper (slip), or an unhealthy simulation. An attempt never panics.
+//!
+//! A fold is scored as a whole, from before its first pass to after its last, by the caller
+//! ([`crate::fold_score`]) against the ground-truth fold lines. This module knows nothing of
+//! recordings or the recognizer.
+//!
+//! [`FoldPlan`]: crate::fold_plan::FoldPlan
+
+mod arm_assignment;
+mod execution;
+mod failure;
+#[cfg(test)]
+mod fixtures;
+mod observer;
+mod params;
+
+pub use arm_assignment::{FeasiblePasses, Grasping, PassOptions, assign_arms};
+pub use execution::{ExecutedFold, Execution, Gripper, execute};
+pub use failure::FoldFailure;
+pub use observer::{FoldFrame, FoldObserver, NoObserver};
+pub use params::FoldingParams;

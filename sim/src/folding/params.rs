@@ -1,0 +1,89 @@
+//! The robot's parameters: the arms, the grippers, the motion and the simulation of a fold.
+
+use serde::{Deserialize, Serialize};
+
+use crate::arm::ArmParams;
+
+/// The robot and the folding motion.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct FoldingParams {
+    /// The left and right arm bases, (X, Z) cm on the table plane (beside the table).
+    pub arm_bases_cm: [[f64; 2]; 2],
+    pub shoulder_height_cm: f64,
+    /// Each arm's reach, cm (the paper's Motoman MA1400: 1.4 m).
+    pub reach_cm: f64,
+    /// From each wrist down to its gripper's grasp point, cm.
+    pub tool_length_cm: f64,
+    /// Two arms cross when their links come closer than this, cm.
+    pub arm_clearance_cm: f64,
+    /// A gripper closes on every particle within this top-view distance of its grasp point.
+    pub grasp_radius_cm: f64,
+    /// Grasp points lie this far inside the garment from their landmark.
+    pub grasp_inset_cm: f64,
+    /// Mean speed of the farthest gripper along its arc.
+    pub gripper_speed_cm_per_s: f64,
+    /// Gripper height above the table at release.
+    pub release_height_cm: f64,
+    /// The g-fold path's slack at its apex, a fraction of the flap depth ([`GFold::slack`]).
+    ///
+    /// [`GFold::slack`]: crate::g_fold::GFold::slack
+    pub g_fold_slack: f64,
+    /// A grasped particle farther than this from its place in the gripper has slipped.
+    pub slip_cm: f64,
+    /// After a release: settled when no particle is faster than this.
+    pub settle_speed_cm_per_s: f64,
+    pub min_settle_secs: f64,
+    pub max_settle_secs: f64,
+    /// Largest structural edge strain accepted after a fold has settled: beyond it the
+    /// simulation is taken as unstable. Crease edges pinned by contact and friction stay
+    /// stretched after sound folds; 1.0, an edge at twice its rest length, is beyond any intact
+    /// cloth surface and well below an exploding one.
+    pub max_rest_strain: f64,
+    pub step_rate_hz: f64,
+    /// Rapier's solver iterations per step.
+    pub solver_iterations: usize,
+}
+
+impl Default for FoldingParams {
+    fn default() -> Self {
+        Self {
+            arm_bases_cm: [[-45.0, 70.0], [45.0, 70.0]],
+            shoulder_height_cm: 40.0,
+            reach_cm: 140.0,
+            tool_length_cm: 20.0,
+            arm_clearance_cm: 10.0,
+            grasp_radius_cm: 2.0,
+            grasp_inset_cm: 2.0,
+            gripper_speed_cm_per_s: 30.0,
+            release_height_cm: 2.0,
+            g_fold_slack: 0.1,
+            slip_cm: 1.5,
+            settle_speed_cm_per_s: 2.0,
+            min_settle_secs: 0.3,
+            max_settle_secs: 1.5,
+            max_rest_strain: 1.0,
+            step_rate_hz: 60.0,
+            solver_iterations: 8,
+        }
+    }
+}
+
+impl FoldingParams {
+    pub fn arms(&self) -> [ArmParams; 2] {
+        self.arm_bases_cm.map(|base_cm| ArmParams {
+            base_cm,
+            shoulder_height_cm: self.shoulder_height_cm,
+            reach_cm: self.reach_cm,
+            tool_length_cm: self.tool_length_cm,
+        })
+    }
+
+    /// Where an idle gripper waits: 30 cm in front of its base towards the table centre, 30 cm up.
+    pub(super) fn parked_cm(&self, arm: usize) -> [f64; 3] {
+        let b = self.arm_bases_cm[arm];
+        let len = b[0].hypot(b[1]).max(1e-9);
+        let step = 30.0_f64.min(len);
+        [b[0] - b[0] / len * step, 30.0, b[1] - b[1] / len * step]
+    }
+}
