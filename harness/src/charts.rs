@@ -607,7 +607,7 @@ fn landmark_panel(area: &Area<'_>, category: Category, stats: &[Option<LandmarkS
 
 /// The paper's Fig. 7, one panel per category (2 columns, 600×560 px per panel): the category's
 /// mean shape (the generalised-Procrustes mean of the true landmark sets, unit RMS radius) as a
-/// grey closed polygon in the garment's upright pose (see [`upright`]), every sample's true
+/// grey closed polygon in the garment's upright pose (see `upright`), every sample's true
 /// (red) and found (green) landmarks mapped into it by the similarity transform that aligns its
 /// true landmarks, and every vertex named. Axes have equal scales, y pointing down as in the
 /// images. Found landmarks far outside the shape are left out of the view and counted in a

@@ -279,7 +279,8 @@ fn fit_models(
     ))
 }
 
-/// See [`fit_models`].
+/// A label's GMM is fitted to every second of its pixels when it has more than this many
+/// (three Gaussians' statistics do not need every pixel).
 pub const FIT_SAMPLES_BEFORE_THINNING: usize = 8192;
 
 #[cfg(test)]

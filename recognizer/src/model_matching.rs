@@ -3,12 +3,12 @@
 //!
 //! A mapping sends model vertex v_m to polygon point p_{i_m} with i_1 < … < i_M in clockwise
 //! order from a shift d, every other point to the segment s. Its energy (Eq. 5) is
-//! Σ_m V[i_m][m] + Σ_{unmatched} S[i], with V[i][m] = −ln N(φ_i; μ_m, σ_m²) and
-//! S[i] = −ln N(φ_i; π, π²/16).
+//! `Σ_m V[i_m][m] + Σ_{unmatched} S[i]`, with `V[i][m] = −ln N(φ_i; μ_m, σ_m²)` and
+//! `S[i] = −ln N(φ_i; π, π²/16)`.
 //!
 //! Each mapping is counted once by pinning v_1 to the shift's first point (Alg. 1 allows v_1
 //! anywhere; its optimum is the same, since the shift that starts at v_1's point is also tried).
-//! Per shift, the cost-to-go G[t][m] (best completion when v_m sits at position t) is Alg. 1 run
+//! Per shift, the cost-to-go `G[t][m]` (best completion when v_m sits at position t) is Alg. 1 run
 //! backwards; the running sums of S and a suffix minimum make each shift O(N·M), so all shifts
 //! cost O(N²·M), below the paper's O(N³·M).
 //!

@@ -8,7 +8,7 @@
 //! public `dp_poly` code uses it too). Repeated points (a spur's tip and back) are measured to the
 //! point itself.
 //!
-//! - [`approximate_open_curve`]: exact. D[n][i] = min_j D[n−1][j] + c(j, i), O(L²N).
+//! - [`approximate_open_curve`]: exact. `D[n][i] = min_j D[n−1][j] + c(j, i)`, O(L²N).
 //! - [`approximate_closed_curve`]: the closed curve, in two stages, for all requested N at once.
 //!   1. Coarse: the contour is decimated to at most [`MAX_COARSE_POINTS`] points, every segment
 //!      cost is tabulated once, and the open DP is run from two cycle-breaking starts: the point
