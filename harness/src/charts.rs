@@ -1214,7 +1214,8 @@ fn canonical_panel(area: &Area<'_>, category: Category, samples: &[LandmarkSet])
                 .filter(|(i, _)| *i == k)
                 .map(|(_, p)| (p[0] - mean[k][0]).hypot(p[1] - mean[k][1]))
                 .collect();
-            quantile(&mut d, 0.8)
+            // Capped so that stray points cannot push a label out of the picture.
+            quantile(&mut d, 0.8).min(0.25 * radius)
         })
         .collect();
 
@@ -1519,12 +1520,9 @@ fn angles_panel(area: &Area<'_>, category: Category, classes: &[AngleClass]) -> 
         .iter()
         .map(|c| wrapped_angles(&c.samples_deg))
         .collect();
-    let polygons = angles.iter().map(Vec::len).max().unwrap_or(0);
-    let plural = if polygons == 1 { "" } else { "s" };
-    let body = titled(
-        area,
-        &format!("{name}: {polygons} training polygon{plural}"),
-    )?;
+    let total: usize = angles.iter().map(Vec::len).sum();
+    let plural = if total == 1 { "" } else { "s" };
+    let body = titled(area, &format!("{name}: {total} training angle{plural}"))?;
     let colour = |k: usize| CLASS_COLOURS[k % CLASS_COLOURS.len()];
     let labels: Vec<String> = classes
         .iter()
@@ -1914,7 +1912,7 @@ mod tests {
             }
         }
         assert!(texts.iter().any(|t| t == "corner: μ = 90°, σ = 2°"));
-        assert!(texts.iter().any(|t| t == "towel: 160 training polygons"));
+        assert!(texts.iter().any(|t| t == "towel: 160 training angles"));
         assert!(
             texts
                 .iter()

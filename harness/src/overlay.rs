@@ -185,6 +185,19 @@ pub fn fold_step(
     out
 }
 
+/// The image below a dark band holding `caption` in white, so the caption never covers the
+/// picture.
+pub fn with_caption(image: &RgbImage, caption: &str) -> RgbImage {
+    const BAND_PX: u32 = 56;
+    let (w, h) = image.dimensions();
+    let mut out = RgbImage::from_pixel(w, h + BAND_PX, Rgb([25, 25, 25]));
+    for (x, y, p) in image.enumerate_pixels() {
+        out.put_pixel(x, y + BAND_PX, *p);
+    }
+    draw_text(&mut out, 16, 16, caption, [255, 255, 255], 3, 0);
+    out
+}
+
 /// Tiles images (all of the first one's size) into a grid `columns` wide, each shrunk by
 /// `shrink` (block average).
 pub fn contact_sheet(images: &[RgbImage], columns: u32, shrink: u32) -> Option<RgbImage> {
@@ -317,5 +330,42 @@ pub fn draw_text(
                 }
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_caption_sits_in_a_band_above_the_unchanged_picture() {
+        let image = RgbImage::from_fn(40, 20, |x, y| Rgb([x as u8, y as u8, 7]));
+        let out = with_caption(&image, "ab");
+        assert_eq!(out.dimensions(), (40, 76));
+        for (x, y, p) in image.enumerate_pixels() {
+            assert_eq!(out.get_pixel(x, y + 56), p);
+        }
+        // The band holds white glyph pixels and its dark ground, nothing of the picture.
+        let band: Vec<Rgb<u8>> = (0..56)
+            .flat_map(|y| (0..40).map(move |x| (x, y)))
+            .map(|(x, y)| *out.get_pixel(x, y))
+            .collect();
+        assert!(band.contains(&Rgb([255, 255, 255])));
+        assert!(
+            band.iter()
+                .all(|p| *p == Rgb([255, 255, 255]) || *p == Rgb([25, 25, 25]))
+        );
+    }
+
+    #[test]
+    fn a_contact_sheet_tiles_block_averages() {
+        // 2×2 blocks of 0 and 4 average to 2; two images side by side.
+        let a = RgbImage::from_fn(4, 2, |x, _| Rgb([if x % 2 == 0 { 0 } else { 4 }; 3]));
+        let b = RgbImage::from_pixel(4, 2, Rgb([100, 100, 100]));
+        let sheet = contact_sheet(&[a, b], 2, 2).unwrap();
+        assert_eq!(sheet.dimensions(), (4, 1));
+        assert_eq!(sheet.get_pixel(0, 0), &Rgb([2, 2, 2]));
+        assert_eq!(sheet.get_pixel(3, 0), &Rgb([100, 100, 100]));
+        assert!(contact_sheet(&[], 1, 1).is_none());
     }
 }

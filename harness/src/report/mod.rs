@@ -172,8 +172,8 @@ fn gallery_pictures(report: &Report, gallery: &[GalleryImage]) -> Result<Vec<Nam
                         .unwrap_or_else(|| "segmentation".into()),
                 ),
             };
-            overlay::draw_text(&mut picture, 12, 12, &caption, [255, 255, 255], 2, 1);
-            let shrunk = overlay::contact_sheet(&[picture], 1, 2)
+            let captioned = overlay::with_caption(&picture, &caption);
+            let shrunk = overlay::contact_sheet(&[captioned], 1, 2)
                 .ok_or_else(|| Error::Invalid("an empty gallery image".to_string()))?;
             Ok(NamedFile {
                 path: format!("gallery/{}_{}.png", g.category, g.rank),

@@ -16,6 +16,37 @@ fn scored(report: &Report, category: Category) -> impl Iterator<Item = &SampleRe
         .filter(move |s| s.category == category && s.scored())
 }
 
+/// The found landmarks relabelled, among the category's equivalent labelings (the towel's half
+/// turn), to the one closest to the truth, as the errors are measured: each found landmark
+/// then sits at its true landmark's index.
+fn found_labelled_as_truth(
+    category: Category,
+    found_px: &[[f64; 2]],
+    truth_px: &[[f64; 2]],
+) -> Vec<[f64; 2]> {
+    if found_px.len() != truth_px.len() {
+        return found_px.to_vec();
+    }
+    let cost = |perm: &[usize]| -> f64 {
+        perm.iter()
+            .enumerate()
+            .map(|(i, &j)| (found_px[i][0] - truth_px[j][0]).hypot(found_px[i][1] - truth_px[j][1]))
+            .sum()
+    };
+    let Some(best) = category
+        .equivalent_labelings()
+        .iter()
+        .min_by(|a, b| cost(a).total_cmp(&cost(b)))
+    else {
+        return found_px.to_vec();
+    };
+    let mut labelled = found_px.to_vec();
+    for (i, &j) in best.iter().enumerate() {
+        labelled[j] = found_px[i];
+    }
+    labelled
+}
+
 /// `plots/error_histogram.svg`, `plots/canonical_landmarks.svg` (the paper's Fig. 7) and
 /// `plots/landmark_errors.svg`.
 pub fn charts(report: &Report) -> Vec<NamedFile> {
@@ -41,7 +72,7 @@ pub fn charts(report: &Report) -> Vec<NamedFile> {
                     scored(report, c)
                         .map(|s| LandmarkSet {
                             truth_px: s.truth_px.clone(),
-                            found_px: s.found_px.clone(),
+                            found_px: found_labelled_as_truth(c, &s.found_px, &s.truth_px),
                         })
                         .collect(),
                 )
@@ -91,4 +122,31 @@ pub fn charts(report: &Report) -> Vec<NamedFile> {
         bytes: svg.into_bytes(),
     })
     .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_towel_found_half_turned_is_relabelled_corner_by_corner_and_shirts_never_are() {
+        let truth = [[0.0, 0.0], [10.0, 0.0], [10.0, 20.0], [0.0, 20.0]];
+        let found = [[10.1, 20.0], [0.0, 20.2], [0.3, 0.0], [10.0, 0.4]];
+        assert_eq!(
+            found_labelled_as_truth(Category::Towel, &found, &truth),
+            vec![found[2], found[3], found[0], found[1]]
+        );
+        // Found in the truth's own labelling: unchanged.
+        let near: Vec<[f64; 2]> = truth.iter().map(|p| [p[0] + 0.5, p[1]]).collect();
+        assert_eq!(
+            found_labelled_as_truth(Category::Towel, &near, &truth),
+            near
+        );
+        let shirt: Vec<[f64; 2]> = (0..10).map(|k| [k as f64, 0.0]).collect();
+        let reversed: Vec<[f64; 2]> = shirt.iter().rev().copied().collect();
+        assert_eq!(
+            found_labelled_as_truth(Category::LongSleeved, &reversed, &shirt),
+            reversed
+        );
+    }
 }
