@@ -1,6 +1,7 @@
 //! The `foldbench` binary as a user meets it, one integration-test binary: each module a
 //! command.
 
+mod deploy;
 mod fixture;
 mod generate;
 mod harness;
