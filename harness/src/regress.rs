@@ -2,8 +2,12 @@
 //!
 //! The baseline lists metrics (a dotted path into `report.json`), their baseline value, which way
 //! is better and a tolerance; a metric regresses when it is worse than the baseline by more than
-//! its tolerance, or missing. The exit status is 1 when any metric regresses. Timings are printed
-//! beside their baseline but never fail the check: CI machines are shared and noisy.
+//! its tolerance, or missing. A tolerance is relative plus absolute: errors may grow by
+//! [`ERROR_RELATIVE_TOLERANCE`] of their value plus [`ERROR_ABSOLUTE_TOLERANCE_CM`], so that twice
+//! the baseline error fails however small it is; rates (segmentation, `auto`, folding) may drop
+//! by [`RATE_TOLERANCE`], less than one image or attempt of a set of 20, since every run of a
+//! scenario is the same bit for bit. The exit status is 1 when any metric regresses. Timings are
+//! printed beside their baseline but never fail the check: CI machines are shared and noisy.
 //! [`update_baseline`] writes the report's values into the baseline (keeping its tolerances).
 
 use std::fmt::Write as _;
@@ -16,8 +20,16 @@ use crate::error::{Error, Result};
 use crate::files;
 use crate::report::model::REPORT_SCHEMA;
 
-pub const BASELINE_SCHEMA: &str = "foldbench.baseline/1";
+pub const BASELINE_SCHEMA: &str = "foldbench.baseline/2";
 
+/// How much a landmark error may grow, as a fraction of its baseline value.
+pub const ERROR_RELATIVE_TOLERANCE: f64 = 0.25;
+/// How much a landmark error may grow besides, cm (for errors near zero).
+pub const ERROR_ABSOLUTE_TOLERANCE_CM: f64 = 0.01;
+/// How much a rate may drop.
+pub const RATE_TOLERANCE: f64 = 0.02;
+
+/// Which way a metric is better.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Better {
@@ -25,6 +37,23 @@ pub enum Better {
     Lower,
 }
 
+/// How much worse than its baseline value a metric may get: `relative` × |value| + `absolute`,
+/// in the metric's units.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Tolerance {
+    pub relative: f64,
+    pub absolute: f64,
+}
+
+impl Tolerance {
+    /// The tolerated change from `value`.
+    pub fn of(&self, value: f64) -> f64 {
+        self.relative * value.abs() + self.absolute
+    }
+}
+
+/// One guarded metric.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Metric {
@@ -32,10 +61,21 @@ pub struct Metric {
     pub name: String,
     pub value: f64,
     pub better: Better,
-    /// How much worse than `value` is still accepted, in the metric's units.
-    pub tolerance: f64,
+    pub tolerance: Tolerance,
 }
 
+impl Metric {
+    /// The worst value that still passes.
+    pub fn limit(&self) -> f64 {
+        let slack = self.tolerance.of(self.value);
+        match self.better {
+            Better::Higher => self.value - slack,
+            Better::Lower => self.value + slack,
+        }
+    }
+}
+
+/// A committed baseline.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Baseline {
@@ -47,20 +87,28 @@ pub struct Baseline {
 }
 
 /// The metrics a new baseline guards, with their default tolerances.
-fn default_metrics() -> Vec<(String, Better, f64)> {
+fn default_metrics() -> Vec<(String, Better, Tolerance)> {
+    let rate = Tolerance {
+        relative: 0.0,
+        absolute: RATE_TOLERANCE,
+    };
+    let error = Tolerance {
+        relative: ERROR_RELATIVE_TOLERANCE,
+        absolute: ERROR_ABSOLUTE_TOLERANCE_CM,
+    };
     let mut m = vec![
         (
             "segmentation.success_rate".to_string(),
             Better::Higher,
-            0.02,
+            rate,
         ),
-        ("classification.accuracy".to_string(), Better::Higher, 0.03),
+        ("classification.accuracy".to_string(), Better::Higher, rate),
     ];
     for c in Category::ALL {
-        m.push((format!("landmarks.{c}.median_cm"), Better::Lower, 0.05));
-        m.push((format!("landmarks.{c}.mean_cm"), Better::Lower, 0.1));
+        m.push((format!("landmarks.{c}.median_cm"), Better::Lower, error));
+        m.push((format!("landmarks.{c}.mean_cm"), Better::Lower, error));
     }
-    m.push(("folding.success_rate".to_string(), Better::Higher, 0.05));
+    m.push(("folding.success_rate".to_string(), Better::Higher, rate));
     m
 }
 
@@ -130,10 +178,7 @@ pub fn compare(report: &serde_json::Value, baseline: &Baseline) -> Comparison {
         "metric", "baseline", "current", "limit"
     );
     for m in &baseline.metrics {
-        let limit = match m.better {
-            Better::Higher => m.value - m.tolerance,
-            Better::Lower => m.value + m.tolerance,
-        };
+        let limit = m.limit();
         let (current, status) = match lookup(report, &m.name) {
             None => ("missing".to_string(), "REGRESSED (missing)"),
             Some(v) => {
@@ -180,23 +225,36 @@ pub fn read_report(path: &Path) -> Result<serde_json::Value> {
     Ok(report)
 }
 
-/// Reads a baseline file, checking its schema.
+/// Reads a baseline file, checking its schema before its fields.
 pub fn read_baseline(path: &Path) -> Result<Baseline> {
-    let baseline: Baseline = files::read_json(path, "a foldbench baseline")?;
-    if baseline.schema != BASELINE_SCHEMA {
+    let value: serde_json::Value = files::read_json(path, "JSON")?;
+    let schema = value.get("schema").and_then(|s| s.as_str());
+    if schema != Some(BASELINE_SCHEMA) {
         return Err(Error::Invalid(format!(
-            "{} has schema {:?}; this build reads {BASELINE_SCHEMA:?}",
-            path.display(),
-            baseline.schema
+            "{} has schema {schema:?}; this build reads {BASELINE_SCHEMA:?} (write a new one with \
+             --update-baseline)",
+            path.display()
         )));
     }
-    Ok(baseline)
+    serde_json::from_value(value).map_err(|source| Error::Json {
+        path: path.to_path_buf(),
+        what: "a foldbench baseline",
+        source,
+    })
 }
 
 /// Writes the report's values into the baseline file `path`, keeping the tolerances of the
 /// baseline there (if any); returns the new baseline.
 pub fn update_baseline(report: &serde_json::Value, path: &Path) -> Result<Baseline> {
-    let previous = path.exists().then(|| read_baseline(path)).transpose()?;
+    // A baseline of an older schema gives no tolerances to keep.
+    let previous = match path.exists() {
+        true => match read_baseline(path) {
+            Ok(b) => Some(b),
+            Err(Error::Invalid(_)) => None,
+            Err(e) => return Err(e),
+        },
+        false => None,
+    };
     let baseline = baseline_from(report, previous.as_ref());
     files::write_json(path, &baseline)?;
     Ok(baseline)
@@ -206,35 +264,117 @@ pub fn update_baseline(report: &serde_json::Value, path: &Path) -> Result<Baseli
 mod tests {
     use super::*;
 
-    fn report(towel_mean: f64, accuracy: f64) -> serde_json::Value {
+    /// A report with the smoke scenario's kind of values: every rate from sets of 20.
+    fn report() -> serde_json::Value {
         serde_json::json!({
             "schema": REPORT_SCHEMA,
-            "scenario": {"name": "t"},
+            "scenario": {"name": "smoke"},
             "segmentation": {"success_rate": 1.0},
-            "classification": {"accuracy": accuracy},
-            "landmarks": {"towel": {"median_cm": 0.1, "mean_cm": towel_mean}},
+            "classification": {"accuracy": 0.95},
+            "landmarks": {
+                "towel": {"median_cm": 0.037, "mean_cm": 0.039},
+                "pants": {"median_cm": 0.027, "mean_cm": 0.84},
+                "short_sleeved": {"median_cm": 0.033, "mean_cm": 0.048},
+                "long_sleeved": {"median_cm": 0.069, "mean_cm": 0.106}
+            },
+            "folding": {"success_rate": 0.9},
             "timing_ms": {"total": {"towel": 30.0}}
         })
     }
 
+    fn regressed(report: &serde_json::Value, baseline: &Baseline) -> bool {
+        compare(report, baseline).regressed
+    }
+
     #[test]
-    fn a_metric_worse_beyond_its_tolerance_regresses_and_within_it_does_not() {
-        let baseline = baseline_from(&report(0.2, 0.9), None);
-        assert_eq!(baseline.metrics.len(), 4, "{:?}", baseline.metrics);
-        assert!(!compare(&report(0.2, 0.9), &baseline).regressed);
-        // Tolerances: mean 0.1 cm, accuracy 0.03.
-        assert!(!compare(&report(0.29, 0.88), &baseline).regressed);
-        assert!(compare(&report(0.31, 0.9), &baseline).regressed);
-        assert!(compare(&report(0.2, 0.86), &baseline).regressed);
-        // Better is never a regression; a missing metric is.
-        assert!(!compare(&report(0.0, 1.0), &baseline).regressed);
-        let mut missing = report(0.2, 0.9);
-        missing["landmarks"] = serde_json::json!({});
-        let c = compare(&missing, &baseline);
-        assert!(c.regressed && c.table.contains("missing"));
-        // Timings never fail.
-        let mut slow = report(0.2, 0.9);
+    fn the_report_itself_and_better_reports_pass_and_timings_never_fail() {
+        let baseline = baseline_from(&report(), None);
+        assert_eq!(baseline.metrics.len(), 11, "{:?}", baseline.metrics);
+        assert!(!regressed(&report(), &baseline));
+        let mut better = report();
+        better["landmarks"]["pants"]["mean_cm"] = serde_json::json!(0.1);
+        better["folding"]["success_rate"] = serde_json::json!(1.0);
+        assert!(!regressed(&better, &baseline));
+        let mut slow = report();
         slow["timing_ms"]["total"]["towel"] = serde_json::json!(3000.0);
-        assert!(!compare(&slow, &baseline).regressed);
+        let c = compare(&slow, &baseline);
+        assert!(
+            !c.regressed && c.table.contains("not checked"),
+            "{}",
+            c.table
+        );
+    }
+
+    #[test]
+    fn doubled_errors_fail_in_every_category_however_small_they_are() {
+        let baseline = baseline_from(&report(), None);
+        for c in Category::ALL {
+            for stat in ["median_cm", "mean_cm"] {
+                let mut worse = report();
+                let v = worse["landmarks"][c.as_str()][stat].as_f64().unwrap();
+                worse["landmarks"][c.as_str()][stat] = serde_json::json!(2.0 * v);
+                let comparison = compare(&worse, &baseline);
+                assert!(comparison.regressed, "{c} {stat} doubled passed");
+                let name = format!("landmarks.{c}.{stat}");
+                assert!(
+                    comparison
+                        .table
+                        .lines()
+                        .any(|l| l.starts_with(&name) && l.ends_with("REGRESSED")),
+                    "{}",
+                    comparison.table
+                );
+                // A fifth more is within the tolerance.
+                worse["landmarks"][c.as_str()][stat] = serde_json::json!(1.2 * v);
+                assert!(!regressed(&worse, &baseline), "{c} {stat} +20 % failed");
+            }
+        }
+    }
+
+    #[test]
+    fn one_image_or_attempt_in_twenty_lost_fails_and_ten_points_of_folding_fail() {
+        let baseline = baseline_from(&report(), None);
+        for (path, value) in [
+            ("/segmentation/success_rate", 0.95),
+            ("/classification/accuracy", 0.90),
+            ("/folding/success_rate", 0.85),
+            ("/folding/success_rate", 0.80),
+        ] {
+            let mut worse = report();
+            *worse.pointer_mut(path).unwrap() = serde_json::json!(value);
+            assert!(regressed(&worse, &baseline), "{path} = {value} passed");
+        }
+    }
+
+    #[test]
+    fn a_missing_metric_fails_and_the_table_says_so() {
+        let baseline = baseline_from(&report(), None);
+        for path in ["landmarks", "folding", "classification"] {
+            let mut missing = report();
+            missing.as_object_mut().unwrap().remove(path);
+            let c = compare(&missing, &baseline);
+            assert!(
+                c.regressed && c.table.contains("missing"),
+                "{path}: {}",
+                c.table
+            );
+        }
+    }
+
+    #[test]
+    fn a_tolerance_is_relative_plus_absolute_and_updating_keeps_it() {
+        let t = Tolerance {
+            relative: 0.25,
+            absolute: 0.01,
+        };
+        assert!((t.of(0.04) - 0.02).abs() < 1e-12);
+        let mut baseline = baseline_from(&report(), None);
+        baseline.metrics[2].tolerance = Tolerance {
+            relative: 1.0,
+            absolute: 0.0,
+        };
+        let again = baseline_from(&report(), Some(&baseline));
+        assert_eq!(again.metrics[2].tolerance, baseline.metrics[2].tolerance);
+        assert_eq!(again.metrics[3].tolerance, t);
     }
 }
