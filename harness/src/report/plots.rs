@@ -142,7 +142,7 @@ mod tests {
             found_labelled_as_truth(Category::Towel, &near, &truth),
             near
         );
-        let shirt: Vec<[f64; 2]> = (0..10).map(|k| [k as f64, 0.0]).collect();
+        let shirt: Vec<[f64; 2]> = (0..10).map(|k| [f64::from(k), 0.0]).collect();
         let reversed: Vec<[f64; 2]> = shirt.iter().rev().copied().collect();
         assert_eq!(
             found_labelled_as_truth(Category::LongSleeved, &reversed, &shirt),
