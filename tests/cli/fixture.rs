@@ -69,7 +69,9 @@ fn report_once(
 ) -> &'static Path {
     cell.get_or_init(|| {
         let t = tiny();
-        let out = t.root.join("reports").join(name);
+        // Each report in a folder of its own: the tests run at once, and one checks that its
+        // report's folder holds nothing but the report.
+        let out = t.root.join(name).join("report");
         make(t, &out);
         out
     })

@@ -170,7 +170,7 @@ fn fold_scores_every_attempt_with_its_recording_and_filmstrip() {
 #[test]
 fn run_on_two_threads_resumes_the_data_set_and_gives_the_scores_of_one_thread() {
     let t = tiny();
-    let out = t.root.join("reports").join("run");
+    let out = t.root.join("run").join("report");
     run_ok(&[
         "run",
         &s(&t.scenario),
