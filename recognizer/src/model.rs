@@ -12,6 +12,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::background_model::BackgroundModel;
 use crate::grabcut::GrabCutParams;
+use crate::polygon_approximation::MAX_VERTICES;
 use crate::polygonal_model::{AngleDistribution, class_names, default_distributions};
 
 /// The model file format version this build reads and writes.
@@ -29,6 +30,14 @@ pub enum ModelError {
     #[error("invalid model: {field}: {reason}")]
     Invalid { field: String, reason: String },
 }
+
+/// The largest segmentation image side a model may ask for (segmentation memory and time grow
+/// with the segmentation image's area).
+pub const MAX_SEGMENTATION_SIDE_PX: usize = 2048;
+/// The largest trimap erosion radius, in segmentation pixels.
+pub const MAX_TRIMAP_EROSION_PX: usize = 64;
+/// The widest boundary band the full-resolution refinement may re-cut, in segmentation cells.
+pub const MAX_REFINEMENT_BAND_CELLS: usize = 16;
 
 /// Segmentation knobs (Sec. 2.2 and 4), with the paper's values by default.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -159,10 +168,32 @@ impl Model {
             })
         };
         let s = &self.segmentation;
-        if s.width_px < 8 || s.height_px < 8 {
+        let sides = 8..=MAX_SEGMENTATION_SIDE_PX;
+        if !sides.contains(&s.width_px) || !sides.contains(&s.height_px) {
             return invalid(
                 "segmentation.width_px/height_px",
-                format!("must be at least 8, got {}×{}", s.width_px, s.height_px),
+                format!(
+                    "must be 8 to {MAX_SEGMENTATION_SIDE_PX}, got {}×{}",
+                    s.width_px, s.height_px
+                ),
+            );
+        }
+        if s.trimap_erosion_px > MAX_TRIMAP_EROSION_PX {
+            return invalid(
+                "segmentation.trimap_erosion_px",
+                format!(
+                    "must be at most {MAX_TRIMAP_EROSION_PX}, got {}",
+                    s.trimap_erosion_px
+                ),
+            );
+        }
+        if s.refinement_band_cells > MAX_REFINEMENT_BAND_CELLS {
+            return invalid(
+                "segmentation.refinement_band_cells",
+                format!(
+                    "must be at most {MAX_REFINEMENT_BAND_CELLS}, got {}",
+                    s.refinement_band_cells
+                ),
             );
         }
         if !(1..=8).contains(&s.grabcut.components) || !(1..=8).contains(&s.background_components) {
@@ -213,11 +244,11 @@ impl Model {
                 return invalid(&field, "missing".into());
             };
             let m = c.landmark_count();
-            if g.polygon_vertices < m || g.polygon_vertices > 200 {
+            if g.polygon_vertices < m || g.polygon_vertices > MAX_VERTICES {
                 return invalid(
                     &format!("{field}.polygon_vertices"),
                     format!(
-                        "must be between the model's {m} vertices and 200, got {}",
+                        "must be between the model's {m} vertices and {MAX_VERTICES}, got {}",
                         g.polygon_vertices
                     ),
                 );
@@ -248,6 +279,45 @@ mod tests {
         model.validate().unwrap();
         let back = Model::from_json(&model.to_json()).unwrap();
         assert_eq!(back, model);
+    }
+
+    /// The default model with one JSON field set.
+    fn with_field(path: &[&str], value: serde_json::Value) -> Result<Model, ModelError> {
+        let mut json: serde_json::Value =
+            serde_json::from_str(&Model::default().to_json()).unwrap();
+        let (last, parents) = path.split_last().unwrap();
+        let parent = parents.iter().fold(&mut json, |v, key| &mut v[*key]);
+        parent[*last] = value;
+        Model::from_json(&json.to_string())
+    }
+
+    #[test]
+    fn resource_limits_accept_their_bound_and_name_the_value_past_it() {
+        let limits: [(&[&str], usize); 5] = [
+            (
+                &["garments", "long_sleeved", "polygon_vertices"],
+                MAX_VERTICES,
+            ),
+            (&["segmentation", "width_px"], MAX_SEGMENTATION_SIDE_PX),
+            (&["segmentation", "height_px"], MAX_SEGMENTATION_SIDE_PX),
+            (
+                &["segmentation", "trimap_erosion_px"],
+                MAX_TRIMAP_EROSION_PX,
+            ),
+            (
+                &["segmentation", "refinement_band_cells"],
+                MAX_REFINEMENT_BAND_CELLS,
+            ),
+        ];
+        for (path, limit) in limits {
+            with_field(path, limit.into()).unwrap();
+            let err = with_field(path, (limit + 1).into())
+                .unwrap_err()
+                .to_string();
+            assert!(err.contains(path.last().unwrap()), "{err}");
+            assert!(err.contains(&limit.to_string()), "{err}");
+            assert!(err.contains(&(limit + 1).to_string()), "{err}");
+        }
     }
 
     #[test]

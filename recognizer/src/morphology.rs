@@ -31,19 +31,18 @@ pub fn erode_square(mask: &[bool], w: usize, h: usize, r: usize) -> Vec<bool> {
 /// `r` of pixel `k`. `ahead` is scratch space of the line's length.
 fn erode_line(line: &[bool], r: usize, ahead: &mut [usize], mut set: impl FnMut(usize, bool)) {
     let len = line.len();
-    // ahead[k]: distance to the next unset pixel at or after k (len + r when none).
+    // Every unset pixel of the line lies within len − 1 of every pixel, so a larger radius acts
+    // as len; the clamp keeps the sums below from overflowing.
+    let r = r.min(len);
+    // ahead[k]: distance to the next unset pixel at or after k (more than r when none).
     let mut next = usize::MAX;
     for k in (0..len).rev() {
         if !line[k] {
             next = k;
         }
-        ahead[k] = if next == usize::MAX {
-            len + r
-        } else {
-            next - k
-        };
+        ahead[k] = if next == usize::MAX { r + 1 } else { next - k };
     }
-    let mut behind = len + r;
+    let mut behind = r + 1;
     for k in 0..len {
         behind = if line[k] { behind + 1 } else { 0 };
         set(k, behind > r && ahead[k] > r);
@@ -55,6 +54,18 @@ mod tests {
     use super::*;
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
+
+    #[test]
+    fn a_radius_beyond_the_image_keeps_only_a_full_mask() {
+        // Pixels outside count as set, so a full mask survives any radius; one unset pixel
+        // within reach of every pixel clears them all. usize::MAX would wrap `len + r`.
+        for r in [20, usize::MAX] {
+            assert!(erode_square(&[true; 12], 4, 3, r).iter().all(|&v| v));
+            let mut mask = [true; 12];
+            mask[5] = false;
+            assert!(erode_square(&mask, 4, 3, r).iter().all(|&v| !v));
+        }
+    }
 
     #[test]
     fn equals_brute_force_square_erosion() {

@@ -20,13 +20,21 @@
 //!      rotates until nothing moves. This recovers full-resolution precision at O(N·w²) a round.
 //!
 //! Cost: coarse O(C²) for the table plus O(2·C²·N) for the DPs, C ≤ [`MAX_COARSE_POINTS`]; fine
-//! O(R·N·w²) with w the decimation step and R ≤ 8 rounds.
+//! O(R·N·w²) with w the decimation step and R ≤ 8 rounds. Memory is bounded whatever the contour
+//! length: the coarse table holds C·(C + 1) costs (≤ 0.8 MB), the DP layers (N + 1)·(C + 1) costs
+//! and back-pointers (≤ 0.25 MB for N ≤ [`MAX_VERTICES`]), the fine stage three copies of the
+//! contour and its prefix sums (≤ 0.2 KB a contour point).
 
 /// A contour point in pixel coordinates.
 pub type Point = [f64; 2];
 
 /// Decimated length at which the coarse closed-curve DP runs.
 pub const MAX_COARSE_POINTS: usize = 320;
+
+/// The most vertices a closed-curve approximation may have. At most half of
+/// [`MAX_COARSE_POINTS`] minus the rounding of the decimation, so every decimated contour keeps at
+/// least two points a vertex.
+pub const MAX_VERTICES: usize = 64;
 
 /// Prefix sums over a point sequence for O(1) segment costs.
 #[derive(Debug)]
@@ -162,25 +170,21 @@ pub fn closed_cost(points: &[Point], indices: &[usize]) -> f64 {
         .sum()
 }
 
-/// Approximations of a closed contour by each of `vertex_counts` vertices (each at least 3 and
-/// at most the contour length), indices sorted increasingly. See the module doc.
+/// Approximations of a closed contour by each of `vertex_counts` vertices (each at least 3, at
+/// most [`MAX_VERTICES`] and at most the contour length), indices sorted increasingly; `None`
+/// otherwise. See the module doc.
 pub fn approximate_closed_curve(
     points: &[Point],
     vertex_counts: &[usize],
 ) -> Option<Vec<Approximation>> {
     let len = points.len();
     let max_vertices = *vertex_counts.iter().max()?;
-    if vertex_counts.iter().any(|&n| n < 3) || max_vertices > len {
+    if vertex_counts.iter().any(|&n| n < 3) || max_vertices > len.min(MAX_VERTICES) {
         return None;
     }
+    // A contour longer than MAX_COARSE_POINTS decimates to more than MAX_COARSE_POINTS / 2 ≥
+    // 2·MAX_VERTICES points, so the coarse DP always has room for every vertex.
     let step = len.div_ceil(MAX_COARSE_POINTS).max(1);
-    let coarse_len = len.div_ceil(step);
-    // Too few coarse points for the largest N: no decimation.
-    let step = if coarse_len < 2 * max_vertices {
-        1
-    } else {
-        step
-    };
     let coarse: Vec<Point> = points.iter().step_by(step).copied().collect();
     let coarse_len = coarse.len();
 
