@@ -100,13 +100,8 @@ pub fn list_samples(split_dir: &Path) -> Result<Vec<StoredSample>> {
 /// Reads a ground-truth mask (255 on the garment; any value above 127 counts).
 pub fn read_mask(path: &Path) -> Result<Mask> {
     let bytes = files::read_bytes(path)?;
-    let mask = image::load_from_memory(&bytes)
-        .map_err(|source| Error::Image {
-            path: path.to_path_buf(),
-            what: "mask image",
-            source,
-        })?
-        .to_luma8();
+    let mask =
+        files::decode_image(&bytes, path, "mask image", files::ImageLimits::default())?.to_luma8();
     let (width, height) = mask.dimensions();
     Ok(Mask {
         width,

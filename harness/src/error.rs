@@ -22,6 +22,19 @@ pub enum Error {
         #[source]
         source: image::ImageError,
     },
+    /// An image file larger than the [`crate::files::ImageLimits`] in force.
+    #[error(
+        "{} is a {width}×{height} {what} ({} pixels), over the limit of {max_pixels} pixels",
+        path.display(),
+        u64::from(*width) * u64::from(*height)
+    )]
+    ImageTooLarge {
+        path: PathBuf,
+        what: &'static str,
+        width: u32,
+        height: u32,
+        max_pixels: u64,
+    },
     /// An image could not be encoded.
     #[error("encoding {what}")]
     Encode {

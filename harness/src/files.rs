@@ -101,15 +101,74 @@ pub fn read_text(path: &Path) -> Result<String> {
     std::fs::read_to_string(path).map_err(Error::io("reading", path))
 }
 
-/// Reads an image file as 8-bit RGB, with the file named in any error.
-pub fn read_rgb(path: &Path) -> Result<RgbImage> {
-    let bytes = read_bytes(path)?;
-    let image = image::load_from_memory(&bytes).map_err(|source| Error::Image {
+/// How large an image file may be. Checked on the file's header before anything is decoded, so
+/// a file claiming a huge size allocates nothing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ImageLimits {
+    pub max_pixels: u64,
+}
+
+impl ImageLimits {
+    /// 50 Mpx, e.g. 8660×5773: about twice a modern phone's photo. The README's "Limits" says
+    /// what the recognizer needs at this size.
+    pub const DEFAULT_MAX_PIXELS: u64 = 50_000_000;
+}
+
+impl Default for ImageLimits {
+    fn default() -> Self {
+        Self {
+            max_pixels: Self::DEFAULT_MAX_PIXELS,
+        }
+    }
+}
+
+/// Decodes an image file's bytes (PNG or JPEG) within `limits`; `path` and `what` name it in
+/// any error.
+pub fn decode_image(
+    bytes: &[u8],
+    path: &Path,
+    what: &'static str,
+    limits: ImageLimits,
+) -> Result<image::DynamicImage> {
+    let image_error = |source| Error::Image {
         path: path.to_path_buf(),
-        what: "image",
+        what,
         source,
-    })?;
-    Ok(image.to_rgb8())
+    };
+    let reader = || {
+        image::ImageReader::new(std::io::Cursor::new(bytes))
+            .with_guessed_format()
+            .map_err(|e| image_error(image::ImageError::IoError(e)))
+    };
+    let (width, height) = reader()?.into_dimensions().map_err(image_error)?;
+    if u64::from(width) * u64::from(height) > limits.max_pixels {
+        return Err(Error::ImageTooLarge {
+            path: path.to_path_buf(),
+            what,
+            width,
+            height,
+            max_pixels: limits.max_pixels,
+        });
+    }
+    let mut decoder_limits = image::Limits::default();
+    decoder_limits.max_image_width = Some(width);
+    decoder_limits.max_image_height = Some(height);
+    // The decoded buffer (at most 16-bit RGBA) and the decoder's own working memory.
+    decoder_limits.max_alloc = Some(limits.max_pixels.saturating_mul(16));
+    let mut reader = reader()?;
+    reader.limits(decoder_limits);
+    reader.decode().map_err(image_error)
+}
+
+/// Reads an image file as 8-bit RGB within the default [`ImageLimits`], with the file named in
+/// any error.
+pub fn read_rgb(path: &Path) -> Result<RgbImage> {
+    read_rgb_within(path, ImageLimits::default())
+}
+
+/// Reads an image file as 8-bit RGB within `limits`.
+pub fn read_rgb_within(path: &Path, limits: ImageLimits) -> Result<RgbImage> {
+    Ok(decode_image(&read_bytes(path)?, path, "image", limits)?.to_rgb8())
 }
 
 /// Reads a JSON file as `T`; `what` names `T` in the error ("a sample annotation").
@@ -159,6 +218,56 @@ mod tests {
             let mode = std::fs::metadata(&path).unwrap().permissions().mode();
             assert_eq!(mode & 0o777, 0o644);
         }
+    }
+
+    /// The CRC-32 of a PNG chunk's type and data (ISO 3309, as the PNG spec gives it bitwise).
+    fn png_crc(bytes: &[u8]) -> u32 {
+        let mut crc = u32::MAX;
+        for &b in bytes {
+            crc ^= u32::from(b);
+            for _ in 0..8 {
+                crc = if crc & 1 == 1 {
+                    0xEDB8_8320 ^ (crc >> 1)
+                } else {
+                    crc >> 1
+                };
+            }
+        }
+        !crc
+    }
+
+    #[test]
+    fn an_image_over_the_pixel_limit_is_refused_from_its_header() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("wide.png");
+        write_png(&path, &RgbImage::new(40, 25)).unwrap();
+        let at_limit = ImageLimits { max_pixels: 1000 };
+        assert_eq!(
+            read_rgb_within(&path, at_limit).unwrap().dimensions(),
+            (40, 25)
+        );
+        let e = read_rgb_within(&path, ImageLimits { max_pixels: 999 }).unwrap_err();
+        let text = e.to_string();
+        assert!(
+            text.contains("wide.png") && text.contains("40×25"),
+            "{text}"
+        );
+        assert!(
+            text.contains("1000 pixels") && text.contains("999"),
+            "{text}"
+        );
+        // A PNG header claiming 100 000 × 100 000 pixels over a few bytes of data: refused
+        // before any allocation of its size.
+        let mut header = png_bytes(&image::DynamicImage::ImageRgb8(RgbImage::new(1, 1))).unwrap();
+        header[16..20].copy_from_slice(&100_000u32.to_be_bytes());
+        header[20..24].copy_from_slice(&100_000u32.to_be_bytes());
+        let crc = png_crc(&header[12..29]);
+        header[29..33].copy_from_slice(&crc.to_be_bytes());
+        let e = decode_image(&header, &path, "image", ImageLimits::default()).unwrap_err();
+        assert!(
+            matches!(e, Error::ImageTooLarge { width: 100_000, .. }),
+            "{e}"
+        );
     }
 
     #[test]

@@ -19,14 +19,31 @@
 //! DP optimum after M pops.
 //!
 //! Cost: O(N²·M) for the tables, O(k·N·log) for the k mappings examined before a valid one.
+//! The search is bounded by [`SearchLimits`]: at most [`SearchLimits::DEFAULT`]'s complete
+//! mappings examined and 2²² search nodes created (32 bytes each in the heap, 8 in the arena:
+//! 170 MB of nodes, up to twice that reserved as the vectors grow), whatever the polygon and
+//! condition.
 
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
 use crate::polygonal_model::AngleDistribution;
 
-/// How many complete mappings the search examines before giving up on the condition.
-pub const MAX_EXAMINED_MAPPINGS: usize = 50_000;
+/// When the search for a mapping that satisfies the condition gives up.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SearchLimits {
+    /// Complete mappings examined.
+    pub max_mappings: usize,
+    /// Partial mappings created (pushed on the heap).
+    pub max_nodes: usize,
+}
+
+impl SearchLimits {
+    pub const DEFAULT: Self = Self {
+        max_mappings: 50_000,
+        max_nodes: 1 << 22,
+    };
+}
 
 /// Why no mapping was found.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -35,8 +52,10 @@ pub enum MatchError {
         "the simplified contour has {points} points, fewer than the model's {vertices} vertices"
     )]
     TooFewPoints { points: usize, vertices: usize },
-    #[error("none of the {examined} lowest-energy mappings satisfies the model's condition")]
-    NoValidMapping { examined: usize },
+    #[error(
+        "none of the {examined} lowest-energy mappings ({nodes} search nodes) satisfies the model's condition"
+    )]
+    NoValidMapping { examined: usize, nodes: usize },
 }
 
 /// The best mapping: the polygon point of each model vertex, and its energy (Eq. 5).
@@ -161,11 +180,21 @@ impl Ord for Partial {
 
 /// The lowest-energy mapping of the polygon's points (given by their inner angles, clockwise)
 /// to the model's vertices (given by their angle distributions, clockwise) among those that
-/// `accept` takes.
+/// `accept` takes, searched within [`SearchLimits::DEFAULT`].
 pub fn match_model(
     angles_rad: &[f64],
     vertices: &[AngleDistribution],
+    accept: impl FnMut(&[usize]) -> bool,
+) -> Result<Matching, MatchError> {
+    match_model_within(angles_rad, vertices, accept, SearchLimits::DEFAULT)
+}
+
+/// [`match_model`] within the given limits.
+pub fn match_model_within(
+    angles_rad: &[f64],
+    vertices: &[AngleDistribution],
     mut accept: impl FnMut(&[usize]) -> bool,
+    limits: SearchLimits,
 ) -> Result<Matching, MatchError> {
     let (n, m_count) = (angles_rad.len(), vertices.len());
     if n < m_count || m_count == 0 {
@@ -191,6 +220,7 @@ pub fn match_model(
         });
     }
     let mut examined = 0;
+    let mut nodes = heap.len();
     while let Some(node) = heap.pop() {
         let shift = &shifts[node.shift as usize];
         let point = (shift.start + node.t as usize) % n;
@@ -212,7 +242,7 @@ pub fn match_model(
                     energy: node.priority,
                 });
             }
-            if examined >= MAX_EXAMINED_MAPPINGS {
+            if examined >= limits.max_mappings {
                 break;
             }
             continue;
@@ -220,6 +250,10 @@ pub fn match_model(
         // Vertex m + 1 at position u; the M − 2 − m vertices after it need positions too.
         let t = node.t as usize;
         let last = n - (m_count - 1 - m);
+        if nodes + (last - t) > limits.max_nodes {
+            break;
+        }
+        nodes += last - t;
         for u in t + 1..=last {
             let p = (shift.start + u) % n;
             let cost =
@@ -234,7 +268,7 @@ pub fn match_model(
             });
         }
     }
-    Err(MatchError::NoValidMapping { examined })
+    Err(MatchError::NoValidMapping { examined, nodes })
 }
 
 #[cfg(test)]
@@ -276,6 +310,32 @@ mod tests {
             })
             .collect();
         (angles, vertices)
+    }
+
+    #[test]
+    fn an_unsatisfiable_condition_stops_at_the_search_limits() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        // 40 points and 6 vertices: 40 · C(39, 5) ≈ 2.3·10⁷ mappings, none acceptable.
+        let (angles, vertices) = random_problem(&mut rng, 40, 6);
+        let mappings = SearchLimits {
+            max_mappings: 300,
+            max_nodes: usize::MAX,
+        };
+        let err = match_model_within(&angles, &vertices, |_| false, mappings).unwrap_err();
+        assert!(
+            matches!(err, MatchError::NoValidMapping { examined: 300, .. }),
+            "{err}"
+        );
+        let nodes = SearchLimits {
+            max_mappings: usize::MAX,
+            max_nodes: 5_000,
+        };
+        let err = match_model_within(&angles, &vertices, |_| false, nodes).unwrap_err();
+        let MatchError::NoValidMapping { nodes, .. } = err else {
+            panic!("{err}");
+        };
+        // The 40 roots plus whole expansions of at most 39 children, stopping before the limit.
+        assert!((5_000 - 39..=5_000).contains(&nodes), "{nodes}");
     }
 
     #[test]

@@ -11,7 +11,7 @@ use recognizer::{
 };
 use serde::Serialize;
 
-use harness::files;
+use harness::files::{self, ImageLimits};
 use harness::overlay::{self, RecognitionOverlay};
 
 #[derive(Debug, clap::Args)]
@@ -34,6 +34,9 @@ pub struct Args {
     /// Write the garment mask (255 on the garment) to this PNG.
     #[arg(long)]
     mask: Option<PathBuf>,
+    /// Refuse images (and the table image) of more megapixels, before decoding them.
+    #[arg(long, default_value_t = ImageLimits::DEFAULT_MAX_PIXELS / 1_000_000)]
+    max_megapixels: u64,
 }
 
 /// The printed result.
@@ -77,6 +80,9 @@ fn load_model(path: &Path) -> Result<Model> {
 
 pub fn run(args: &Args) -> Result<()> {
     let choice = parse_choice(&args.category)?;
+    let limits = ImageLimits {
+        max_pixels: args.max_megapixels.saturating_mul(1_000_000),
+    };
     let mut model = match &args.model {
         Some(path) => load_model(path)?,
         None => Model::default(),
@@ -85,13 +91,13 @@ pub fn run(args: &Args) -> Result<()> {
         None => {}
         Some(a) if a.eq_ignore_ascii_case("auto") => model.background = None,
         Some(path) => {
-            let table = files::read_rgb(Path::new(path))?;
+            let table = files::read_rgb_within(Path::new(path), limits)?;
             let background = learn_table_background(&table, &model.segmentation)
                 .with_context(|| format!("learning the table from {path}"))?;
             model.background = Some(background);
         }
     }
-    let image = files::read_rgb(&args.image)?;
+    let image = files::read_rgb_within(&args.image, limits)?;
     let recognizer = Recognizer::new(model)?;
     let recognition = recognizer
         .recognize(&image, choice)

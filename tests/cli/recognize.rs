@@ -111,6 +111,25 @@ fn an_unknown_category_and_a_foreign_model_are_clear_errors() {
 }
 
 #[test]
+fn an_image_over_the_pixel_limit_is_refused_naming_its_size_and_the_limit() {
+    let dir = tempfile::tempdir().unwrap();
+    let image = draw(dir.path(), "towel", 4);
+    let (width, height) = image::image_dimensions(&image).unwrap();
+    let below = (u64::from(width) * u64::from(height)) / 1_000_000;
+    let args = ["recognize", image.to_str().unwrap(), "--max-megapixels"];
+    fails_with(
+        &[&args[..], &[&below.to_string()]].concat(),
+        &format!("{width}×{height} image"),
+    );
+    fails_with(
+        &[&args[..], &[&below.to_string()]].concat(),
+        &format!("over the limit of {below}000000 pixels"),
+    );
+    let o = foldbench(&[&args[..], &[&(below + 1).to_string()]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+#[test]
 fn an_empty_table_and_a_tiny_image_are_clear_errors() {
     let dir = tempfile::tempdir().unwrap();
     let table = dir.path().join("table.png");
