@@ -105,7 +105,19 @@ pub struct Model {
     /// Approximation vertices closer than this, in pixels of the input, are one corner (see
     /// [`crate::polygon_approximation::merge_close_vertices`]); 0 keeps the paper's polygon.
     pub min_polygon_edge_px: f64,
+    /// When `auto` compares the categories' models on one polygon, every vertex's angle
+    /// distribution is widened to at least this standard deviation (beyond the paper; see
+    /// [`crate::recognition`]); 0 compares the learned distributions as they are.
+    #[serde(default = "default_auto_min_angle_std_deg")]
+    pub auto_min_angle_std_deg: f64,
     pub garments: BTreeMap<Category, GarmentParams>,
+}
+
+/// See [`Model::auto_min_angle_std_deg`]; chosen on `../shared/real-photos/` (development).
+pub const DEFAULT_AUTO_MIN_ANGLE_STD_DEG: f64 = 30.0;
+
+fn default_auto_min_angle_std_deg() -> f64 {
+    DEFAULT_AUTO_MIN_ANGLE_STD_DEG
 }
 
 impl Default for Model {
@@ -116,6 +128,7 @@ impl Default for Model {
             background: None,
             segmentation: SegmentationParams::default(),
             min_polygon_edge_px: 16.0,
+            auto_min_angle_std_deg: DEFAULT_AUTO_MIN_ANGLE_STD_DEG,
             garments: Category::ALL
                 .iter()
                 .map(|&c| {
@@ -223,6 +236,12 @@ impl Model {
                 ),
             );
         }
+        if !(0.0..=90.0).contains(&self.auto_min_angle_std_deg) {
+            return invalid(
+                "auto_min_angle_std_deg",
+                format!("must be 0 to 90, got {}", self.auto_min_angle_std_deg),
+            );
+        }
         for (field, v) in [
             (
                 "segmentation.border_strip_fraction",
@@ -318,6 +337,20 @@ mod tests {
             assert!(err.contains(&limit.to_string()), "{err}");
             assert!(err.contains(&(limit + 1).to_string()), "{err}");
         }
+    }
+
+    #[test]
+    fn the_auto_angle_floor_defaults_when_absent_and_is_range_checked() {
+        let mut json: serde_json::Value =
+            serde_json::from_str(&Model::default().to_json()).unwrap();
+        json.as_object_mut()
+            .unwrap()
+            .remove("auto_min_angle_std_deg");
+        let model = Model::from_json(&json.to_string()).unwrap();
+        assert_eq!(model.auto_min_angle_std_deg, DEFAULT_AUTO_MIN_ANGLE_STD_DEG);
+        with_field(&["auto_min_angle_std_deg"], 0.0.into()).unwrap();
+        let err = with_field(&["auto_min_angle_std_deg"], 91.0.into()).unwrap_err();
+        assert!(err.to_string().contains("auto_min_angle_std_deg"), "{err}");
     }
 
     #[test]

@@ -90,6 +90,14 @@ impl AngleDistribution {
         Self::new(mean, variance.max(min_variance_rad2))
     }
 
+    /// The same mean with the standard deviation raised to at least `min_std_rad`.
+    pub fn widened_to(self, min_std_rad: f64) -> Self {
+        Self {
+            variance_rad2: self.variance_rad2.max(min_std_rad * min_std_rad),
+            ..self
+        }
+    }
+
     pub fn mean_rad(&self) -> f64 {
         self.mean_rad
     }

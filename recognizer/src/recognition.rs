@@ -8,6 +8,14 @@
 //! category's landmarks then come from its own N, as when the category is given. Ties go to the
 //! earlier category in [`Category::ALL`]. Scores report that energy and its value per point.
 //!
+//! For that comparison each vertex distribution is widened to at least
+//! [`Model::auto_min_angle_std_deg`] (beyond the paper; 0 switches it off). Distributions
+//! learned from a few garments in a few poses are narrow (a few degrees), and a real garment's
+//! corner a few tens of degrees off its mean then costs so much that a model with fewer vertices
+//! (the towel's four right angles) explains the polygon more cheaply than its own model does.
+//! The floor is a prior on how far real garments vary; the landmarks still come from the
+//! learned distributions.
+//!
 //! Coordinates: continuous pixel coordinates of the input image, origin at the top-left corner
 //! of the top-left pixel, so pixel (i, j) has its centre at (i + 0.5, j + 0.5). Contour points
 //! are pixel centres.
@@ -237,7 +245,8 @@ impl Recognizer {
         if categories.len() > 1 {
             let common_polygon = polygon_of(categories.len());
             for &category in &categories {
-                match self.match_polygon(category, &common_polygon) {
+                let min_std_rad = self.model.auto_min_angle_std_deg.to_radians();
+                match self.match_polygon(category, &common_polygon, min_std_rad) {
                     Ok(m) => scores.push(CategoryScore {
                         category,
                         energy: m.energy,
@@ -302,16 +311,18 @@ impl Recognizer {
         })
     }
 
-    /// The best valid mapping of a category's model onto a polygon (Sec. 3.2–3.3).
+    /// The best valid mapping of a category's model onto a polygon (Sec. 3.2–3.3), with every
+    /// vertex distribution's standard deviation at least `min_std_rad`.
     fn match_polygon(
         &self,
         category: Category,
         polygon: &[Point],
+        min_std_rad: f64,
     ) -> Result<Matching, RecognizeError> {
         let params = self.model.garment(category);
         let vertices: Vec<_> = vertex_classes(category)
             .iter()
-            .map(|&k| params.angles[k])
+            .map(|&k| params.angles[k].widened_to(min_std_rad))
             .collect();
         match_model(&inner_angles(polygon), &vertices, |points| {
             let landmarks: Vec<Point> = points.iter().map(|&i| polygon[i]).collect();
@@ -329,7 +340,7 @@ impl Recognizer {
         indices: &[usize],
     ) -> Result<(Vec<Landmark>, f64), RecognizeError> {
         let polygon: Vec<Point> = indices.iter().map(|&i| contour[i]).collect();
-        let matching = self.match_polygon(category, &polygon)?;
+        let matching = self.match_polygon(category, &polygon, 0.0)?;
         let landmarks = category
             .landmark_names()
             .iter()
@@ -347,6 +358,7 @@ impl Recognizer {
 mod tests {
     use super::*;
     use crate::color_image::ColorImage;
+    use crate::model::DEFAULT_AUTO_MIN_ANGLE_STD_DEG;
     use crate::test_scene::Scene;
 
     fn rgb8(image: &ColorImage) -> RgbImage {
@@ -355,6 +367,42 @@ mod tests {
             let p = image.get(x as usize, y as usize);
             image::Rgb(p.map(|c| (c * 255.0).round() as u8))
         })
+    }
+
+    /// Trousers as a phone photo shows them: hips wider than the waist (waist corners near 110°
+    /// where the default model expects 94.5° ± 8°) and legs spread 40° (the crotch near 320°,
+    /// expected 342° ± 8°), clockwise on the screen.
+    fn splayed_trousers() -> Vec<Point> {
+        vec![
+            [262.0, 60.0],
+            [378.0, 60.0],
+            [430.0, 200.0],
+            [520.0, 440.0],
+            [420.0, 470.0],
+            [320.0, 230.0],
+            [220.0, 470.0],
+            [120.0, 440.0],
+            [210.0, 200.0],
+        ]
+    }
+
+    #[test]
+    fn auto_names_splayed_trousers_pants_only_with_widened_distributions() {
+        let scene = Scene::draw(6, 6, 640, 512, splayed_trousers(), [0.2, 0.3, 0.7]);
+        let image = rgb8(&scene.image);
+        let auto = |min_std_deg: f64| {
+            let mut model = Model::default();
+            model.auto_min_angle_std_deg = min_std_deg;
+            let r = Recognizer::new(model)
+                .unwrap()
+                .recognize(&image, CategoryChoice::Auto)
+                .unwrap();
+            (r.category, r.scores)
+        };
+        let (paper, scores) = auto(0.0);
+        assert_ne!(paper, Category::Pants, "{scores:?}");
+        let (widened, scores) = auto(DEFAULT_AUTO_MIN_ANGLE_STD_DEG);
+        assert_eq!(widened, Category::Pants, "{scores:?}");
     }
 
     #[test]
