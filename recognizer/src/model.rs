@@ -52,6 +52,11 @@ pub struct SegmentationParams {
     /// Width of the border strip the `auto` background learns from, as a fraction of the
     /// shorter side of the segmentation image.
     pub border_strip_fraction: f64,
+    /// A learned table model that does not fit a photo's light is replaced, for that photo, by
+    /// one learned from the table the `auto` background finds (beyond the paper, see
+    /// [`crate::segmentation`]); `false` uses the learned model whatever the light.
+    #[serde(default = "default_true")]
+    pub relearn_table_under_other_light: bool,
     /// Hard foreground is kept only inside a full square of this radius (beyond the paper, see
     /// [`crate::background_model::Trimap::with_eroded_foreground`]); 0 is the paper's trimap.
     pub trimap_erosion_px: usize,
@@ -75,6 +80,7 @@ impl Default for SegmentationParams {
             grabcut: GrabCutParams::default(),
             background_components: 3,
             border_strip_fraction: 0.04,
+            relearn_table_under_other_light: true,
             trimap_erosion_px: 2,
             refine_full_resolution: true,
             refinement_band_cells: 3,
@@ -115,6 +121,10 @@ pub struct Model {
 
 /// See [`Model::auto_min_angle_std_deg`]; chosen on `../shared/real-photos/` (development).
 pub const DEFAULT_AUTO_MIN_ANGLE_STD_DEG: f64 = 30.0;
+
+fn default_true() -> bool {
+    true
+}
 
 fn default_auto_min_angle_std_deg() -> f64 {
     DEFAULT_AUTO_MIN_ANGLE_STD_DEG

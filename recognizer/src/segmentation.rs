@@ -3,6 +3,14 @@
 //! (given, or learned from the border strip), run unsupervised GrabCut, keep the largest
 //! 8-connected component and fill its holes, then refine the boundary at full resolution.
 //!
+//! A learned table model that does not fit the photo's light (beyond the paper, whose light is
+//! fixed: a change of white balance or gamma moves every table colour, and the model then calls
+//! most of the image surely garment) is replaced for that photo: the `auto` background cuts
+//! first, and the table model is learned again, with as many components, from every pixel that
+//! cut left to the table ([`SegmentationParams::relearn_table_under_other_light`]). The border
+//! strip alone sees a thin frame of the table; the whole table the first cut found shows all
+//! its colours, so the second cut is the one a model learned under this light would give.
+//!
 //! It decides the failure cases of a real table: no garment (nothing unlike the table, or only
 //! specks), two garments (a second large component), and flags a garment touching the border.
 //!
@@ -11,10 +19,11 @@
 use crate::background_model::{BackgroundError, BackgroundModel, Trimap, TrimapLabel};
 use crate::boundary_refinement::{PixelBox, refine_boundary};
 use crate::color_gmm::GmmError;
-use crate::color_image::{ColorImage, RgbSource, area_downsample};
+use crate::color_image::{ColorImage, Rgb, RgbSource, area_downsample};
 use crate::connected_components::{Components, fill_holes};
 use crate::grabcut::{SegmentationError, grabcut};
 use crate::model::SegmentationParams;
+use crate::morphology::erode_square;
 
 /// Why no garment mask could be produced.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -154,21 +163,33 @@ pub fn segment_garment(
 ) -> Result<GarmentMask, GarmentMaskError> {
     let (w, h) = segmentation_size(full.width(), full.height(), params);
     let small = area_downsample(full, w, h);
-    let learned;
-    let background = match background {
-        Some(b) => b,
-        None => {
-            learned = BackgroundModel::learn_from_border(
-                &small,
-                params.border_strip_fraction,
-                params.background_components,
-            )?;
-            &learned
-        }
+    let cut = |background: &BackgroundModel| -> Result<(Trimap, Vec<bool>), GarmentMaskError> {
+        let trimap = garment_trimap(background, &small, params)?;
+        let labelling = grabcut(&small, &trimap, &params.grabcut)?;
+        Ok((trimap, garment_component(&labelling, w, h, params)?))
     };
-    let trimap = garment_trimap(background, &small, params)?;
-    let labelling = grabcut(&small, &trimap, &params.grabcut)?;
-    let low_mask = garment_component(&labelling, w, h, params)?;
+    let auto_cut = || {
+        let strip = BackgroundModel::learn_from_border(
+            &small,
+            params.border_strip_fraction,
+            params.background_components,
+        )?;
+        cut(&strip)
+    };
+    let (trimap, low_mask) = match background {
+        Some(table) if params.relearn_table_under_other_light && !fits_the_light(table, &small) => {
+            // The table as the `auto` background finds it, then the model learned again from
+            // it; the auto cut stands if the relearned model cannot cut.
+            let first = auto_cut()?;
+            let relearned = BackgroundModel::learn(
+                &table_pixels(&small, &first.1),
+                table.gmm().components().len(),
+            )?;
+            cut(&relearned).unwrap_or(first)
+        }
+        Some(table) => cut(table)?,
+        None => auto_cut()?,
+    };
 
     let (full_w, full_h) = (full.width(), full.height());
     let mask = if params.refine_full_resolution && (full_w > w || full_h > h) {
@@ -223,6 +244,41 @@ pub fn segment_garment(
         touches_border,
     })
 }
+
+/// Whether a learned table model fits the photo's light: it calls at most
+/// [`MAX_SURELY_GARMENT_SHARE`] of the image surely garment (Eq. 3).
+fn fits_the_light(table: &BackgroundModel, small: &ColorImage) -> bool {
+    let labels = table.trimap(small);
+    let garment = labels
+        .labels()
+        .iter()
+        .filter(|&&l| l == TrimapLabel::Foreground)
+        .count();
+    garment as f64 <= MAX_SURELY_GARMENT_SHARE * labels.labels().len() as f64
+}
+
+/// More of the image than a spread garment covers: a learned table model that calls more of
+/// the photo surely garment has met other light than it was learned in.
+pub const MAX_SURELY_GARMENT_SHARE: f64 = 0.75;
+
+/// The colours of the pixels a cut left to the table, farther than
+/// [`TABLE_MARGIN_CELLS`] from its garment (the boundary's blur and the cut's own error stay
+/// out).
+fn table_pixels(small: &ColorImage, garment: &[bool]) -> Vec<Rgb> {
+    let (w, h) = (small.width(), small.height());
+    let outside: Vec<bool> = garment.iter().map(|&g| !g).collect();
+    let table = erode_square(&outside, w, h, TABLE_MARGIN_CELLS);
+    small
+        .pixels()
+        .iter()
+        .zip(&table)
+        .filter(|&(_, &t)| t)
+        .map(|(&p, _)| p)
+        .collect()
+}
+
+/// See [`table_pixels`], in segmentation cells.
+pub const TABLE_MARGIN_CELLS: usize = 3;
 
 /// The largest component with holes filled, after the no-garment and two-garment checks.
 fn garment_component(
@@ -300,6 +356,50 @@ mod tests {
         let err = segment_garment(&scene.empty_table(), None, &SegmentationParams::default())
             .unwrap_err();
         assert!(matches!(err, GarmentMaskError::NoGarment { .. }), "{err}");
+    }
+
+    /// The light of another day: red × 1.12, blue × 0.85, then gamma 0.85.
+    fn relit(image: &ColorImage) -> ColorImage {
+        let pixels = image
+            .pixels()
+            .iter()
+            .map(|z| [z[0] * 1.12, z[1], z[2] * 0.85].map(|c| c.clamp(0.0, 1.0).powf(0.85)))
+            .collect();
+        ColorImage::new(image.width(), image.height(), pixels).unwrap()
+    }
+
+    #[test]
+    fn a_table_learned_under_other_light_is_learned_again_from_the_photo() {
+        let corners = vec![[90.0, 60.0], [230.0, 70.0], [220.0, 200.0], [100.0, 190.0]];
+        let scene = Scene::draw(7, 7, 320, 256, corners, [0.15, 0.55, 0.35]);
+        let table = BackgroundModel::learn_from_table(&scene.empty_table(), 3).unwrap();
+        let photo = relit(&scene.image);
+        let as_learned = SegmentationParams {
+            relearn_table_under_other_light: false,
+            ..SegmentationParams::default()
+        };
+        // As learned, the relit table is all unlike the table: one huge region or none.
+        let paper = segment_garment(&photo, Some(&table), &as_learned);
+        match &paper {
+            Ok(g) => assert!(iou(&g.mask, &scene.mask) < 0.5),
+            Err(e) => assert!(
+                matches!(
+                    e,
+                    GarmentMaskError::GrabCut(_) | GarmentMaskError::NoGarment { .. }
+                ),
+                "{e}"
+            ),
+        }
+        let garment =
+            segment_garment(&photo, Some(&table), &SegmentationParams::default()).unwrap();
+        assert!(iou(&garment.mask, &scene.mask) > 0.97);
+        // Under the light it was learned in, the model is used as it is: the same mask.
+        let clean = |params| {
+            segment_garment(&scene.image, Some(&table), &params)
+                .unwrap()
+                .mask
+        };
+        assert_eq!(clean(SegmentationParams::default()), clean(as_learned));
     }
 
     #[test]
