@@ -11,8 +11,14 @@
 //! one GrabCut graph cut (the same energy, [`crate::grabcut::graph_cut`]) labels the rest.
 //! Everything runs inside the garment's bounding box grown by one cell more than the band.
 //!
-//! Cost: O(W·H) over the box for the trimap and the GMM fit, and one max-flow over the band,
-//! O(perimeter × band width) nodes.
+//! Where colour leaves more than [`MAX_UNDECIDED_BAND_SHARE`] of the band undecided, the garment
+//! and the table are not told apart at full resolution any better than at low resolution, and
+//! the cut of such a band is slow (max-flow on a large graph with weak data terms): there is no
+//! refinement, and the low-resolution mask stands. So the refinement's cut never exceeds a
+//! quarter of the band, whatever the first cut was.
+//!
+//! Cost: O(W·H) over the box for the trimap and the GMM fit, and one max-flow over at most a
+//! quarter of the band, O(perimeter × band width) nodes.
 
 use crate::background_model::{Trimap, TrimapLabel};
 use crate::color_gmm::{ColorGmm, GmmError};
@@ -23,6 +29,9 @@ use crate::morphology::erode_square;
 /// A band pixel whose log-likelihood ratio between the garment and the table models exceeds
 /// this is labelled by its colour alone.
 pub const CONFIDENT_NATS: f64 = 8.0;
+
+/// The largest share of the band left to the cut; see the module doc.
+pub const MAX_UNDECIDED_BAND_SHARE: f64 = 0.25;
 
 /// A rectangle of pixels `[x0, x1) × [y0, y1)`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -43,7 +52,8 @@ impl PixelBox {
     }
 }
 
-/// The refined mask of the box `region` of the full image (row-major over the box).
+/// The refined mask of the box `region` of the full image (row-major over the box); `None`
+/// where colour decides too little of the band (see the module doc).
 pub fn refine_boundary(
     full: &impl RgbSource,
     low_mask: &[bool],
@@ -53,7 +63,7 @@ pub fn refine_boundary(
     band_cells: usize,
     components: usize,
     gamma: f64,
-) -> Result<Vec<bool>, GmmError> {
+) -> Result<Option<Vec<bool>>, GmmError> {
     let (sx, sy) = (
         full.width() as f64 / low_width as f64,
         full.height() as f64 / low_height as f64,
@@ -130,14 +140,46 @@ pub fn refine_boundary(
             labels[p] = TrimapLabel::Background;
         }
     }
+    let undecided = labels
+        .iter()
+        .filter(|&&l| l == TrimapLabel::Unknown)
+        .count();
+    if undecided as f64 > MAX_UNDECIDED_BAND_SHARE * unknown.len() as f64 {
+        return Ok(None);
+    }
     let trimap = Trimap::new(w, h, labels).expect("sizes agree");
-    Ok(graph_cut(&image, &trimap, |p| data[p], gamma, beta))
+    Ok(Some(graph_cut(&image, &trimap, |p| data[p], gamma, beta)))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::test_scene::Scene;
+
+    #[test]
+    fn a_band_colour_cannot_decide_is_left_unrefined() {
+        // The "garment" is the table itself: its colour models cannot tell them apart.
+        let scene = Scene::draw(
+            5,
+            5,
+            640,
+            512,
+            vec![[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]],
+            [0.0; 3],
+        );
+        let low_mask: Vec<bool> = (0..160 * 128)
+            .map(|i| (40..120).contains(&(i % 160)) && (30..100).contains(&(i / 160)))
+            .collect();
+        let region = PixelBox {
+            x0: 0,
+            y0: 0,
+            x1: 640,
+            y1: 512,
+        };
+        let refined =
+            refine_boundary(&scene.image, &low_mask, 160, 128, region, 3, 3, 50.0).unwrap();
+        assert!(refined.is_none());
+    }
 
     #[test]
     fn refinement_is_more_accurate_than_the_upsampled_mask() {
@@ -169,7 +211,8 @@ mod tests {
             3,
             50.0,
         )
-        .unwrap();
+        .unwrap()
+        .expect("a drawn polygon's colour decides most of the band");
         let upsampled: Vec<bool> = (0..640 * 512)
             .map(|i| low_mask[(i / 640 / 4) * 160 + (i % 640) / 4])
             .collect();

@@ -192,7 +192,7 @@ pub fn segment_garment(
     };
 
     let (full_w, full_h) = (full.width(), full.height());
-    let mask = if params.refine_full_resolution && (full_w > w || full_h > h) {
+    let refined = if params.refine_full_resolution && (full_w > w || full_h > h) {
         let region = grown_bounding_box(
             &low_mask,
             w,
@@ -201,7 +201,7 @@ pub fn segment_garment(
             full_h,
             params.refinement_band_cells + 1,
         );
-        let refined = refine_boundary(
+        refine_boundary(
             full,
             &low_mask,
             w,
@@ -210,29 +210,35 @@ pub fn segment_garment(
             params.refinement_band_cells,
             params.grabcut.components,
             params.grabcut.gamma,
-        )?;
-        // Empty only if the garment is thinner than the band and the cut took all of it.
-        let mut refined = Components::label(&refined, region.width(), region.height())
-            .largest()
-            .ok_or(GarmentMaskError::NoGarment {
-                percent: 0.0,
-                min_percent: 100.0 * params.min_garment_fraction,
-            })?;
-        fill_holes(&mut refined, region.width(), region.height());
-        let mut mask = vec![false; full_w * full_h];
-        for (y, row) in refined.chunks_exact(region.width()).enumerate() {
-            let start = (region.y0 + y) * full_w + region.x0;
-            mask[start..start + region.width()].copy_from_slice(row);
-        }
-        mask
+        )?
+        .map(|refined| (region, refined))
     } else {
+        None
+    };
+    let mask = match refined {
+        Some((region, refined)) => {
+            // Empty only if the garment is thinner than the band and the cut took all of it.
+            let mut refined = Components::label(&refined, region.width(), region.height())
+                .largest()
+                .ok_or(GarmentMaskError::NoGarment {
+                    percent: 0.0,
+                    min_percent: 100.0 * params.min_garment_fraction,
+                })?;
+            fill_holes(&mut refined, region.width(), region.height());
+            let mut mask = vec![false; full_w * full_h];
+            for (y, row) in refined.chunks_exact(region.width()).enumerate() {
+                let start = (region.y0 + y) * full_w + region.x0;
+                mask[start..start + region.width()].copy_from_slice(row);
+            }
+            mask
+        }
         // Nearest-cell upsampling (the identity when no downsampling happened).
-        (0..full_w * full_h)
+        None => (0..full_w * full_h)
             .map(|i| {
                 let (x, y) = (i % full_w, i / full_w);
                 low_mask[(y * h / full_h) * w + x * w / full_w]
             })
-            .collect()
+            .collect(),
     };
     let touches_border = (0..full_w).any(|x| mask[x] || mask[(full_h - 1) * full_w + x])
         || (0..full_h).any(|y| mask[y * full_w] || mask[y * full_w + full_w - 1]);
