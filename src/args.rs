@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
+use harness::sample_set::{Format, SetOptions};
 use harness::scenario_file::{default_data_dir, default_report_dir, load_scenario};
 use sim::scenario::Scenario;
 
@@ -65,5 +66,33 @@ impl JobArgs {
             pool: self.threads.pool()?,
             scenario,
         })
+    }
+}
+
+/// How to read a data set (`train`, `evaluate`): foldbench's own split folder, a COCO
+/// keypoints file or a folder of CTU annotations.
+#[derive(Debug, clap::Args)]
+pub struct SetArgs {
+    /// The data set's format: foldbench, coco or ctu (default: detected from the path).
+    #[arg(long)]
+    pub format: Option<Format>,
+    /// Keypoint mapping file (TOML) from the data set's names to foldbench's (default: the
+    /// shipped one for the format, `harness/mappings/{foldbench,ctu}.toml`).
+    #[arg(long, value_name = "MAP.toml")]
+    pub keypoints: Option<PathBuf>,
+    /// The folder a COCO file's `file_name`s are relative to (default: the file's folder).
+    #[arg(long, value_name = "DIR")]
+    pub images: Option<PathBuf>,
+}
+
+impl SetArgs {
+    /// The options of reading a set, with the external images' scale.
+    pub fn options(&self, cm_per_px: Option<f64>) -> SetOptions {
+        SetOptions {
+            format: self.format,
+            keypoints: self.keypoints.clone(),
+            cm_per_px,
+            images: self.images.clone(),
+        }
     }
 }

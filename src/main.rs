@@ -35,9 +35,11 @@ enum Command {
     Generate(generate::Args),
     /// Join the COCO files of a data set generated in shards.
     Merge(merge::Args),
-    /// Learn the recognizer's model from a generated training split.
+    /// Learn the recognizer's model from generated training splits and annotated data sets
+    /// (COCO keypoints, CTU).
     Train(train::Args),
-    /// Recognise every image of a generated test split and write the report.
+    /// Recognise every image of a generated test split or an annotated data set (COCO
+    /// keypoints, CTU) and write the report.
     Evaluate(evaluate::Args),
     /// Recognise the garment in one bird's-eye image and print its landmarks as JSON.
     Recognize(recognize::Args),

@@ -90,6 +90,23 @@ pub enum Error {
     /// A data set or report that is not laid out or consistent as it should be.
     #[error("{0}")]
     Invalid(String),
+    /// An annotation file of an external data set (COCO, CTU) that does not parse.
+    #[error("{} is not {what}: {message}", path.display())]
+    Parse {
+        path: PathBuf,
+        what: &'static str,
+        /// The parser's message, on one line (with its line and column where it gives them).
+        message: String,
+    },
+    /// An entry of an annotation or mapping file that parses but is not valid.
+    #[error("{}: {entry}: `{field}` {problem}", file.display())]
+    Entry {
+        file: PathBuf,
+        /// Which entry: "annotation 3 (image 7)", "category `towel`".
+        entry: String,
+        field: String,
+        problem: String,
+    },
     /// An error about one sample of a split.
     #[error("{what} {index}")]
     Sample {

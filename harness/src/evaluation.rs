@@ -6,8 +6,15 @@
 //! from the landmark scores, as in the paper, and listed. A landmark's error is the distance on
 //! the table plane between the table points seen at the found and the true pixel
 //! ([`crate::landmark_error`]). Timings are the medians of the category-known runs; one
-//! segmentation serves both runs of an image. An image that cannot be read is an error naming
-//! it; one that cannot be recognised is a recorded failure.
+//! segmentation serves both runs of an image. An image that cannot be read or recognised is a
+//! recorded failure, and the evaluation goes on.
+//!
+//! External data sets ([`crate::sample_set`]): errors are in pixels always, and in cm with a
+//! fixed scale (`--cm-per-px`); segmentation is scored against the annotated mask where there
+//! is one, else against the filled landmark polygon, which then does not gate the landmark
+//! scores (see [`SampleResult::scored`]); images whose garment is not spread are recognised and
+//! listed apart, outside the scores. foldbench's own sets keep their report as it was (errors
+//! in cm through the sample's camera, no pixel errors).
 //!
 //! The evaluation keeps what the report's gallery shows (the worst [`GALLERY_SIZE`] images per
 //! category with their trimap, contour, polygon and landmarks), so the writers never run the
@@ -21,8 +28,6 @@ use garment::Category;
 use rayon::prelude::*;
 use recognizer::{CategoryChoice, Recognizer};
 
-use crate::coco::Coco;
-use crate::dataset::{StoredSample, list_samples, read_image_and_mask};
 use crate::error::{Result, error_chain};
 use crate::files;
 use crate::landmark_error::table_errors_cm;
@@ -30,11 +35,13 @@ use crate::model_file::ModelFile;
 use crate::overlay::RecognitionOverlay;
 use crate::progress::Progress;
 use crate::report::model::{
-    CategoryLandmarks, Classification, IOU_THRESHOLD, REPORT_SCHEMA, Report, SampleResult,
-    ScenarioInfo, SegmentationFailure, SegmentationScores, Throughput, Timings,
+    CategoryLandmarks, CategoryLandmarksPx, Classification, DatasetInfo, IOU_THRESHOLD,
+    NotSpread, REPORT_SCHEMA, Report, SampleResult, ScenarioInfo, SegmentationFailure,
+    SegmentationScores, Throughput, Timings,
 };
 use crate::report::{GALLERY_SIZE, GalleryImage};
-use crate::stats::{ErrorStats, median};
+use crate::sample_set::{self, AnnotatedImage, SampleSet, Scale};
+use crate::stats::{ErrorStats, PixelErrorStats, median};
 
 /// An evaluation's report and the gallery images it keeps for the report folder.
 #[derive(Debug)]
@@ -49,30 +56,44 @@ struct Scored {
     overlay: Option<RecognitionOverlay>,
 }
 
-/// Recognises and scores one test sample.
-fn evaluate_sample(recognizer: &Recognizer, sample: &StoredSample) -> Result<Scored> {
-    let a = &sample.annotation;
-    let (image, truth_mask) = read_image_and_mask(&sample.paths)?;
+/// Recognises and scores one annotated image; `external` records what its IoU was measured
+/// against.
+fn evaluate_sample(recognizer: &Recognizer, sample: &AnnotatedImage, external: bool) -> Scored {
     let mut result = SampleResult {
         index: sample.index,
-        category: a.category,
+        name: sample.name.clone(),
+        category: sample.category,
         iou: None,
         error: None,
         found_px: Vec::new(),
-        truth_px: a.landmarks.iter().map(|l| [l.x, l.y]).collect(),
+        truth_px: sample.landmarks_px.clone().unwrap_or_default(),
         errors_cm: Vec::new(),
+        errors_px: Vec::new(),
+        truth: None,
         auto_category: None,
         timings_ms: None,
     };
+    let failed = |mut result: SampleResult, e: &dyn std::error::Error| {
+        result.error = Some(error_chain(e));
+        Scored {
+            result,
+            overlay: None,
+        }
+    };
+    let read = files::read_rgb(&sample.image).and_then(|image| {
+        let (mask, kind) = sample.truth_mask(image.width(), image.height())?;
+        Ok((image, mask, kind))
+    });
+    let (image, truth_mask, kind) = match read {
+        Ok(read) => read,
+        Err(e) => return failed(result, &e),
+    };
+    if external {
+        result.truth = Some(kind);
+    }
     let segmented = match recognizer.segment(&image) {
         Ok(s) => s,
-        Err(e) => {
-            result.error = Some(error_chain(&e));
-            return Ok(Scored {
-                result,
-                overlay: None,
-            });
-        }
+        Err(e) => return failed(result, &e),
     };
     let (mut inter, mut union) = (0usize, 0usize);
     for (&p, &t) in segmented.mask.mask.iter().zip(&truth_mask.pixels) {
@@ -85,11 +106,29 @@ fn evaluate_sample(recognizer: &Recognizer, sample: &StoredSample) -> Result<Sco
         inter as f64 / union as f64
     });
     let mut overlay = None;
-    match recognizer.recognize_segmented(&segmented, CategoryChoice::Known(a.category)) {
+    let category = sample.category;
+    match recognizer.recognize_segmented(&segmented, CategoryChoice::Known(category)) {
         Ok(r) => {
             result.found_px = r.landmarks.iter().map(|l| [l.x, l.y]).collect();
-            result.errors_cm =
-                table_errors_cm(a.category, &a.camera, &result.found_px, &result.truth_px);
+            if !result.truth_px.is_empty() {
+                let pixel_errors = || {
+                    garment::landmark_errors(category, &result.found_px, &result.truth_px, |a, b| {
+                        (a[0] - b[0]).hypot(a[1] - b[1])
+                    })
+                };
+                match sample.scale {
+                    Scale::Camera(camera) => {
+                        result.errors_cm =
+                            table_errors_cm(category, &camera, &result.found_px, &result.truth_px);
+                    }
+                    Scale::CmPerPx(k) => {
+                        let px = pixel_errors();
+                        result.errors_cm = px.iter().map(|e| e * k).collect();
+                        result.errors_px = px;
+                    }
+                    Scale::Pixels => result.errors_px = pixel_errors(),
+                }
+            }
             result.timings_ms = Some(r.timings_ms.into());
             overlay = Some(RecognitionOverlay::of(&r));
         }
@@ -99,68 +138,111 @@ fn evaluate_sample(recognizer: &Recognizer, sample: &StoredSample) -> Result<Sco
         .recognize_segmented(&segmented, CategoryChoice::Auto)
         .ok()
         .map(|r| r.category);
-    Ok(Scored { result, overlay })
+    Scored { result, overlay }
 }
 
-/// Scenario name and seed from the split's COCO file, counts from the samples.
-fn scenario_info(split_dir: &Path, samples: &[StoredSample]) -> ScenarioInfo {
-    let info = files::read_json::<Coco>(&split_dir.join("coco.json"), "a COCO file")
-        .ok()
-        .map(|c| (c.info.scenario, c.info.seed));
-    let mut counts = BTreeMap::new();
-    for s in samples {
-        *counts.entry(s.annotation.category).or_default() += 1;
-    }
-    let (name, seed) = info.unwrap_or_else(|| ("unknown".to_string(), 0));
-    ScenarioInfo { name, seed, counts }
-}
-
-/// Recognises every sample of the test split folder `split_dir` with `model` on the current
-/// rayon pool and builds the report, keeping the gallery's images.
+/// Recognises every sample of the test split folder `split_dir` of a generated data set with
+/// `model` on the current rayon pool and builds the report, keeping the gallery's images.
 pub fn evaluate(
     split_dir: &Path,
     model: &ModelFile,
     progress: &dyn Progress,
 ) -> Result<Evaluation> {
-    let samples = list_samples(split_dir)?;
+    evaluate_set(&sample_set::native(split_dir)?, model, progress)
+}
+
+/// Recognises every image of `set` with `model` on the current rayon pool and builds the
+/// report, keeping the gallery's images.
+pub fn evaluate_set(
+    set: &SampleSet,
+    model: &ModelFile,
+    progress: &dyn Progress,
+) -> Result<Evaluation> {
     progress.start(
-        &format!("evaluating {}", split_dir.display()),
-        samples.len(),
+        &format!("evaluating {}", set.path.display()),
+        set.images.len(),
         "images",
     );
     let start = Instant::now();
-    let scored: Vec<Scored> = samples
+    let external = set.external.is_some();
+    let scored: Vec<Scored> = set
+        .images
         .par_iter()
         .map(|s| {
-            let scored = evaluate_sample(&model.recognizer, s)
-                .map_err(|e| e.in_sample("test sample", s.index));
+            let scored = evaluate_sample(&model.recognizer, s, external);
             progress.advance();
             scored
         })
-        .collect::<Result<_>>()?;
+        .collect();
     progress.finish();
     let wall_secs = start.elapsed().as_secs_f64();
-    let (results, overlays): (Vec<SampleResult>, Vec<Option<RecognitionOverlay>>) =
-        scored.into_iter().map(|s| (s.result, s.overlay)).unzip();
-    let report = build_report(
-        scenario_info(split_dir, &samples),
+    let mut results = Vec::new();
+    let mut overlays: Vec<Option<RecognitionOverlay>> = Vec::new();
+    let mut spread: Vec<&AnnotatedImage> = Vec::new();
+    let mut not_spread = Vec::new();
+    for (image, s) in set.images.iter().zip(scored) {
+        match &image.not_spread {
+            Some(shape) => not_spread.push(NotSpread {
+                shape: shape.clone(),
+                result: s.result,
+            }),
+            None => {
+                results.push(s.result);
+                overlays.push(s.overlay);
+                spread.push(image);
+            }
+        }
+    }
+    let mut counts = BTreeMap::new();
+    for s in &spread {
+        *counts.entry(s.category).or_default() += 1;
+    }
+    let mut report = build_report(
+        ScenarioInfo {
+            name: set.name.clone(),
+            seed: set.seed,
+            counts,
+        },
         model.hash(),
         results,
         Throughput {
             threads: rayon::current_num_threads(),
             wall_secs,
-            images_per_second: samples.len() as f64 / wall_secs.max(1e-9),
+            images_per_second: set.images.len() as f64 / wall_secs.max(1e-9),
         },
     );
-    let mut overlays: Vec<Option<RecognitionOverlay>> = overlays;
+    if let Some(info) = &set.external {
+        let mut truth = BTreeMap::new();
+        for kind in report.samples.iter().filter_map(|s| s.truth) {
+            *truth.entry(kind).or_default() += 1;
+        }
+        report.dataset = Some(DatasetInfo {
+            format: info.format.to_string(),
+            path: set.path.display().to_string(),
+            mapping: info.mapping.clone(),
+            cm_per_px: set.images.iter().find_map(|i| match i.scale {
+                Scale::CmPerPx(k) => Some(k),
+                _ => None,
+            }),
+            truth,
+            without_landmarks: report.samples.iter().filter(|s| s.truth_px.is_empty()).count(),
+            unmapped_keypoints: info.unmapped_keypoints.clone(),
+            skipped: info.skipped.clone(),
+            not_spread,
+        });
+    }
     let mut gallery = Vec::new();
     for (category, ranked) in gallery_choice(&report) {
         for (rank, k) in ranked.into_iter().enumerate() {
+            // An image that could not be read is in the report's failures, not the gallery.
+            let Ok(image) = files::read_rgb(&spread[k].image) else {
+                continue;
+            };
             gallery.push(GalleryImage {
                 category,
                 rank: rank + 1,
-                index: samples[k].index,
-                image: files::read_rgb(&samples[k].paths.image)?,
+                index: spread[k].index,
+                image,
                 overlay: overlays[k].take(),
             });
         }
@@ -173,7 +255,9 @@ pub fn evaluate(
 pub fn gallery_choice(report: &Report) -> Vec<(Category, Vec<usize>)> {
     let key = |s: &SampleResult| {
         if s.scored() {
-            s.mean_error_cm().unwrap_or(f64::INFINITY)
+            s.mean_error_cm()
+                .or(s.mean_error_px())
+                .unwrap_or(f64::INFINITY)
         } else {
             f64::INFINITY
         }
@@ -205,6 +289,7 @@ pub fn build_report(
 ) -> Report {
     let failure = |s: &SampleResult| SegmentationFailure {
         index: s.index,
+        name: s.name.clone(),
         category: s.category,
         iou: s.iou,
         error: s.error.clone(),
@@ -226,38 +311,22 @@ pub fn build_report(
     };
     let recognition_failures = samples
         .iter()
-        .filter(|s| s.segmentation_ok() && s.errors_cm.is_empty())
+        .filter(|s| s.segmentation_ok() && !s.fitted())
         .map(failure)
         .collect();
     let mut landmarks = BTreeMap::new();
+    let mut landmarks_px = BTreeMap::new();
     for category in Category::ALL {
-        let scored: Vec<&SampleResult> = samples
-            .iter()
-            .filter(|s| s.category == category && s.scored())
-            .collect();
-        let all: Vec<f64> = scored
-            .iter()
-            .flat_map(|s| s.errors_cm.iter().copied())
-            .collect();
-        let Some(stats) = ErrorStats::of(&all) else {
-            continue;
-        };
-        let per_landmark = category
-            .landmark_names()
-            .iter()
-            .enumerate()
-            .filter_map(|(i, &name)| {
-                let v: Vec<f64> = scored.iter().map(|s| s.errors_cm[i]).collect();
-                ErrorStats::of(&v).map(|e| (name.to_string(), e))
-            })
-            .collect();
-        landmarks.insert(
-            category,
-            CategoryLandmarks {
-                all: stats,
-                per_landmark,
-            },
-        );
+        if let Some((all, per_landmark)) =
+            category_errors(&samples, category, |s| &s.errors_cm, ErrorStats::of)
+        {
+            landmarks.insert(category, CategoryLandmarks { all, per_landmark });
+        }
+        if let Some((all, per_landmark)) =
+            category_errors(&samples, category, |s| &s.errors_px, PixelErrorStats::of)
+        {
+            landmarks_px.insert(category, CategoryLandmarksPx { all, per_landmark });
+        }
     }
     let mut timing_ms: BTreeMap<String, BTreeMap<Category, f64>> = BTreeMap::new();
     type Stage = fn(&Timings) -> f64;
@@ -318,7 +387,36 @@ pub fn build_report(
         throughput,
         folding: None,
         samples,
+        landmarks_px,
+        dataset: None,
     }
+}
+
+/// The statistics of one category's scored errors (those `errors` gives), overall and per
+/// landmark; none without any.
+fn category_errors<S>(
+    samples: &[SampleResult],
+    category: Category,
+    errors: fn(&SampleResult) -> &Vec<f64>,
+    stats: fn(&[f64]) -> Option<S>,
+) -> Option<(S, BTreeMap<String, S>)> {
+    let scored: Vec<&Vec<f64>> = samples
+        .iter()
+        .filter(|s| s.category == category && s.scored() && !errors(s).is_empty())
+        .map(errors)
+        .collect();
+    let all: Vec<f64> = scored.iter().flat_map(|e| e.iter().copied()).collect();
+    let overall = stats(&all)?;
+    let per_landmark = category
+        .landmark_names()
+        .iter()
+        .enumerate()
+        .filter_map(|(i, &name)| {
+            let v: Vec<f64> = scored.iter().map(|e| e[i]).collect();
+            stats(&v).map(|e| (name.to_string(), e))
+        })
+        .collect();
+    Some((overall, per_landmark))
 }
 
 #[cfg(test)]
@@ -337,12 +435,15 @@ mod tests {
         let n = category.landmark_count();
         SampleResult {
             index,
+            name: None,
             category,
             iou,
             error: (iou.is_none() || errors_cm.is_empty()).then(|| "failed".to_string()),
             found_px: vec![[0.0; 2]; if errors_cm.is_empty() { 0 } else { n }],
             truth_px: vec![[0.0; 2]; n],
             errors_cm: errors_cm.to_vec(),
+            errors_px: Vec::new(),
+            truth: None,
             auto_category: auto,
             timings_ms: (!errors_cm.is_empty()).then_some(Timings {
                 segmentation: 10.0 * (index + 1) as f64,

@@ -1,6 +1,6 @@
 //! The jobs the commands run, from their inputs to a report folder: the whole job on a scenario
 //! ([`run`]: generate, train, evaluate, fold), folding a generated data set ([`fold`]), and
-//! evaluating a model on a test split ([`evaluate`]). Each runs on the caller's rayon pool and
+//! evaluating a model on a test split or an external data set ([`evaluate`]). Each runs on the caller's rayon pool and
 //! reports its steps through [`Progress`].
 
 use std::path::Path;
@@ -18,6 +18,7 @@ use crate::generation;
 use crate::model_file::ModelFile;
 use crate::progress::Progress;
 use crate::report::{self, Artifacts, NamedFile, Report};
+use crate::sample_set::SampleSet;
 use crate::training::{self, Trained};
 
 /// The report folder's artifacts from an evaluation, with folding's when there is one.
@@ -79,15 +80,16 @@ fn angle_data(trained: &Trained) -> charts::AngleData {
     }
 }
 
-/// Evaluates `model` on the test split folder `test` and writes the report folder `out`.
+/// Evaluates `model` on the data set `set` (a generated test split or an external data set)
+/// and writes the report folder `out`.
 pub fn evaluate(
-    test: &Path,
+    set: &SampleSet,
     model: &ModelFile,
     out: &Path,
     progress: &dyn Progress,
 ) -> Result<Report> {
     let (report, artifacts) = artifacts(
-        evaluation::evaluate(test, model, progress)?,
+        evaluation::evaluate_set(set, model, progress)?,
         None,
         Vec::new(),
     );

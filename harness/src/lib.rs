@@ -1,7 +1,9 @@
 //! foldbench's harness: everything between the command line and the libraries it evaluates.
 //!
 //! - Data sets: [`scenario_file`] (scenario files), [`generation`] (simulated data sets,
-//!   shards, merge), [`dataset`] (the layout on disk), [`coco`] (COCO keypoints).
+//!   shards, merge), [`dataset`] (the layout on disk), [`coco`] (COCO keypoints),
+//!   [`external_dataset`] (COCO keypoints and CTU data sets read in), [`sample_set`] (the annotated
+//!   images evaluation and training consume, from any format).
 //! - Learning and scoring: [`training`] (the model and the held-out choices, on samples in
 //!   memory), [`evaluation`] (recognition scored against the ground truth), [`fold_attempt`] and
 //!   [`fold_set`] (folding in simulation from recognised or true landmarks, scored).
@@ -18,6 +20,7 @@ pub mod dataset;
 pub mod demo;
 pub mod error;
 pub mod evaluation;
+pub mod external_dataset;
 pub mod files;
 pub mod fold_attempt;
 pub mod fold_set;
@@ -30,6 +33,7 @@ pub mod progress;
 pub mod recording;
 pub mod regress;
 pub mod report;
+pub mod sample_set;
 pub mod scenario_file;
 pub mod stats;
 pub mod training;

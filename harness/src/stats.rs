@@ -43,6 +43,27 @@ impl ErrorStats {
     }
 }
 
+/// Median, mean and (population) standard deviation of a set of errors in pixels.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PixelErrorStats {
+    pub median_px: f64,
+    pub mean_px: f64,
+    pub std_px: f64,
+    pub n: usize,
+}
+
+impl PixelErrorStats {
+    /// The statistics of `values`; `None` when empty.
+    pub fn of(values: &[f64]) -> Option<Self> {
+        ErrorStats::of(values).map(|s| Self {
+            median_px: s.median_cm,
+            mean_px: s.mean_cm,
+            std_px: s.std_cm,
+            n: s.n,
+        })
+    }
+}
+
 /// FNV-1a, 64 bits, as 16 hex digits (identifies a file, not a security hash).
 pub fn fnv1a64(bytes: &[u8]) -> String {
     let hash = bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {

@@ -12,8 +12,13 @@
 //! then fitted with every candidate N; a failed fit counts [`FAILURE_PENALTY_PX`] per landmark).
 //! A category with no held-out sample keeps the embedded N = 2M + 4.
 //!
-//! The procedure works on samples in memory ([`TrainingSample`]); [`load_training_split`] reads a
-//! generated split into them.
+//! The procedure works on samples in memory ([`TrainingSample`]); [`load_training_set`] reads
+//! any data set into them ([`crate::sample_set`]: foldbench's own, COCO, CTU; several can be
+//! joined), [`load_training_split`] a generated split. Images without labelled landmarks or
+//! whose garment is not spread are left out. Where an image has no annotated mask, the
+//! background is learned outside its landmark polygon grown by [`POLYGON_MARGIN`] of the
+//! image's larger side, so the garment's outline beyond its straight polygon edges does not
+//! count as table.
 //!
 //! Cost: one segmentation per sample, then per held-out sample one fit per floor candidate and
 //! per N candidate (matching is O(N²) per candidate, milliseconds).
@@ -32,9 +37,18 @@ use recognizer::training::{
 use recognizer::{CategoryChoice, Model, Recognizer, Segmented};
 use serde::Serialize;
 
-use crate::dataset::{Mask, list_samples, read_image_and_mask};
+use crate::dataset::Mask;
 use crate::error::{Error, Result};
+use crate::external_dataset::polygon_fill;
+use crate::files;
 use crate::progress::Progress;
+use crate::report::model::TruthKind;
+use crate::sample_set::{self, AnnotatedImage, SampleSet};
+
+/// A landmark polygon standing in for a mask is grown by this fraction of the image's larger
+/// side before the background is learned outside it: curved outlines (a shoulder, a waist)
+/// bulge beyond the polygon's straight edges by a few percent of the garment's size.
+pub const POLYGON_MARGIN: f64 = 0.02;
 
 /// The error a failed held-out fit counts per landmark.
 pub const FAILURE_PENALTY_PX: f64 = 200.0;
@@ -69,27 +83,71 @@ pub fn load_training_split(
     split_dir: &Path,
     progress: &dyn Progress,
 ) -> Result<Vec<TrainingSample>> {
-    let stored = list_samples(split_dir)?;
+    Ok(load_training_set(&sample_set::native(split_dir)?, progress)?.samples)
+}
+
+/// A data set's training samples and the images left out.
+#[derive(Debug, Clone)]
+pub struct LoadedSamples {
+    pub samples: Vec<TrainingSample>,
+    /// The images left out, each with the reason.
+    pub left_out: Vec<String>,
+}
+
+/// Reads the images of `set` with labelled landmarks and a spread garment into memory (in the
+/// set's order), each with its garment mask (see the module doc for sets without masks).
+pub fn load_training_set(set: &SampleSet, progress: &dyn Progress) -> Result<LoadedSamples> {
     progress.start(
-        &format!("reading {}", split_dir.display()),
-        stored.len(),
+        &format!("reading {}", set.path.display()),
+        set.images.len(),
         "samples",
     );
-    let samples = stored
+    let read: Vec<Result<std::result::Result<TrainingSample, String>>> = set
+        .images
         .par_iter()
         .map(|s| {
-            let (image, mask) = read_image_and_mask(&s.paths)?;
+            let sample = match (&s.landmarks_px, &s.not_spread) {
+                (None, _) => Ok(Err(format!("{}: no labelled landmarks", s.label()))),
+                (_, Some(shape)) => Ok(Err(format!("{}: not spread ({shape})", s.label()))),
+                (Some(landmarks_px), None) => read_training_sample(s, landmarks_px).map(Ok),
+            };
             progress.advance();
-            Ok(TrainingSample {
-                category: s.annotation.category,
-                image,
-                mask,
-                landmarks_px: s.annotation.landmarks.iter().map(|l| [l.x, l.y]).collect(),
-            })
+            sample.map_err(|e: Error| e.in_sample("training sample", s.index))
         })
-        .collect::<Result<Vec<_>>>();
+        .collect();
     progress.finish();
-    samples
+    let mut loaded = LoadedSamples {
+        samples: Vec::new(),
+        left_out: Vec::new(),
+    };
+    for r in read {
+        match r? {
+            Ok(sample) => loaded.samples.push(sample),
+            Err(why) => loaded.left_out.push(why),
+        }
+    }
+    Ok(loaded)
+}
+
+/// One image's pixels and garment mask.
+fn read_training_sample(s: &AnnotatedImage, landmarks_px: &[Point]) -> Result<TrainingSample> {
+    let image = files::read_rgb(&s.image)?;
+    let (mut mask, kind) = s.truth_mask(image.width(), image.height())?;
+    if kind == TruthKind::LandmarkPolygon {
+        let radius = (POLYGON_MARGIN * f64::from(mask.width.max(mask.height))).round() as usize;
+        mask.pixels = polygon_fill::dilate(
+            &mask.pixels,
+            mask.width as usize,
+            mask.height as usize,
+            radius,
+        );
+    }
+    Ok(TrainingSample {
+        category: s.category,
+        image,
+        mask,
+        landmarks_px: landmarks_px.to_vec(),
+    })
 }
 
 /// One angle class's learned distribution.

@@ -1,32 +1,52 @@
-//! `foldbench train DATA/train --out MODEL.json`: learns the model from a generated training
-//! split (`harness::training`), writes it with `angles.svg` beside it, and prints what it learned
-//! as JSON.
+//! `foldbench train PATH... [--format foldbench|coco|ctu] [--keypoints MAP.toml] --out
+//! MODEL.json`: learns the model from one or more data sets (generated training splits,
+//! COCO or CTU sets, joined in the order given; `harness::training`), writes it with
+//! `angles.svg` beside it, and prints what it learned as JSON.
 
 use std::path::PathBuf;
 
 use anyhow::Result;
 use harness::files;
 use harness::model_file::ModelFile;
-use harness::training::{load_training_split, train};
+use harness::sample_set;
+use harness::training::{load_training_set, train};
 
-use crate::args::ThreadArgs;
+use crate::args::{SetArgs, ThreadArgs};
 use crate::progress_bars::ProgressBars;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The training split folder of a generated data set (`DIR/train`).
-    pub data: PathBuf,
+    /// The data sets: generated training splits (`DIR/train`), COCO keypoints files, CTU
+    /// annotation folders.
+    #[arg(required = true, num_args = 1..)]
+    pub data: Vec<PathBuf>,
     /// Where to write the model (JSON).
     #[arg(long)]
     pub out: PathBuf,
+    #[command(flatten)]
+    pub set: SetArgs,
     #[command(flatten)]
     pub threads: ThreadArgs,
 }
 
 pub fn run(args: &Args) -> Result<()> {
     let pool = args.threads.pool()?;
-    let trained =
-        pool.install(|| train(&load_training_split(&args.data, &ProgressBars::default())?))?;
+    let progress = ProgressBars::default();
+    let mut samples = Vec::new();
+    for path in &args.data {
+        let set = sample_set::open(path, &args.set.options(None))?;
+        let loaded = pool.install(|| load_training_set(&set, &progress))?;
+        if !loaded.left_out.is_empty() {
+            eprintln!(
+                "{}: {} images left out (the first: {})",
+                path.display(),
+                loaded.left_out.len(),
+                loaded.left_out[0]
+            );
+        }
+        samples.extend(loaded.samples);
+    }
+    let trained = pool.install(|| train(&samples))?;
     let model = ModelFile::from_model(&trained.model)?;
     let folder = files::folder_of(&args.out);
     for file in harness::job::trained_files(&trained, &model) {

@@ -10,7 +10,7 @@ use base64::Engine;
 use garment::Category;
 
 use super::NamedFile;
-use super::model::{FailureCause, FoldingReport, FoldingSummary, Report};
+use super::model::{DatasetInfo, FailureCause, FoldingReport, FoldingSummary, Report};
 
 /// The paper's Table 2 (cm): median, mean, standard deviation per category.
 pub const PAPER_TABLE2: [(Category, [f64; 3]); 4] = [
@@ -87,9 +87,9 @@ pub fn blocks(
         .iter()
         .map(|f| {
             format!(
-                "segmentation failure: {} {:05} (IoU {}){}",
+                "segmentation failure: {} {} (IoU {}){}",
                 f.category,
-                f.index,
+                f.label(),
                 fmt(f.iou, 3),
                 f.error
                     .as_ref()
@@ -99,15 +99,18 @@ pub fn blocks(
         })
         .chain(report.recognition_failures.iter().map(|f| {
             format!(
-                "fit failure: {} {:05}: {}",
+                "fit failure: {} {}: {}",
                 f.category,
-                f.index,
+                f.label(),
                 f.error.clone().unwrap_or_default()
             )
         }))
         .collect();
     if !failures.is_empty() {
         b.push(Block::List(failures));
+    }
+    if let Some(dataset) = &report.dataset {
+        dataset_blocks(&mut b, report, dataset);
     }
     let head: Vec<String> = CATEGORY_COLUMNS.iter().map(|s| s.to_string()).collect();
     let mut rows: Vec<Vec<String>> = [
@@ -225,6 +228,91 @@ pub fn blocks(
     b.push(Block::Heading(2, "Worst images per category".into()));
     b.extend(gallery.iter().map(|f| Block::Image(f.clone())));
     b
+}
+
+/// An external data set's lines: where its truth came from, what was ignored, the landmark
+/// errors in pixels and the images that are not spread.
+fn dataset_blocks(b: &mut Vec<Block>, report: &Report, dataset: &DatasetInfo) {
+    let truth: Vec<String> = dataset
+        .truth
+        .iter()
+        .map(|(kind, n)| format!("{n} against {}", kind.as_str().replace('_', " ")))
+        .collect();
+    let unmapped: Vec<String> = dataset
+        .unmapped_keypoints
+        .iter()
+        .map(|(name, n)| format!("`{name}` × {n}"))
+        .collect();
+    b.push(Block::Heading(2, "Data set".into()));
+    b.push(Block::Paragraph(format!(
+        "{} data set `{}`, keypoints mapped by `{}`; {}. Segmentation scored {}; {} images without labelled landmarks. Keypoints the mapping ignores: {}. {} entries left out; {} images not spread, listed apart.",
+        dataset.format,
+        dataset.path,
+        dataset.mapping,
+        dataset
+            .cm_per_px
+            .map_or("errors in pixels only".to_string(), |k| format!("{k} cm per pixel")),
+        if truth.is_empty() { "against nothing".to_string() } else { truth.join(", ") },
+        dataset.without_landmarks,
+        if unmapped.is_empty() { "none".to_string() } else { unmapped.join(", ") },
+        dataset.skipped.len(),
+        dataset.not_spread.len(),
+    )));
+    if !dataset.skipped.is_empty() {
+        b.push(Block::List(dataset.skipped.clone()));
+    }
+    let head: Vec<String> = CATEGORY_COLUMNS.iter().map(|s| s.to_string()).collect();
+    let stat = |c: &Category, k: usize| {
+        fmt(
+            report
+                .landmarks_px
+                .get(c)
+                .map(|l| [l.all.median_px, l.all.mean_px, l.all.std_px][k]),
+            1,
+        )
+    };
+    let mut rows: Vec<Vec<String>> = ["Median", "Mean", "Std. dev."]
+        .iter()
+        .enumerate()
+        .map(|(k, label)| {
+            std::iter::once(label.to_string())
+                .chain(Category::ALL.iter().map(|c| stat(c, k)))
+                .collect()
+        })
+        .collect();
+    rows.push(
+        std::iter::once("landmarks scored".to_string())
+            .chain(Category::ALL.iter().map(|c| {
+                report
+                    .landmarks_px
+                    .get(c)
+                    .map_or("0".into(), |l| l.all.n.to_string())
+            }))
+            .collect(),
+    );
+    b.push(Block::Heading(3, "Landmark displacement (px)".into()));
+    b.push(Block::Table(head, rows));
+    if !dataset.not_spread.is_empty() {
+        b.push(Block::Heading(3, "Not spread (not scored)".into()));
+        b.push(Block::List(
+            dataset
+                .not_spread
+                .iter()
+                .map(|n| {
+                    let r = &n.result;
+                    format!(
+                        "{} {} ({}): IoU {}, mean error {} px, auto: {}",
+                        r.category,
+                        r.label(),
+                        n.shape,
+                        fmt(r.iou, 3),
+                        fmt(r.mean_error_px(), 1),
+                        r.auto_category.map_or("failed".to_string(), |c| c.to_string())
+                    )
+                })
+                .collect(),
+        ));
+    }
 }
 
 /// The fold table beside the paper's success rate, the failure causes and the filmstrips.

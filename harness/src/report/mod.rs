@@ -157,15 +157,21 @@ fn gallery_pictures(report: &Report, gallery: &[GalleryImage]) -> Result<Vec<Nam
             };
             overlay::mark(&mut picture, &result.truth_px, [230, 0, 0]);
             let iou = document::fmt(result.iou, 3);
-            let caption = match result.mean_error_cm() {
+            let mean_error = match (result.mean_error_cm(), result.mean_error_px()) {
+                (Some(cm), _) => Some(format!("{cm:.2} cm")),
+                (None, Some(px)) => Some(format!("{px:.1} px")),
+                (None, None) => None,
+            };
+            let caption = match mean_error {
                 Some(e) if result.scored() => format!(
-                    "{} {:05}: mean error {e:.2} cm, IoU {iou}",
-                    g.category, g.index
+                    "{} {}: mean error {e}, IoU {iou}",
+                    g.category,
+                    result.label()
                 ),
                 _ => format!(
-                    "{} {:05}: failed ({}), IoU {iou}",
+                    "{} {}: failed ({}), IoU {iou}",
                     g.category,
-                    g.index,
+                    result.label(),
                     result
                         .error
                         .clone()

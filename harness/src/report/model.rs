@@ -8,7 +8,7 @@ use garment::Category;
 use recognizer::StageTimings;
 use serde::{Deserialize, Serialize};
 
-use crate::stats::ErrorStats;
+use crate::stats::{ErrorStats, PixelErrorStats};
 
 /// The report's schema name; bump the number when a field changes meaning.
 pub const REPORT_SCHEMA: &str = "foldbench.report/1";
@@ -35,6 +35,62 @@ pub struct Report {
     /// Filled by folding (`fold` and `run`).
     pub folding: Option<FoldingReport>,
     pub samples: Vec<SampleResult>,
+    /// Landmark errors in pixels, per category (external data sets).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub landmarks_px: BTreeMap<Category, CategoryLandmarksPx>,
+    /// What an external data set held besides its scored images (none for foldbench's own).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dataset: Option<DatasetInfo>,
+}
+
+/// What the ground-truth region of an image was made from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TruthKind {
+    /// An annotated mask (or COCO polygons).
+    Mask,
+    /// The filled polygon of the true landmarks.
+    LandmarkPolygon,
+}
+
+impl TruthKind {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            TruthKind::Mask => "mask",
+            TruthKind::LandmarkPolygon => "landmark_polygon",
+        }
+    }
+}
+
+/// An external data set's side of the report.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct DatasetInfo {
+    /// `coco` or `ctu`.
+    pub format: String,
+    pub path: String,
+    /// The keypoint mapping's name.
+    pub mapping: String,
+    /// The scale errors in cm were computed with (none: pixels only).
+    pub cm_per_px: Option<f64>,
+    /// Scored images by what their segmentation was scored against.
+    pub truth: BTreeMap<TruthKind, usize>,
+    /// Scored images without labelled landmarks (segmentation and `auto` only).
+    pub without_landmarks: usize,
+    /// Labelled keypoints the mapping ignores, by name.
+    pub unmapped_keypoints: BTreeMap<String, usize>,
+    /// Entries left out, with the reason.
+    pub skipped: Vec<String>,
+    /// Images whose garment is not spread (wrinkled, folded), recognised and listed apart:
+    /// not in the scores above.
+    pub not_spread: Vec<NotSpread>,
+}
+
+/// An image whose garment is not spread, and what recognition made of it.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct NotSpread {
+    pub shape: String,
+    #[serde(flatten)]
+    pub result: SampleResult,
 }
 
 /// The scenario a test split was generated from.
@@ -57,6 +113,9 @@ pub struct Throughput {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SampleResult {
     pub index: usize,
+    /// The entry of an external data set (its image file).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
     pub category: Category,
     /// IoU of the segmentation with the ground-truth mask (absent when segmentation failed).
     pub iou: Option<f64>,
@@ -65,8 +124,14 @@ pub struct SampleResult {
     /// Landmarks found with the category known, pixels, in landmark order.
     pub found_px: Vec<[f64; 2]>,
     pub truth_px: Vec<[f64; 2]>,
-    /// Error of each found landmark, cm on the table (empty without a fit).
+    /// Error of each found landmark, cm on the table (empty without a fit or a scale).
     pub errors_cm: Vec<f64>,
+    /// Error of each found landmark, pixels (external data sets; empty without a fit).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub errors_px: Vec<f64>,
+    /// What the IoU was measured against (external data sets; foldbench's own: the mask).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub truth: Option<TruthKind>,
     /// `auto`'s category, or none when it failed.
     pub auto_category: Option<Category>,
     pub timings_ms: Option<Timings>,
@@ -78,15 +143,38 @@ impl SampleResult {
         self.iou.is_some_and(|iou| iou >= IOU_THRESHOLD)
     }
 
-    /// Scored for landmarks: segmented correctly and fitted.
+    /// The category-known fit succeeded.
+    pub fn fitted(&self) -> bool {
+        !self.found_px.is_empty()
+    }
+
+    /// Scored for landmarks: fitted, with true landmarks, and segmented correctly. Against a
+    /// landmark polygon (no annotated mask) the IoU measures the polygon's fit to the outline
+    /// as much as the segmentation, so it does not gate the landmark scores there.
     pub fn scored(&self) -> bool {
-        self.segmentation_ok() && !self.errors_cm.is_empty()
+        self.fitted()
+            && !self.truth_px.is_empty()
+            && (self.segmentation_ok() || self.truth == Some(TruthKind::LandmarkPolygon))
     }
 
     pub fn mean_error_cm(&self) -> Option<f64> {
-        (!self.errors_cm.is_empty())
-            .then(|| self.errors_cm.iter().sum::<f64>() / self.errors_cm.len() as f64)
+        mean(&self.errors_cm)
     }
+
+    pub fn mean_error_px(&self) -> Option<f64> {
+        mean(&self.errors_px)
+    }
+
+    /// The image's name in the report: its entry, else its five-digit index.
+    pub fn label(&self) -> String {
+        self.name
+            .clone()
+            .unwrap_or_else(|| format!("{:05}", self.index))
+    }
+}
+
+fn mean(values: &[f64]) -> Option<f64> {
+    (!values.is_empty()).then(|| values.iter().sum::<f64>() / values.len() as f64)
 }
 
 /// Stage times of one image, ms.
@@ -119,13 +207,32 @@ pub struct CategoryLandmarks {
     pub per_landmark: BTreeMap<String, ErrorStats>,
 }
 
+/// A category's landmark errors in pixels, overall and per landmark.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct CategoryLandmarksPx {
+    #[serde(flatten)]
+    pub all: PixelErrorStats,
+    pub per_landmark: BTreeMap<String, PixelErrorStats>,
+}
+
 /// An image left out of the landmark scores.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SegmentationFailure {
     pub index: usize,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
     pub category: Category,
     pub iou: Option<f64>,
     pub error: Option<String>,
+}
+
+impl SegmentationFailure {
+    /// The image's name in the report: its entry, else its five-digit index.
+    pub fn label(&self) -> String {
+        self.name
+            .clone()
+            .unwrap_or_else(|| format!("{:05}", self.index))
+    }
 }
 
 /// The segmentation line of the paper's Sec. 4.
