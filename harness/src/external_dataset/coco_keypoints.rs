@@ -269,3 +269,136 @@ fn annotation_entry(k: usize, a: &AnnotationIn) -> String {
         None => format!("annotations[{k}] (image {})", a.image_id),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use std::path::PathBuf;
+
+    use garment::Category;
+
+    use super::super::coco_rle::tests::encode_string;
+    use crate::report::model::TruthKind;
+    use crate::sample_set::{Format, SampleSet, SetOptions, TruthRegion, open};
+
+    /// A folder with a 6×4 image `a.png` and the COCO file `text` as `set.json`.
+    fn folder(text: &str) -> (tempfile::TempDir, PathBuf) {
+        let dir = tempfile::tempdir().unwrap();
+        image::RgbImage::new(6, 4).save(dir.path().join("a.png")).unwrap();
+        let file = dir.path().join("set.json");
+        std::fs::write(&file, text).unwrap();
+        (dir, file)
+    }
+
+    fn read(text: &str) -> crate::error::Result<SampleSet> {
+        let (_dir, file) = folder(text);
+        open(&file, &SetOptions::default())
+    }
+
+    const CATEGORIES: &str = r#"[{"id": 1, "name": "towel", "keypoints": ["top_left", "top_right", "bottom_right", "bottom_left", "label"]},
+        {"id": 2, "name": "hat", "keypoints": []}]"#;
+
+    fn coco(annotation: &str) -> String {
+        format!(
+            r#"{{"images": [{{"id": 7, "file_name": "a.png", "width": 6, "height": 4}}], "annotations": [{annotation}], "categories": {CATEGORIES}}}"#
+        )
+    }
+
+    const KEYPOINTS: &str = "[1, 1, 2, 5, 1, 2, 5, 3, 1, 1, 3, 2, 3, 2, 2]";
+
+    #[test]
+    fn a_hand_written_file_reads_with_its_landmarks_polygons_and_unmapped_points() {
+        let (_dir, file) = folder(&coco(&format!(
+            r#"{{"id": 3, "image_id": 7, "category_id": 1, "keypoints": {KEYPOINTS},
+                "segmentation": [[1, 1, 5, 1, 5, 3, 1, 3]], "attributes": {{"shape": "wrinkled"}}}}"#
+        )));
+        let set = open(&file, &SetOptions::default()).unwrap();
+        assert_eq!(Format::detect(&file), Format::Coco);
+        let info = set.external.as_ref().unwrap();
+        assert_eq!(info.mapping, "foldbench");
+        assert_eq!(info.unmapped_keypoints["label"], 1);
+        let a = &set.images[0];
+        assert_eq!(a.category, Category::Towel);
+        assert_eq!(a.name.as_deref(), Some("a.png"));
+        assert_eq!(
+            a.landmarks_px,
+            Some(vec![[1.0, 1.0], [5.0, 1.0], [5.0, 3.0], [1.0, 3.0]])
+        );
+        assert_eq!(a.not_spread.as_deref(), Some("wrinkled"));
+        let (mask, kind) = a.truth_mask(6, 4).unwrap();
+        assert_eq!(kind, TruthKind::Mask);
+        assert_eq!(mask.pixels.iter().filter(|&&p| p).count(), 8);
+    }
+
+    #[test]
+    fn both_run_length_encodings_give_the_same_mask_and_no_segmentation_the_landmark_polygon() {
+        // Column-major over 4 rows: column 0 background, columns 1–4 rows 1–2, column 5 empty.
+        let runs = [5u32, 2, 2, 2, 2, 2, 2, 2, 5];
+        let uncompressed = read(&coco(&format!(
+            r#"{{"image_id": 7, "category_id": 1, "keypoints": {KEYPOINTS},
+                "segmentation": {{"counts": {runs:?}, "size": [4, 6]}}}}"#
+        )))
+        .unwrap();
+        let compressed = read(&coco(&format!(
+            r#"{{"image_id": 7, "category_id": 1, "keypoints": {KEYPOINTS},
+                "segmentation": {{"counts": "{}", "size": [4, 6]}}}}"#,
+            encode_string(&runs)
+        )))
+        .unwrap();
+        let TruthRegion::Mask(mask) = &uncompressed.images[0].region else {
+            panic!("{:?}", uncompressed.images[0].region)
+        };
+        assert_eq!(compressed.images[0].region, uncompressed.images[0].region);
+        let rows: Vec<String> = mask
+            .pixels
+            .chunks(6)
+            .map(|r| r.iter().map(|&b| if b { '#' } else { '.' }).collect())
+            .collect();
+        assert_eq!(rows, ["......", ".####.", ".####.", "......"]);
+        let none = read(&coco(&format!(
+            r#"{{"image_id": 7, "category_id": 1, "keypoints": {KEYPOINTS}}}"#
+        )))
+        .unwrap();
+        assert_eq!(none.images[0].region, TruthRegion::LandmarkPolygon);
+        let (polygon, kind) = none.images[0].truth_mask(6, 4).unwrap();
+        assert_eq!((kind, polygon.pixels), (TruthKind::LandmarkPolygon, mask.pixels.clone()));
+    }
+
+    #[test]
+    fn each_bad_input_is_a_one_line_error_naming_the_file_entry_and_field() {
+        let error = |text: &str| {
+            let e = read(text).unwrap_err().to_string();
+            assert!(!e.contains('\n'), "{e}");
+            assert!(e.contains("set.json"), "{e}");
+            e
+        };
+        let e = error(r#"{"images": [], "annotations": []"#);
+        assert!(e.contains("is not a COCO keypoints file: EOF"), "{e}");
+        let e = error(r#"{"images": [], "categories": []}"#);
+        assert!(e.contains("missing field `annotations`"), "{e}");
+        let e = error(&coco(r#"{"id": 3, "image_id": 7, "category_id": 1, "keypoints": [1, 1, 2]}"#));
+        assert!(
+            e.contains("annotations[0] (id 3, image 7): `keypoints` holds 3 values, category `towel` names 5 keypoints (15 values)"),
+            "{e}"
+        );
+        let e = error(&coco(r#"{"image_id": 7, "category_id": 2, "keypoints": []}"#));
+        assert!(
+            e.contains("annotations[0] (image 7): `category_id` is category `hat`, which the mapping `foldbench` does not map"),
+            "{e}"
+        );
+        let e = error(&coco(r#"{"image_id": 8, "category_id": 1}"#));
+        assert!(e.contains("`image_id` names no image"), "{e}");
+        let e = error(&coco(&format!(
+            r#"{{"image_id": 7, "category_id": 1, "keypoints": {KEYPOINTS}, "segmentation": {{"counts": [1, 2], "size": [4, 6]}}}}"#
+        )));
+        assert!(e.contains("`segmentation.counts` covers 3 pixels"), "{e}");
+        let missing = coco(&format!(
+            r#"{{"image_id": 7, "category_id": 1, "keypoints": {KEYPOINTS}}}"#
+        ))
+        .replace("a.png", "gone.png");
+        let e = error(&missing);
+        assert!(
+            e.contains("images[0] (id 7): `file_name` names ") && e.contains("gone.png, which does not exist"),
+            "{e}"
+        );
+    }
+}

@@ -154,3 +154,76 @@ fn read_one(
     });
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use garment::Category;
+
+    use crate::external_dataset::keypoint_map::signed_area2;
+    use crate::sample_set::{SetOptions, TruthRegion, open};
+
+    /// The CTU data set's example cloA01158.yaml (a polo, wrinkled), its image replaced.
+    const POLO: &str = "path_c: c.png\npath_d: cloD01158.png\nfacing: front\nshape: wrinkled\ntype: polo\nnode_names:\n- [bottom-left]\n- [bottom-right]\n- [right-armpit]\n- [right-sleave-inner]\n- [right-sleave-outer]\n- [right-shoulder]\n- [neckline-right]\n- [collar-rigth]\n- [collar-left]\n- [neckline-left]\n- [left-shoulder]\n- [left-sleave-outer]\n- [left-sleave-inner]\n- [left-armpit]\npoly_c:\n- [800.3, 875.3]\n- [526.3, 636.8]\n- [679.8, 345.0]\n- [678.6, 337.4]\n- [616.4, 183.9]\n- [830.8, 133.2]\n- [948.8, 190.3]\n- [998.2, 173.8]\n- [1116.2, 294.3]\n- [1099.7, 336.2]\n- [1159.4, 459.2]\n- [1210.1, 629.2]\n- [1056.6, 644.4]\n- [1013.5, 595.0]\nmoves: []\n";
+
+    fn folder(files: &[(&str, &str)]) -> tempfile::TempDir {
+        let dir = tempfile::tempdir().unwrap();
+        image::RgbImage::new(4, 4).save(dir.path().join("c.png")).unwrap();
+        for (name, text) in files {
+            std::fs::write(dir.path().join(name), text).unwrap();
+        }
+        dir
+    }
+
+    #[test]
+    fn ctus_example_reads_clockwise_with_its_necklines_and_collars_counted_and_its_shape_apart() {
+        let flat = POLO.replace("shape: wrinkled", "shape: flat").replace("type: polo", "type: tshirt");
+        let dir = folder(&[("a.yaml", POLO), ("b.yml", &flat), ("notes.txt", "x")]);
+        let set = open(dir.path(), &SetOptions::default()).unwrap();
+        assert_eq!(set.images.len(), 2);
+        let info = set.external.as_ref().unwrap();
+        assert_eq!(info.mapping, "ctu");
+        for name in ["neckline-right", "collar-rigth", "collar-left", "neckline-left"] {
+            assert_eq!(info.unmapped_keypoints[name], 2, "{name}");
+        }
+        let (polo, tshirt) = (&set.images[0], &set.images[1]);
+        assert_eq!(polo.not_spread.as_deref(), Some("wrinkled"));
+        assert_eq!(tshirt.not_spread, None);
+        assert_eq!(polo.category, Category::ShortSleeved);
+        assert_eq!(polo.region, TruthRegion::LandmarkPolygon);
+        let l = polo.landmarks_px.as_ref().unwrap();
+        assert!(signed_area2(l) > 0.0, "foldbench's landmarks run clockwise");
+        // foldbench's left shoulder is the wearer's right (CTU `right-shoulder`).
+        assert_eq!(l[0], [830.8, 133.2]);
+        assert_eq!(polo.name.as_deref(), Some("a.yaml"));
+    }
+
+    #[test]
+    fn each_bad_input_is_a_one_line_error_naming_the_file_entry_and_field() {
+        let error = |text: &str| {
+            let dir = folder(&[("a.yaml", text)]);
+            let e = open(&dir.path().join("a.yaml"), &SetOptions::default())
+                .unwrap_err()
+                .to_string();
+            assert!(!e.contains('\n') && e.contains("a.yaml"), "{e}");
+            e
+        };
+        let e = error("path_c: [c.png\n");
+        assert!(e.contains("is not a CTU garment annotation (YAML): "), "{e}");
+        let e = error(&POLO.replace("type: polo\n", ""));
+        assert!(e.contains("missing field `type`"), "{e}");
+        let e = error(&POLO.replace("- [1013.5, 595.0]\n", ""));
+        assert!(
+            e.contains("the polo annotation: `poly_c` has 13 points, `node_names` 14 names"),
+            "{e}"
+        );
+        let e = error(&POLO.replace("type: polo", "type: skirt"));
+        assert!(
+            e.contains("`type` is `skirt`, which the mapping `ctu` does not map"),
+            "{e}"
+        );
+        let e = error(&POLO.replace("- [left-armpit]", "- [left-elbow]"));
+        assert!(e.contains("`node_names` (type `polo`) names none of [\"left-armpit\"]"), "{e}");
+        let e = error(&POLO.replace("path_c: c.png", "path_c: gone.png"));
+        assert!(e.contains("`path_c` names ") && e.contains("gone.png, which does not exist"), "{e}");
+    }
+}
