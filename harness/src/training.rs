@@ -660,4 +660,96 @@ mod tests {
             "{e}"
         );
     }
+
+    /// Pants drawn flat on a noisy table of known colour, each with its crotch gap drawn from
+    /// N(40°, 10°) (the polygon's inner angle there is 360° minus the gap), written as CTU
+    /// annotations (landmark polygons, no masks).
+    fn ctu_pants(dir: &Path, n: usize) -> (Vec<f64>, [f64; 3]) {
+        use rand::SeedableRng;
+        use rand_distr::{Distribution, Normal};
+        let table = [90.0, 140.0, 200.0];
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let gap = Normal::new(40.0f64, 10.0).unwrap();
+        let noise = Normal::new(0.0f64, 6.0).unwrap();
+        let (w, h) = (400usize, 320usize);
+        let mut crotch_deg = Vec::new();
+        for k in 0..n {
+            let alpha = gap.sample(&mut rng).to_radians();
+            let crotch = [200.0 + k as f64, 130.0];
+            let leg = 150.0;
+            let inner_left = [crotch[0] - leg * (alpha / 2.0).sin(), crotch[1] + leg * (alpha / 2.0).cos()];
+            let inner_right = [crotch[0] + leg * (alpha / 2.0).sin(), crotch[1] + leg * (alpha / 2.0).cos()];
+            let polygon = vec![
+                [crotch[0] - 75.0, 50.0],
+                [crotch[0] + 75.0, 50.0],
+                [inner_right[0] + 55.0, inner_right[1] - 5.0],
+                inner_right,
+                crotch,
+                inner_left,
+                [inner_left[0] - 55.0, inner_left[1] - 5.0],
+            ];
+            crotch_deg.push(360.0 - alpha.to_degrees());
+            let inside = polygon_fill::fill(std::slice::from_ref(&polygon), w, h);
+            let image = RgbImage::from_fn(w as u32, h as u32, |x, y| {
+                let base = if inside[y as usize * w + x as usize] {
+                    [200.0, 60.0, 50.0]
+                } else {
+                    table
+                };
+                image::Rgb(base.map(|c| (c + noise.sample(&mut rng)).clamp(0.0, 255.0) as u8))
+            });
+            image.save(dir.join(format!("c{k:02}.png"))).unwrap();
+            let names = [
+                "top-right", "top-left", "left-leg-outer", "left-leg-inner", "crotch",
+                "right-leg-inner", "rigth-leg-outer",
+            ];
+            let mut yaml = format!("path_c: c{k:02}.png\ntype: pants\nshape: flat\nnode_names:\n");
+            for name in names {
+                yaml.push_str(&format!("- [{name}]\n"));
+            }
+            yaml.push_str("poly_c:\n");
+            for p in &polygon {
+                yaml.push_str(&format!("- [{}, {}]\n", p[0], p[1]));
+            }
+            std::fs::write(dir.join(format!("a{k:02}.yaml")), yaml).unwrap();
+        }
+        (crotch_deg, table)
+    }
+
+    #[test]
+    fn training_on_a_ctu_set_recovers_the_table_colour_and_the_angle_distribution_it_was_drawn_from() {
+        let dir = tempfile::tempdir().unwrap();
+        let (crotch_deg, table) = ctu_pants(dir.path(), 12);
+        let set = sample_set::open(dir.path(), &sample_set::SetOptions::default()).unwrap();
+        let loaded = load_training_set(&set, &crate::NoProgress).unwrap();
+        assert_eq!((loaded.samples.len(), loaded.left_out.len()), (12, 0));
+        let trained = train(&loaded.samples).unwrap();
+        // The fit samples are all but every fourth: their crotch angles' mean and deviation.
+        let fit: Vec<f64> = crotch_deg
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| (k + 1) % HELD_OUT_EVERY != 0)
+            .map(|(_, &a)| a)
+            .collect();
+        let mean = fit.iter().sum::<f64>() / fit.len() as f64;
+        let std = (fit.iter().map(|a| (a - mean).powi(2)).sum::<f64>() / fit.len() as f64).sqrt();
+        let crotch = &trained.summary.categories[&Category::Pants].angles[2];
+        assert_eq!((crotch.class, crotch.samples), ("crotch", 9));
+        // Measured on the approximating polygon of the segmentation, whose vertices sit a pixel
+        // or two off the drawn corners: about 1–2° at the 150 px legs.
+        assert!((crotch.mean_deg - mean).abs() < 3.0, "{} vs {mean}", crotch.mean_deg);
+        assert!((crotch.std_deg - std).abs() < 0.15 * std, "{} vs {std}", crotch.std_deg);
+        // The table: the learned colour model's mean is the drawn table colour (the model's
+        // colours are in [0, 1]).
+        let gmm = trained.model.background.as_ref().unwrap().gmm();
+        let mut learned = [0.0; 3];
+        for g in gmm.components() {
+            for c in 0..3 {
+                learned[c] += 255.0 * g.weight() * g.mean()[c];
+            }
+        }
+        for c in 0..3 {
+            assert!((learned[c] - table[c]).abs() < 2.0, "{learned:?} vs {table:?}");
+        }
+    }
 }
