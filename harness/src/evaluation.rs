@@ -35,9 +35,9 @@ use crate::model_file::ModelFile;
 use crate::overlay::RecognitionOverlay;
 use crate::progress::Progress;
 use crate::report::model::{
-    CategoryLandmarks, CategoryLandmarksPx, Classification, DatasetInfo, IOU_THRESHOLD,
-    NotSpread, REPORT_SCHEMA, Report, SampleResult, ScenarioInfo, SegmentationFailure,
-    SegmentationScores, Throughput, Timings,
+    CategoryLandmarks, CategoryLandmarksPx, Classification, DatasetInfo, IOU_THRESHOLD, NotSpread,
+    REPORT_SCHEMA, Report, SampleResult, ScenarioInfo, SegmentationFailure, SegmentationScores,
+    Throughput, Timings,
 };
 use crate::report::{GALLERY_SIZE, GalleryImage};
 use crate::sample_set::{self, AnnotatedImage, SampleSet, Scale};
@@ -112,9 +112,12 @@ fn evaluate_sample(recognizer: &Recognizer, sample: &AnnotatedImage, external: b
             result.found_px = r.landmarks.iter().map(|l| [l.x, l.y]).collect();
             if !result.truth_px.is_empty() {
                 let pixel_errors = || {
-                    garment::landmark_errors(category, &result.found_px, &result.truth_px, |a, b| {
-                        (a[0] - b[0]).hypot(a[1] - b[1])
-                    })
+                    garment::landmark_errors(
+                        category,
+                        &result.found_px,
+                        &result.truth_px,
+                        |a, b| (a[0] - b[0]).hypot(a[1] - b[1]),
+                    )
                 };
                 match sample.scale {
                     Scale::Camera(camera) => {
@@ -225,7 +228,11 @@ pub fn evaluate_set(
                 _ => None,
             }),
             truth,
-            without_landmarks: report.samples.iter().filter(|s| s.truth_px.is_empty()).count(),
+            without_landmarks: report
+                .samples
+                .iter()
+                .filter(|s| s.truth_px.is_empty())
+                .count(),
             unmapped_keypoints: info.unmapped_keypoints.clone(),
             skipped: info.skipped.clone(),
             not_spread,

@@ -1,7 +1,7 @@
 //! The jobs the commands run, from their inputs to a report folder: the whole job on a scenario
 //! ([`run`]: generate, train, evaluate, fold), folding a generated data set ([`fold`]), and
-//! evaluating a model on a test split or an external data set ([`evaluate`]). Each runs on the caller's rayon pool and
-//! reports its steps through [`Progress`].
+//! evaluating a model on a test split or an external data set ([`evaluate`]). Each runs on the
+//! caller's rayon pool and reports its steps through [`Progress`].
 
 use std::path::Path;
 

@@ -91,7 +91,9 @@ impl FromStr for Format {
             "foldbench" => Ok(Format::Foldbench),
             "coco" => Ok(Format::Coco),
             "ctu" => Ok(Format::Ctu),
-            _ => Err(format!("`{s}` is not a data set format (foldbench, coco or ctu)")),
+            _ => Err(format!(
+                "`{s}` is not a data set format (foldbench, coco or ctu)"
+            )),
         }
     }
 }

@@ -677,8 +677,14 @@ mod tests {
             let alpha = gap.sample(&mut rng).to_radians();
             let crotch = [200.0 + k as f64, 130.0];
             let leg = 150.0;
-            let inner_left = [crotch[0] - leg * (alpha / 2.0).sin(), crotch[1] + leg * (alpha / 2.0).cos()];
-            let inner_right = [crotch[0] + leg * (alpha / 2.0).sin(), crotch[1] + leg * (alpha / 2.0).cos()];
+            let inner_left = [
+                crotch[0] - leg * (alpha / 2.0).sin(),
+                crotch[1] + leg * (alpha / 2.0).cos(),
+            ];
+            let inner_right = [
+                crotch[0] + leg * (alpha / 2.0).sin(),
+                crotch[1] + leg * (alpha / 2.0).cos(),
+            ];
             let polygon = vec![
                 [crotch[0] - 75.0, 50.0],
                 [crotch[0] + 75.0, 50.0],
@@ -700,8 +706,13 @@ mod tests {
             });
             image.save(dir.join(format!("c{k:02}.png"))).unwrap();
             let names = [
-                "top-right", "top-left", "left-leg-outer", "left-leg-inner", "crotch",
-                "right-leg-inner", "rigth-leg-outer",
+                "top-right",
+                "top-left",
+                "left-leg-outer",
+                "left-leg-inner",
+                "crotch",
+                "right-leg-inner",
+                "rigth-leg-outer",
             ];
             let mut yaml = format!("path_c: c{k:02}.png\ntype: pants\nshape: flat\nnode_names:\n");
             for name in names {
@@ -717,7 +728,8 @@ mod tests {
     }
 
     #[test]
-    fn training_on_a_ctu_set_recovers_the_table_colour_and_the_angle_distribution_it_was_drawn_from() {
+    fn training_on_a_ctu_set_recovers_the_table_colour_and_the_angle_distribution_it_was_drawn_from()
+     {
         let dir = tempfile::tempdir().unwrap();
         let (crotch_deg, table) = ctu_pants(dir.path(), 12);
         let set = sample_set::open(dir.path(), &sample_set::SetOptions::default()).unwrap();
@@ -737,8 +749,16 @@ mod tests {
         assert_eq!((crotch.class, crotch.samples), ("crotch", 9));
         // Measured on the approximating polygon of the segmentation, whose vertices sit a pixel
         // or two off the drawn corners: about 1–2° at the 150 px legs.
-        assert!((crotch.mean_deg - mean).abs() < 3.0, "{} vs {mean}", crotch.mean_deg);
-        assert!((crotch.std_deg - std).abs() < 0.15 * std, "{} vs {std}", crotch.std_deg);
+        assert!(
+            (crotch.mean_deg - mean).abs() < 3.0,
+            "{} vs {mean}",
+            crotch.mean_deg
+        );
+        assert!(
+            (crotch.std_deg - std).abs() < 0.15 * std,
+            "{} vs {std}",
+            crotch.std_deg
+        );
         // The table: the learned colour model's mean is the drawn table colour (the model's
         // colours are in [0, 1]).
         let gmm = trained.model.background.as_ref().unwrap().gmm();
@@ -749,7 +769,10 @@ mod tests {
             }
         }
         for c in 0..3 {
-            assert!((learned[c] - table[c]).abs() < 2.0, "{learned:?} vs {table:?}");
+            assert!(
+                (learned[c] - table[c]).abs() < 2.0,
+                "{learned:?} vs {table:?}"
+            );
         }
     }
 }

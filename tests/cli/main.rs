@@ -5,6 +5,7 @@ mod deploy;
 mod fixture;
 mod generate;
 mod harness;
+mod real;
 mod recognize;
 
 use std::process::{Command, Output};

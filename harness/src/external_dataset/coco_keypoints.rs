@@ -119,7 +119,11 @@ pub(super) fn read(file: &Path, map: &KeypointMap, options: &SetOptions) -> Resu
         };
         let at = annotation_entry(k, a);
         let category = categories.get(&a.category_id).ok_or_else(|| {
-            error(at.clone(), "category_id", "names no category of `categories`".into())
+            error(
+                at.clone(),
+                "category_id",
+                "names no category of `categories`".into(),
+            )
         })?;
         let category_map = match map.category(&category.name) {
             CategoryLookup::Mapped(m) => m,
@@ -283,7 +287,9 @@ mod tests {
     /// A folder with a 6×4 image `a.png` and the COCO file `text` as `set.json`.
     fn folder(text: &str) -> (tempfile::TempDir, PathBuf) {
         let dir = tempfile::tempdir().unwrap();
-        image::RgbImage::new(6, 4).save(dir.path().join("a.png")).unwrap();
+        image::RgbImage::new(6, 4)
+            .save(dir.path().join("a.png"))
+            .unwrap();
         let file = dir.path().join("set.json");
         std::fs::write(&file, text).unwrap();
         (dir, file)
@@ -360,7 +366,10 @@ mod tests {
         .unwrap();
         assert_eq!(none.images[0].region, TruthRegion::LandmarkPolygon);
         let (polygon, kind) = none.images[0].truth_mask(6, 4).unwrap();
-        assert_eq!((kind, polygon.pixels), (TruthKind::LandmarkPolygon, mask.pixels.clone()));
+        assert_eq!(
+            (kind, polygon.pixels),
+            (TruthKind::LandmarkPolygon, mask.pixels.clone())
+        );
     }
 
     #[test]
@@ -375,12 +384,16 @@ mod tests {
         assert!(e.contains("is not a COCO keypoints file: EOF"), "{e}");
         let e = error(r#"{"images": [], "categories": []}"#);
         assert!(e.contains("missing field `annotations`"), "{e}");
-        let e = error(&coco(r#"{"id": 3, "image_id": 7, "category_id": 1, "keypoints": [1, 1, 2]}"#));
+        let e = error(&coco(
+            r#"{"id": 3, "image_id": 7, "category_id": 1, "keypoints": [1, 1, 2]}"#,
+        ));
         assert!(
             e.contains("annotations[0] (id 3, image 7): `keypoints` holds 3 values, category `towel` names 5 keypoints (15 values)"),
             "{e}"
         );
-        let e = error(&coco(r#"{"image_id": 7, "category_id": 2, "keypoints": []}"#));
+        let e = error(&coco(
+            r#"{"image_id": 7, "category_id": 2, "keypoints": []}"#,
+        ));
         assert!(
             e.contains("annotations[0] (image 7): `category_id` is category `hat`, which the mapping `foldbench` does not map"),
             "{e}"
@@ -397,7 +410,8 @@ mod tests {
         .replace("a.png", "gone.png");
         let e = error(&missing);
         assert!(
-            e.contains("images[0] (id 7): `file_name` names ") && e.contains("gone.png, which does not exist"),
+            e.contains("images[0] (id 7): `file_name` names ")
+                && e.contains("gone.png, which does not exist"),
             "{e}"
         );
     }

@@ -161,9 +161,6 @@ pub(crate) mod tests {
             Err(RleError::Truncated { .. })
         ));
         let e = expand(&[2, 3], [2, 3]).unwrap_err();
-        assert_eq!(
-            e.to_string(),
-            "covers 5 pixels, its size [2, 3] has 6"
-        );
+        assert_eq!(e.to_string(), "covers 5 pixels, its size [2, 3] has 6");
     }
 }

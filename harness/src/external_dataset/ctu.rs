@@ -125,8 +125,15 @@ fn read_one(
             ),
         ));
     }
-    if let Some(p) = ctu.poly_c.iter().find(|p| !(p[0].is_finite() && p[1].is_finite())) {
-        return Err(error("poly_c", format!("has a point {p:?} that is not finite")));
+    if let Some(p) = ctu
+        .poly_c
+        .iter()
+        .find(|p| !(p[0].is_finite() && p[1].is_finite()))
+    {
+        return Err(error(
+            "poly_c",
+            format!("has a point {p:?} that is not finite"),
+        ));
     }
     let mapped = category_map
         .map(
@@ -167,7 +174,9 @@ mod tests {
 
     fn folder(files: &[(&str, &str)]) -> tempfile::TempDir {
         let dir = tempfile::tempdir().unwrap();
-        image::RgbImage::new(4, 4).save(dir.path().join("c.png")).unwrap();
+        image::RgbImage::new(4, 4)
+            .save(dir.path().join("c.png"))
+            .unwrap();
         for (name, text) in files {
             std::fs::write(dir.path().join(name), text).unwrap();
         }
@@ -176,13 +185,20 @@ mod tests {
 
     #[test]
     fn ctus_example_reads_clockwise_with_its_necklines_and_collars_counted_and_its_shape_apart() {
-        let flat = POLO.replace("shape: wrinkled", "shape: flat").replace("type: polo", "type: tshirt");
+        let flat = POLO
+            .replace("shape: wrinkled", "shape: flat")
+            .replace("type: polo", "type: tshirt");
         let dir = folder(&[("a.yaml", POLO), ("b.yml", &flat), ("notes.txt", "x")]);
         let set = open(dir.path(), &SetOptions::default()).unwrap();
         assert_eq!(set.images.len(), 2);
         let info = set.external.as_ref().unwrap();
         assert_eq!(info.mapping, "ctu");
-        for name in ["neckline-right", "collar-rigth", "collar-left", "neckline-left"] {
+        for name in [
+            "neckline-right",
+            "collar-rigth",
+            "collar-left",
+            "neckline-left",
+        ] {
             assert_eq!(info.unmapped_keypoints[name], 2, "{name}");
         }
         let (polo, tshirt) = (&set.images[0], &set.images[1]);
@@ -208,7 +224,10 @@ mod tests {
             e
         };
         let e = error("path_c: [c.png\n");
-        assert!(e.contains("is not a CTU garment annotation (YAML): "), "{e}");
+        assert!(
+            e.contains("is not a CTU garment annotation (YAML): "),
+            "{e}"
+        );
         let e = error(&POLO.replace("type: polo\n", ""));
         assert!(e.contains("missing field `type`"), "{e}");
         let e = error(&POLO.replace("- [1013.5, 595.0]\n", ""));
@@ -222,8 +241,14 @@ mod tests {
             "{e}"
         );
         let e = error(&POLO.replace("- [left-armpit]", "- [left-elbow]"));
-        assert!(e.contains("`node_names` (type `polo`) names none of [\"left-armpit\"]"), "{e}");
+        assert!(
+            e.contains("`node_names` (type `polo`) names none of [\"left-armpit\"]"),
+            "{e}"
+        );
         let e = error(&POLO.replace("path_c: c.png", "path_c: gone.png"));
-        assert!(e.contains("`path_c` names ") && e.contains("gone.png, which does not exist"), "{e}");
+        assert!(
+            e.contains("`path_c` names ") && e.contains("gone.png, which does not exist"),
+            "{e}"
+        );
     }
 }

@@ -178,8 +178,8 @@ impl KeypointMap {
                 })?;
                 keypoints.insert(source.clone(), index);
             }
-            if let Some(missing) = (0..category.landmark_count())
-                .find(|i| !keypoints.values().any(|v| v == i))
+            if let Some(missing) =
+                (0..category.landmark_count()).find(|i| !keypoints.values().any(|v| v == i))
             {
                 return Err(entry_error(
                     at,
@@ -326,7 +326,12 @@ mod tests {
             // foldbench's names map to themselves, in order.
             let points: Vec<Point> = (0..c.landmark_count()).map(|i| [i as f64, 0.0]).collect();
             let mapped = map
-                .map(c.landmark_names().iter().zip(&points).map(|(n, p)| (*n, Some(*p))))
+                .map(
+                    c.landmark_names()
+                        .iter()
+                        .zip(&points)
+                        .map(|(n, p)| (*n, Some(*p))),
+                )
                 .unwrap();
             assert_eq!(mapped.landmarks_px, Some(points));
         }
@@ -391,14 +396,23 @@ mod tests {
         };
         let p = Some([0.0, 0.0]);
         let mapped = m
-            .map([("a", p), ("fold", p), ("b", p), ("c", p), ("d2", p), ("x", None)])
+            .map([
+                ("a", p),
+                ("fold", p),
+                ("b", p),
+                ("c", p),
+                ("d2", p),
+                ("x", None),
+            ])
             .unwrap();
         assert_eq!(mapped.unmapped, vec!["fold"]);
         assert!(mapped.landmarks_px.is_some());
         let unlabelled = m.map([("a", p), ("b", None), ("c", p), ("d", p)]).unwrap();
         assert_eq!(unlabelled.landmarks_px, None);
         assert_eq!(
-            m.map([("a", p), ("b", p), ("c", p)]).unwrap_err().to_string(),
+            m.map([("a", p), ("b", p), ("c", p)])
+                .unwrap_err()
+                .to_string(),
             "names none of [\"d\", \"d2\"], which map to `bottom_left`"
         );
         assert!(matches!(
@@ -417,13 +431,24 @@ mod tests {
         );
         let e = parse("name = \"t\"\n[[category]]\nfrom = [\"a\"]\nto = \"towel\"\n[category.keypoints]\na = \"top_left\"\nb = \"collar\"\n")
             .unwrap_err();
-        assert!(e.to_string().contains("`keypoints.b` maps to `collar`, not a towel landmark"), "{e}");
+        assert!(
+            e.to_string()
+                .contains("`keypoints.b` maps to `collar`, not a towel landmark"),
+            "{e}"
+        );
         let e = parse("name = \"t\"\n[[category]]\nfrom = [\"a\"]\nto = \"towel\"\n[category.keypoints]\na = \"top_left\"\n")
             .unwrap_err();
-        assert!(e.to_string().contains("`keypoints` maps no keypoint to `top_right`"), "{e}");
+        assert!(
+            e.to_string()
+                .contains("`keypoints` maps no keypoint to `top_right`"),
+            "{e}"
+        );
         let e = parse("name = \"t\"\n[[category]]\nfrom = 3\n").unwrap_err();
         let text = e.to_string();
-        assert!(text.starts_with("map.toml is not a keypoint mapping (TOML): "), "{text}");
+        assert!(
+            text.starts_with("map.toml is not a keypoint mapping (TOML): "),
+            "{text}"
+        );
         assert!(text.contains("(line 3)") && !text.contains('\n'), "{text}");
     }
 }

@@ -69,13 +69,7 @@ fn set_name(path: &Path) -> String {
 }
 
 /// An image file named by an entry, checked to exist.
-fn image_path(
-    root: &Path,
-    name: &str,
-    file: &Path,
-    entry: &str,
-    field: &str,
-) -> Result<PathBuf> {
+fn image_path(root: &Path, name: &str, file: &Path, entry: &str, field: &str) -> Result<PathBuf> {
     let path = root.join(name);
     if path.is_file() {
         Ok(path)
@@ -108,7 +102,12 @@ pub fn read_ctu(path: &Path, options: &SetOptions) -> Result<SampleSet> {
     finish(Format::Ctu, path.to_path_buf(), map, collected)
 }
 
-fn finish(format: Format, path: PathBuf, map: KeypointMap, collected: Collected) -> Result<SampleSet> {
+fn finish(
+    format: Format,
+    path: PathBuf,
+    map: KeypointMap,
+    collected: Collected,
+) -> Result<SampleSet> {
     if collected.images.is_empty() {
         return Err(Error::Invalid(format!(
             "{} holds no image with a mapped category{}",

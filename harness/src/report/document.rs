@@ -307,7 +307,8 @@ fn dataset_blocks(b: &mut Vec<Block>, report: &Report, dataset: &DatasetInfo) {
                         n.shape,
                         fmt(r.iou, 3),
                         fmt(r.mean_error_px(), 1),
-                        r.auto_category.map_or("failed".to_string(), |c| c.to_string())
+                        r.auto_category
+                            .map_or("failed".to_string(), |c| c.to_string())
                     )
                 })
                 .collect(),
