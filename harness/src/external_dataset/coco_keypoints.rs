@@ -168,7 +168,7 @@ pub(super) fn read(file: &Path, map: &KeypointMap, options: &SetOptions) -> Resu
             .enumerate()
         {
             let (x, y, v) = (xyv[0], xyv[1], xyv[2]);
-            if !(x.is_finite() && y.is_finite()) || ![0.0, 1.0, 2.0].contains(&v) {
+            if !(x.is_finite() && y.is_finite() && [0.0, 1.0, 2.0].contains(&v)) {
                 return Err(error(
                     at,
                     "keypoints",
