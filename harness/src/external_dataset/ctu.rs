@@ -1,5 +1,5 @@
 //! The CTU spread-garment format (the CTU Color and Depth Image Dataset of Spread Garments,
-//! Wagner, Krejčová, Smutný 2013; the paper's ref. [14]): one YAML file per image with
+//! Wagner, Krejčová, Smutný 2013; the paper's ref. \[14\]): one YAML file per image with
 //! `path_c` (the colour image, relative to the YAML file), `type` (`towel`, `pants`, `tshirt`,
 //! `polo`, `shirt`, …), `shape` (`flat`, `wrinkled`, `folded`), `node_names` (each a name or a
 //! one-name list, in the data set's spellings: `right-sleave-inner`, `rigth-leg-outer`) and
