@@ -555,4 +555,48 @@ mod tests {
         assert_eq!(towels, &vec![2, 6, 5, 4, 3]);
         assert!(choice[1].1.is_empty());
     }
+
+    #[test]
+    fn an_image_that_cannot_be_read_is_a_recorded_failure_and_the_evaluation_goes_on() {
+        use crate::sample_set::{
+            AnnotatedImage, ExternalInfo, Format, SampleSet, Scale, TruthRegion,
+        };
+        let dir = tempfile::tempdir().unwrap();
+        let bad = dir.path().join("bad.png");
+        std::fs::write(&bad, b"not a png").unwrap();
+        let image = |index: usize, not_spread: Option<&str>| AnnotatedImage {
+            index,
+            name: Some(format!("bad{index}.png")),
+            image: bad.clone(),
+            category: Category::Towel,
+            landmarks_px: Some(vec![[1.0, 1.0], [5.0, 1.0], [5.0, 3.0], [1.0, 3.0]]),
+            region: TruthRegion::LandmarkPolygon,
+            not_spread: not_spread.map(str::to_string),
+            scale: Scale::Pixels,
+        };
+        let set = SampleSet {
+            path: dir.path().to_path_buf(),
+            name: "t".to_string(),
+            seed: 0,
+            images: vec![image(0, None), image(1, Some("folded"))],
+            external: Some(ExternalInfo {
+                format: Format::Ctu,
+                mapping: "ctu".to_string(),
+                unmapped_keypoints: BTreeMap::new(),
+                skipped: Vec::new(),
+            }),
+        };
+        let model = ModelFile::from_model(&recognizer::Model::default()).unwrap();
+        let evaluation = evaluate_set(&set, &model, &crate::NoProgress).unwrap();
+        let r = &evaluation.report;
+        assert_eq!(r.samples.len(), 1);
+        assert_eq!(r.samples[0].iou, None);
+        let error = r.samples[0].error.as_deref().unwrap();
+        assert!(error.contains("bad.png is not a readable image"), "{error}");
+        assert_eq!(r.segmentation.failures[0].name.as_deref(), Some("bad0.png"));
+        let dataset = r.dataset.as_ref().unwrap();
+        assert_eq!(dataset.not_spread.len(), 1);
+        assert_eq!(dataset.not_spread[0].shape, "folded");
+        assert!(evaluation.gallery.is_empty());
+    }
 }

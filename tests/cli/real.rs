@@ -92,3 +92,155 @@ fn evaluate_names_the_entry_and_field_of_a_bad_coco_file() {
         "set.json: annotations[0] (image 1): `category_id` names no category of `categories`",
     );
 }
+
+/// CTU's node names of foldbench's landmarks (the inverse of `harness/mappings/ctu.toml`), in
+/// foldbench's order, and CTU's type of each category.
+fn ctu_names(category: &str) -> (&'static str, [&'static str; 10]) {
+    match category {
+        "towel" => (
+            "towel",
+            [
+                "top-left",
+                "top-right",
+                "bottom-right",
+                "bottom-left",
+                "",
+                "",
+                "",
+                "",
+                "",
+                "",
+            ],
+        ),
+        "pants" => (
+            "pants",
+            [
+                "top-right",
+                "top-left",
+                "left-leg-outer",
+                "left-leg-inner",
+                "crotch",
+                "right-leg-inner",
+                "rigth-leg-outer",
+                "",
+                "",
+                "",
+            ],
+        ),
+        sleeves => (
+            if sleeves == "short_sleeved" {
+                "tshirt"
+            } else {
+                "shirt"
+            },
+            [
+                "right-shoulder",
+                "left-shoulder",
+                "left-sleave-outer",
+                "left-sleave-inner",
+                "left-armpit",
+                "bottom-left",
+                "bottom-right",
+                "right-armpit",
+                "right-sleave-inner",
+                "right-sleave-outer",
+            ],
+        ),
+    }
+}
+
+/// The tiny scenario's test split written as CTU annotations (a neckline point added to the
+/// shirts, the last sample marked folded) in `dir`.
+fn write_ctu(dir: &std::path::Path) {
+    let t = tiny();
+    let test = t.data.join("test");
+    for k in 0..4 {
+        let a = json(&test.join(format!("annotations/{k:05}.json")));
+        let category = a["category"].as_str().unwrap();
+        let (kind, names) = ctu_names(category);
+        let landmarks = a["landmarks"].as_array().unwrap();
+        let mut nodes = String::new();
+        let mut poly = String::new();
+        for (i, l) in landmarks.iter().enumerate() {
+            nodes.push_str(&format!("- [{}]\n", names[i]));
+            poly.push_str(&format!("- [{}, {}]\n", l["x"], l["y"]));
+            if kind != "towel" && kind != "pants" && i == 0 {
+                nodes.push_str("- [neckline-left]\n");
+                poly.push_str(&format!("- [{}, {}]\n", l["x"], l["y"]));
+            }
+        }
+        let shape = if k == 3 { "folded" } else { "flat" };
+        let image = test.join(format!("images/{k:05}.png"));
+        std::fs::write(
+            dir.join(format!("clo{k:05}.yaml")),
+            format!(
+                "path_c: {}\ntype: {kind}\nshape: {shape}\nnode_names:\n{nodes}poly_c:\n{poly}",
+                s(&image)
+            ),
+        )
+        .unwrap();
+    }
+}
+
+#[test]
+fn a_ctu_set_is_scored_in_pixels_and_cm_against_its_landmark_polygons_and_trains_with_a_simulated_one()
+ {
+    let t = tiny();
+    let ctu = t.root.join("ctu-set");
+    std::fs::create_dir_all(&ctu).unwrap();
+    write_ctu(&ctu);
+    let native = json(&evaluated().join("report.json"));
+    let out = t.root.join("ctu").join("report");
+    run_ok(&[
+        "evaluate",
+        &s(&ctu),
+        "--model",
+        &s(&t.model),
+        "--cm-per-px",
+        "0.09",
+        "--out",
+        &s(&out),
+    ]);
+    let report = json(&out.join("report.json"));
+    let dataset = &report["dataset"];
+    assert_eq!(dataset["format"], "ctu");
+    assert_eq!(dataset["cm_per_px"], 0.09);
+    assert_eq!(dataset["truth"]["landmark_polygon"], 3);
+    assert_eq!(dataset["unmapped_keypoints"]["neckline-left"], 2);
+    let not_spread = dataset["not_spread"].as_array().unwrap();
+    assert_eq!(not_spread.len(), 1);
+    assert_eq!(not_spread[0]["shape"], "folded");
+    assert_eq!(not_spread[0]["name"], "clo00003.yaml");
+    let samples = report["samples"].as_array().unwrap();
+    assert_eq!(samples.len(), 3);
+    for (n, c) in native["samples"].as_array().unwrap().iter().zip(samples) {
+        // The landmarks read back through CTU's names are the native ones, and the recognizer
+        // finds the same.
+        assert_eq!(n["truth_px"], c["truth_px"]);
+        assert_eq!(n["found_px"], c["found_px"]);
+        let (px, cm) = (
+            c["errors_px"].as_array().unwrap(),
+            c["errors_cm"].as_array().unwrap(),
+        );
+        assert_eq!(px.len(), cm.len());
+        for (p, q) in px.iter().zip(cm) {
+            assert!((p.as_f64().unwrap() * 0.09 - q.as_f64().unwrap()).abs() < 1e-12);
+        }
+    }
+    // Simulated and CTU training sets combine; the folded garment is left out.
+    let model = t.root.join("ctu").join("model.json");
+    let o = run_ok(&[
+        "train",
+        &s(&t.data.join("train")),
+        &s(&ctu),
+        "--out",
+        &s(&model),
+    ]);
+    let summary: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(summary["samples"], 16 + 3);
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("1 images left out"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
