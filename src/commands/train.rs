@@ -38,9 +38,10 @@ pub fn run(args: &Args) -> Result<()> {
         let loaded = pool.install(|| load_training_set(&set, &progress))?;
         if !loaded.left_out.is_empty() {
             eprintln!(
-                "{}: {} images left out (the first: {})",
+                "{}: left out {} of {} images (the first: {})",
                 path.display(),
                 loaded.left_out.len(),
+                set.images.len(),
                 loaded.left_out[0]
             );
         }

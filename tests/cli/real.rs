@@ -239,7 +239,8 @@ fn a_ctu_set_is_scored_in_pixels_and_cm_against_its_landmark_polygons_and_trains
     let summary: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(summary["samples"], 16 + 3);
     assert!(
-        String::from_utf8_lossy(&o.stderr).contains("1 images left out"),
+        String::from_utf8_lossy(&o.stderr)
+            .contains("left out 1 of 4 images (the first: clo00003.yaml: not spread (folded))"),
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
