@@ -104,18 +104,40 @@ pub fn read_text(path: &Path) -> Result<String> {
 /// Reads an image file as 8-bit RGB, with the file named in any error.
 pub fn read_rgb(path: &Path) -> Result<RgbImage> {
     let bytes = read_bytes(path)?;
-    let image = image::load_from_memory(&bytes).map_err(|source| Error::Image {
+    decode_rgb(&bytes).map_err(|source| Error::Image {
         path: path.to_path_buf(),
         what: "image",
         source,
-    })?;
-    Ok(image.to_rgb8())
+    })
+}
+
+/// The most a decoder may allocate for one image, bytes: a 50 Mpx image of the widest pixel
+/// type (RGBA, 16 bits per channel), so a header that claims more is an error before any pixel
+/// buffer exists.
+pub const MAX_DECODE_ALLOC_BYTES: u64 = 50_000_000 * 8;
+
+/// Decodes PNG or JPEG bytes (the format guessed from the content) as 8-bit RGB, with the
+/// decoder's allocations bounded by [`MAX_DECODE_ALLOC_BYTES`].
+pub fn decode_rgb(bytes: &[u8]) -> std::result::Result<RgbImage, image::ImageError> {
+    let mut limits = image::Limits::default();
+    limits.max_alloc = Some(MAX_DECODE_ALLOC_BYTES);
+    let mut reader = image::ImageReader::new(std::io::Cursor::new(bytes)).with_guessed_format()?;
+    reader.limits(limits);
+    Ok(reader.decode()?.to_rgb8())
 }
 
 /// Reads a JSON file as `T`; `what` names `T` in the error ("a sample annotation").
 pub fn read_json<T: serde::de::DeserializeOwned>(path: &Path, what: &'static str) -> Result<T> {
-    let text = read_text(path)?;
-    serde_json::from_str(&text).map_err(|source| Error::Json {
+    parse_json(&read_text(path)?, path, what)
+}
+
+/// Parses the JSON text of the file `path` as `T`; `what` names `T` in the error.
+pub fn parse_json<T: serde::de::DeserializeOwned>(
+    text: &str,
+    path: &Path,
+    what: &'static str,
+) -> Result<T> {
+    serde_json::from_str(text).map_err(|source| Error::Json {
         path: path.to_path_buf(),
         what,
         source,
@@ -159,6 +181,31 @@ mod tests {
             let mode = std::fs::metadata(&path).unwrap().permissions().mode();
             assert_eq!(mode & 0o777, 0o644);
         }
+    }
+
+    #[test]
+    fn a_header_claiming_more_pixels_than_the_limit_is_an_error_before_decoding() {
+        // A valid 1×1 grey PNG whose IHDR (CRC fixed) claims 100000×100000: 10¹⁰ bytes.
+        let mut png = png_bytes(&image::DynamicImage::ImageLuma8(image::GrayImage::new(1, 1)))
+            .unwrap();
+        png[16..20].copy_from_slice(&100_000u32.to_be_bytes());
+        png[20..24].copy_from_slice(&100_000u32.to_be_bytes());
+        let crc = crc32(&png[12..29]);
+        png[29..33].copy_from_slice(&crc.to_be_bytes());
+        let e = decode_rgb(&png).unwrap_err();
+        assert!(matches!(e, image::ImageError::Limits(_)), "{e}");
+    }
+
+    /// CRC-32 (ISO 3309, as PNG uses), bit by bit.
+    fn crc32(bytes: &[u8]) -> u32 {
+        let mut crc = !0u32;
+        for &b in bytes {
+            crc ^= u32::from(b);
+            for _ in 0..8 {
+                crc = if crc & 1 == 1 { (crc >> 1) ^ 0xEDB8_8320 } else { crc >> 1 };
+            }
+        }
+        !crc
     }
 
     #[test]

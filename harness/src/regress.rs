@@ -215,7 +215,12 @@ pub fn compare(report: &serde_json::Value, baseline: &Baseline) -> Comparison {
 
 /// Reads a `report.json` as JSON, checking its schema.
 pub fn read_report(path: &Path) -> Result<serde_json::Value> {
-    let report: serde_json::Value = files::read_json(path, "JSON")?;
+    parse_report(&files::read_text(path)?, path)
+}
+
+/// Parses the text of the `report.json` at `path` (named in errors), checking its schema.
+pub fn parse_report(text: &str, path: &Path) -> Result<serde_json::Value> {
+    let report: serde_json::Value = files::parse_json(text, path, "JSON")?;
     if report.get("schema").and_then(|s| s.as_str()) != Some(REPORT_SCHEMA) {
         return Err(Error::Invalid(format!(
             "{} is not a {REPORT_SCHEMA} report",
@@ -227,7 +232,13 @@ pub fn read_report(path: &Path) -> Result<serde_json::Value> {
 
 /// Reads a baseline file, checking its schema before its fields.
 pub fn read_baseline(path: &Path) -> Result<Baseline> {
-    let value: serde_json::Value = files::read_json(path, "JSON")?;
+    parse_baseline(&files::read_text(path)?, path)
+}
+
+/// Parses the text of the baseline file at `path` (named in errors), checking its schema before
+/// its fields.
+pub fn parse_baseline(text: &str, path: &Path) -> Result<Baseline> {
+    let value: serde_json::Value = files::parse_json(text, path, "JSON")?;
     let schema = value.get("schema").and_then(|s| s.as_str());
     if schema != Some(BASELINE_SCHEMA) {
         return Err(Error::Invalid(format!(

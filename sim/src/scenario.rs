@@ -46,6 +46,9 @@ impl std::fmt::Display for Split {
     }
 }
 
+/// The most samples a scenario may ask for in one split.
+pub const MAX_SPLIT_SAMPLES: usize = 100_000;
+
 /// Samples per category in one split.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -66,8 +69,11 @@ impl CategoryCounts {
         }
     }
 
+    /// The split's sample count; `usize::MAX` when it does not fit (validation refuses it).
     pub fn total(&self) -> usize {
-        Category::ALL.iter().map(|&c| self.get(c)).sum()
+        Category::ALL
+            .iter()
+            .fold(0usize, |sum, &c| sum.saturating_add(self.get(c)))
     }
 
     /// The category of sample `index` of the split: towels first, then pants, short- and
@@ -313,15 +319,14 @@ impl ScenarioFile {
                 "must be non-empty letters, digits, '-' or '_' (it names report folders)",
             ));
         }
-        if self.counts.train.total() + self.counts.test.total() == 0 {
+        if self.counts.train.total().saturating_add(self.counts.test.total()) == 0 {
             return Err(invalid("counts", "has no samples in either split"));
         }
-        const MAX_SPLIT: usize = 100_000;
         for split in Split::ALL {
-            if self.counts.of(split).total() > MAX_SPLIT {
+            if self.counts.of(split).total() > MAX_SPLIT_SAMPLES {
                 return Err(invalid(
                     "counts",
-                    format!("has more than {MAX_SPLIT} samples in a split"),
+                    format!("has more than {MAX_SPLIT_SAMPLES} samples in a split"),
                 ));
             }
         }
@@ -616,6 +621,14 @@ mod tests {
             ],
             [29, 45, 45, 39]
         );
+    }
+
+    #[test]
+    fn counts_whose_sum_wraps_are_refused() {
+        // 4 + (2⁶⁴ − 1) + 4 + 4 wraps to 11 in unchecked arithmetic (found by fuzzing).
+        let text = "name = \"x\"\nseed = 1\n[counts.train]\ntowel = 4\npants = 18446744073709551615\nshort_sleeved = 4\nlong_sleeved = 4\n";
+        let e = error_of(text);
+        assert!(e.contains("more than 100000 samples in a split"), "{e}");
     }
 
     #[test]

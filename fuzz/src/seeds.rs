@@ -1,0 +1,80 @@
+//! Seed inputs: real files of each format (the scenarios, the smoke baseline, a COCO file, a
+//! sample annotation, a report and a learned model from a smoke run, real photographs and renders
+//! downscaled to 64 px) and inputs made in code (the embedded default model, a drawn garment
+//! encoded as PNG of every pixel type and as JPEG).
+//!
+//! Cost: the embedded files are static; the made seeds encode a few 64×48 images once per run.
+
+use image::{DynamicImage, RgbImage};
+use recognizer::Model;
+
+pub const IMAGES: &[&[u8]] = &[
+    include_bytes!("../seeds/images/photo-0.jpg"),
+    include_bytes!("../seeds/images/photo-0.png"),
+    include_bytes!("../seeds/images/photo-1.jpg"),
+    include_bytes!("../seeds/images/photo-2.jpg"),
+    include_bytes!("../seeds/images/render-0.jpg"),
+    include_bytes!("../seeds/images/render-0.png"),
+    include_bytes!("../seeds/images/render-1.jpg"),
+    include_bytes!("../seeds/images/render-1.png"),
+];
+
+pub const MODELS: &[&[u8]] = &[include_bytes!("../seeds/model-smoke.json")];
+
+pub const SCENARIOS: &[&[u8]] = &[
+    include_bytes!("../../scenarios/paper.toml"),
+    include_bytes!("../../scenarios/smoke.toml"),
+];
+
+pub const COCO: &[&[u8]] = &[include_bytes!("../seeds/coco.json")];
+
+pub const ANNOTATIONS: &[&[u8]] = &[include_bytes!("../seeds/annotation.json")];
+
+/// A report of the smoke scenario (two of its samples kept).
+pub const REPORT: &str = include_str!("../seeds/report.json");
+
+/// The committed smoke baseline.
+pub const BASELINE: &str = include_str!("../../reports/baseline/smoke.json");
+
+pub const REGRESS: &[&[u8]] = &[REPORT.as_bytes(), BASELINE.as_bytes()];
+
+/// The embedded default model as its file reads.
+pub fn default_model() -> Vec<Vec<u8>> {
+    vec![Model::default().to_json().into_bytes()]
+}
+
+/// A 64×48 bird's-eye scene: a light towel, a rectangle turned by about 20°, on a darker
+/// table, so the recognizer's every stage runs on it.
+pub fn small_scene() -> RgbImage {
+    let (width, height) = (64u32, 48u32);
+    let (cx, cy) = (32.0f64, 24.0f64);
+    let (sin, cos) = 0.35f64.sin_cos();
+    RgbImage::from_fn(width, height, |x, y| {
+        let dx = f64::from(x) + 0.5 - cx;
+        let dy = f64::from(y) + 0.5 - cy;
+        let (u, v) = (dx * cos + dy * sin, -dx * sin + dy * cos);
+        if u.abs() < 18.0 && v.abs() < 11.0 {
+            image::Rgb([225, 215, 200])
+        } else {
+            image::Rgb([90, 60, 40])
+        }
+    })
+}
+
+/// The small scene as PNG in every pixel type the decoder converts from, and as JPEG.
+pub fn encoded_images() -> Vec<Vec<u8>> {
+    let scene = DynamicImage::ImageRgb8(small_scene());
+    let mut seeds: Vec<Vec<u8>> = [
+        scene.clone(),
+        DynamicImage::ImageRgba8(scene.to_rgba8()),
+        DynamicImage::ImageLuma8(scene.to_luma8()),
+        DynamicImage::ImageLumaA8(scene.to_luma_alpha8()),
+        DynamicImage::ImageRgb16(scene.to_rgb16()),
+        DynamicImage::ImageRgba16(scene.to_rgba16()),
+    ]
+    .iter()
+    .map(|image| harness::files::png_bytes(image).expect("PNG encodes"))
+    .collect();
+    seeds.push(harness::files::jpeg_bytes(&small_scene(), 90).expect("JPEG encodes"));
+    seeds
+}

@@ -1,0 +1,296 @@
+//! The fuzz targets: each feeds one kind of user input, as raw bytes, through the code that reads
+//! it in foldbench, and must return (an `Ok` or a typed error) without panicking, hanging or
+//! allocating beyond the documented limits.
+//!
+//! A target's result is an [`Outcome`]: a signature of what happened (`Ok`, or the error chain
+//! with its digits removed), which the engine uses as cheap feedback (an input with an unseen
+//! outcome joins the corpus). Text targets read their bytes as lossy UTF-8, a superset of what
+//! the harness's `read_to_string` accepts.
+//!
+//! [`TARGETS`] lists every target. A reader `fn(&str) -> Result<T, E>` becomes a target in one
+//! line, e.g. for a CTU YAML reader:
+//!
+//! ```text
+//! Target::text("ctu-yaml", |t| outcome(harness::ctu::parse(t)), Format::Yaml, &[include_bytes!("../seeds/ctu.yaml")], dictionary::CTU_YAML),
+//! ```
+//!
+//! Cost per case: the readers are linear in the input; `image` decodes (bounded by
+//! [`harness::files::MAX_DECODE_ALLOC_BYTES`]) and, for images of at least 16×16 px, runs the
+//! whole recognizer (segmentation at the model's fixed working size, then five model fits).
+
+use std::path::Path;
+
+use garment::Category;
+use harness::coco::Coco;
+use harness::error::error_chain;
+use harness::regress;
+use recognizer::{CategoryChoice, Model, Recognizer};
+use sim::sample::Annotation;
+use sim::scenario::{Scenario, Split};
+
+use crate::dictionary;
+use crate::seeds;
+
+/// A signature of a case's result: 0 for success, else a hash of the error's shape.
+pub type Outcome = u64;
+
+/// What a target's input looks like, for the structure-aware cases.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    Json,
+    Toml,
+    Yaml,
+    Image,
+}
+
+/// How a target reads its input.
+#[derive(Debug, Clone, Copy)]
+enum Reader {
+    Bytes(fn(&[u8]) -> Outcome),
+    Text(fn(&str) -> Outcome),
+}
+
+/// One fuzz target.
+#[derive(Debug, Clone, Copy)]
+pub struct Target {
+    pub name: &'static str,
+    reader: Reader,
+    pub format: Format,
+    /// Seed files, embedded.
+    pub seed_files: &'static [&'static [u8]],
+    /// Seeds made in code (encoded images, the default model).
+    pub made_seeds: fn() -> Vec<Vec<u8>>,
+    /// Tokens the mutator inserts: the format's keys and syntax.
+    pub dictionary: &'static [&'static str],
+}
+
+fn no_seeds() -> Vec<Vec<u8>> {
+    Vec::new()
+}
+
+impl Target {
+    /// A target over raw bytes.
+    pub const fn bytes(
+        name: &'static str,
+        run: fn(&[u8]) -> Outcome,
+        format: Format,
+        seed_files: &'static [&'static [u8]],
+        dictionary: &'static [&'static str],
+    ) -> Self {
+        Self {
+            name,
+            reader: Reader::Bytes(run),
+            format,
+            seed_files,
+            made_seeds: no_seeds,
+            dictionary,
+        }
+    }
+
+    /// A target over text.
+    pub const fn text(
+        name: &'static str,
+        run: fn(&str) -> Outcome,
+        format: Format,
+        seed_files: &'static [&'static [u8]],
+        dictionary: &'static [&'static str],
+    ) -> Self {
+        Self {
+            name,
+            reader: Reader::Text(run),
+            format,
+            seed_files,
+            made_seeds: no_seeds,
+            dictionary,
+        }
+    }
+
+    /// This target with seeds made in code besides its files.
+    pub const fn with_made_seeds(self, made_seeds: fn() -> Vec<Vec<u8>>) -> Self {
+        Self { made_seeds, ..self }
+    }
+
+    /// Runs one input.
+    pub fn run(&self, input: &[u8]) -> Outcome {
+        match self.reader {
+            Reader::Bytes(run) => run(input),
+            Reader::Text(run) => run(&String::from_utf8_lossy(input)),
+        }
+    }
+
+    /// Every seed: the files, then those made in code.
+    pub fn seeds(&self) -> Vec<Vec<u8>> {
+        let mut seeds: Vec<Vec<u8>> = self.seed_files.iter().map(|s| s.to_vec()).collect();
+        seeds.extend((self.made_seeds)());
+        seeds
+    }
+}
+
+/// Every target, in the order `--target all` runs them.
+pub const TARGETS: &[Target] = &[
+    Target::bytes("image", image, Format::Image, seeds::IMAGES, &[])
+        .with_made_seeds(seeds::encoded_images),
+    Target::text("model", model, Format::Json, seeds::MODELS, dictionary::MODEL)
+        .with_made_seeds(seeds::default_model),
+    Target::text("scenario", scenario, Format::Toml, seeds::SCENARIOS, dictionary::SCENARIO),
+    Target::text("coco", coco, Format::Json, seeds::COCO, dictionary::COCO),
+    Target::text("annotation", annotation, Format::Json, seeds::ANNOTATIONS, dictionary::ANNOTATION),
+    Target::text("regress", regress, Format::Json, seeds::REGRESS, dictionary::REGRESS),
+];
+
+/// The target named `name`.
+pub fn find(name: &str) -> Option<&'static Target> {
+    TARGETS.iter().find(|t| t.name == name)
+}
+
+/// The outcome of a result: 0 for `Ok`, else the FNV-1a hash of the error chain's shape: its
+/// first line without digits and without what it quotes of the input (so one kind of error at
+/// another place or of another value is the same outcome).
+pub fn outcome<T, E: std::error::Error>(result: Result<T, E>) -> Outcome {
+    let Err(e) = result else {
+        return 0;
+    };
+    let chain = error_chain(&e);
+    let mut quoted = false;
+    chain
+        .bytes()
+        .take_while(|&b| b != b'\n')
+        .filter(|&b| {
+            let quote = matches!(b, b'"' | b'`' | b'\'');
+            quoted ^= quote;
+            !quote && !quoted && !b.is_ascii_digit()
+        })
+        .fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+            (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+        })
+        .max(1)
+}
+
+/// The path errors name: fuzz inputs come from no file.
+const ORIGIN: &str = "fuzz-input";
+
+/// Image bytes decoded as the harness reads an image file, then recognised with the default
+/// model: the category given (each of the four) and `auto`.
+pub fn image(bytes: &[u8]) -> Outcome {
+    let image = match harness::files::decode_rgb(bytes) {
+        Ok(image) => image,
+        Err(e) => return outcome(Err::<(), _>(e)),
+    };
+    thread_local! {
+        static RECOGNIZER: Recognizer =
+            Recognizer::new(Model::default()).expect("the default model is valid");
+    }
+    RECOGNIZER.with(|recognizer| {
+        let segmented = match recognizer.segment(&image) {
+            Ok(s) => s,
+            Err(e) => return outcome(Err::<(), _>(e)),
+        };
+        let choices = Category::ALL
+            .map(CategoryChoice::Known)
+            .into_iter()
+            .chain([CategoryChoice::Auto]);
+        choices.fold(0, |signature: Outcome, choice| {
+            signature.rotate_left(7) ^ outcome(recognizer.recognize_segmented(&segmented, choice))
+        })
+    })
+}
+
+/// A model file's text, parsed and validated as the harness reads a model file; a valid model
+/// then recognises a small drawn garment, so that every parameter a file may set is exercised.
+pub fn model(text: &str) -> Outcome {
+    let model = match harness::model_file::ModelFile::from_text(text.to_string(), ORIGIN) {
+        Ok(m) => m,
+        Err(e) => return outcome(Err::<(), _>(e)),
+    };
+    let image = seeds::small_scene();
+    outcome(
+        model
+            .recognizer
+            .recognize(&image, CategoryChoice::Auto)
+            .and_then(|_| {
+                model
+                    .recognizer
+                    .recognize(&image, CategoryChoice::Known(Category::Towel))
+            }),
+    )
+}
+
+/// A scenario file's text, parsed and validated; a valid scenario then lists its samples and
+/// their seeds as generation does, and must hold what validation promises.
+pub fn scenario(text: &str) -> Outcome {
+    let scenario = match Scenario::from_toml(text) {
+        Ok(s) => s,
+        Err(e) => return outcome(Err::<(), _>(e)),
+    };
+    for split in Split::ALL {
+        let counts = scenario.counts.of(split);
+        let total = Category::ALL
+            .iter()
+            .try_fold(0usize, |sum, &c| sum.checked_add(counts.get(c)));
+        assert!(
+            total.is_some_and(|t| t <= sim::scenario::MAX_SPLIT_SAMPLES),
+            "a validated scenario has at most {} samples in a split: {counts:?}",
+            sim::scenario::MAX_SPLIT_SAMPLES
+        );
+        for (index, _category) in scenario.samples(split) {
+            std::hint::black_box(scenario.sample_seed(split, index));
+        }
+    }
+    std::hint::black_box(harness::scenario_file::default_report_dir(&scenario));
+    0
+}
+
+/// A COCO file's text as evaluation and `merge` read it: parsed, merged with itself (a
+/// duplicate-id error) and alone, and written back.
+pub fn coco(text: &str) -> Outcome {
+    let coco: Coco = match harness::files::parse_json(text, Path::new(ORIGIN), "a COCO file") {
+        Ok(c) => c,
+        Err(e) => return outcome(Err::<(), _>(e)),
+    };
+    let twice = harness::coco::merge(vec![coco.clone(), coco.clone()]).map_err(Message);
+    let once = harness::coco::merge(vec![coco]).map_err(Message);
+    if let Ok(merged) = &once {
+        std::hint::black_box(harness::files::json_bytes(merged)).expect("a COCO file serialises");
+    }
+    outcome(twice).rotate_left(7) ^ outcome(once)
+}
+
+/// A sample annotation's text as the data set reader parses it, then turned into its COCO entry
+/// as generation does.
+pub fn annotation(text: &str) -> Outcome {
+    let annotation: Annotation =
+        match harness::files::parse_json(text, Path::new(ORIGIN), "a sample annotation") {
+            Ok(a) => a,
+            Err(e) => return outcome(Err::<(), _>(e)),
+        };
+    std::hint::black_box(harness::coco::entry(0, &annotation));
+    0
+}
+
+/// Text read both as a `regress` baseline (compared with the seed report) and as a report
+/// (compared with the seed baseline and turned into a new baseline keeping its tolerances).
+pub fn regress(text: &str) -> Outcome {
+    let path = Path::new(ORIGIN);
+    let reference_report = regress::parse_report(seeds::REPORT, path).expect("the seed report");
+    let reference_baseline =
+        regress::parse_baseline(seeds::BASELINE, path).expect("the seed baseline");
+    let as_baseline = regress::parse_baseline(text, path)
+        .map(|baseline| std::hint::black_box(regress::compare(&reference_report, &baseline)));
+    let as_report = regress::parse_report(text, path).map(|report| {
+        std::hint::black_box(regress::compare(&report, &reference_baseline));
+        std::hint::black_box(regress::baseline_from(&report, Some(&reference_baseline)));
+    });
+    outcome(as_baseline).rotate_left(7) ^ outcome(as_report)
+}
+
+/// An error that is only a message (the COCO merge's).
+#[derive(Debug)]
+struct Message(String);
+
+impl std::fmt::Display for Message {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for Message {}
