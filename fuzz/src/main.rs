@@ -45,7 +45,10 @@ fn main() -> ExitCode {
             Some(t) => vec![t],
             None => {
                 let names: Vec<&str> = TARGETS.iter().map(|t| t.name).collect();
-                eprintln!("error: no fuzz target {name:?}; the targets: {}, all", names.join(", "));
+                eprintln!(
+                    "error: no fuzz target {name:?}; the targets: {}, all",
+                    names.join(", ")
+                );
                 return ExitCode::from(2);
             }
         },
@@ -66,7 +69,11 @@ fn main() -> ExitCode {
     let summary = runner::run(&targets, &config, &mut |report| {
         println!("{}", report.line());
         for saved in &report.saved {
-            println!("  {}: {}", saved.path.display(), saved.failure.replace('\n', " "));
+            println!(
+                "  {}: {}",
+                saved.path.display(),
+                saved.failure.replace('\n', " ")
+            );
         }
     });
     println!("{}", summary.line());

@@ -84,7 +84,11 @@ pub fn mutate(
 
 /// A random position in `0..len` (0 when empty).
 fn position(rng: &mut ChaCha8Rng, len: usize) -> usize {
-    if len == 0 { 0 } else { rng.random_range(0..len) }
+    if len == 0 {
+        0
+    } else {
+        rng.random_range(0..len)
+    }
 }
 
 /// A run length, mostly short: 1–4 half the time, else up to 64, capped at `limit` (≥ 1).
@@ -97,12 +101,7 @@ fn run_length(rng: &mut ChaCha8Rng, limit: usize) -> usize {
     n.min(limit.max(1))
 }
 
-fn mutate_once(
-    rng: &mut ChaCha8Rng,
-    input: &mut Vec<u8>,
-    corpus: &[Vec<u8>],
-    dictionary: &[&str],
-) {
+fn mutate_once(rng: &mut ChaCha8Rng, input: &mut Vec<u8>, corpus: &[Vec<u8>], dictionary: &[&str]) {
     let len = input.len();
     match rng.random_range(0..11) {
         // A bit flip.
@@ -140,7 +139,11 @@ fn mutate_once(
         5 if len > 0 => {
             let width = 1usize << rng.random_range(0..4);
             let v = *INTERESTING.choose(rng).expect("non-empty");
-            let v = if rng.random_bool(0.2) { v.wrapping_neg() } else { v };
+            let v = if rng.random_bool(0.2) {
+                v.wrapping_neg()
+            } else {
+                v
+            };
             let bytes = if rng.random_bool(0.5) {
                 v.to_le_bytes()[..width].to_vec()
             } else {
@@ -212,8 +215,7 @@ fn digit_run(input: &[u8], from: usize) -> Option<(usize, usize)> {
 pub fn fix_png_crcs(png: &mut [u8]) {
     let mut at = PNG_SIGNATURE.len();
     while at + 12 <= png.len() {
-        let data_len =
-            u32::from_be_bytes(png[at..at + 4].try_into().expect("4 bytes")) as usize;
+        let data_len = u32::from_be_bytes(png[at..at + 4].try_into().expect("4 bytes")) as usize;
         let Some(crc_at) = (at + 8).checked_add(data_len) else {
             return;
         };
@@ -249,7 +251,11 @@ mod tests {
         assert_ne!(a, run(2));
         assert!(a.iter().all(|m| m.len() <= 128));
         // Most cases differ from their entry.
-        let changed = a.iter().enumerate().filter(|(i, m)| **m != corpus[i % 2]).count();
+        let changed = a
+            .iter()
+            .enumerate()
+            .filter(|(i, m)| **m != corpus[i % 2])
+            .count();
         assert!(changed > 400, "{changed} of 500 changed");
     }
 

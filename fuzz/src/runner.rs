@@ -14,7 +14,7 @@
 //! Cost: per case, the target's own cost plus O(L) for the mutation and a copy of the input
 //! (the watchdog's view of it); the watchdog wakes every 100 ms.
 
-use std::collections::{HashMap, HashSet};
+use std::collections::HashSet;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -334,7 +334,7 @@ fn fuzz_target(
     let seeds = target.seeds();
     let mut corpus: Vec<Vec<u8>> = Vec::new();
     let mut outcomes: HashSet<Outcome> = HashSet::new();
-    let mut panic_sites: HashMap<String, PathBuf> = HashMap::new();
+    let mut panic_sites: HashSet<String> = HashSet::new();
     let mut report = TargetReport {
         name: target.name,
         cases: 0,
@@ -418,14 +418,13 @@ fn fuzz_target(
                 report.panics += 1;
                 shared.panics.fetch_add(1, Ordering::Relaxed);
                 let site = panic_site(&message).to_string();
-                if !panic_sites.contains_key(&site) {
+                if panic_sites.insert(site) {
                     let path = save_input(&config.regressions, target.name, &input)
                         .unwrap_or_else(|e| PathBuf::from(format!("(not saved: {e})")));
                     report.saved.push(Saved {
-                        path: path.clone(),
+                        path,
                         failure: message,
                     });
-                    panic_sites.insert(site, path);
                 }
             }
         }

@@ -88,8 +88,7 @@ impl Polygon {
             .filter(|&i| {
                 let (ax, ay) = self.corners[i];
                 let (bx, by) = self.corners[(i + 1) % n];
-                let (ax, ay, bx, by) =
-                    (f64::from(ax), f64::from(ay), f64::from(bx), f64::from(by));
+                let (ax, ay, bx, by) = (f64::from(ax), f64::from(ay), f64::from(bx), f64::from(by));
                 (ay > py) != (by > py) && px < ax + (py - ay) / (by - ay) * (bx - ax)
             })
             .count()
@@ -101,8 +100,15 @@ impl Polygon {
 /// A drawn image of 1–64 px a side, encoded.
 fn small_image(u: &mut Unstructured) -> arbitrary::Result<Vec<u8>> {
     let spec = SmallImage::arbitrary(u)?;
-    let (width, height) = (u32::from(spec.width % 64) + 1, u32::from(spec.height % 64) + 1);
-    let mut noise = u.bytes(usize::from(spec.noise)).unwrap_or_default().iter().cycle();
+    let (width, height) = (
+        u32::from(spec.width % 64) + 1,
+        u32::from(spec.height % 64) + 1,
+    );
+    let mut noise = u
+        .bytes(usize::from(spec.noise))
+        .unwrap_or_default()
+        .iter()
+        .cycle();
     let rgb = RgbImage::from_fn(width, height, |x, y| {
         let base = match &spec.garment {
             Some(p) if p.contains(x, y, width, height) => p.colour,
@@ -252,11 +258,7 @@ fn random_number(u: &mut Unstructured) -> arbitrary::Result<Value> {
 }
 
 /// A random JSON value at most `depth` levels deep, its keys and strings often dictionary tokens.
-fn random_value(
-    u: &mut Unstructured,
-    dictionary: &[&str],
-    depth: u8,
-) -> arbitrary::Result<Value> {
+fn random_value(u: &mut Unstructured, dictionary: &[&str], depth: u8) -> arbitrary::Result<Value> {
     let word = |u: &mut Unstructured| -> arbitrary::Result<String> {
         let keys: Vec<&str> = dictionary
             .iter()
@@ -294,7 +296,14 @@ mod tests {
     fn a_polygon_contains_the_centre_of_a_square_and_not_its_outside() {
         let square = Polygon {
             colour: [0; 3],
-            corners: [(64, 64), (192, 64), (192, 192), (64, 192), (64, 192), (64, 192)],
+            corners: [
+                (64, 64),
+                (192, 64),
+                (192, 192),
+                (64, 192),
+                (64, 192),
+                (64, 192),
+            ],
         };
         assert!(square.contains(5, 5, 10, 10));
         assert!(!square.contains(0, 0, 10, 10));

@@ -130,12 +130,36 @@ impl Target {
 pub const TARGETS: &[Target] = &[
     Target::bytes("image", image, Format::Image, seeds::IMAGES, &[])
         .with_made_seeds(seeds::encoded_images),
-    Target::text("model", model, Format::Json, seeds::MODELS, dictionary::MODEL)
-        .with_made_seeds(seeds::default_model),
-    Target::text("scenario", scenario, Format::Toml, seeds::SCENARIOS, dictionary::SCENARIO),
+    Target::text(
+        "model",
+        model,
+        Format::Json,
+        seeds::MODELS,
+        dictionary::MODEL,
+    )
+    .with_made_seeds(seeds::default_model),
+    Target::text(
+        "scenario",
+        scenario,
+        Format::Toml,
+        seeds::SCENARIOS,
+        dictionary::SCENARIO,
+    ),
     Target::text("coco", coco, Format::Json, seeds::COCO, dictionary::COCO),
-    Target::text("annotation", annotation, Format::Json, seeds::ANNOTATIONS, dictionary::ANNOTATION),
-    Target::text("regress", regress, Format::Json, seeds::REGRESS, dictionary::REGRESS),
+    Target::text(
+        "annotation",
+        annotation,
+        Format::Json,
+        seeds::ANNOTATIONS,
+        dictionary::ANNOTATION,
+    ),
+    Target::text(
+        "regress",
+        regress,
+        Format::Json,
+        seeds::REGRESS,
+        dictionary::REGRESS,
+    ),
 ];
 
 /// The target named `name`.

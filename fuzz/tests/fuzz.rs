@@ -48,7 +48,10 @@ fn every_target_runs_a_short_campaign_clean_and_the_same_twice() {
     }
     let second = run(&all, &c);
     let shape = |s: &Summary| -> Vec<(u64, usize, usize)> {
-        s.targets.iter().map(|t| (t.cases, t.corpus, t.outcomes)).collect()
+        s.targets
+            .iter()
+            .map(|t| (t.cases, t.corpus, t.outcomes))
+            .collect()
     };
     assert_eq!(shape(&first), shape(&second));
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
@@ -108,7 +111,10 @@ fn a_case_past_the_hang_limit_is_counted_and_its_input_written() {
     );
     let report = &summary.targets[0];
     assert_eq!((report.cases, report.hangs, report.panics), (1, 1, 0));
-    assert_eq!(summary.line().split(" over ").next(), Some("1 cases, 0 panics, 1 hangs"));
+    assert_eq!(
+        summary.line().split(" over ").next(),
+        Some("1 cases, 0 panics, 1 hangs")
+    );
     let saved = &report.saved[0].path;
     assert_eq!(std::fs::read(saved).unwrap(), b"wait");
 }
@@ -122,11 +128,18 @@ fn the_binary_prints_per_target_lines_and_the_summary_line() {
         .arg(dir.path())
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let stdout = String::from_utf8(out.stdout).unwrap();
     let lines: Vec<&str> = stdout.lines().collect();
     assert_eq!(lines.len(), 2, "{stdout}");
-    assert!(lines[0].starts_with("scenario: 200 cases, 0 panics, 0 hangs"), "{stdout}");
+    assert!(
+        lines[0].starts_with("scenario: 200 cases, 0 panics, 0 hangs"),
+        "{stdout}"
+    );
     let (counts, secs) = lines[1].split_once(" over ").unwrap();
     assert_eq!(counts, "200 cases, 0 panics, 0 hangs");
     let secs: f64 = secs.strip_suffix(" s").unwrap().parse().unwrap();

@@ -186,8 +186,10 @@ mod tests {
     #[test]
     fn a_header_claiming_more_pixels_than_the_limit_is_an_error_before_decoding() {
         // A valid 1×1 grey PNG whose IHDR (CRC fixed) claims 100000×100000: 10¹⁰ bytes.
-        let mut png = png_bytes(&image::DynamicImage::ImageLuma8(image::GrayImage::new(1, 1)))
-            .unwrap();
+        let mut png = png_bytes(&image::DynamicImage::ImageLuma8(image::GrayImage::new(
+            1, 1,
+        )))
+        .unwrap();
         png[16..20].copy_from_slice(&100_000u32.to_be_bytes());
         png[20..24].copy_from_slice(&100_000u32.to_be_bytes());
         let crc = crc32(&png[12..29]);
@@ -202,7 +204,11 @@ mod tests {
         for &b in bytes {
             crc ^= u32::from(b);
             for _ in 0..8 {
-                crc = if crc & 1 == 1 { (crc >> 1) ^ 0xEDB8_8320 } else { crc >> 1 };
+                crc = if crc & 1 == 1 {
+                    (crc >> 1) ^ 0xEDB8_8320
+                } else {
+                    crc >> 1
+                };
             }
         }
         !crc

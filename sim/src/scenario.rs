@@ -319,7 +319,13 @@ impl ScenarioFile {
                 "must be non-empty letters, digits, '-' or '_' (it names report folders)",
             ));
         }
-        if self.counts.train.total().saturating_add(self.counts.test.total()) == 0 {
+        if self
+            .counts
+            .train
+            .total()
+            .saturating_add(self.counts.test.total())
+            == 0
+        {
             return Err(invalid("counts", "has no samples in either split"));
         }
         for split in Split::ALL {
