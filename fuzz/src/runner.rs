@@ -63,6 +63,8 @@ pub struct Config {
 pub struct TargetReport {
     pub name: &'static str,
     pub cases: u64,
+    /// Cases the target accepted whole (outcome 0: no error anywhere).
+    pub accepted: u64,
     pub panics: u64,
     pub hangs: u64,
     /// Cases during which resident memory passed the limit.
@@ -82,16 +84,17 @@ pub struct Saved {
 }
 
 impl TargetReport {
-    /// `NAME: N cases, P panics, H hangs, M over memory, T s; corpus C, O outcomes`.
+    /// `NAME: N cases, P panics, H hangs, M over memory, T s; A accepted, corpus C, O outcomes`.
     pub fn line(&self) -> String {
         format!(
-            "{}: {} cases, {} panics, {} hangs, {} over memory, {:.1} s; corpus {}, {} outcomes",
+            "{}: {} cases, {} panics, {} hangs, {} over memory, {:.1} s; {} accepted, corpus {}, {} outcomes",
             self.name,
             self.cases,
             self.panics,
             self.hangs,
             self.over_memory,
             self.secs,
+            self.accepted,
             self.corpus,
             self.outcomes
         )
@@ -338,6 +341,7 @@ fn fuzz_target(
     let mut report = TargetReport {
         name: target.name,
         cases: 0,
+        accepted: 0,
         panics: 0,
         hangs: 0,
         over_memory: 0,
@@ -404,6 +408,7 @@ fn fuzz_target(
         }
         match result {
             CaseResult::Returned(outcome) => {
+                report.accepted += u64::from(outcome == 0);
                 let new = outcomes.insert(outcome);
                 if corpus.len() < MAX_CORPUS && (new || case_index < seeds.len() as u64) {
                     corpus.push(Arc::unwrap_or_clone(input));

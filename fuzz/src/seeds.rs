@@ -3,7 +3,7 @@
 //! downscaled to 64 px) and inputs made in code (the embedded default model, a drawn garment
 //! encoded as PNG of every pixel type and as JPEG).
 //!
-//! Cost: the embedded files are static; the made seeds encode a few 64×48 images once per run.
+//! Cost: the embedded files are static; the made seeds encode a few 128×96 images once per run.
 
 use image::{DynamicImage, RgbImage};
 use recognizer::Model;
@@ -43,21 +43,24 @@ pub fn default_model() -> Vec<Vec<u8>> {
     vec![Model::default().to_json().into_bytes()]
 }
 
-/// A 64×48 bird's-eye scene: a light towel, a rectangle turned by about 20°, on a darker
-/// table, so the recognizer's every stage runs on it.
+/// A 128×96 bird's-eye scene: a light towel, a rectangle turned by 20°, on a darker table, with
+/// ±12 levels of fixed pseudo-random noise (a colour model needs some spread), so the
+/// recognizer's every stage runs on it.
 pub fn small_scene() -> RgbImage {
-    let (width, height) = (64u32, 48u32);
-    let (cx, cy) = (32.0f64, 24.0f64);
+    let (width, height) = (128u32, 96u32);
+    let (cx, cy) = (64.0f64, 48.0f64);
     let (sin, cos) = 0.35f64.sin_cos();
     RgbImage::from_fn(width, height, |x, y| {
         let dx = f64::from(x) + 0.5 - cx;
         let dy = f64::from(y) + 0.5 - cy;
         let (u, v) = (dx * cos + dy * sin, -dx * sin + dy * cos);
-        if u.abs() < 18.0 && v.abs() < 11.0 {
-            image::Rgb([225, 215, 200])
+        let base: [u8; 3] = if u.abs() < 32.0 && v.abs() < 19.2 {
+            [225, 215, 200]
         } else {
-            image::Rgb([90, 60, 40])
-        }
+            [90, 60, 40]
+        };
+        let noise = ((x * 7919 + y * 104_729) % 25) as u8;
+        image::Rgb(base.map(|c| (c + noise).saturating_sub(12)))
     })
 }
 

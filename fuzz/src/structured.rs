@@ -157,8 +157,21 @@ const HEADER_SIZES: [(u32, u32); 8] = [
 /// A 1×1 image whose header claims a size from [`HEADER_SIZES`] (JPEG sides capped at 65 535).
 fn huge_header(u: &mut Unstructured) -> arbitrary::Result<Vec<u8>> {
     let (width, height) = *u.choose(&HEADER_SIZES)?;
-    let pixel = PixelType::arbitrary(u)?;
-    let encoding = Encoding::arbitrary(u)?;
+    header_claiming(
+        width,
+        height,
+        PixelType::arbitrary(u)?,
+        Encoding::arbitrary(u)?,
+    )
+}
+
+/// A 1×1 image of `pixel` and `encoding` whose header claims `width`×`height`.
+fn header_claiming(
+    width: u32,
+    height: u32,
+    pixel: PixelType,
+    encoding: Encoding,
+) -> arbitrary::Result<Vec<u8>> {
     let one = DynamicImage::ImageRgb8(RgbImage::new(1, 1));
     let mut bytes = encode(&one, pixel, encoding)?;
     match encoding {
@@ -323,29 +336,33 @@ mod tests {
     }
 
     #[test]
-    fn a_huge_header_names_its_size_and_the_decoder_refuses_it_by_the_limit() {
-        let bytes: Vec<u8> = (0..=255).collect();
-        let mut refused = 0;
-        for i in 0..64u8 {
-            let data: Vec<u8> = bytes.iter().map(|b| b.wrapping_mul(i | 1)).collect();
-            let mut u = Unstructured::new(&data);
-            let Ok(png_or_jpeg) = huge_header(&mut u) else {
-                continue;
-            };
-            let reader = image::ImageReader::new(std::io::Cursor::new(&png_or_jpeg))
-                .with_guessed_format()
-                .unwrap();
-            let (w, h) = reader.into_dimensions().unwrap();
-            assert!(HEADER_SIZES.iter().any(|&(hw, hh)| {
-                (hw.min(65_535), hh.min(65_535)) == (w, h) || (hw, hh) == (w, h)
-            }));
-            // More pixels than the limit has bytes: too large at any pixel type.
-            if u64::from(w) * u64::from(h) > harness::files::MAX_DECODE_ALLOC_BYTES {
-                let e = harness::files::decode_rgb(&png_or_jpeg).unwrap_err();
-                assert!(matches!(e, image::ImageError::Limits(_)), "{w}×{h}: {e}");
-                refused += 1;
+    fn a_header_claims_its_size_and_the_decoder_refuses_one_past_the_limit() {
+        for (width, height) in HEADER_SIZES {
+            for encoding in [Encoding::Png, Encoding::Jpeg { quality: 90 }] {
+                let bytes = header_claiming(width, height, PixelType::Rgb8, encoding).unwrap();
+                let reader = image::ImageReader::new(std::io::Cursor::new(&bytes))
+                    .with_guessed_format()
+                    .unwrap();
+                let claimed = match encoding {
+                    Encoding::Png => (width, height),
+                    Encoding::Jpeg { .. } => (width.min(65_535), height.min(65_535)),
+                };
+                // More pixels than the limit has bytes: too large at any pixel type.
+                let pixels = u64::from(claimed.0) * u64::from(claimed.1);
+                let too_large = pixels > harness::files::MAX_DECODE_ALLOC_BYTES;
+                match reader.into_dimensions() {
+                    Ok(size) => assert_eq!(size, claimed),
+                    // The PNG decoder may refuse the header itself.
+                    Err(e) => assert!(too_large && matches!(e, image::ImageError::Limits(_))),
+                }
+                if too_large {
+                    let e = harness::files::decode_rgb(&bytes).unwrap_err();
+                    assert!(
+                        matches!(e, image::ImageError::Limits(_)),
+                        "{claimed:?}: {e}"
+                    );
+                }
             }
         }
-        assert!(refused > 0);
     }
 }

@@ -318,3 +318,41 @@ impl std::fmt::Display for Message {
 }
 
 impl std::error::Error for Message {}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_seeds_reach_the_end_of_the_model_and_image_targets() {
+        let recognizer = Recognizer::new(Model::default()).unwrap();
+        let auto = recognizer.recognize(&seeds::small_scene(), CategoryChoice::Auto);
+        assert!(auto.is_ok(), "{:?}", auto.err());
+        // The default model recognises the small scene: the model target's fits run to the end.
+        assert_eq!(model(&Model::default().to_json()), 0);
+        let png = harness::files::rgb_png_bytes(&seeds::small_scene()).unwrap();
+        assert_eq!(
+            harness::files::decode_rgb(&png).unwrap(),
+            seeds::small_scene()
+        );
+        let towel = recognizer
+            .recognize(
+                &seeds::small_scene(),
+                CategoryChoice::Known(Category::Towel),
+            )
+            .unwrap();
+        assert_eq!(towel.landmarks.len(), 4);
+    }
+
+    #[test]
+    fn an_outcome_ignores_digits_and_quoted_values_but_not_the_kind_of_error() {
+        let e = |text: &str| outcome(Err::<(), _>(Message(text.to_string())));
+        assert_eq!(
+            e("field `a` is 12 at line 3"),
+            e("field `bcd` is 7 at line 40")
+        );
+        assert_ne!(e("field `a` is 12"), e("value `a` is 12"));
+        assert_eq!(outcome(Ok::<(), Message>(())), 0);
+        assert_ne!(e(""), 0);
+    }
+}
