@@ -175,14 +175,16 @@ pub fn outcome<T, E: std::error::Error>(result: Result<T, E>) -> Outcome {
         return 0;
     };
     let chain = error_chain(&e);
-    let mut quoted = false;
+    let (mut quoted, mut escaped) = (false, false);
     chain
         .bytes()
         .take_while(|&b| b != b'\n')
         .filter(|&b| {
-            let quote = matches!(b, b'"' | b'`' | b'\'');
+            // A quote escaped inside a quoted value (`"a\"b"`) neither opens nor closes one.
+            let quote = !escaped && matches!(b, b'"' | b'`' | b'\'');
+            escaped = !escaped && b == b'\\';
             quoted ^= quote;
-            !quote && !quoted && !b.is_ascii_digit()
+            !quote && !quoted && b.is_ascii() && !b.is_ascii_digit()
         })
         .fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
             (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
@@ -352,6 +354,7 @@ mod tests {
             e("field `bcd` is 7 at line 40")
         );
         assert_ne!(e("field `a` is 12"), e("value `a` is 12"));
+        assert_eq!(e(r#"string "a\"b" at 1"#), e(r#"string "c" at 2"#));
         assert_eq!(outcome(Ok::<(), Message>(())), 0);
         assert_ne!(e(""), 0);
     }
