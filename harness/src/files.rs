@@ -173,8 +173,16 @@ pub fn read_rgb_within(path: &Path, limits: ImageLimits) -> Result<RgbImage> {
 
 /// Reads a JSON file as `T`; `what` names `T` in the error ("a sample annotation").
 pub fn read_json<T: serde::de::DeserializeOwned>(path: &Path, what: &'static str) -> Result<T> {
-    let text = read_text(path)?;
-    serde_json::from_str(&text).map_err(|source| Error::Json {
+    parse_json(&read_text(path)?, path, what)
+}
+
+/// Parses the JSON text of the file `path` as `T`; `what` names `T` in the error.
+pub fn parse_json<T: serde::de::DeserializeOwned>(
+    text: &str,
+    path: &Path,
+    what: &'static str,
+) -> Result<T> {
+    serde_json::from_str(text).map_err(|source| Error::Json {
         path: path.to_path_buf(),
         what,
         source,
@@ -220,22 +228,6 @@ mod tests {
         }
     }
 
-    /// The CRC-32 of a PNG chunk's type and data (ISO 3309, as the PNG spec gives it bitwise).
-    fn png_crc(bytes: &[u8]) -> u32 {
-        let mut crc = u32::MAX;
-        for &b in bytes {
-            crc ^= u32::from(b);
-            for _ in 0..8 {
-                crc = if crc & 1 == 1 {
-                    0xEDB8_8320 ^ (crc >> 1)
-                } else {
-                    crc >> 1
-                };
-            }
-        }
-        !crc
-    }
-
     #[test]
     fn an_image_over_the_pixel_limit_is_refused_from_its_header() {
         let dir = tempfile::tempdir().unwrap();
@@ -261,7 +253,7 @@ mod tests {
         let mut header = png_bytes(&image::DynamicImage::ImageRgb8(RgbImage::new(1, 1))).unwrap();
         header[16..20].copy_from_slice(&100_000u32.to_be_bytes());
         header[20..24].copy_from_slice(&100_000u32.to_be_bytes());
-        let crc = png_crc(&header[12..29]);
+        let crc = crc32fast::hash(&header[12..29]);
         header[29..33].copy_from_slice(&crc.to_be_bytes());
         let e = decode_image(&header, &path, "image", ImageLimits::default()).unwrap_err();
         assert!(
