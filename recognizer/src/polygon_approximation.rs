@@ -86,6 +86,32 @@ impl SegmentCosts {
         };
         cost.max(0.0)
     }
+
+    /// A lower bound on the cost of every segment whose interior holds the points strictly
+    /// between a and b: their least sum of squared distances to any line (the smaller
+    /// eigenvalue of their scatter matrix, total least squares), less a slack for rounding.
+    /// A segment's cost sums squared distances to one line (or, for coincident end points, to a
+    /// point, which is farther than the line through it), so it is at least this over any subset
+    /// of its interior; the bound grows as points are added.
+    fn line_fit_bound(&self, a: usize, b: usize) -> f64 {
+        if b <= a + 3 {
+            return 0.0;
+        }
+        let (lo, hi) = (&self.sums[a + 1], &self.sums[b]);
+        let n = (b - a - 1) as f64;
+        let sx = hi[0] - lo[0];
+        let sy = hi[1] - lo[1];
+        let sxx = hi[2] - lo[2];
+        let syy = hi[3] - lo[3];
+        let sxy = hi[4] - lo[4];
+        let cxx = sxx - sx * sx / n;
+        let cyy = syy - sy * sy / n;
+        let cxy = sxy - sx * sy / n;
+        let smaller_eigenvalue =
+            0.5 * (cxx + cyy) - (0.25 * (cxx - cyy).powi(2) + cxy * cxy).sqrt();
+        // The centred moments and the segment costs lose about 1e-16 of the raw moments.
+        smaller_eigenvalue - 1e-12 * (sxx + syy)
+    }
 }
 
 /// An approximation: vertex indices into the curve, in curve order, and its total cost.
@@ -102,7 +128,16 @@ struct Layers {
     back: Vec<Vec<u32>>,
 }
 
-fn dp_layers(len: usize, max_vertices: usize, cost: impl Fn(usize, usize) -> f64) -> Layers {
+/// The open-curve DP over `len` points for every vertex count up to `max_vertices`, the first
+/// vertex at point 0. The predecessor of a vertex at i ranges over `earliest_predecessor(i)..i`,
+/// and states costing more than `upper_bound` are dropped; `|_| 0` and infinity give the full DP.
+fn dp_layers(
+    len: usize,
+    max_vertices: usize,
+    earliest_predecessor: impl Fn(usize) -> usize,
+    upper_bound: f64,
+    cost: impl Fn(usize, usize) -> f64,
+) -> Layers {
     let mut best = vec![vec![f64::INFINITY; len]; max_vertices];
     let mut back = vec![vec![u32::MAX; len]; max_vertices];
     best[0][0] = 0.0;
@@ -113,15 +148,20 @@ fn dp_layers(len: usize, max_vertices: usize, cost: impl Fn(usize, usize) -> f64
         for i in n..len {
             let mut min = f64::INFINITY;
             let mut arg = u32::MAX;
-            for j in (n - 1)..i {
+            for j in earliest_predecessor(i).max(n - 1)..i {
+                if previous[j] > upper_bound {
+                    continue;
+                }
                 let candidate = previous[j] + cost(j, i);
                 if candidate < min {
                     min = candidate;
                     arg = j as u32;
                 }
             }
-            current[i] = min;
-            back[n][i] = arg;
+            if min <= upper_bound {
+                current[i] = min;
+                back[n][i] = arg;
+            }
         }
     }
     Layers { best, back }
@@ -150,7 +190,13 @@ pub fn approximate_open_curve(points: &[Point], vertices: usize) -> Option<Appro
         return None;
     }
     let costs = SegmentCosts::new(points.to_vec());
-    let layers = dp_layers(points.len(), vertices, |a, b| costs.cost(a, b));
+    let layers = dp_layers(
+        points.len(),
+        vertices,
+        |_| 0,
+        f64::INFINITY,
+        |a, b| costs.cost(a, b),
+    );
     Some(layers.backtrack(vertices, points.len() - 1))
 }
 
@@ -200,9 +246,13 @@ pub fn approximate_closed_curve(
     }
     let mut best: Vec<Option<Approximation>> = vec![None; vertex_counts.len()];
     for start in cycle_breaking_starts(&coarse) {
-        let layers = dp_layers(coarse_len + 1, max_vertices + 1, |j, i| {
-            ending[((start + i) % coarse_len) * stride + (i - j)]
-        });
+        let layers = dp_layers(
+            coarse_len + 1,
+            max_vertices + 1,
+            |_| 0,
+            f64::INFINITY,
+            |j, i| ending[((start + i) % coarse_len) * stride + (i - j)],
+        );
         for (slot, &n) in best.iter_mut().zip(vertex_counts) {
             let open = layers.backtrack(n + 1, coarse_len);
             if slot.as_ref().is_none_or(|b| open.cost < b.cost) {
@@ -233,6 +283,116 @@ pub fn approximate_closed_curve(
             })
             .collect(),
     )
+}
+
+/// The exact closed-curve optimum found by [`exact_closed_curve`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExactClosedCurve {
+    pub approximation: Approximation,
+    /// Cycle-breaking starts whose open DP ran: the points of the vertex-forcing window, or
+    /// every contour point when no window forces a vertex.
+    pub starts_searched: usize,
+}
+
+/// The reference solver: the exact optimum of the closed-curve problem, the `vertices`-gon on
+/// contour points with the least integral square error; `None` unless 3 ≤ vertices ≤ the
+/// contour length. Used by the tests and the offline gap measurement
+/// (`harness/tests/polygon_gap.rs`), not by the recognizer. See the module doc for the method
+/// and the argument that its pruning keeps the optimum.
+pub fn exact_closed_curve(points: &[Point], vertices: usize) -> Option<ExactClosedCurve> {
+    let len = points.len();
+    if vertices < 3 || vertices > len {
+        return None;
+    }
+    let costs = SegmentCosts::new(points.iter().chain(points).copied().collect());
+    let unbounded = vec![len; len];
+    let mut incumbent = match approximate_closed_curve(points, &[vertices]) {
+        Some(mut production) => production.swap_remove(0),
+        None => open_from_start(&costs, len, vertices, 0, &unbounded, f64::INFINITY)
+            .expect("an unbounded search finds a polygon"),
+    };
+    let spans = longest_admissible_spans(&costs, len, incumbent.cost);
+    let starts = vertex_forcing_window(&spans).unwrap_or_else(|| (0..len).collect());
+    for &start in &starts {
+        if let Some(better) = open_from_start(&costs, len, vertices, start, &spans, incumbent.cost)
+            && better.cost < incumbent.cost
+        {
+            incumbent = better;
+        }
+    }
+    Some(ExactClosedCurve {
+        approximation: incumbent,
+        starts_searched: starts.len(),
+    })
+}
+
+/// For each contour point e, the longest span k (at most len − 1) of a segment ending at e whose
+/// interior, the k − 1 points before e, may still fit a line within `upper_bound`; every longer
+/// segment ending at e costs more. Two pointers over the doubled contour, O(L): the first
+/// admissible interior point only moves forward as the end does, since the bound grows with the
+/// interior.
+fn longest_admissible_spans(costs: &SegmentCosts, len: usize, upper_bound: f64) -> Vec<usize> {
+    let mut spans = Vec::with_capacity(len);
+    // The segment's first vertex, in the doubled contour.
+    let mut first = 0;
+    for end in len..2 * len {
+        first = first.max(end + 1 - len);
+        while first + 1 < end && costs.line_fit_bound(first, end) > upper_bound {
+            first += 1;
+        }
+        spans.push(end - first);
+    }
+    spans
+}
+
+/// The shortest run of consecutive contour points that fits no line within the bound `spans`
+/// was computed for (the interior of the shortest segment that [`longest_admissible_spans`]
+/// rules out), in contour order; `None` if every segment is admissible. Every polygon that
+/// costs no more than the bound has a vertex among them.
+fn vertex_forcing_window(spans: &[usize]) -> Option<Vec<usize>> {
+    let len = spans.len();
+    let end = (0..len)
+        .filter(|&e| spans[e] < len - 1)
+        .min_by_key(|&e| (spans[e], e))?;
+    Some(
+        (1..=spans[end])
+            .rev()
+            .map(|k| (end + len - k) % len)
+            .collect(),
+    )
+}
+
+/// The exact open DP from one cycle-breaking start: the best closed `vertices`-gon through
+/// contour point `start`, with segments no longer than `spans` allows and cost at most
+/// `upper_bound`; `None` if none costs that little. `costs` is over the doubled contour.
+fn open_from_start(
+    costs: &SegmentCosts,
+    len: usize,
+    vertices: usize,
+    start: usize,
+    spans: &[usize],
+    upper_bound: f64,
+) -> Option<Approximation> {
+    let layers = dp_layers(
+        len + 1,
+        vertices + 1,
+        |i| i.saturating_sub(spans[(start + i) % len]),
+        upper_bound,
+        |j, i| costs.cost(start + j, start + i),
+    );
+    if !layers.best[vertices][len].is_finite() {
+        return None;
+    }
+    let open = layers.backtrack(vertices + 1, len);
+    let mut indices: Vec<usize> = open.indices[..vertices]
+        .iter()
+        .map(|&k| (start + k) % len)
+        .collect();
+    indices.sort_unstable();
+    Some(Approximation {
+        indices,
+        cost: open.cost,
+    })
 }
 
 /// The approximation with every run of vertices joined by edges shorter than `min_edge_px`
@@ -548,36 +708,213 @@ mod tests {
         );
     }
 
-    #[test]
-    fn closed_curve_is_no_worse_than_the_best_rotation_of_a_random_small_contour() {
-        // Exhaustive optimum over every cycle-breaking point (the open DP from each start).
-        let mut rng = ChaCha8Rng::seed_from_u64(4);
-        for _ in 0..50 {
-            let l = rng.random_range(8..30);
-            let points: Vec<Point> = (0..l)
+    /// A random closed curve of `len` points: an integer random walk (with repeated points and
+    /// collinear runs, like a traced contour) or a noisy circle.
+    fn random_closed_curve(rng: &mut ChaCha8Rng, len: usize) -> Vec<Point> {
+        if rng.random_bool(0.5) {
+            let mut p = [0.0, 0.0];
+            (0..len)
+                .map(|_| {
+                    p = [
+                        p[0] + f64::from(rng.random_range(-2..=3)),
+                        p[1] + f64::from(rng.random_range(-2..=2)),
+                    ];
+                    p
+                })
+                .collect()
+        } else {
+            (0..len)
                 .map(|k| {
-                    let t = k as f64 / l as f64 * std::f64::consts::TAU;
+                    let t = k as f64 / len as f64 * std::f64::consts::TAU;
                     let r = 50.0 + rng.random_range(-8.0..8.0);
                     [r * t.cos(), r * t.sin()]
                 })
-                .collect();
-            let n = rng.random_range(3..8);
-            let ours = &approximate_closed_curve(&points, &[n]).unwrap()[0];
-            assert_eq!(ours.indices.len(), n);
-            assert!((closed_cost(&points, &ours.indices) - ours.cost).abs() < 1e-9);
-            let optimum = (0..l)
+                .collect()
+        }
+    }
+
+    /// The least closed cost by direct distances over every vertex subset that `keep` accepts,
+    /// by vertex count (entry n; infinite where no subset of n points is accepted).
+    fn brute_force_closed(points: &[Point], keep: impl Fn(&[usize]) -> bool) -> Vec<f64> {
+        let l = points.len();
+        let doubled: Vec<Point> = points.iter().chain(points).copied().collect();
+        let segment: Vec<Vec<f64>> = (0..l)
+            .map(|a| {
+                (0..l)
+                    .map(|b| direct_cost(&doubled, a, if b > a { b } else { b + l }))
+                    .collect()
+            })
+            .collect();
+        let mut best = vec![f64::INFINITY; l + 1];
+        for bits in 1u32..(1 << l) {
+            let indices: Vec<usize> = (0..l).filter(|k| bits >> k & 1 == 1).collect();
+            if indices.len() < 3 || !keep(&indices) {
+                continue;
+            }
+            let n = indices.len();
+            let cost: f64 = (0..n)
+                .map(|k| segment[indices[k]][indices[(k + 1) % n]])
+                .sum();
+            best[n] = best[n].min(cost);
+        }
+        best
+    }
+
+    fn assert_valid_polygon(points: &[Point], a: &Approximation, vertices: usize) {
+        assert_eq!(a.indices.len(), vertices);
+        assert!(a.indices.windows(2).all(|w| w[0] < w[1]), "{:?}", a.indices);
+        assert!(a.indices.iter().all(|&i| i < points.len()));
+        let recomputed = closed_cost(points, &a.indices);
+        assert!(
+            (recomputed - a.cost).abs() <= 1e-9 * a.cost.max(1.0),
+            "reported {} vs closed_cost {recomputed}",
+            a.cost
+        );
+    }
+
+    #[test]
+    fn exact_closed_curve_equals_brute_force_enumeration() {
+        let mut rng = ChaCha8Rng::seed_from_u64(16);
+        for round in 0..42 {
+            // Every length from 3 to 16 three times.
+            let l = 3 + round % 14;
+            let points = random_closed_curve(&mut rng, l);
+            let truth = brute_force_closed(&points, |_| true);
+            for vertices in 3..=l {
+                let exact = exact_closed_curve(&points, vertices).unwrap();
+                assert_valid_polygon(&points, &exact.approximation, vertices);
+                let (found, best) = (exact.approximation.cost, truth[vertices]);
+                assert!(
+                    (found - best).abs() <= 1e-7 * best.max(1.0),
+                    "L={l} N={vertices}: {found} vs brute force {best}"
+                );
+            }
+            assert!(exact_closed_curve(&points, 2).is_none());
+            assert!(exact_closed_curve(&points, l + 1).is_none());
+        }
+    }
+
+    #[test]
+    fn exact_closed_curve_prunes_starts_and_keeps_the_optimum_over_every_start() {
+        // Longer curves, where the vertex-forcing window and the span limits bite: the optimum
+        // over every cycle-breaking start by the unpruned open DP is the truth.
+        let mut rng = ChaCha8Rng::seed_from_u64(61);
+        let (mut searched, mut points_total) = (0, 0);
+        for _ in 0..12 {
+            let l = rng.random_range(40..=160);
+            let points = random_closed_curve(&mut rng, l);
+            let vertices = rng.random_range(3..=20);
+            let exact = exact_closed_curve(&points, vertices).unwrap();
+            assert_valid_polygon(&points, &exact.approximation, vertices);
+            let truth = (0..l)
                 .map(|s| {
                     let rotated: Vec<Point> = (0..=l).map(|k| points[(s + k) % l]).collect();
-                    approximate_open_curve(&rotated, n + 1).unwrap().cost
+                    approximate_open_curve(&rotated, vertices + 1).unwrap().cost
                 })
                 .fold(f64::INFINITY, f64::min);
-            // No decimation at this size: two starts give the optimum within 25 %.
-            assert!(ours.cost >= optimum - 1e-9);
+            let found = exact.approximation.cost;
             assert!(
-                ours.cost <= 1.25 * optimum + 1e-9,
-                "{} vs {optimum}",
-                ours.cost
+                (found - truth).abs() <= 1e-7 * truth.max(1.0),
+                "L={l} N={vertices}: {found} vs {truth}"
+            );
+            searched += exact.starts_searched;
+            points_total += l;
+        }
+        assert!(
+            2 * searched < points_total,
+            "{searched} starts of {points_total}"
+        );
+    }
+
+    #[test]
+    fn every_polygon_within_the_bound_has_a_vertex_in_the_forcing_window() {
+        // The pruning lemma against brute force: with the production cost as the bound, every
+        // polygon of any vertex count that costs no more has a vertex in the window, and the
+        // window's points fit no line within the bound.
+        let mut rng = ChaCha8Rng::seed_from_u64(12);
+        let mut windows = 0;
+        for round in 0..42 {
+            let l = 6 + round % 11;
+            let points = random_closed_curve(&mut rng, l);
+            let vertices = rng.random_range(3..=l / 2);
+            let bound = approximate_closed_curve(&points, &[vertices]).unwrap()[0].cost;
+            let costs = SegmentCosts::new(points.iter().chain(&points).copied().collect());
+            let Some(window) = vertex_forcing_window(&longest_admissible_spans(&costs, l, bound))
+            else {
+                continue;
+            };
+            windows += 1;
+            let first = window[0];
+            assert!(
+                window
+                    .iter()
+                    .enumerate()
+                    .all(|(k, &p)| p == (first + k) % l)
+            );
+            // The window as the interior of a segment of the doubled contour.
+            let before = if first == 0 { l - 1 } else { first - 1 };
+            let fit = costs.line_fit_bound(before, before + window.len() + 1);
+            assert!(
+                fit > bound,
+                "window {window:?} fits a line at {fit} ≤ {bound}"
+            );
+            let missing = brute_force_closed(&points, |indices| {
+                !indices.iter().any(|i| window.contains(i))
+            });
+            let cheapest = missing.iter().copied().fold(f64::INFINITY, f64::min);
+            assert!(
+                cheapest > bound,
+                "L={l}: a polygon avoiding {window:?} costs {cheapest} ≤ {bound}"
             );
         }
+        assert!(windows > 20, "{windows} curves with a window");
+    }
+
+    #[test]
+    fn undecimated_closed_curve_is_the_optimum_through_one_of_its_two_starts() {
+        // Below MAX_COARSE_POINTS nothing is decimated or refined: the result is the exact optimum
+        // among polygons through the farthest point from the centroid or the point farthest from
+        // it. That is not the global optimum on every curve; the brute force restricted to those
+        // polygons is the truth.
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        for round in 0..42 {
+            let l = 3 + round % 14;
+            let points = random_closed_curve(&mut rng, l);
+            let starts = cycle_breaking_starts(&points);
+            let truth = brute_force_closed(&points, |indices| {
+                starts.iter().any(|s| indices.contains(s))
+            });
+            let counts: Vec<usize> = (3..=l).collect();
+            let results = approximate_closed_curve(&points, &counts).unwrap();
+            for (result, &vertices) in results.iter().zip(&counts) {
+                assert_valid_polygon(&points, result, vertices);
+                let best = truth[vertices];
+                assert!(
+                    (result.cost - best).abs() <= 1e-7 * best.max(1.0),
+                    "L={l} N={vertices}: {} vs {best}",
+                    result.cost
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn closed_curve_reports_the_cost_of_its_polygon() {
+        // Short curves (one DP) and long ones (decimated, then refined at full resolution).
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        for _ in 0..40 {
+            let l = rng.random_range(3..=2500);
+            let points = random_closed_curve(&mut rng, l);
+            let counts: Vec<usize> = (0..rng.random_range(1..=4))
+                .map(|_| rng.random_range(3..=l.min(MAX_VERTICES)))
+                .collect();
+            let results = approximate_closed_curve(&points, &counts).unwrap();
+            assert_eq!(results.len(), counts.len());
+            for (result, &vertices) in results.iter().zip(&counts) {
+                assert_valid_polygon(&points, result, vertices);
+            }
+        }
+        assert!(approximate_closed_curve(&[[0.0, 0.0]; 100], &[MAX_VERTICES + 1]).is_none());
+        assert!(approximate_closed_curve(&[[0.0, 0.0]; 100], &[2]).is_none());
     }
 }
