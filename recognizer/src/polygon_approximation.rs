@@ -274,7 +274,7 @@ pub fn approximate_closed_curve(
             .map(|coarse| {
                 let coarse = coarse.expect("at least one start");
                 let indices = if step > 1 {
-                    refine_in_windows(&fine, len, coarse.indices, step)
+                    polish(&fine, len, coarse.indices, step)
                 } else {
                     coarse.indices
                 };
@@ -449,6 +449,87 @@ fn cycle_breaking_starts(points: &[Point]) -> Vec<usize> {
     } else {
         vec![first, second]
     }
+}
+
+/// Rounds of relocation moves, each followed by the window refinement, at most.
+const POLISH_ROUNDS: usize = 4;
+
+/// The full-resolution stage: the window refinement of the coarse polygon, then relocation
+/// moves and the window refinement in turn until the moves change nothing.
+fn polish(costs: &SegmentCosts, len: usize, coarse: Vec<usize>, step: usize) -> Vec<usize> {
+    let mut indices = refine_in_windows(costs, len, coarse, step);
+    for _ in 0..POLISH_ROUNDS {
+        let relocated = relocate_vertices(costs, len, indices.clone());
+        if relocated == indices {
+            break;
+        }
+        indices = refine_in_windows(costs, len, relocated, step);
+    }
+    indices
+}
+
+/// The best point at which to split one segment: the cost it saves and the point.
+#[derive(Debug, Clone, Copy)]
+struct Split {
+    cost: f64,
+    gain: f64,
+    point: usize,
+}
+
+/// The segment between unwrapped positions a < b and its best split.
+fn best_split(costs: &SegmentCosts, len: usize, a: usize, b: usize) -> Split {
+    let cost = costs.cost(a, b);
+    let (gain, point) = (a + 1..b)
+        .map(|p| (cost - costs.cost(a, p) - costs.cost(p, b), p % len))
+        .fold((f64::NEG_INFINITY, usize::MAX), |best, c| {
+            if c.0 > best.0 { c } else { best }
+        });
+    Split { cost, gain, point }
+}
+
+/// Relocation moves on the full contour (beyond the paper) until none lowers the cost: the
+/// vertex whose removal costs least moves to the best point of the segment where one more
+/// vertex gains most, whenever the gain exceeds the loss. The window refinement only moves
+/// vertices within a few decimation steps, so it keeps a vertex the coarse grid spent on a
+/// detail that the full-resolution optimum covers otherwise; this moves it to where it pays.
+/// Segments beside the removed vertex are not candidates (moving a vertex within its own two
+/// segments is the window refinement's job). Splits are cached by segment, so a move costs the
+/// length of the three segments it changes plus O(N²); at most N² moves.
+fn relocate_vertices(costs: &SegmentCosts, len: usize, mut indices: Vec<usize>) -> Vec<usize> {
+    let n = indices.len();
+    let mut splits: std::collections::HashMap<(usize, usize), Split> =
+        std::collections::HashMap::new();
+    for _ in 0..n * n {
+        // Vertex k at unwrapped position at(k) in the tripled contour, increasing over 0..=n.
+        let at = |k: usize| indices[k % n] + len * (1 + k / n);
+        let segments: Vec<Split> = (0..n)
+            .map(|k| {
+                *splits
+                    .entry((indices[k], indices[(k + 1) % n]))
+                    .or_insert_with(|| best_split(costs, len, at(k), at(k + 1)))
+            })
+            .collect();
+        let total: f64 = segments.iter().map(|s| s.cost).sum();
+        let mut best = (-1e-12 * total.max(1.0), usize::MAX, usize::MAX);
+        for r in 0..n {
+            let previous = (r + n - 1) % n;
+            let loss = costs.cost(at(r + n - 1) - len, at(r + 1))
+                - segments[previous].cost
+                - segments[r].cost;
+            for (s, split) in segments.iter().enumerate() {
+                if s != r && s != previous && loss - split.gain < best.0 {
+                    best = (loss - split.gain, r, s);
+                }
+            }
+        }
+        let (_, removed, split) = best;
+        if removed == usize::MAX {
+            break;
+        }
+        indices[removed] = segments[split].point;
+        indices.sort_unstable();
+    }
+    indices
 }
 
 /// Local refinement on the full contour: each round pins one vertex and moves every other one
@@ -643,6 +724,39 @@ mod tests {
             }
         }
         (points, corner_indices)
+    }
+
+    #[test]
+    fn relocation_moves_a_wasted_vertex_to_the_missing_corner() {
+        // A 100×60 rectangle traced at 1 px: three corners plus two vertices side by side on
+        // the bottom edge; the second of those belongs on the fourth corner.
+        let corners: Vec<Point> = vec![[0.0, 0.0], [100.0, 0.0], [100.0, 60.0], [0.0, 60.0]];
+        let (points, truth) = dense_polygon(&corners, 1.0);
+        let len = points.len();
+        let costs = SegmentCosts::new(
+            points
+                .iter()
+                .chain(&points)
+                .chain(&points)
+                .copied()
+                .collect(),
+        );
+        let wasted = vec![truth[0], truth[1], truth[2], truth[2] + 40, truth[2] + 41];
+        let relocated = relocate_vertices(&costs, len, wasted.clone());
+        assert!(closed_cost(&points, &relocated) < closed_cost(&points, &wasted));
+        let mut expected = vec![truth[0], truth[1], truth[2], truth[3]];
+        expected.push(
+            relocated
+                .iter()
+                .copied()
+                .find(|i| !expected.contains(i))
+                .unwrap(),
+        );
+        expected.sort_unstable();
+        assert_eq!(relocated, expected);
+        // The corners alone admit no improving move.
+        let square = vec![truth[0], truth[1], truth[2], truth[3]];
+        assert_eq!(relocate_vertices(&costs, len, square.clone()), square);
     }
 
     #[test]
