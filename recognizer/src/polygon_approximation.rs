@@ -9,21 +9,54 @@
 //! point itself.
 //!
 //! - [`approximate_open_curve`]: exact. `D[n][i] = min_j D[n−1][j] + c(j, i)`, O(L²N).
-//! - [`approximate_closed_curve`]: the closed curve, in two stages, for all requested N at once.
+//! - [`approximate_closed_curve`], the recognizer's method for the closed contour: **not exact**
+//!   on a contour longer than [`MAX_COARSE_POINTS`] (every traced garment), for all requested N
+//!   at once.
 //!   1. Coarse: the contour is decimated to at most [`MAX_COARSE_POINTS`] points, every segment
-//!      cost is tabulated once, and the open DP is run from two cycle-breaking starts: the point
-//!      farthest from the centroid and the point farthest from that one. These are extreme
-//!      points of the shape, so they are vertices of any good approximation (the choice
-//!      Kolesnikov and Fränti recommend over arbitrary starts). Each start's DP yields every N.
-//!   2. Fine: on the full contour, each vertex moves within a window around its coarse position
-//!      while the others are held, by an exact banded DP with one vertex pinned; the pinned vertex
-//!      rotates until nothing moves. This recovers full-resolution precision at O(N·w²) a round.
+//!      cost is tabulated once, and the open DP runs from one cycle-breaking start, the point
+//!      farthest from the centroid (an extreme point of the shape, so a vertex of any good
+//!      approximation: the choice Kolesnikov and Fränti recommend over an arbitrary start). The
+//!      DP yields every N. Below [`MAX_COARSE_POINTS`] this is the whole method: the exact
+//!      optimum among the polygons through that start.
+//!   2. Fine, on the full contour: a window refinement (each vertex moves within a window around
+//!      its position while the others are held, by an exact banded DP with one vertex pinned;
+//!      the pinned vertex rotates until nothing moves), then relocation moves (beyond the
+//!      paper: the vertex whose removal costs least moves to the best point of the segment where
+//!      one more vertex gains most) and the window refinement in turn until the moves change
+//!      nothing. The refinement recovers full-resolution precision; the moves recover vertices
+//!      the coarse grid spent on a detail that the full-resolution optimum covers otherwise.
 //!
-//! Cost: coarse O(C²) for the table plus O(2·C²·N) for the DPs, C ≤ [`MAX_COARSE_POINTS`]; fine
-//! O(R·N·w²) with w the decimation step and R ≤ 8 rounds. Memory is bounded whatever the contour
-//! length: the coarse table holds C·(C + 1) costs (≤ 0.8 MB), the DP layers (N + 1)·(C + 1) costs
-//! and back-pointers (≤ 0.25 MB for N ≤ [`MAX_VERTICES`]), the fine stage three copies of the
-//! contour and its prefix sums (≤ 0.2 KB a contour point).
+//!   Its integral square error is above the exact optimum by a median 14 % (worst 59 %) on the
+//!   paper scenario's 158 test contours, measured against [`exact_closed_curve`] by
+//!   `harness/tests/polygon_gap.rs` (the README gives the command).
+//!
+//!   Cost: coarse O(C²) for the table plus O(C²·N) for the DP, C ≤ [`MAX_COARSE_POINTS`]; fine
+//!   O(R·N·w²) a refinement with w the decimation step and R ≤ 8 rounds, and O(L + N²) for the
+//!   first relocation move, then the changed segments' length plus O(N²) a move, at most N²
+//!   moves a round and [`POLISH_ROUNDS`] rounds. Memory is bounded whatever the contour length:
+//!   the coarse table holds C·(C + 1) costs (≤ 0.8 MB), the DP layers (N + 1)·(C + 1) costs and
+//!   back-pointers (≤ 0.25 MB for N ≤ [`MAX_VERTICES`]), the fine stage three copies of the
+//!   contour and its prefix sums (≤ 0.2 KB a contour point) and one cached split a segment.
+//! - [`exact_closed_curve`], the reference solver (tests and offline measurement only): the
+//!   exact optimum, the minimum over cycle-breaking starts s of the exact open DP from s around
+//!   to s, with the O(1) segment cost. Two bounds from an incumbent polygon of cost U (the
+//!   production result) keep it exact while pruning:
+//!   - *Line-fit bound.* A segment's cost sums the squared distances of its interior points to
+//!     one line (or, for coincident end points, to a point, farther than the line through it),
+//!     so it is at least the least such sum over all lines for any subset of its interior: the
+//!     smaller eigenvalue of that subset's scatter matrix, from the same prefix sums, O(1). It
+//!     grows as points are added.
+//!   - *Spans.* A segment whose interior's bound exceeds U is in no polygon costing U or less;
+//!     for each end point the longest admissible span follows by two pointers, O(L), and the
+//!     DPs skip longer segments and states costing more than U.
+//!   - *Vertex-forcing window.* Let W be the shortest run of consecutive points whose bound
+//!     exceeds U. A polygon with no vertex in W has one segment whose interior contains W, so it
+//!     costs more than U ≥ the optimum. Every optimal polygon therefore has a vertex in W, and
+//!     the minimum over the starts in W is the optimum (all L starts if no run exceeds U).
+//!
+//!   The bound is lowered by 1e-12 of the raw second moments, above the rounding of the prefix
+//!   sums. Cost O(|W|·N·Σ spans) ≤ O(L³N), memory O(L·N); on the paper's test contours (1350–4441
+//!   points) |W| is 23–51 points and a contour takes 1–18 s.
 
 /// A contour point in pixel coordinates.
 pub type Point = [f64; 2];
@@ -148,10 +181,8 @@ fn dp_layers(
         for i in n..len {
             let mut min = f64::INFINITY;
             let mut arg = u32::MAX;
+            // A dropped predecessor is infinite, so it never wins.
             for j in earliest_predecessor(i).max(n - 1)..i {
-                if previous[j] > upper_bound {
-                    continue;
-                }
                 let candidate = previous[j] + cost(j, i);
                 if candidate < min {
                     min = candidate;
@@ -244,39 +275,29 @@ pub fn approximate_closed_curve(
             ending[e * stride + k] = doubled.cost(e + coarse_len - k, e + coarse_len);
         }
     }
-    let mut best: Vec<Option<Approximation>> = vec![None; vertex_counts.len()];
-    for start in cycle_breaking_starts(&coarse) {
-        let layers = dp_layers(
-            coarse_len + 1,
-            max_vertices + 1,
-            |_| 0,
-            f64::INFINITY,
-            |j, i| ending[((start + i) % coarse_len) * stride + (i - j)],
-        );
-        for (slot, &n) in best.iter_mut().zip(vertex_counts) {
-            let open = layers.backtrack(n + 1, coarse_len);
-            if slot.as_ref().is_none_or(|b| open.cost < b.cost) {
+    let start = farthest_from_centroid(&coarse);
+    let layers = dp_layers(
+        coarse_len + 1,
+        max_vertices + 1,
+        |_| 0,
+        f64::INFINITY,
+        |j, i| ending[((start + i) % coarse_len) * stride + (i - j)],
+    );
+    let fine = SegmentCosts::new(points.iter().chain(points).chain(points).copied().collect());
+    Some(
+        vertex_counts
+            .iter()
+            .map(|&n| {
+                let open = layers.backtrack(n + 1, coarse_len);
                 let mut indices: Vec<usize> = open.indices[..n]
                     .iter()
                     .map(|&k| ((start + k) % coarse_len) * step)
                     .collect();
                 indices.sort_unstable();
-                *slot = Some(Approximation {
-                    indices,
-                    cost: open.cost,
-                });
-            }
-        }
-    }
-    let fine = SegmentCosts::new(points.iter().chain(points).chain(points).copied().collect());
-    Some(
-        best.into_iter()
-            .map(|coarse| {
-                let coarse = coarse.expect("at least one start");
                 let indices = if step > 1 {
-                    polish(&fine, len, coarse.indices, step)
+                    polish(&fine, len, indices, step)
                 } else {
-                    coarse.indices
+                    indices
                 };
                 let cost = closed_cost(points, &indices);
                 Approximation { indices, cost }
@@ -425,30 +446,19 @@ pub fn merge_close_vertices(points: &[Point], indices: &[usize], min_edge_px: f6
     merged
 }
 
-/// The extreme points used as cycle-breaking starts (distinct, at least one).
-fn cycle_breaking_starts(points: &[Point]) -> Vec<usize> {
+/// The point farthest from the centroid (the first on ties), the cycle-breaking start: an
+/// extreme point of the shape, so a vertex of any good approximation (the choice Kolesnikov
+/// and Fränti recommend over an arbitrary start).
+fn farthest_from_centroid(points: &[Point]) -> usize {
     let n = points.len() as f64;
     let centroid = [
         points.iter().map(|p| p[0]).sum::<f64>() / n,
         points.iter().map(|p| p[1]).sum::<f64>() / n,
     ];
-    let d2 = |a: Point, b: Point| (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2);
-    let farthest = |score: &dyn Fn(Point) -> f64| {
-        (0..points.len())
-            .max_by(|&a, &b| {
-                score(points[a])
-                    .total_cmp(&score(points[b]))
-                    .then(b.cmp(&a))
-            })
-            .expect("non-empty")
-    };
-    let first = farthest(&|p| d2(p, centroid));
-    let second = farthest(&|p| d2(p, points[first]));
-    if second == first {
-        vec![first]
-    } else {
-        vec![first, second]
-    }
+    let d2 = |p: Point| (p[0] - centroid[0]).powi(2) + (p[1] - centroid[1]).powi(2);
+    (0..points.len())
+        .max_by(|&a, &b| d2(points[a]).total_cmp(&d2(points[b])).then(b.cmp(&a)))
+        .expect("non-empty")
 }
 
 /// Rounds of relocation moves, each followed by the window refinement, at most.
@@ -942,16 +952,17 @@ mod tests {
 
     #[test]
     fn every_polygon_within_the_bound_has_a_vertex_in_the_forcing_window() {
-        // The pruning lemma against brute force: with the production cost as the bound, every
-        // polygon of any vertex count that costs no more has a vertex in the window, and the
-        // window's points fit no line within the bound.
+        // The pruning lemma against brute force: with a bound at or above the production cost,
+        // every polygon of any vertex count that costs no more has a vertex in the window, and
+        // the window's points fit no line within the bound.
         let mut rng = ChaCha8Rng::seed_from_u64(12);
         let mut windows = 0;
         for round in 0..42 {
             let l = 6 + round % 11;
             let points = random_closed_curve(&mut rng, l);
             let vertices = rng.random_range(3..=l / 2);
-            let bound = approximate_closed_curve(&points, &[vertices]).unwrap()[0].cost;
+            let bound = approximate_closed_curve(&points, &[vertices]).unwrap()[0].cost
+                * rng.random_range(1.0..3.0);
             let costs = SegmentCosts::new(points.iter().chain(&points).copied().collect());
             let Some(window) = vertex_forcing_window(&longest_admissible_spans(&costs, l, bound))
             else {
@@ -985,19 +996,17 @@ mod tests {
     }
 
     #[test]
-    fn undecimated_closed_curve_is_the_optimum_through_one_of_its_two_starts() {
-        // Below MAX_COARSE_POINTS nothing is decimated or refined: the result is the exact optimum
-        // among polygons through the farthest point from the centroid or the point farthest from
-        // it. That is not the global optimum on every curve; the brute force restricted to those
-        // polygons is the truth.
+    fn undecimated_closed_curve_is_the_optimum_through_its_start() {
+        // Below MAX_COARSE_POINTS nothing is decimated or polished: the result is the exact
+        // optimum among polygons through the point farthest from the centroid. That is not the
+        // global optimum on every curve; the brute force restricted to those polygons is the
+        // truth.
         let mut rng = ChaCha8Rng::seed_from_u64(9);
         for round in 0..42 {
             let l = 3 + round % 14;
             let points = random_closed_curve(&mut rng, l);
-            let starts = cycle_breaking_starts(&points);
-            let truth = brute_force_closed(&points, |indices| {
-                starts.iter().any(|s| indices.contains(s))
-            });
+            let start = farthest_from_centroid(&points);
+            let truth = brute_force_closed(&points, |indices| indices.contains(&start));
             let counts: Vec<usize> = (3..=l).collect();
             let results = approximate_closed_curve(&points, &counts).unwrap();
             for (result, &vertices) in results.iter().zip(&counts) {
