@@ -9,9 +9,9 @@
 //! ```
 //!
 //! `FOLDBENCH_DATA` is the data set folder (default `data/paper` at the workspace root);
-//! `FOLDBENCH_GAP_EVERY=K` measures every K-th test sample only. Prints one line per contour
-//! and the relative gap (production / exact − 1): median, worst, count, and the exact solver's
-//! wall time.
+//! `FOLDBENCH_GAP_EVERY=K` measures every K-th test sample only. Prints (on stderr) one line
+//! per contour and the relative gap (production / exact − 1): median, worst, count, and the
+//! exact solver's wall time.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -73,7 +73,7 @@ fn production_polygon_gap_to_the_exact_optimum_on_paper_test_contours() {
                 starts_searched: exact.starts_searched,
                 exact_secs: t.elapsed().as_secs_f64(),
             };
-            println!(
+            eprintln!(
                 "sample {:05} {:?}: L={} N={} production {:.1} exact {:.1} gap {:.4} % ({} starts, {:.1} s)",
                 gap.index,
                 sample.annotation.category,
@@ -105,7 +105,7 @@ fn production_polygon_gap_to_the_exact_optimum_on_paper_test_contours() {
     let exact_optimal = gaps.iter().filter(|g| g.relative() <= 1e-9).count();
     let mut secs: Vec<f64> = gaps.iter().map(|g| g.exact_secs).collect();
     secs.sort_by(f64::total_cmp);
-    println!(
+    eprintln!(
         "{} contours (L {}–{}): gap median {:.3} %, worst {:.3} % (sample {:05}), production \
          exact on {}; exact solver {:.1} s median, {:.1} s worst per contour, {:.0} s wall in all",
         gaps.len(),

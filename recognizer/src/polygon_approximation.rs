@@ -33,7 +33,7 @@
 //!   Cost: coarse O(C²) for the table plus O(C²·N) for the DP, C ≤ [`MAX_COARSE_POINTS`]; fine
 //!   O(R·N·w²) a refinement with w the decimation step and R ≤ 8 rounds, and O(L + N²) for the
 //!   first relocation move, then the changed segments' length plus O(N²) a move, at most N²
-//!   moves a round and [`POLISH_ROUNDS`] rounds. Memory is bounded whatever the contour length:
+//!   moves a round and `POLISH_ROUNDS` (4) rounds. Memory is bounded whatever the contour length:
 //!   the coarse table holds C·(C + 1) costs (≤ 0.8 MB), the DP layers (N + 1)·(C + 1) costs and
 //!   back-pointers (≤ 0.25 MB for N ≤ [`MAX_VERTICES`]), the fine stage three copies of the
 //!   contour and its prefix sums (≤ 0.2 KB a contour point) and one cached split a segment.
