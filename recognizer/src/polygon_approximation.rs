@@ -9,21 +9,54 @@
 //! point itself.
 //!
 //! - [`approximate_open_curve`]: exact. `D[n][i] = min_j D[n−1][j] + c(j, i)`, O(L²N).
-//! - [`approximate_closed_curve`]: the closed curve, in two stages, for all requested N at once.
+//! - [`approximate_closed_curve`], the recognizer's method for the closed contour: **not exact**
+//!   on a contour longer than [`MAX_COARSE_POINTS`] (every traced garment), for all requested N
+//!   at once.
 //!   1. Coarse: the contour is decimated to at most [`MAX_COARSE_POINTS`] points, every segment
-//!      cost is tabulated once, and the open DP is run from two cycle-breaking starts: the point
-//!      farthest from the centroid and the point farthest from that one. These are extreme
-//!      points of the shape, so they are vertices of any good approximation (the choice
-//!      Kolesnikov and Fränti recommend over arbitrary starts). Each start's DP yields every N.
-//!   2. Fine: on the full contour, each vertex moves within a window around its coarse position
-//!      while the others are held, by an exact banded DP with one vertex pinned; the pinned vertex
-//!      rotates until nothing moves. This recovers full-resolution precision at O(N·w²) a round.
+//!      cost is tabulated once, and the open DP runs from one cycle-breaking start, the point
+//!      farthest from the centroid (an extreme point of the shape, so a vertex of any good
+//!      approximation: the choice Kolesnikov and Fränti recommend over an arbitrary start). The
+//!      DP yields every N. Below [`MAX_COARSE_POINTS`] this is the whole method: the exact
+//!      optimum among the polygons through that start.
+//!   2. Fine, on the full contour: a window refinement (each vertex moves within a window around
+//!      its position while the others are held, by an exact banded DP with one vertex pinned;
+//!      the pinned vertex rotates until nothing moves), then relocation moves (beyond the
+//!      paper: the vertex whose removal costs least moves to the best point of the segment where
+//!      one more vertex gains most) and the window refinement in turn until the moves change
+//!      nothing. The refinement recovers full-resolution precision; the moves recover vertices
+//!      the coarse grid spent on a detail that the full-resolution optimum covers otherwise.
 //!
-//! Cost: coarse O(C²) for the table plus O(2·C²·N) for the DPs, C ≤ [`MAX_COARSE_POINTS`]; fine
-//! O(R·N·w²) with w the decimation step and R ≤ 8 rounds. Memory is bounded whatever the contour
-//! length: the coarse table holds C·(C + 1) costs (≤ 0.8 MB), the DP layers (N + 1)·(C + 1) costs
-//! and back-pointers (≤ 0.25 MB for N ≤ [`MAX_VERTICES`]), the fine stage three copies of the
-//! contour and its prefix sums (≤ 0.2 KB a contour point).
+//!   Its integral square error is above the exact optimum by a median 14 % (worst 59 %) on the
+//!   paper scenario's 158 test contours, measured against [`exact_closed_curve`] by
+//!   `harness/tests/polygon_gap.rs` (the README gives the command).
+//!
+//!   Cost: coarse O(C²) for the table plus O(C²·N) for the DP, C ≤ [`MAX_COARSE_POINTS`]; fine
+//!   O(R·N·w²) a refinement with w the decimation step and R ≤ 8 rounds, and O(L + N²) for the
+//!   first relocation move, then the changed segments' length plus O(N²) a move, at most N²
+//!   moves a round and `POLISH_ROUNDS` (4) rounds. Memory is bounded whatever the contour length:
+//!   the coarse table holds C·(C + 1) costs (≤ 0.8 MB), the DP layers (N + 1)·(C + 1) costs and
+//!   back-pointers (≤ 0.25 MB for N ≤ [`MAX_VERTICES`]), the fine stage three copies of the
+//!   contour and its prefix sums (≤ 0.2 KB a contour point) and one cached split a segment.
+//! - [`exact_closed_curve`], the reference solver (tests and offline measurement only): the
+//!   exact optimum, the minimum over cycle-breaking starts s of the exact open DP from s around
+//!   to s, with the O(1) segment cost. Two bounds from an incumbent polygon of cost U (the
+//!   production result) keep it exact while pruning:
+//!   - *Line-fit bound.* A segment's cost sums the squared distances of its interior points to
+//!     one line (or, for coincident end points, to a point, farther than the line through it),
+//!     so it is at least the least such sum over all lines for any subset of its interior: the
+//!     smaller eigenvalue of that subset's scatter matrix, from the same prefix sums, O(1). It
+//!     grows as points are added.
+//!   - *Spans.* A segment whose interior's bound exceeds U is in no polygon costing U or less;
+//!     for each end point the longest admissible span follows by two pointers, O(L), and the
+//!     DPs skip longer segments and states costing more than U.
+//!   - *Vertex-forcing window.* Let W be the shortest run of consecutive points whose bound
+//!     exceeds U. A polygon with no vertex in W has one segment whose interior contains W, so it
+//!     costs more than U ≥ the optimum. Every optimal polygon therefore has a vertex in W, and
+//!     the minimum over the starts in W is the optimum (all L starts if no run exceeds U).
+//!
+//!   The bound is lowered by 1e-12 of the raw second moments, above the rounding of the prefix
+//!   sums. Cost O(|W|·N·Σ spans) ≤ O(L³N), memory O(L·N); on the paper's test contours (1350–4441
+//!   points) |W| is 23–51 points and a contour takes 1–18 s.
 
 /// A contour point in pixel coordinates.
 pub type Point = [f64; 2];
@@ -86,6 +119,32 @@ impl SegmentCosts {
         };
         cost.max(0.0)
     }
+
+    /// A lower bound on the cost of every segment whose interior holds the points strictly
+    /// between a and b: their least sum of squared distances to any line (the smaller
+    /// eigenvalue of their scatter matrix, total least squares), less a slack for rounding.
+    /// A segment's cost sums squared distances to one line (or, for coincident end points, to a
+    /// point, which is farther than the line through it), so it is at least this over any subset
+    /// of its interior; the bound grows as points are added.
+    fn line_fit_bound(&self, a: usize, b: usize) -> f64 {
+        if b <= a + 3 {
+            return 0.0;
+        }
+        let (lo, hi) = (&self.sums[a + 1], &self.sums[b]);
+        let n = (b - a - 1) as f64;
+        let sx = hi[0] - lo[0];
+        let sy = hi[1] - lo[1];
+        let sxx = hi[2] - lo[2];
+        let syy = hi[3] - lo[3];
+        let sxy = hi[4] - lo[4];
+        let cxx = sxx - sx * sx / n;
+        let cyy = syy - sy * sy / n;
+        let cxy = sxy - sx * sy / n;
+        let smaller_eigenvalue =
+            0.5 * (cxx + cyy) - (0.25 * (cxx - cyy).powi(2) + cxy * cxy).sqrt();
+        // The centred moments and the segment costs lose about 1e-16 of the raw moments.
+        smaller_eigenvalue - 1e-12 * (sxx + syy)
+    }
 }
 
 /// An approximation: vertex indices into the curve, in curve order, and its total cost.
@@ -102,7 +161,16 @@ struct Layers {
     back: Vec<Vec<u32>>,
 }
 
-fn dp_layers(len: usize, max_vertices: usize, cost: impl Fn(usize, usize) -> f64) -> Layers {
+/// The open-curve DP over `len` points for every vertex count up to `max_vertices`, the first
+/// vertex at point 0. The predecessor of a vertex at i ranges over `earliest_predecessor(i)..i`,
+/// and states costing more than `upper_bound` are dropped; `|_| 0` and infinity give the full DP.
+fn dp_layers(
+    len: usize,
+    max_vertices: usize,
+    earliest_predecessor: impl Fn(usize) -> usize,
+    upper_bound: f64,
+    cost: impl Fn(usize, usize) -> f64,
+) -> Layers {
     let mut best = vec![vec![f64::INFINITY; len]; max_vertices];
     let mut back = vec![vec![u32::MAX; len]; max_vertices];
     best[0][0] = 0.0;
@@ -113,15 +181,18 @@ fn dp_layers(len: usize, max_vertices: usize, cost: impl Fn(usize, usize) -> f64
         for i in n..len {
             let mut min = f64::INFINITY;
             let mut arg = u32::MAX;
-            for j in (n - 1)..i {
+            // A dropped predecessor is infinite, so it never wins.
+            for j in earliest_predecessor(i).max(n - 1)..i {
                 let candidate = previous[j] + cost(j, i);
                 if candidate < min {
                     min = candidate;
                     arg = j as u32;
                 }
             }
-            current[i] = min;
-            back[n][i] = arg;
+            if min <= upper_bound {
+                current[i] = min;
+                back[n][i] = arg;
+            }
         }
     }
     Layers { best, back }
@@ -150,7 +221,13 @@ pub fn approximate_open_curve(points: &[Point], vertices: usize) -> Option<Appro
         return None;
     }
     let costs = SegmentCosts::new(points.to_vec());
-    let layers = dp_layers(points.len(), vertices, |a, b| costs.cost(a, b));
+    let layers = dp_layers(
+        points.len(),
+        vertices,
+        |_| 0,
+        f64::INFINITY,
+        |a, b| costs.cost(a, b),
+    );
     Some(layers.backtrack(vertices, points.len() - 1))
 }
 
@@ -198,41 +275,145 @@ pub fn approximate_closed_curve(
             ending[e * stride + k] = doubled.cost(e + coarse_len - k, e + coarse_len);
         }
     }
-    let mut best: Vec<Option<Approximation>> = vec![None; vertex_counts.len()];
-    for start in cycle_breaking_starts(&coarse) {
-        let layers = dp_layers(coarse_len + 1, max_vertices + 1, |j, i| {
-            ending[((start + i) % coarse_len) * stride + (i - j)]
-        });
-        for (slot, &n) in best.iter_mut().zip(vertex_counts) {
-            let open = layers.backtrack(n + 1, coarse_len);
-            if slot.as_ref().is_none_or(|b| open.cost < b.cost) {
+    let start = farthest_from_centroid(&coarse);
+    let layers = dp_layers(
+        coarse_len + 1,
+        max_vertices + 1,
+        |_| 0,
+        f64::INFINITY,
+        |j, i| ending[((start + i) % coarse_len) * stride + (i - j)],
+    );
+    let fine = SegmentCosts::new(points.iter().chain(points).chain(points).copied().collect());
+    Some(
+        vertex_counts
+            .iter()
+            .map(|&n| {
+                let open = layers.backtrack(n + 1, coarse_len);
                 let mut indices: Vec<usize> = open.indices[..n]
                     .iter()
                     .map(|&k| ((start + k) % coarse_len) * step)
                     .collect();
                 indices.sort_unstable();
-                *slot = Some(Approximation {
-                    indices,
-                    cost: open.cost,
-                });
-            }
-        }
-    }
-    let fine = SegmentCosts::new(points.iter().chain(points).chain(points).copied().collect());
-    Some(
-        best.into_iter()
-            .map(|coarse| {
-                let coarse = coarse.expect("at least one start");
                 let indices = if step > 1 {
-                    refine_in_windows(&fine, len, coarse.indices, step)
+                    polish(&fine, len, indices, step)
                 } else {
-                    coarse.indices
+                    indices
                 };
                 let cost = closed_cost(points, &indices);
                 Approximation { indices, cost }
             })
             .collect(),
     )
+}
+
+/// The exact closed-curve optimum found by [`exact_closed_curve`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExactClosedCurve {
+    pub approximation: Approximation,
+    /// Cycle-breaking starts whose open DP ran: the points of the vertex-forcing window, or
+    /// every contour point when no window forces a vertex.
+    pub starts_searched: usize,
+}
+
+/// The reference solver: the exact optimum of the closed-curve problem, the `vertices`-gon on
+/// contour points with the least integral square error; `None` unless 3 ≤ vertices ≤ the
+/// contour length. Used by the tests and the offline gap measurement
+/// (`harness/tests/polygon_gap.rs`), not by the recognizer. See the module doc for the method
+/// and the argument that its pruning keeps the optimum.
+pub fn exact_closed_curve(points: &[Point], vertices: usize) -> Option<ExactClosedCurve> {
+    let len = points.len();
+    if vertices < 3 || vertices > len {
+        return None;
+    }
+    let costs = SegmentCosts::new(points.iter().chain(points).copied().collect());
+    let unbounded = vec![len; len];
+    let mut incumbent = match approximate_closed_curve(points, &[vertices]) {
+        Some(mut production) => production.swap_remove(0),
+        None => open_from_start(&costs, len, vertices, 0, &unbounded, f64::INFINITY)
+            .expect("an unbounded search finds a polygon"),
+    };
+    let spans = longest_admissible_spans(&costs, len, incumbent.cost);
+    let starts = vertex_forcing_window(&spans).unwrap_or_else(|| (0..len).collect());
+    for &start in &starts {
+        if let Some(better) = open_from_start(&costs, len, vertices, start, &spans, incumbent.cost)
+            && better.cost < incumbent.cost
+        {
+            incumbent = better;
+        }
+    }
+    Some(ExactClosedCurve {
+        approximation: incumbent,
+        starts_searched: starts.len(),
+    })
+}
+
+/// For each contour point e, the longest span k (at most len − 1) of a segment ending at e whose
+/// interior, the k − 1 points before e, may still fit a line within `upper_bound`; every longer
+/// segment ending at e costs more. Two pointers over the doubled contour, O(L): the first
+/// admissible interior point only moves forward as the end does, since the bound grows with the
+/// interior.
+fn longest_admissible_spans(costs: &SegmentCosts, len: usize, upper_bound: f64) -> Vec<usize> {
+    let mut spans = Vec::with_capacity(len);
+    // The segment's first vertex, in the doubled contour.
+    let mut first = 0;
+    for end in len..2 * len {
+        first = first.max(end + 1 - len);
+        while first + 1 < end && costs.line_fit_bound(first, end) > upper_bound {
+            first += 1;
+        }
+        spans.push(end - first);
+    }
+    spans
+}
+
+/// The shortest run of consecutive contour points that fits no line within the bound `spans`
+/// was computed for (the interior of the shortest segment that [`longest_admissible_spans`]
+/// rules out), in contour order; `None` if every segment is admissible. Every polygon that
+/// costs no more than the bound has a vertex among them.
+fn vertex_forcing_window(spans: &[usize]) -> Option<Vec<usize>> {
+    let len = spans.len();
+    let end = (0..len)
+        .filter(|&e| spans[e] < len - 1)
+        .min_by_key(|&e| (spans[e], e))?;
+    Some(
+        (1..=spans[end])
+            .rev()
+            .map(|k| (end + len - k) % len)
+            .collect(),
+    )
+}
+
+/// The exact open DP from one cycle-breaking start: the best closed `vertices`-gon through
+/// contour point `start`, with segments no longer than `spans` allows and cost at most
+/// `upper_bound`; `None` if none costs that little. `costs` is over the doubled contour.
+fn open_from_start(
+    costs: &SegmentCosts,
+    len: usize,
+    vertices: usize,
+    start: usize,
+    spans: &[usize],
+    upper_bound: f64,
+) -> Option<Approximation> {
+    let layers = dp_layers(
+        len + 1,
+        vertices + 1,
+        |i| i.saturating_sub(spans[(start + i) % len]),
+        upper_bound,
+        |j, i| costs.cost(start + j, start + i),
+    );
+    if !layers.best[vertices][len].is_finite() {
+        return None;
+    }
+    let open = layers.backtrack(vertices + 1, len);
+    let mut indices: Vec<usize> = open.indices[..vertices]
+        .iter()
+        .map(|&k| (start + k) % len)
+        .collect();
+    indices.sort_unstable();
+    Some(Approximation {
+        indices,
+        cost: open.cost,
+    })
 }
 
 /// The approximation with every run of vertices joined by edges shorter than `min_edge_px`
@@ -265,30 +446,100 @@ pub fn merge_close_vertices(points: &[Point], indices: &[usize], min_edge_px: f6
     merged
 }
 
-/// The extreme points used as cycle-breaking starts (distinct, at least one).
-fn cycle_breaking_starts(points: &[Point]) -> Vec<usize> {
+/// The point farthest from the centroid (the first on ties), the cycle-breaking start: an
+/// extreme point of the shape, so a vertex of any good approximation (the choice Kolesnikov
+/// and Fränti recommend over an arbitrary start).
+fn farthest_from_centroid(points: &[Point]) -> usize {
     let n = points.len() as f64;
     let centroid = [
         points.iter().map(|p| p[0]).sum::<f64>() / n,
         points.iter().map(|p| p[1]).sum::<f64>() / n,
     ];
-    let d2 = |a: Point, b: Point| (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2);
-    let farthest = |score: &dyn Fn(Point) -> f64| {
-        (0..points.len())
-            .max_by(|&a, &b| {
-                score(points[a])
-                    .total_cmp(&score(points[b]))
-                    .then(b.cmp(&a))
-            })
-            .expect("non-empty")
-    };
-    let first = farthest(&|p| d2(p, centroid));
-    let second = farthest(&|p| d2(p, points[first]));
-    if second == first {
-        vec![first]
-    } else {
-        vec![first, second]
+    let d2 = |p: Point| (p[0] - centroid[0]).powi(2) + (p[1] - centroid[1]).powi(2);
+    (0..points.len())
+        .max_by(|&a, &b| d2(points[a]).total_cmp(&d2(points[b])).then(b.cmp(&a)))
+        .expect("non-empty")
+}
+
+/// Rounds of relocation moves, each followed by the window refinement, at most.
+const POLISH_ROUNDS: usize = 4;
+
+/// The full-resolution stage: the window refinement of the coarse polygon, then relocation
+/// moves and the window refinement in turn until the moves change nothing.
+fn polish(costs: &SegmentCosts, len: usize, coarse: Vec<usize>, step: usize) -> Vec<usize> {
+    let mut indices = refine_in_windows(costs, len, coarse, step);
+    for _ in 0..POLISH_ROUNDS {
+        let relocated = relocate_vertices(costs, len, indices.clone());
+        if relocated == indices {
+            break;
+        }
+        indices = refine_in_windows(costs, len, relocated, step);
     }
+    indices
+}
+
+/// The best point at which to split one segment: the cost it saves and the point.
+#[derive(Debug, Clone, Copy)]
+struct Split {
+    cost: f64,
+    gain: f64,
+    point: usize,
+}
+
+/// The segment between unwrapped positions a < b and its best split.
+fn best_split(costs: &SegmentCosts, len: usize, a: usize, b: usize) -> Split {
+    let cost = costs.cost(a, b);
+    let (gain, point) = (a + 1..b)
+        .map(|p| (cost - costs.cost(a, p) - costs.cost(p, b), p % len))
+        .fold((f64::NEG_INFINITY, usize::MAX), |best, c| {
+            if c.0 > best.0 { c } else { best }
+        });
+    Split { cost, gain, point }
+}
+
+/// Relocation moves on the full contour (beyond the paper) until none lowers the cost: the
+/// vertex whose removal costs least moves to the best point of the segment where one more
+/// vertex gains most, whenever the gain exceeds the loss. The window refinement only moves
+/// vertices within a few decimation steps, so it keeps a vertex the coarse grid spent on a
+/// detail that the full-resolution optimum covers otherwise; this moves it to where it pays.
+/// Segments beside the removed vertex are not candidates (moving a vertex within its own two
+/// segments is the window refinement's job). Splits are cached by segment, so a move costs the
+/// length of the three segments it changes plus O(N²); at most N² moves.
+fn relocate_vertices(costs: &SegmentCosts, len: usize, mut indices: Vec<usize>) -> Vec<usize> {
+    let n = indices.len();
+    let mut splits: std::collections::HashMap<(usize, usize), Split> =
+        std::collections::HashMap::new();
+    for _ in 0..n * n {
+        // Vertex k at unwrapped position at(k) in the tripled contour, increasing over 0..=n.
+        let at = |k: usize| indices[k % n] + len * (1 + k / n);
+        let segments: Vec<Split> = (0..n)
+            .map(|k| {
+                *splits
+                    .entry((indices[k], indices[(k + 1) % n]))
+                    .or_insert_with(|| best_split(costs, len, at(k), at(k + 1)))
+            })
+            .collect();
+        let total: f64 = segments.iter().map(|s| s.cost).sum();
+        let mut best = (-1e-12 * total.max(1.0), usize::MAX, usize::MAX);
+        for r in 0..n {
+            let previous = (r + n - 1) % n;
+            let loss = costs.cost(at(r + n - 1) - len, at(r + 1))
+                - segments[previous].cost
+                - segments[r].cost;
+            for (s, split) in segments.iter().enumerate() {
+                if s != r && s != previous && loss - split.gain < best.0 {
+                    best = (loss - split.gain, r, s);
+                }
+            }
+        }
+        let (_, removed, split) = best;
+        if removed == usize::MAX {
+            break;
+        }
+        indices[removed] = segments[split].point;
+        indices.sort_unstable();
+    }
+    indices
 }
 
 /// Local refinement on the full contour: each round pins one vertex and moves every other one
@@ -486,6 +737,39 @@ mod tests {
     }
 
     #[test]
+    fn relocation_moves_a_wasted_vertex_to_the_missing_corner() {
+        // A 100×60 rectangle traced at 1 px: three corners plus two vertices side by side on
+        // the bottom edge; the second of those belongs on the fourth corner.
+        let corners: Vec<Point> = vec![[0.0, 0.0], [100.0, 0.0], [100.0, 60.0], [0.0, 60.0]];
+        let (points, truth) = dense_polygon(&corners, 1.0);
+        let len = points.len();
+        let costs = SegmentCosts::new(
+            points
+                .iter()
+                .chain(&points)
+                .chain(&points)
+                .copied()
+                .collect(),
+        );
+        let wasted = vec![truth[0], truth[1], truth[2], truth[2] + 40, truth[2] + 41];
+        let relocated = relocate_vertices(&costs, len, wasted.clone());
+        assert!(closed_cost(&points, &relocated) < closed_cost(&points, &wasted));
+        let mut expected = vec![truth[0], truth[1], truth[2], truth[3]];
+        expected.push(
+            relocated
+                .iter()
+                .copied()
+                .find(|i| !expected.contains(i))
+                .unwrap(),
+        );
+        expected.sort_unstable();
+        assert_eq!(relocated, expected);
+        // The corners alone admit no improving move.
+        let square = vec![truth[0], truth[1], truth[2], truth[3]];
+        assert_eq!(relocate_vertices(&costs, len, square.clone()), square);
+    }
+
+    #[test]
     fn close_vertices_merge_into_their_middle_one() {
         // A square with its top-right corner cut by three vertices 2 px apart.
         let points: Vec<Point> = vec![
@@ -548,36 +832,212 @@ mod tests {
         );
     }
 
-    #[test]
-    fn closed_curve_is_no_worse_than_the_best_rotation_of_a_random_small_contour() {
-        // Exhaustive optimum over every cycle-breaking point (the open DP from each start).
-        let mut rng = ChaCha8Rng::seed_from_u64(4);
-        for _ in 0..50 {
-            let l = rng.random_range(8..30);
-            let points: Vec<Point> = (0..l)
+    /// A random closed curve of `len` points: an integer random walk (with repeated points and
+    /// collinear runs, like a traced contour) or a noisy circle.
+    fn random_closed_curve(rng: &mut ChaCha8Rng, len: usize) -> Vec<Point> {
+        if rng.random_bool(0.5) {
+            let mut p = [0.0, 0.0];
+            (0..len)
+                .map(|_| {
+                    p = [
+                        p[0] + f64::from(rng.random_range(-2..=3)),
+                        p[1] + f64::from(rng.random_range(-2..=2)),
+                    ];
+                    p
+                })
+                .collect()
+        } else {
+            (0..len)
                 .map(|k| {
-                    let t = k as f64 / l as f64 * std::f64::consts::TAU;
+                    let t = k as f64 / len as f64 * std::f64::consts::TAU;
                     let r = 50.0 + rng.random_range(-8.0..8.0);
                     [r * t.cos(), r * t.sin()]
                 })
-                .collect();
-            let n = rng.random_range(3..8);
-            let ours = &approximate_closed_curve(&points, &[n]).unwrap()[0];
-            assert_eq!(ours.indices.len(), n);
-            assert!((closed_cost(&points, &ours.indices) - ours.cost).abs() < 1e-9);
-            let optimum = (0..l)
+                .collect()
+        }
+    }
+
+    /// The least closed cost by direct distances over every vertex subset that `keep` accepts,
+    /// by vertex count (entry n; infinite where no subset of n points is accepted).
+    fn brute_force_closed(points: &[Point], keep: impl Fn(&[usize]) -> bool) -> Vec<f64> {
+        let l = points.len();
+        let doubled: Vec<Point> = points.iter().chain(points).copied().collect();
+        let segment: Vec<Vec<f64>> = (0..l)
+            .map(|a| {
+                (0..l)
+                    .map(|b| direct_cost(&doubled, a, if b > a { b } else { b + l }))
+                    .collect()
+            })
+            .collect();
+        let mut best = vec![f64::INFINITY; l + 1];
+        for bits in 1u32..(1 << l) {
+            let indices: Vec<usize> = (0..l).filter(|k| bits >> k & 1 == 1).collect();
+            if indices.len() < 3 || !keep(&indices) {
+                continue;
+            }
+            let n = indices.len();
+            let cost: f64 = (0..n)
+                .map(|k| segment[indices[k]][indices[(k + 1) % n]])
+                .sum();
+            best[n] = best[n].min(cost);
+        }
+        best
+    }
+
+    fn assert_valid_polygon(points: &[Point], a: &Approximation, vertices: usize) {
+        assert_eq!(a.indices.len(), vertices);
+        assert!(a.indices.windows(2).all(|w| w[0] < w[1]), "{:?}", a.indices);
+        assert!(a.indices.iter().all(|&i| i < points.len()));
+        let recomputed = closed_cost(points, &a.indices);
+        assert!(
+            (recomputed - a.cost).abs() <= 1e-9 * a.cost.max(1.0),
+            "reported {} vs closed_cost {recomputed}",
+            a.cost
+        );
+    }
+
+    #[test]
+    fn exact_closed_curve_equals_brute_force_enumeration() {
+        let mut rng = ChaCha8Rng::seed_from_u64(16);
+        for round in 0..42 {
+            // Every length from 3 to 16 three times.
+            let l = 3 + round % 14;
+            let points = random_closed_curve(&mut rng, l);
+            let truth = brute_force_closed(&points, |_| true);
+            for vertices in 3..=l {
+                let exact = exact_closed_curve(&points, vertices).unwrap();
+                assert_valid_polygon(&points, &exact.approximation, vertices);
+                let (found, best) = (exact.approximation.cost, truth[vertices]);
+                assert!(
+                    (found - best).abs() <= 1e-7 * best.max(1.0),
+                    "L={l} N={vertices}: {found} vs brute force {best}"
+                );
+            }
+            assert!(exact_closed_curve(&points, 2).is_none());
+            assert!(exact_closed_curve(&points, l + 1).is_none());
+        }
+    }
+
+    #[test]
+    fn exact_closed_curve_prunes_starts_and_keeps_the_optimum_over_every_start() {
+        // Longer curves, where the vertex-forcing window and the span limits bite: the optimum
+        // over every cycle-breaking start by the unpruned open DP is the truth.
+        let mut rng = ChaCha8Rng::seed_from_u64(61);
+        let (mut searched, mut points_total) = (0, 0);
+        for _ in 0..12 {
+            let l = rng.random_range(40..=160);
+            let points = random_closed_curve(&mut rng, l);
+            let vertices = rng.random_range(3..=20);
+            let exact = exact_closed_curve(&points, vertices).unwrap();
+            assert_valid_polygon(&points, &exact.approximation, vertices);
+            let truth = (0..l)
                 .map(|s| {
                     let rotated: Vec<Point> = (0..=l).map(|k| points[(s + k) % l]).collect();
-                    approximate_open_curve(&rotated, n + 1).unwrap().cost
+                    approximate_open_curve(&rotated, vertices + 1).unwrap().cost
                 })
                 .fold(f64::INFINITY, f64::min);
-            // No decimation at this size: two starts give the optimum within 25 %.
-            assert!(ours.cost >= optimum - 1e-9);
+            let found = exact.approximation.cost;
             assert!(
-                ours.cost <= 1.25 * optimum + 1e-9,
-                "{} vs {optimum}",
-                ours.cost
+                (found - truth).abs() <= 1e-7 * truth.max(1.0),
+                "L={l} N={vertices}: {found} vs {truth}"
+            );
+            searched += exact.starts_searched;
+            points_total += l;
+        }
+        assert!(
+            2 * searched < points_total,
+            "{searched} starts of {points_total}"
+        );
+    }
+
+    #[test]
+    fn every_polygon_within_the_bound_has_a_vertex_in_the_forcing_window() {
+        // The pruning lemma against brute force: with a bound at or above the production cost,
+        // every polygon of any vertex count that costs no more has a vertex in the window, and
+        // the window's points fit no line within the bound.
+        let mut rng = ChaCha8Rng::seed_from_u64(12);
+        let mut windows = 0;
+        for round in 0..42 {
+            let l = 6 + round % 11;
+            let points = random_closed_curve(&mut rng, l);
+            let vertices = rng.random_range(3..=l / 2);
+            let bound = approximate_closed_curve(&points, &[vertices]).unwrap()[0].cost
+                * rng.random_range(1.0..3.0);
+            let costs = SegmentCosts::new(points.iter().chain(&points).copied().collect());
+            let Some(window) = vertex_forcing_window(&longest_admissible_spans(&costs, l, bound))
+            else {
+                continue;
+            };
+            windows += 1;
+            let first = window[0];
+            assert!(
+                window
+                    .iter()
+                    .enumerate()
+                    .all(|(k, &p)| p == (first + k) % l)
+            );
+            // The window as the interior of a segment of the doubled contour.
+            let before = if first == 0 { l - 1 } else { first - 1 };
+            let fit = costs.line_fit_bound(before, before + window.len() + 1);
+            assert!(
+                fit > bound,
+                "window {window:?} fits a line at {fit} ≤ {bound}"
+            );
+            let missing = brute_force_closed(&points, |indices| {
+                !indices.iter().any(|i| window.contains(i))
+            });
+            let cheapest = missing.iter().copied().fold(f64::INFINITY, f64::min);
+            assert!(
+                cheapest > bound,
+                "L={l}: a polygon avoiding {window:?} costs {cheapest} ≤ {bound}"
             );
         }
+        assert!(windows > 20, "{windows} curves with a window");
+    }
+
+    #[test]
+    fn undecimated_closed_curve_is_the_optimum_through_its_start() {
+        // Below MAX_COARSE_POINTS nothing is decimated or polished: the result is the exact
+        // optimum among polygons through the point farthest from the centroid. That is not the
+        // global optimum on every curve; the brute force restricted to those polygons is the
+        // truth.
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        for round in 0..42 {
+            let l = 3 + round % 14;
+            let points = random_closed_curve(&mut rng, l);
+            let start = farthest_from_centroid(&points);
+            let truth = brute_force_closed(&points, |indices| indices.contains(&start));
+            let counts: Vec<usize> = (3..=l).collect();
+            let results = approximate_closed_curve(&points, &counts).unwrap();
+            for (result, &vertices) in results.iter().zip(&counts) {
+                assert_valid_polygon(&points, result, vertices);
+                let best = truth[vertices];
+                assert!(
+                    (result.cost - best).abs() <= 1e-7 * best.max(1.0),
+                    "L={l} N={vertices}: {} vs {best}",
+                    result.cost
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn closed_curve_reports_the_cost_of_its_polygon() {
+        // Short curves (one DP) and long ones (decimated, then refined at full resolution).
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        for _ in 0..40 {
+            let l = rng.random_range(3..=2500);
+            let points = random_closed_curve(&mut rng, l);
+            let counts: Vec<usize> = (0..rng.random_range(1..=4))
+                .map(|_| rng.random_range(3..=l.min(MAX_VERTICES)))
+                .collect();
+            let results = approximate_closed_curve(&points, &counts).unwrap();
+            assert_eq!(results.len(), counts.len());
+            for (result, &vertices) in results.iter().zip(&counts) {
+                assert_valid_polygon(&points, result, vertices);
+            }
+        }
+        assert!(approximate_closed_curve(&[[0.0, 0.0]; 100], &[MAX_VERTICES + 1]).is_none());
+        assert!(approximate_closed_curve(&[[0.0, 0.0]; 100], &[2]).is_none());
     }
 }
