@@ -10,7 +10,11 @@
 //! - towel: height ≥ width, height being the distance between the midpoints of the top and the
 //!   bottom edge, width between those of the left and the right edge;
 //! - short-sleeved shirt: armpit→inner sleeve corner ≤ 50 % of armpit→bottom corner, and
-//!   long-sleeved ≥ 50 %, both sides summed: (|a_l s_l| + |a_r s_r|) / (|a_l b_l| + |a_r b_r|).
+//!   long-sleeved ≥ 50 %, both sides summed: (|a_l s_l| + |a_r s_r|) / (|a_l b_l| + |a_r b_r|);
+//! - both shirts, beyond the paper (its future work: "a shoulder cannot sit at the neckline"):
+//!   the shoulders are at least [`MIN_SHOULDER_TO_HEM_RATIO`] of the hem's width apart. A
+//!   shoulder mapped to a corner of the neckline brings them closer than that; shoulders and hem
+//!   of a spread shirt are about as wide as its body.
 //!
 //! Cost: an inner angle O(1); a condition O(M).
 
@@ -196,6 +200,24 @@ pub fn sleeve_ratio(landmarks: &[Point]) -> f64 {
     (distance(la, ls) + distance(ra, rs)) / (distance(la, lb) + distance(ra, rb))
 }
 
+/// The least distance between a shirt's shoulders, as a fraction of the distance between its
+/// bottom corners (see the module doc). The paper scenario's training shirts have 0.96–1.01;
+/// a spread shirt's shoulders are about as wide as its hem. A shoulder on a corner of a neckline n of the body wide
+/// gives (1 + n)/2 on the near corner and (1 − n)/2 on the far one: below this bound for every
+/// neckline up to half the body's width.
+pub const MIN_SHOULDER_TO_HEM_RATIO: f64 = 0.75;
+
+/// The shoulder-to-shoulder over bottom-corner-to-bottom-corner distance of a shirt's landmarks.
+pub fn shoulder_to_hem_ratio(landmarks: &[Point]) -> f64 {
+    let at = |n| {
+        landmarks[Category::ShortSleeved
+            .landmark_index(n)
+            .expect("shirt landmark")]
+    };
+    distance(at("left_shoulder"), at("right_shoulder"))
+        / distance(at("left_bottom"), at("right_bottom"))
+}
+
 /// Whether the landmarks (in landmark order) satisfy the category's global condition.
 pub fn satisfies_condition(category: Category, landmarks: &[Point]) -> bool {
     match category {
@@ -206,8 +228,14 @@ pub fn satisfies_condition(category: Category, landmarks: &[Point]) -> bool {
             height >= width
         }
         Category::Pants => true,
-        Category::ShortSleeved => sleeve_ratio(landmarks) <= 0.5,
-        Category::LongSleeved => sleeve_ratio(landmarks) >= 0.5,
+        Category::ShortSleeved => {
+            sleeve_ratio(landmarks) <= 0.5
+                && shoulder_to_hem_ratio(landmarks) >= MIN_SHOULDER_TO_HEM_RATIO
+        }
+        Category::LongSleeved => {
+            sleeve_ratio(landmarks) >= 0.5
+                && shoulder_to_hem_ratio(landmarks) >= MIN_SHOULDER_TO_HEM_RATIO
+        }
     }
 }
 
@@ -272,6 +300,7 @@ mod tests {
             s[Category::LongSleeved.landmark_index(name).unwrap()] = p
         };
         for (side, sign) in [("left", -1.0), ("right", 1.0)] {
+            set(&mut shirt, &format!("{side}_shoulder"), [sign * 10.0, 0.0]);
             set(&mut shirt, &format!("{side}_armpit"), [sign * 10.0, 10.0]);
             set(&mut shirt, &format!("{side}_bottom"), [sign * 10.0, 40.0]);
             set(
@@ -283,6 +312,36 @@ mod tests {
         assert!((sleeve_ratio(&shirt) - 10.0 / 30.0).abs() < 1e-12);
         assert!(satisfies_condition(Category::ShortSleeved, &shirt));
         assert!(!satisfies_condition(Category::LongSleeved, &shirt));
+    }
+
+    #[test]
+    fn a_shoulder_at_the_neckline_breaks_the_shirt_condition() {
+        // A short-sleeved shirt 20 wide with a neckline 8 wide (x from −4 to 4) at the top.
+        let mut shirt = [[0.0, 0.0]; 10];
+        let set = |s: &mut [Point; 10], name: &str, p: Point| {
+            s[Category::ShortSleeved.landmark_index(name).unwrap()] = p
+        };
+        for (side, sign) in [("left", -1.0), ("right", 1.0)] {
+            set(&mut shirt, &format!("{side}_shoulder"), [sign * 10.0, 0.0]);
+            set(
+                &mut shirt,
+                &format!("{side}_sleeve_outer"),
+                [sign * 18.0, 6.0],
+            );
+            set(
+                &mut shirt,
+                &format!("{side}_sleeve_inner"),
+                [sign * 14.0, 12.0],
+            );
+            set(&mut shirt, &format!("{side}_armpit"), [sign * 10.0, 10.0]);
+            set(&mut shirt, &format!("{side}_bottom"), [sign * 10.0, 40.0]);
+        }
+        assert!((shoulder_to_hem_ratio(&shirt) - 1.0).abs() < 1e-12);
+        assert!(satisfies_condition(Category::ShortSleeved, &shirt));
+        // The left shoulder on the far corner of the neckline: 6 from the right one, 0.3.
+        set(&mut shirt, "left_shoulder", [4.0, 0.0]);
+        assert!((shoulder_to_hem_ratio(&shirt) - 0.3).abs() < 1e-12);
+        assert!(!satisfies_condition(Category::ShortSleeved, &shirt));
     }
 
     #[test]

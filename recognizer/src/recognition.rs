@@ -391,8 +391,10 @@ mod tests {
         let scene = Scene::draw(6, 6, 640, 512, splayed_trousers(), [0.2, 0.3, 0.7]);
         let image = rgb8(&scene.image);
         let auto = |min_std_deg: f64| {
-            let mut model = Model::default();
-            model.auto_min_angle_std_deg = min_std_deg;
+            let model = Model {
+                auto_min_angle_std_deg: min_std_deg,
+                ..Model::default()
+            };
             let r = Recognizer::new(model)
                 .unwrap()
                 .recognize(&image, CategoryChoice::Auto)

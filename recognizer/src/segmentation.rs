@@ -267,9 +267,8 @@ fn fits_the_light(table: &BackgroundModel, small: &ColorImage) -> bool {
 /// the photo surely garment has met other light than it was learned in.
 pub const MAX_SURELY_GARMENT_SHARE: f64 = 0.75;
 
-/// The colours of the pixels a cut left to the table, farther than
-/// [`TABLE_MARGIN_CELLS`] from its garment (the boundary's blur and the cut's own error stay
-/// out).
+/// The colours of the pixels a cut left to the table, farther than [`TABLE_MARGIN_CELLS`]
+/// from its garment.
 fn table_pixels(small: &ColorImage, garment: &[bool]) -> Vec<Rgb> {
     let (w, h) = (small.width(), small.height());
     let outside: Vec<bool> = garment.iter().map(|&g| !g).collect();
@@ -283,7 +282,8 @@ fn table_pixels(small: &ColorImage, garment: &[bool]) -> Vec<Rgb> {
         .collect()
 }
 
-/// See [`table_pixels`], in segmentation cells.
+/// How far from the first cut's garment, in segmentation cells, the pixels lie that the table
+/// model is learned again from (the boundary's blur and the cut's own error stay out).
 pub const TABLE_MARGIN_CELLS: usize = 3;
 
 /// The largest component with holes filled, after the no-garment and two-garment checks.
