@@ -1,5 +1,5 @@
 //! Dictionaries: the keys of each input format's schema (from the seed files and the types
-//! that read them) and the syntax of JSON and TOML, which the mutator inserts whole so that a
+//! that read them) and the syntax of JSON, TOML and YAML, which the mutator inserts whole so that a
 //! mutation of text input lands on a known key or token more often than bytes alone would.
 //!
 //! Cost: none; constant data.
@@ -10,7 +10,7 @@ const JSON_SYNTAX: [&str; 14] = [
 ];
 
 /// The keys of a model file and its values' names.
-pub const MODEL: &[&str] = &concat_tokens::<{ JSON_SYNTAX.len() + 36 }>(
+pub const MODEL: &[&str] = &concat_tokens::<{ JSON_SYNTAX.len() + 36 }>(&[
     &JSON_SYNTAX,
     &[
         "\"version\"",
@@ -50,10 +50,10 @@ pub const MODEL: &[&str] = &concat_tokens::<{ JSON_SYNTAX.len() + 36 }>(
         "16",
         "1e-300",
     ],
-);
+]);
 
 /// The keys of a COCO keypoints file.
-pub const COCO: &[&str] = &concat_tokens::<{ JSON_SYNTAX.len() + 26 }>(
+pub const COCO: &[&str] = &concat_tokens::<{ JSON_SYNTAX.len() + 26 }>(&[
     &JSON_SYNTAX,
     &[
         "\"info\"",
@@ -83,10 +83,10 @@ pub const COCO: &[&str] = &concat_tokens::<{ JSON_SYNTAX.len() + 26 }>(
         "\"supercategory\"",
         "\"skeleton\"",
     ],
-);
+]);
 
 /// The keys of a sample annotation.
-pub const ANNOTATION: &[&str] = &concat_tokens::<{ JSON_SYNTAX.len() + 28 }>(
+pub const ANNOTATION: &[&str] = &concat_tokens::<{ JSON_SYNTAX.len() + 28 }>(&[
     &JSON_SYNTAX,
     &[
         "\"category\"",
@@ -118,10 +118,10 @@ pub const ANNOTATION: &[&str] = &concat_tokens::<{ JSON_SYNTAX.len() + 28 }>(
         "\"landmark_vertices\"",
         "\"camera_to_world\"",
     ],
-);
+]);
 
 /// The keys of a `regress` baseline and of the report fields it reads.
-pub const REGRESS: &[&str] = &concat_tokens::<{ JSON_SYNTAX.len() + 22 }>(
+pub const REGRESS: &[&str] = &concat_tokens::<{ JSON_SYNTAX.len() + 22 }>(&[
     &JSON_SYNTAX,
     &[
         "\"schema\"",
@@ -147,10 +147,10 @@ pub const REGRESS: &[&str] = &concat_tokens::<{ JSON_SYNTAX.len() + 22 }>(
         "\"success_rate\"",
         "\"landmarks.towel.median_cm\"",
     ],
-);
+]);
 
-/// The keys and syntax of a scenario file.
-pub const SCENARIO: &[&str] = &[
+/// TOML syntax and values.
+const TOML_SYNTAX: [&str; 19] = [
     "[",
     "]",
     "[[",
@@ -170,75 +170,243 @@ pub const SCENARIO: &[&str] = &[
     "-inf",
     "1979-05-27T07:32:00Z",
     "0x7fffffffffffffff",
-    "name",
-    "seed",
-    "[counts.train]",
-    "[counts.test]",
-    "towel",
-    "pants",
-    "short_sleeved",
-    "long_sleeved",
-    "[folding]",
-    "count",
-    "reference",
-    "[folding.robot]",
-    "[shapes]",
-    "[spread]",
-    "[physics]",
-    "[camera]",
-    "[appearance]",
-    "[sensor]",
-    "towel_short_side_cm",
-    "towel_aspect",
-    "pants_waist_cm",
-    "pants_length_cm",
-    "shirt_body_width_cm",
-    "drop_height_cm",
-    "wrinkle_amplitude_cm",
-    "compression",
-    "settle_speed_cm_per_s",
-    "min_settle_secs",
-    "max_settle_secs",
-    "max_strain",
-    "step_rate_hz",
-    "solver_iterations",
-    "particle_spacing_cm",
-    "self_contacts",
-    "width_px",
-    "height_px",
-    "cm_per_px",
-    "tilt_deg",
-    "offset_cm",
-    "palette",
-    "fabrics",
-    "surfaces",
-    "noise_sigma",
-    "blur_px",
-    "vignetting",
-    "light_gradient",
-    "max_attempts",
-    "reach_cm",
-    "arm_bases_cm",
-    "grasp_radius_cm",
-    "gripper_speed_cm_per_s",
-    "record_rate_hz",
 ];
 
-/// `a` then `b`, as one array (a dictionary is its format's syntax plus its keys).
-const fn concat_tokens<const N: usize>(
-    a: &[&'static str],
-    b: &[&'static str],
-) -> [&'static str; N] {
-    assert!(a.len() + b.len() == N, "the token counts add up");
+/// The keys and syntax of a scenario file.
+pub const SCENARIO: &[&str] = &concat_tokens::<{ TOML_SYNTAX.len() + 53 }>(&[
+    &TOML_SYNTAX,
+    &[
+        "name",
+        "seed",
+        "[counts.train]",
+        "[counts.test]",
+        "towel",
+        "pants",
+        "short_sleeved",
+        "long_sleeved",
+        "[folding]",
+        "count",
+        "reference",
+        "[folding.robot]",
+        "[shapes]",
+        "[spread]",
+        "[physics]",
+        "[camera]",
+        "[appearance]",
+        "[sensor]",
+        "towel_short_side_cm",
+        "towel_aspect",
+        "pants_waist_cm",
+        "pants_length_cm",
+        "shirt_body_width_cm",
+        "drop_height_cm",
+        "wrinkle_amplitude_cm",
+        "compression",
+        "settle_speed_cm_per_s",
+        "min_settle_secs",
+        "max_settle_secs",
+        "max_strain",
+        "step_rate_hz",
+        "solver_iterations",
+        "particle_spacing_cm",
+        "self_contacts",
+        "width_px",
+        "height_px",
+        "cm_per_px",
+        "tilt_deg",
+        "offset_cm",
+        "palette",
+        "fabrics",
+        "surfaces",
+        "noise_sigma",
+        "blur_px",
+        "vignetting",
+        "light_gradient",
+        "max_attempts",
+        "reach_cm",
+        "arm_bases_cm",
+        "grasp_radius_cm",
+        "gripper_speed_cm_per_s",
+        "record_rate_hz",
+    ],
+]);
+
+/// YAML syntax and values: block and flow collections, quoting, anchors and aliases, tags, the
+/// special floats.
+const YAML_SYNTAX: [&str; 28] = [
+    ": ", "- ", "\n", "\n  ", "\n- ", "[", "]", "{", "}", ", ", "'", "\"", "#", "---\n", "...\n",
+    "&a ", "*a", "!!str ", "!!float ", "<<: ", "? ", "|\n", ">\n", "~", "null", ".nan", ".inf",
+    "-.inf",
+];
+
+/// foldbench's landmark names (`garment`), quoted: the keypoints of its own COCO files and the
+/// targets of a mapping.
+const LANDMARK_NAMES: [&str; 21] = [
+    "\"top_left\"",
+    "\"top_right\"",
+    "\"bottom_right\"",
+    "\"bottom_left\"",
+    "\"left_waist\"",
+    "\"right_waist\"",
+    "\"right_hem_outer\"",
+    "\"right_hem_inner\"",
+    "\"crotch\"",
+    "\"left_hem_inner\"",
+    "\"left_hem_outer\"",
+    "\"left_shoulder\"",
+    "\"right_shoulder\"",
+    "\"right_sleeve_outer\"",
+    "\"right_sleeve_inner\"",
+    "\"right_armpit\"",
+    "\"right_bottom\"",
+    "\"left_bottom\"",
+    "\"left_armpit\"",
+    "\"left_sleeve_inner\"",
+    "\"left_sleeve_outer\"",
+];
+
+/// The category names of foldbench and of the CTU data set, and the shapes a garment lies in.
+const CATEGORY_NAMES: [&str; 11] = [
+    "\"towel\"",
+    "\"pants\"",
+    "\"short_sleeved\"",
+    "\"long_sleeved\"",
+    "\"tshirt\"",
+    "\"polo\"",
+    "\"shirt\"",
+    "\"sweater\"",
+    "\"flat\"",
+    "\"wrinkled\"",
+    "\"folded\"",
+];
+
+/// The CTU data set's node names (`harness/mappings/ctu.toml`, its misspellings included, and
+/// the points it ignores), quoted.
+const CTU_NODE_NAMES: [&str; 30] = [
+    "\"top-left\"",
+    "\"top-right\"",
+    "\"top-rigth\"",
+    "\"bottom-left\"",
+    "\"bottom-right\"",
+    "\"bottom-rigth\"",
+    "\"left-leg-outer\"",
+    "\"left-leg-inner\"",
+    "\"crotch\"",
+    "\"right-leg-inner\"",
+    "\"rigth-leg-inner\"",
+    "\"right-leg-outer\"",
+    "\"rigth-leg-outer\"",
+    "\"right-shoulder\"",
+    "\"rigth-shoulder\"",
+    "\"left-shoulder\"",
+    "\"left-sleave-outer\"",
+    "\"left-sleeve-outer\"",
+    "\"left-sleave-inner\"",
+    "\"left-sleeve-inner\"",
+    "\"left-armpit\"",
+    "\"right-armpit\"",
+    "\"rigth-armpit\"",
+    "\"right-sleave-inner\"",
+    "\"right-sleeve-inner\"",
+    "\"right-sleave-outer\"",
+    "\"right-sleeve-outer\"",
+    "\"neckline-left\"",
+    "\"collar-rigth\"",
+    "\"fold_1\"",
+];
+
+/// The keys of a COCO keypoints file as external data sets write it, and the images the seeds'
+/// folder holds.
+pub const COCO_KEYPOINTS: &[&str] =
+    &concat_tokens::<{ JSON_SYNTAX.len() + LANDMARK_NAMES.len() + CATEGORY_NAMES.len() + 27 }>(&[
+        &JSON_SYNTAX,
+        &LANDMARK_NAMES,
+        &CATEGORY_NAMES,
+        &[
+            "\"images\"",
+            "\"annotations\"",
+            "\"categories\"",
+            "\"id\"",
+            "\"file_name\"",
+            "\"width\"",
+            "\"height\"",
+            "\"image_id\"",
+            "\"category_id\"",
+            "\"keypoints\"",
+            "\"num_keypoints\"",
+            "\"segmentation\"",
+            "\"counts\"",
+            "\"size\"",
+            "\"iscrowd\"",
+            "\"bbox\"",
+            "\"area\"",
+            "\"attributes\"",
+            "\"shape\"",
+            "\"name\"",
+            "\"supercategory\"",
+            "\"skeleton\"",
+            "\"a.png\"",
+            "\"b.png\"",
+            "\"PXn0\"",
+            "4294967295",
+            "65535",
+        ],
+    ]);
+
+/// The keys of a CTU annotation, its type and shape names and node names.
+pub const CTU: &[&str] =
+    &concat_tokens::<{ YAML_SYNTAX.len() + CATEGORY_NAMES.len() + CTU_NODE_NAMES.len() + 9 }>(&[
+        &YAML_SYNTAX,
+        &CATEGORY_NAMES,
+        &CTU_NODE_NAMES,
+        &[
+            "\"path_c\"",
+            "\"path_d\"",
+            "\"type\"",
+            "\"shape\"",
+            "\"facing\"",
+            "\"node_names\"",
+            "\"poly_c\"",
+            "\"moves\"",
+            "\"a.png\"",
+        ],
+    ]);
+
+/// The keys of a keypoint mapping, the names it maps from and to.
+pub const KEYPOINT_MAP: &[&str] = &concat_tokens::<
+    { TOML_SYNTAX.len() + LANDMARK_NAMES.len() + CATEGORY_NAMES.len() + CTU_NODE_NAMES.len() + 8 },
+>(&[
+    &TOML_SYNTAX,
+    &LANDMARK_NAMES,
+    &CATEGORY_NAMES,
+    &CTU_NODE_NAMES,
+    &[
+        "name",
+        "mirror_counterclockwise",
+        "skip",
+        "[[category]]",
+        "from",
+        "to",
+        "[category.keypoints]",
+        "keypoints",
+    ],
+]);
+
+/// The parts, one after the other, as one array (a dictionary is its format's syntax plus its
+/// keys).
+const fn concat_tokens<const N: usize>(parts: &[&[&'static str]]) -> [&'static str; N] {
     let mut out = [""; N];
-    let mut i = 0;
-    while i < a.len() {
-        out[i] = a[i];
-        i += 1;
+    let (mut i, mut part) = (0, 0);
+    while part < parts.len() {
+        let mut j = 0;
+        while j < parts[part].len() {
+            assert!(i < N, "the token counts add up");
+            out[i] = parts[part][j];
+            i += 1;
+            j += 1;
+        }
+        part += 1;
     }
-    while i < N {
-        out[i] = b[i - a.len()];
-        i += 1;
-    }
+    assert!(i == N, "the token counts add up");
     out
 }

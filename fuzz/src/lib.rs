@@ -1,10 +1,11 @@
 //! Fuzzing foldbench's inputs on stable Rust: the inputs a user hands it (image bytes, model
-//! files, scenario files, COCO files, sample annotations, `regress` baselines and reports), each
+//! files, scenario files, COCO files, sample annotations, `regress` baselines and reports,
+//! external data sets as COCO keypoints or CTU files, keypoint mappings), each
 //! a [`targets::Target`] that must never panic, hang or allocate past the documented limits.
 //!
 //! - [`targets`]: the targets and their list, [`targets::TARGETS`].
 //! - [`seeds`], [`dictionary`]: the real files each target starts from and its format's tokens.
-//! - [`mutation`] (bytes) and [`structured`] (`arbitrary`-built images and edited JSON/TOML
+//! - [`mutation`] (bytes) and [`structured`] (`arbitrary`-built images and edited JSON/TOML/YAML
 //!   trees): how a case is made from the corpus.
 //! - [`runner`]: the seeded loop, panic and hang detection, the regressions folder and its
 //!   replay.

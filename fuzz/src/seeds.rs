@@ -1,10 +1,13 @@
 //! Seed inputs: real files of each format (the scenarios, the smoke baseline, a COCO file, a
 //! sample annotation, a report and a learned model from a smoke run, real photographs and renders
-//! downscaled to 64 px) and inputs made in code (the embedded default model, a drawn garment
-//! encoded as PNG of every pixel type and as JPEG).
+//! downscaled to 64 px, the shipped keypoint mappings), small hand-written external data set
+//! files (COCO keypoints and CTU annotations naming the images of [`EXTERNAL_IMAGES`]) and
+//! inputs made in code (the embedded default model, a drawn garment encoded as PNG of every
+//! pixel type and as JPEG).
 //!
 //! Cost: the embedded files are static; the made seeds encode a few 128×96 images once per run.
 
+use garment::Category;
 use image::{DynamicImage, RgbImage};
 use recognizer::Model;
 
@@ -29,6 +32,82 @@ pub const SCENARIOS: &[&[u8]] = &[
 pub const COCO: &[&[u8]] = &[include_bytes!("../seeds/coco.json")];
 
 pub const ANNOTATIONS: &[&[u8]] = &[include_bytes!("../seeds/annotation.json")];
+
+/// COCO keypoints files naming `a.png` and `b.png`: towels with a polygon and an uncompressed
+/// run-length mask, a shirt with a compressed one, an unmapped keypoint and an image left out.
+pub const COCO_KEYPOINTS: &[&[u8]] = &[
+    include_bytes!("../seeds/external/coco-towels.json"),
+    include_bytes!("../seeds/external/coco-shirt.json"),
+];
+
+/// CTU annotations naming `a.png`: the data set's polo example, its pants example in flow
+/// style, a towel with both forms of node name.
+pub const CTU: &[&[u8]] = &[
+    include_bytes!("../seeds/external/ctu-polo.yaml"),
+    include_bytes!("../seeds/external/ctu-pants.yaml"),
+    include_bytes!("../seeds/external/ctu-towel.yaml"),
+];
+
+/// The shipped keypoint mappings.
+pub const KEYPOINT_MAPS: &[&[u8]] = &[
+    include_bytes!("../../harness/mappings/ctu.toml"),
+    include_bytes!("../../harness/mappings/foldbench.toml"),
+];
+
+/// An image the external data set seeds name: its file name and size.
+#[derive(Debug, Clone, Copy)]
+pub struct ExternalImage {
+    pub file_name: &'static str,
+    pub width_px: u32,
+    pub height_px: u32,
+}
+
+/// The images next to an external data set seed.
+pub const EXTERNAL_IMAGES: [ExternalImage; 2] = [
+    ExternalImage {
+        file_name: "a.png",
+        width_px: 6,
+        height_px: 4,
+    },
+    ExternalImage {
+        file_name: "b.png",
+        width_px: 4,
+        height_px: 4,
+    },
+];
+
+/// The CTU data set's nodes of `category`, in its examples' order: the towel's corners,
+/// cloA00023.yaml's pants, cloA01158.yaml's polo (necklines and collars included).
+pub fn ctu_nodes(category: Category) -> &'static [&'static str] {
+    match category {
+        Category::Towel => &["top-left", "top-right", "bottom-right", "bottom-left"],
+        Category::Pants => &[
+            "left-leg-outer",
+            "left-leg-inner",
+            "crotch",
+            "right-leg-inner",
+            "rigth-leg-outer",
+            "top-right",
+            "top-left",
+        ],
+        Category::ShortSleeved | Category::LongSleeved => &[
+            "bottom-left",
+            "bottom-right",
+            "right-armpit",
+            "right-sleave-inner",
+            "right-sleave-outer",
+            "right-shoulder",
+            "neckline-right",
+            "collar-rigth",
+            "collar-left",
+            "neckline-left",
+            "left-shoulder",
+            "left-sleave-outer",
+            "left-sleave-inner",
+            "left-armpit",
+        ],
+    }
+}
 
 /// A report of the smoke scenario (two of its samples kept).
 pub const REPORT: &str = include_str!("../seeds/report.json");

@@ -1,7 +1,7 @@
 //! Structure-aware cases, built with `arbitrary` from random bytes (the approach of
 //! `cargo fuzz`'s structured fuzzing, Rust Fuzz Book ch. 2.3): small images drawn and encoded
 //! as PNG or JPEG, image headers that claim sizes near and past the decoder's limit, and
-//! JSON/TOML documents whose tree is edited (a node replaced by a random value, a key dropped,
+//! JSON/TOML/YAML documents whose tree is edited (a node replaced by a random value, a key dropped,
 //! an element repeated) so the result still parses and reaches the reader's validation.
 //!
 //! Cost: an image case draws and encodes at most 64×64 px; a header case encodes 1×1 px; a
@@ -26,11 +26,22 @@ pub fn case(
             0 => huge_header(u).ok(),
             _ => small_image(u).ok(),
         },
-        Format::Json | Format::Yaml => {
+        Format::Json => {
             let mut value: Value = serde_json::from_slice(entry).ok()?;
             edit_tree(u, &mut value, dictionary).ok()?;
             match bool::arbitrary(u).ok()? {
                 true => serde_json::to_vec_pretty(&value).ok(),
+                false => serde_json::to_vec(&value).ok(),
+            }
+        }
+        Format::Yaml => {
+            let mut value: Value = serde_yaml_ng::from_slice(entry).ok()?;
+            edit_tree(u, &mut value, dictionary).ok()?;
+            match bool::arbitrary(u).ok()? {
+                true => serde_yaml_ng::to_string(&value)
+                    .ok()
+                    .map(String::into_bytes),
+                // JSON is YAML's flow style.
                 false => serde_json::to_vec(&value).ok(),
             }
         }
@@ -333,6 +344,27 @@ mod tests {
             .collect();
         assert_eq!(leaves, [1, 2, 3].map(Value::from));
         assert!(node_mut(&mut v, n).is_none());
+    }
+
+    #[test]
+    fn an_edited_yaml_tree_is_yaml_again_in_block_or_flow_style() {
+        let original: Value = serde_yaml_ng::from_slice(crate::seeds::CTU[0]).unwrap();
+        let (mut edited, mut changed) = (0, 0);
+        for seed in 0..200u8 {
+            let bytes: Vec<u8> = (0..512u32)
+                .map(|i| (i.wrapping_mul(2_654_435_761) >> 13) as u8 ^ seed.wrapping_mul(31))
+                .collect();
+            let mut u = Unstructured::new(&bytes);
+            let entry = crate::seeds::CTU[0];
+            let Some(case) = case(&mut u, Format::Yaml, entry, crate::dictionary::CTU) else {
+                continue;
+            };
+            edited += 1;
+            let value: Value = serde_yaml_ng::from_slice(&case).unwrap();
+            changed += usize::from(value != original);
+        }
+        assert!(edited > 100, "{edited} of 200 edited");
+        assert!(changed > edited / 2, "{changed} of {edited} changed");
     }
 
     #[test]

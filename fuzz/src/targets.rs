@@ -8,22 +8,29 @@
 //! the harness's `read_to_string` accepts.
 //!
 //! [`TARGETS`] lists every target. A reader `fn(&str) -> Result<T, E>` becomes a target in one
-//! line, e.g. for a CTU YAML reader:
+//! line, e.g. for a TOML reader:
 //!
 //! ```text
-//! Target::text("ctu-yaml", |t| outcome(harness::ctu::parse(t)), Format::Yaml, &[include_bytes!("../seeds/ctu.yaml")], dictionary::CTU_YAML),
+//! Target::text("mapping", |t| outcome(KeypointMap::parse(t, Path::new(ORIGIN))), Format::Toml, seeds::KEYPOINT_MAPS, dictionary::KEYPOINT_MAP),
 //! ```
+//!
+//! The external data set readers read files: their targets write each case into a folder of
+//! this thread's, next to the images the seeds name ([`seeds::EXTERNAL_IMAGES`]), and read it
+//! from there.
 //!
 //! Cost per case: the readers are linear in the input; `image` decodes (bounded by
 //! [`harness::files::ImageLimits`]) and, for images of at least 16×16 px, runs the
-//! whole recognizer (segmentation at the model's fixed working size, then five model fits).
+//! whole recognizer (segmentation at the model's fixed working size, then five model fits);
+//! the external data set targets write the case and read back images of a few pixels.
 
 use std::path::Path;
 
 use garment::Category;
 use harness::coco::Coco;
 use harness::error::error_chain;
+use harness::external_dataset::keypoint_map::{CategoryLookup, KeypointMap};
 use harness::regress;
+use harness::sample_set::{SampleSet, SetOptions};
 use recognizer::{CategoryChoice, Model, Recognizer};
 use sim::sample::Annotation;
 use sim::scenario::{Scenario, Split};
@@ -159,6 +166,21 @@ pub const TARGETS: &[Target] = &[
         Format::Json,
         seeds::REGRESS,
         dictionary::REGRESS,
+    ),
+    Target::text(
+        "coco-keypoints",
+        coco_keypoints,
+        Format::Json,
+        seeds::COCO_KEYPOINTS,
+        dictionary::COCO_KEYPOINTS,
+    ),
+    Target::text("ctu", ctu, Format::Yaml, seeds::CTU, dictionary::CTU),
+    Target::text(
+        "keypoint-map",
+        keypoint_map,
+        Format::Toml,
+        seeds::KEYPOINT_MAPS,
+        dictionary::KEYPOINT_MAP,
     ),
 ];
 
@@ -315,6 +337,101 @@ pub fn regress(text: &str) -> Outcome {
     outcome(as_baseline).rotate_left(7) ^ outcome(as_report)
 }
 
+thread_local! {
+    /// This thread's data set folder, holding the images the external data set seeds name.
+    static EXTERNAL_FOLDER: tempfile::TempDir = external_folder();
+}
+
+/// A new temporary folder with the images of [`seeds::EXTERNAL_IMAGES`] (a colour gradient each).
+fn external_folder() -> tempfile::TempDir {
+    let dir = tempfile::Builder::new()
+        .prefix("foldbench-fuzz-")
+        .tempdir()
+        .expect("a temporary folder");
+    for image in seeds::EXTERNAL_IMAGES {
+        let pixels = image::RgbImage::from_fn(image.width_px, image.height_px, |x, y| {
+            image::Rgb([(40 * x) as u8, (60 * y) as u8, 128])
+        });
+        let png = harness::files::rgb_png_bytes(&pixels).expect("a PNG encodes");
+        harness::files::write_atomic(&dir.path().join(image.file_name), &png)
+            .expect("the temporary folder is writable");
+    }
+    dir
+}
+
+/// `text` written as `file_name` in this thread's data set folder and read with `read` and the
+/// default options; each image of a set read is then read as evaluation and training read it:
+/// its pixels, then its truth mask at their size.
+fn external_set(
+    text: &str,
+    file_name: &str,
+    read: fn(&Path, &SetOptions) -> harness::Result<SampleSet>,
+) -> Outcome {
+    EXTERNAL_FOLDER.with(|dir| {
+        let file = dir.path().join(file_name);
+        std::fs::write(&file, text).expect("the temporary folder is writable");
+        let set = match read(&file, &SetOptions::default()) {
+            Ok(set) => set,
+            Err(e) => return outcome(Err::<(), _>(e)),
+        };
+        set.images.iter().fold(0, |signature, image| {
+            let truth = harness::files::read_rgb(&image.image)
+                .and_then(|pixels| image.truth_mask(pixels.width(), pixels.height()));
+            signature.rotate_left(7) ^ outcome(truth)
+        })
+    })
+}
+
+/// A COCO keypoints file's text read as an external data set (`evaluate --data coco.json`).
+pub fn coco_keypoints(text: &str) -> Outcome {
+    external_set(text, "coco.json", harness::external_dataset::read_coco)
+}
+
+/// A CTU annotation's text read as an external data set (`evaluate --data annotation.yaml`).
+pub fn ctu(text: &str) -> Outcome {
+    external_set(text, "annotation.yaml", harness::external_dataset::read_ctu)
+}
+
+/// A keypoint mapping's text, parsed and validated as `--keypoints FILE` is; each category a
+/// valid mapping maps then maps two namings of its landmarks, foldbench's names and the CTU
+/// data set's nodes ([`seeds::ctu_nodes`]), on a polygon clockwise on screen and on its mirror
+/// image (which `mirror_counterclockwise` relabels), and must give every landmark. A category
+/// is accepted when one of the namings maps.
+pub fn keypoint_map(text: &str) -> Outcome {
+    let map = match KeypointMap::parse(text, Path::new(ORIGIN)) {
+        Ok(map) => map,
+        Err(e) => return outcome(Err::<(), _>(e)),
+    };
+    map.known_categories()
+        .into_iter()
+        .fold(0, |signature: Outcome, name| {
+            let lookup = map.category(name);
+            let CategoryLookup::Mapped(category_map) = lookup else {
+                panic!("`{name}`, a category the mapping lists, looks up as {lookup:?}");
+            };
+            let category = category_map.category;
+            let naming = |names: &[&str]| {
+                [1.0, -1.0]
+                    .into_iter()
+                    .fold(0, |signature: Outcome, mirror| {
+                        let n = names.len() as f64;
+                        let keypoints = names.iter().enumerate().map(|(i, &name)| {
+                            let (sin, cos) = (std::f64::consts::TAU * i as f64 / n).sin_cos();
+                            (name, Some([20.0 + mirror * 10.0 * cos, 20.0 + 10.0 * sin]))
+                        });
+                        let mapped = category_map.map(keypoints);
+                        if let Ok(m) = &mapped {
+                            let count = m.landmarks_px.as_ref().map(Vec::len);
+                            assert_eq!(count, Some(category.landmark_count()), "{mapped:?}");
+                        }
+                        signature.rotate_left(7) ^ outcome(mapped)
+                    })
+            };
+            let best = naming(category.landmark_names()).min(naming(seeds::ctu_nodes(category)));
+            signature.rotate_left(7) ^ best
+        })
+}
+
 /// An error that is only a message (the COCO merge's).
 #[derive(Debug)]
 struct Message(String);
@@ -347,6 +464,39 @@ mod tests {
             )
             .unwrap();
         assert_eq!(towel.landmarks.len(), 4);
+    }
+
+    #[test]
+    fn the_external_seeds_read_whole_and_break_where_expected() {
+        for seed in seeds::COCO_KEYPOINTS {
+            assert_eq!(coco_keypoints(std::str::from_utf8(seed).unwrap()), 0);
+        }
+        for seed in seeds::CTU {
+            assert_eq!(ctu(std::str::from_utf8(seed).unwrap()), 0);
+        }
+        for seed in seeds::KEYPOINT_MAPS {
+            assert_eq!(keypoint_map(std::str::from_utf8(seed).unwrap()), 0);
+        }
+        // An image named but absent, a mask of another size than its image, a mapping that
+        // maps no CTU name: errors, not successes.
+        let towels = std::str::from_utf8(seeds::COCO_KEYPOINTS[0]).unwrap();
+        assert_ne!(coco_keypoints(&towels.replace("b.png", "c.png")), 0);
+        let mask_too_small = towels.replace(
+            "\"file_name\": \"b.png\", \"width\": 4, \"height\": 4",
+            "\"file_name\": \"a.png\"",
+        );
+        assert_ne!(mask_too_small, towels);
+        assert_ne!(coco_keypoints(&mask_too_small), 0);
+        let polo = std::str::from_utf8(seeds::CTU[0]).unwrap();
+        assert_ne!(ctu(&polo.replace("a.png", "c.png")), 0);
+        let ctu_map = std::str::from_utf8(seeds::KEYPOINT_MAPS[0]).unwrap();
+        let misnamed = ctu_map.replace(
+            "\"top-left\" = \"top_left\"",
+            "\"top-leftish\" = \"top_left\"",
+        );
+        assert_ne!(misnamed, ctu_map);
+        assert!(KeypointMap::parse(&misnamed, Path::new(ORIGIN)).is_ok());
+        assert_ne!(keypoint_map(&misnamed), 0);
     }
 
     #[test]

@@ -220,6 +220,18 @@ pub(super) fn read(file: &Path, map: &KeypointMap, options: &SetOptions) -> Resu
                         format!("is {size:?} ([height, width]), its image {w}×{h}"),
                     ));
                 }
+                // A mask is as large as its image: within the images' limit before any
+                // pixel buffer exists.
+                let max_pixels = files::ImageLimits::default().max_pixels;
+                if u64::from(size[0]) * u64::from(size[1]) > max_pixels {
+                    return Err(error(
+                        at,
+                        "segmentation.size",
+                        format!(
+                            "is {size:?} ([height, width]): more than the {max_pixels} pixels an image may have"
+                        ),
+                    ));
+                }
                 let runs = match counts {
                     CountsIn::Runs(runs) => runs.clone(),
                     CountsIn::Compressed(s) => coco_rle::decode_string(s)
@@ -404,6 +416,15 @@ mod tests {
             r#"{{"image_id": 7, "category_id": 1, "keypoints": {KEYPOINTS}, "segmentation": {{"counts": [1, 2], "size": [4, 6]}}}}"#
         )));
         assert!(e.contains("`segmentation.counts` covers 3 pixels"), "{e}");
+        // Runs that cover a mask of 10¹⁰ pixels, of an image without a size: refused before
+        // the mask is allocated.
+        let e = error(&coco(
+            r#"{"image_id": 7, "category_id": 1, "keypoints": [1, 1, 2, 5, 1, 2, 5, 3, 1, 1, 3, 2, 3, 2, 2], "segmentation": {"counts": [4294967295, 4294967295, 1410065410], "size": [100000, 100000]}}"#,
+        ).replace(r#", "width": 6, "height": 4"#, ""));
+        assert!(
+            e.contains("`segmentation.size` is [100000, 100000] ([height, width]): more than the 50000000 pixels"),
+            "{e}"
+        );
         let missing = coco(&format!(
             r#"{{"image_id": 7, "category_id": 1, "keypoints": {KEYPOINTS}}}"#
         ))
