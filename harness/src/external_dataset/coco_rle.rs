@@ -18,8 +18,8 @@ pub enum RleError {
     RunTooLong { position: usize },
     #[error("ends inside a run at position {position}")]
     Truncated { position: usize },
-    #[error("has a negative run ({run}) at run {index}")]
-    NegativeRun { index: usize, run: i64 },
+    #[error("has run {index} of {run} pixels, outside 0 to 4294967295")]
+    RunOutOfRange { index: usize, run: i64 },
     #[error("covers {covered} pixels, its size [{height}, {width}] has {pixels}")]
     Length {
         covered: u64,
@@ -32,7 +32,7 @@ pub enum RleError {
 /// The runs of COCO's compressed string.
 pub fn decode_string(counts: &str) -> Result<Vec<u32>, RleError> {
     let bytes = counts.as_bytes();
-    let mut runs: Vec<i64> = Vec::new();
+    let mut runs: Vec<u32> = Vec::new();
     let mut p = 0;
     while p < bytes.len() {
         let (mut x, mut k) = (0i64, 0u32);
@@ -60,15 +60,15 @@ pub fn decode_string(counts: &str) -> Result<Vec<u32>, RleError> {
                 break;
             }
         }
+        // Each run is checked as it is decoded, so the next delta (at most 60 bits) adds to a
+        // value below 2³² and the sum cannot overflow.
         if runs.len() > 2 {
-            x += runs[runs.len() - 2];
+            x += i64::from(runs[runs.len() - 2]);
         }
-        runs.push(x);
+        let index = runs.len();
+        runs.push(u32::try_from(x).map_err(|_| RleError::RunOutOfRange { index, run: x })?);
     }
-    runs.iter()
-        .enumerate()
-        .map(|(index, &run)| u32::try_from(run).map_err(|_| RleError::NegativeRun { index, run }))
-        .collect()
+    Ok(runs)
 }
 
 /// The row-major mask (`true` on the garment) of `runs` over an image of `[height, width]`.
@@ -159,6 +159,18 @@ pub(crate) mod tests {
         assert!(matches!(
             decode_string("3X"),
             Err(RleError::Truncated { .. })
+        ));
+        // A fourth run 2⁵⁴ − 1 above the second (ten full groups, then 15 << 50), and a
+        // fourth run of 40 − 41 = −1 (−41 in groups 0b10111 | 0x20 → 'g', 0b11110 → 'N'): out
+        // of range.
+        let big = format!("3X15{}?", "o".repeat(10));
+        assert!(matches!(
+            decode_string(&big),
+            Err(RleError::RunOutOfRange { index: 3, .. })
+        ));
+        assert!(matches!(
+            decode_string("3X15gN"),
+            Err(RleError::RunOutOfRange { index: 3, run: -1 })
         ));
         let e = expand(&[2, 3], [2, 3]).unwrap_err();
         assert_eq!(e.to_string(), "covers 5 pixels, its size [2, 3] has 6");
