@@ -156,6 +156,14 @@ mod tests {
     use super::*;
     use crate::test_scene::Scene;
 
+    /// The whole of a 640×512 test image.
+    const WHOLE: PixelBox = PixelBox {
+        x0: 0,
+        y0: 0,
+        x1: 640,
+        y1: 512,
+    };
+
     #[test]
     fn a_band_colour_cannot_decide_is_left_unrefined() {
         // The "garment" is the table itself: its colour models cannot tell them apart.
@@ -170,14 +178,8 @@ mod tests {
         let low_mask: Vec<bool> = (0..160 * 128)
             .map(|i| (40..120).contains(&(i % 160)) && (30..100).contains(&(i / 160)))
             .collect();
-        let region = PixelBox {
-            x0: 0,
-            y0: 0,
-            x1: 640,
-            y1: 512,
-        };
         let refined =
-            refine_boundary(&scene.image, &low_mask, 160, 128, region, 3, 3, 50.0).unwrap();
+            refine_boundary(&scene.image, &low_mask, 160, 128, WHOLE, 3, 3, 50.0).unwrap();
         assert!(refined.is_none());
     }
 
@@ -195,18 +197,12 @@ mod tests {
                 crate::test_scene::inside(&scene.polygon, [x, y])
             })
             .collect();
-        let region = PixelBox {
-            x0: 0,
-            y0: 0,
-            x1: 640,
-            y1: 512,
-        };
         let refined = refine_boundary(
             &scene.image,
             &low_mask,
             low.width(),
             low.height(),
-            region,
+            WHOLE,
             1,
             3,
             50.0,

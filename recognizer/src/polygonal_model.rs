@@ -293,12 +293,14 @@ mod tests {
         assert!(!satisfies_condition(Category::Towel, &rotated));
     }
 
+    /// Sets the named landmark of a shirt (both shirts share their landmarks).
+    fn set(shirt: &mut [Point; 10], name: &str, p: Point) {
+        shirt[Category::ShortSleeved.landmark_index(name).unwrap()] = p;
+    }
+
     #[test]
     fn sleeve_ratio_separates_short_from_long_sleeves() {
         let mut shirt = [[0.0, 0.0]; 10];
-        let set = |s: &mut [Point; 10], name: &str, p: Point| {
-            s[Category::LongSleeved.landmark_index(name).unwrap()] = p
-        };
         for (side, sign) in [("left", -1.0), ("right", 1.0)] {
             set(&mut shirt, &format!("{side}_shoulder"), [sign * 10.0, 0.0]);
             set(&mut shirt, &format!("{side}_armpit"), [sign * 10.0, 10.0]);
@@ -318,9 +320,6 @@ mod tests {
     fn a_shoulder_at_the_neckline_breaks_the_shirt_condition() {
         // A short-sleeved shirt 20 wide with a neckline 8 wide (x from −4 to 4) at the top.
         let mut shirt = [[0.0, 0.0]; 10];
-        let set = |s: &mut [Point; 10], name: &str, p: Point| {
-            s[Category::ShortSleeved.landmark_index(name).unwrap()] = p
-        };
         for (side, sign) in [("left", -1.0), ("right", 1.0)] {
             set(&mut shirt, &format!("{side}_shoulder"), [sign * 10.0, 0.0]);
             set(
