@@ -169,16 +169,9 @@ pub fn blocks(
                 .collect()
         })
         .collect();
-    rows.push(
-        std::iter::once("landmarks scored".to_string())
-            .chain(Category::ALL.iter().map(|c| {
-                report
-                    .landmarks
-                    .get(c)
-                    .map_or("0".into(), |l| l.all.n.to_string())
-            }))
-            .collect(),
-    );
+    rows.push(landmarks_scored_row(|c| {
+        report.landmarks.get(&c).map(|l| l.all.n)
+    }));
     b.push(Block::Heading(
         2,
         "Table 2: landmark displacement (cm), ours / paper".into(),
@@ -232,6 +225,17 @@ pub fn blocks(
 
 /// An external data set's lines: where its truth came from, what was ignored, the landmark
 /// errors in pixels and the images that are not spread.
+/// The "landmarks scored" row of a landmark table: each category's count, 0 where none.
+fn landmarks_scored_row(count: impl Fn(Category) -> Option<usize>) -> Vec<String> {
+    std::iter::once("landmarks scored".to_string())
+        .chain(
+            Category::ALL
+                .iter()
+                .map(|&c| count(c).unwrap_or(0).to_string()),
+        )
+        .collect()
+}
+
 fn dataset_blocks(b: &mut Vec<Block>, report: &Report, dataset: &DatasetInfo) {
     let truth: Vec<String> = dataset
         .truth
@@ -280,16 +284,9 @@ fn dataset_blocks(b: &mut Vec<Block>, report: &Report, dataset: &DatasetInfo) {
                 .collect()
         })
         .collect();
-    rows.push(
-        std::iter::once("landmarks scored".to_string())
-            .chain(Category::ALL.iter().map(|c| {
-                report
-                    .landmarks_px
-                    .get(c)
-                    .map_or("0".into(), |l| l.all.n.to_string())
-            }))
-            .collect(),
-    );
+    rows.push(landmarks_scored_row(|c| {
+        report.landmarks_px.get(&c).map(|l| l.all.n)
+    }));
     b.push(Block::Heading(3, "Landmark displacement (px)".into()));
     b.push(Block::Table(head, rows));
     if !dataset.not_spread.is_empty() {
