@@ -126,7 +126,7 @@ pub const REGRESS: &[&str] = &concat_tokens::<{ JSON_SYNTAX.len() + 22 }>(&[
     &[
         "\"schema\"",
         "\"foldbench.baseline/2\"",
-        "\"foldbench.report/1\"",
+        "\"foldbench.report/2\"",
         "\"scenario\"",
         "\"metrics\"",
         "\"name\"",
@@ -173,7 +173,7 @@ const TOML_SYNTAX: [&str; 19] = [
 ];
 
 /// The keys and syntax of a scenario file.
-pub const SCENARIO: &[&str] = &concat_tokens::<{ TOML_SYNTAX.len() + 52 }>(&[
+pub const SCENARIO: &[&str] = &concat_tokens::<{ TOML_SYNTAX.len() + 71 }>(&[
     &TOML_SYNTAX,
     &[
         "name",
@@ -228,6 +228,25 @@ pub const SCENARIO: &[&str] = &concat_tokens::<{ TOML_SYNTAX.len() + 52 }>(&[
         "grasp_radius_cm",
         "gripper_speed_cm_per_s",
         "record_rate_hz",
+        "[photo]",
+        "bright_spot_gain",
+        "bright_spot_radius_fraction",
+        "shadow_strength",
+        "shadow_blur_px",
+        "sheen",
+        "texture_contrast",
+        "melange",
+        "stitching_probability",
+        "stitch_inset_cm",
+        "pocket_probability",
+        "label_probability",
+        "buttons_probability",
+        "defocus_sigma_px",
+        "exposure_stops",
+        "white_balance_gain",
+        "chroma_noise_sigma",
+        "chroma_noise_scale_px",
+        "jpeg_quality",
     ],
 ]);
 

@@ -70,7 +70,12 @@ impl std::str::FromStr for Shard {
 
 /// What happened to one sample.
 enum Outcome {
-    Generated { rejected: usize, secs: f64 },
+    /// `replaced`: a stale sample (another seed, scenario or simulator revision) was in its place.
+    Generated {
+        rejected: usize,
+        replaced: bool,
+        secs: f64,
+    },
     Skipped,
     Failed(String),
 }
@@ -89,6 +94,9 @@ pub struct SplitSummary {
     pub requested: usize,
     pub generated: usize,
     pub skipped_existing: usize,
+    /// Samples on disk from another seed, scenario or simulator revision, made again (counted
+    /// in `generated` or `failed` too).
+    pub replaced_stale: usize,
     pub failed: usize,
     /// Attempts rejected (unhealthy physics, garment off the view) before samples were accepted.
     pub rejected_attempts: usize,
@@ -146,8 +154,13 @@ pub fn generate(
         let s = splits.entry(split).or_default();
         s.requested += 1;
         match outcome? {
-            Outcome::Generated { rejected, secs } => {
+            Outcome::Generated {
+                rejected,
+                replaced,
+                secs,
+            } => {
                 s.generated += 1;
+                s.replaced_stale += usize::from(replaced);
                 s.rejected_attempts += rejected;
                 sample_secs.push(secs);
             }
@@ -207,6 +220,12 @@ pub fn generate(
         None => "summary.json".to_string(),
     };
     files::write_json(&out.join(name), &summary)?;
+    let replaced: usize = summary.splits.values().map(|s| s.replaced_stale).sum();
+    if replaced > 0 {
+        progress.note(&format!(
+            "{replaced} samples on disk came from another seed, scenario or simulator revision and were made again"
+        ));
+    }
     if !summary.failures.is_empty() {
         progress.note(&format!(
             "{} samples could not be generated (listed under `failures` in {})",
@@ -231,21 +250,28 @@ fn generate_one(
     category: Category,
 ) -> Result<Outcome> {
     let paths = SamplePaths::new(&split_dir(out, split), index);
-    if paths.annotation.exists()
-        && read_annotation(&paths.annotation).is_ok_and(|a| a.category == category)
-    {
-        return Ok(Outcome::Skipped);
+    let seed = scenario.sample_seed(split, index);
+    let stamp = scenario.sample.stamp();
+    let mut replaced = false;
+    if paths.annotation.exists() {
+        let same = read_annotation(&paths.annotation).is_ok_and(|a| {
+            a.category == category && a.seed == seed && a.generator.as_ref() == Some(&stamp)
+        });
+        if same {
+            return Ok(Outcome::Skipped);
+        }
+        // Another scenario's or simulator's sample: unfinished until made again, so that a
+        // failed attempt below leaves no stale sample behind.
+        files::remove_if_exists(&paths.annotation)?;
+        replaced = true;
     }
     let start = Instant::now();
-    match generate_sample(
-        category,
-        scenario.sample_seed(split, index),
-        &scenario.sample,
-    ) {
+    match generate_sample(category, seed, &scenario.sample) {
         Ok(sample) => {
             write_sample(&paths, &sample)?;
             Ok(Outcome::Generated {
                 rejected: sample.annotation.rejected.len(),
+                replaced,
                 secs: start.elapsed().as_secs_f64(),
             })
         }

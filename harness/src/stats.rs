@@ -66,10 +66,7 @@ impl PixelErrorStats {
 
 /// FNV-1a, 64 bits, as 16 hex digits (identifies a file, not a security hash).
 pub fn fnv1a64(bytes: &[u8]) -> String {
-    let hash = bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
-        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
-    });
-    format!("{hash:016x}")
+    format!("{:016x}", sim::fnv::fnv1a64(bytes))
 }
 
 #[cfg(test)]
@@ -86,8 +83,8 @@ mod tests {
     }
 
     #[test]
-    fn fnv1a64_matches_the_published_test_vectors() {
-        assert_eq!(fnv1a64(b""), "cbf29ce484222325");
+    fn fnv1a64_is_the_hash_in_lowercase_hex() {
+        // `sim::fnv` tests the hash itself; these are two of its published test vectors.
         assert_eq!(fnv1a64(b"a"), "af63dc4c8601ec8c");
         assert_eq!(fnv1a64(b"foobar"), "85944171f73967e8");
     }

@@ -20,7 +20,7 @@ use crate::geometry::dist3;
 const M_PER_CM: f32 = 0.01;
 
 /// The table: a fixed slab whose top is the plane Y = 0.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Table {
     /// Half extents of the top along X and Z, cm, centred on the origin.
     pub half_size_cm: [f64; 2],

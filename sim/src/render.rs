@@ -616,15 +616,9 @@ fn box_blur(values: &[u8], w: usize, h: usize, r: usize) -> Vec<u8> {
 mod tests {
     use super::*;
     use crate::cloth_mesh::ClothMesh;
+    use crate::fnv::fnv1a64;
     use crate::photo::{BrightSpot, Sheen};
     use crate::table_texture::Surface;
-
-    /// FNV-1a of the bytes.
-    fn fnv(bytes: &[u8]) -> u64 {
-        bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
-            (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
-        })
-    }
 
     /// A wrinkled 30 × 40 cm towel under a small camera (240 × 192 px, 0.3 cm/px).
     fn towel_scene() -> (ClothMesh, Vec<[f64; 3]>) {
@@ -681,7 +675,7 @@ mod tests {
         .into_iter()
         .map(|(surface, sensor)| {
             let r = small_stage(surface, sensor).render(Some(cloth), 5);
-            fnv(r.image.as_raw()) ^ fnv(r.mask.as_raw()).rotate_left(1)
+            fnv1a64(r.image.as_raw()) ^ fnv1a64(r.mask.as_raw()).rotate_left(1)
         })
         .collect()
     }

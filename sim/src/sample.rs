@@ -62,7 +62,7 @@ impl Default for CameraParams {
 }
 
 /// Everything a sample is drawn from.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SampleParams {
     pub shapes: ShapeRanges,
     pub spread: SpreadParams,
@@ -122,11 +122,39 @@ impl LandmarkTruth {
     }
 }
 
+/// The revision of the simulator's output: raised by every change that makes a different sample
+/// from the same parameters and seed (cloth, meshing, spreading, rendering, the order of random
+/// draws). A data set's samples of another revision are made again when it is resumed.
+pub const SIMULATOR_REVISION: u32 = 1;
+
+/// What made a sample: the simulator's revision and a fingerprint of every parameter it was
+/// drawn from. Two samples with the same stamp and seed are the same sample.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct GeneratorStamp {
+    pub simulator_revision: u32,
+    /// FNV-1a of the parameters' JSON, 16 hex digits.
+    pub params_fnv: String,
+}
+
+impl SampleParams {
+    /// The stamp of the samples these parameters make with this simulator.
+    pub fn stamp(&self) -> GeneratorStamp {
+        let json = serde_json::to_vec(self).expect("sample parameters serialise");
+        GeneratorStamp {
+            simulator_revision: SIMULATOR_REVISION,
+            params_fnv: format!("{:016x}", crate::fnv::fnv1a64(&json)),
+        }
+    }
+}
+
 /// A sample's annotation (written as JSON beside the image and mask).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Annotation {
     pub category: Category,
     pub seed: u64,
+    /// What made the sample; absent in annotations written before stamps.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub generator: Option<GeneratorStamp>,
     /// The accepted attempt (0 unless earlier ones were rejected).
     pub attempt: usize,
     pub rejected: Vec<String>,
@@ -176,9 +204,7 @@ pub enum SampleError {
 
 /// The seed of sample `index` of a split, from the scenario seed alone.
 pub fn sample_seed(scenario_seed: u64, split: &str, index: usize) -> u64 {
-    let tag = split.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
-        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
-    });
+    let tag = crate::fnv::fnv1a64(split.as_bytes());
     splitmix(scenario_seed ^ splitmix(tag ^ splitmix(index as u64)))
 }
 
@@ -319,6 +345,7 @@ fn attempt_sample(
         annotation: Annotation {
             category,
             seed,
+            generator: Some(params.stamp()),
             attempt,
             rejected: rejected.to_vec(),
             landmarks,
@@ -501,6 +528,12 @@ mod tests {
         assert_eq!(plain.mask, s.mask);
         assert_eq!(plain.annotation.landmarks, s.annotation.landmarks);
         assert_ne!(plain.image, s.image);
+        // Each annotation is stamped with the parameters it was made from, and only equal
+        // parameters stamp alike.
+        assert_eq!(s.annotation.generator, Some(params.stamp()));
+        assert_eq!(plain.annotation.generator, Some(SampleParams::default().stamp()));
+        assert_ne!(params.stamp(), SampleParams::default().stamp());
+        assert_eq!(back.generator, s.annotation.generator);
     }
 
     #[test]

@@ -103,6 +103,40 @@ fn a_rerun_resumes_and_regenerates_only_what_is_missing() {
 }
 
 #[test]
+fn a_rerun_with_another_seed_or_parameters_makes_the_stale_samples_again() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("data");
+    let run = |text: &str| {
+        let scenario = write_scenario(dir.path(), text);
+        let o = foldbench(&["generate", &scenario, "--out", out.to_str().unwrap()]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let summary: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        (summary["splits"]["test"].clone(), sample_files(&out))
+    };
+    let base = "name = \"stale\"\n[counts.test]\ntowel = 2\n";
+    let (first, files) = run(&format!("seed = 3\n{base}"));
+    assert_eq!(first["generated"], 2);
+    // Another seed: every sample is another one.
+    let (reseeded, reseeded_files) = run(&format!("seed = 4\n{base}"));
+    assert_eq!(
+        (&reseeded["generated"], &reseeded["replaced_stale"]),
+        (&2.into(), &2.into()),
+        "{reseeded}"
+    );
+    assert!(reseeded_files != files);
+    // Another parameter with the same seed: made again, and the same files as a fresh directory.
+    let noisy = format!("seed = 4\n{base}[sensor]\nnoise_sigma = 0.05\n");
+    let (renoised, renoised_files) = run(&noisy);
+    assert_eq!(renoised["replaced_stale"], 2, "{renoised}");
+    let fresh = dir.path().join("fresh");
+    generate(&write_scenario(dir.path(), &noisy), &fresh, &[]);
+    assert!(renoised_files == sample_files(&fresh));
+    // The same scenario again: nothing is stale.
+    let (again, _) = run(&noisy);
+    assert_eq!((&again["skipped_existing"], &again["replaced_stale"]), (&2.into(), &0.into()));
+}
+
+#[test]
 fn the_coco_file_is_valid() {
     let dir = tempfile::tempdir().unwrap();
     let scenario = write_scenario(dir.path(), TINY);

@@ -42,7 +42,7 @@ fn train_learns_the_categories_angles_and_the_table_and_writes_the_angles_chart(
 fn evaluate_writes_the_papers_tables_charts_and_gallery() {
     let dir = evaluated();
     let r = json(&dir.join("report.json"));
-    assert_eq!(r["schema"], "foldbench.report/1");
+    assert_eq!(r["schema"], "foldbench.report/2");
     assert_eq!(r["scenario"]["name"], "tiny");
     assert_eq!(r["scenario"]["seed"], 5);
     assert_eq!(r["segmentation"]["images"], 4);
@@ -257,7 +257,7 @@ fn regress_passes_on_its_own_baseline_and_fails_on_a_worse_report_whatever_the_t
     run_ok(&["regress", &s(&slower_path), "--baseline", &s(&baseline)]);
     fails_with(
         &["regress", &s(&t.model), "--baseline", &s(&baseline)],
-        "is not a foldbench.report/1 report",
+        "is not a foldbench.report/2 report",
     );
 }
 

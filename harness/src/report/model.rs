@@ -11,8 +11,10 @@ use sim::fold_score::{FoldCriteria, FoldFault, FoldScores};
 
 use crate::stats::{ErrorStats, PixelErrorStats};
 
-/// The report's schema name; bump the number when a field changes meaning.
-pub const REPORT_SCHEMA: &str = "foldbench.report/1";
+/// The report's schema name; bump the number when a field changes meaning. `/2`: a fold
+/// attempt's `success` and `folding.success_rate` follow the strict fold score
+/// ([`FoldCriteria`]); under `/1` they followed silhouette IoU (now `iou_success`).
+pub const REPORT_SCHEMA: &str = "foldbench.report/2";
 
 /// IoU with the ground-truth mask at which a segmentation counts as correct.
 pub const IOU_THRESHOLD: f64 = 0.95;
