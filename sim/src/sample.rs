@@ -531,7 +531,10 @@ mod tests {
         // Each annotation is stamped with the parameters it was made from, and only equal
         // parameters stamp alike.
         assert_eq!(s.annotation.generator, Some(params.stamp()));
-        assert_eq!(plain.annotation.generator, Some(SampleParams::default().stamp()));
+        assert_eq!(
+            plain.annotation.generator,
+            Some(SampleParams::default().stamp())
+        );
         assert_ne!(params.stamp(), SampleParams::default().stamp());
         assert_eq!(back.generator, s.annotation.generator);
     }

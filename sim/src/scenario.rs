@@ -422,6 +422,16 @@ impl ScenarioFile {
             0.0,
             30.0,
         )?;
+        check_value("shapes.shorts_weight", s.shorts_weight, 0.0, 1.0)?;
+        check_range("shapes.shorts_rise_cm", s.shorts_rise_cm, 12.0, 40.0)?;
+        check_range("shapes.shorts_inseam_cm", s.shorts_inseam_cm, 2.0, 40.0)?;
+        // Below one half: a leg opening of half the waist closes the gap between the legs.
+        check_range(
+            "shapes.shorts_hem_fraction",
+            s.shorts_hem_fraction,
+            0.25,
+            0.49,
+        )?;
         check_range(
             "shapes.shirt_body_width_cm",
             s.shirt_body_width_cm,
@@ -792,6 +802,13 @@ mod tests {
                 "towel_aspect",
                 "[0.5, 1.0]",
                 "shapes.towel_aspect",
+            ),
+            ("shapes", "shorts_weight", "-0.1", "shapes.shorts_weight"),
+            (
+                "shapes",
+                "shorts_hem_fraction",
+                "[0.4, 0.5]",
+                "shapes.shorts_hem_fraction",
             ),
             ("appearance", "palette", "[]", "appearance.palette"),
             (

@@ -71,6 +71,15 @@ pub struct ShapeRanges {
     pub pants_crotch_depth_fraction: Range,
     pub pants_hem_fraction: Range,
     pub pants_leg_spread_deg: Range,
+    /// The share of pants that are shorts (0 to 1; 0: trousers only). Shorts have the waist and
+    /// leg spread of the trousers' ranges and their own rise, inseam and hem.
+    pub shorts_weight: f64,
+    /// Waist to crotch, cm.
+    pub shorts_rise_cm: Range,
+    /// A leg's length from the crotch's level to its hem, along the leg, cm.
+    pub shorts_inseam_cm: Range,
+    /// A leg opening over the waist width (below one half, so the legs stay apart at the inseam).
+    pub shorts_hem_fraction: Range,
     pub shirt_body_width_cm: Range,
     pub shirt_body_length_fraction: Range,
     /// How far a short sleeve's inner cuff corner reaches beyond the body side, over the body
@@ -93,6 +102,11 @@ impl Default for ShapeRanges {
             pants_crotch_depth_fraction: Range::new(0.28, 0.36),
             pants_hem_fraction: Range::new(0.38, 0.5),
             pants_leg_spread_deg: Range::new(2.0, 14.0),
+            shorts_weight: 0.0,
+            // Children's to adult shorts laid flat: rise 22-32 cm, from briefs to knee length.
+            shorts_rise_cm: Range::new(22.0, 32.0),
+            shorts_inseam_cm: Range::new(6.0, 26.0),
+            shorts_hem_fraction: Range::new(0.4, 0.48),
             shirt_body_width_cm: Range::new(32.0, 50.0),
             shirt_body_length_fraction: Range::new(1.25, 1.45),
             short_sleeve_overhang_fraction: Range::new(0.12, 0.3),
@@ -178,13 +192,31 @@ impl GarmentTemplate {
                 towel(short, short * ranges.towel_aspect.sample(rng))
             }
             Category::Pants => {
+                // Drawn only when shorts can occur, so trousers-only ranges draw as they always have.
+                let shorts =
+                    ranges.shorts_weight > 0.0 && rng.random_bool(ranges.shorts_weight.min(1.0));
                 let waist = ranges.pants_waist_cm.sample(rng);
-                let length = ranges.pants_length_cm.sample(rng);
+                let (length, crotch_depth, hem) = if shorts {
+                    let rise = ranges.shorts_rise_cm.sample(rng);
+                    let inseam = ranges.shorts_inseam_cm.sample(rng);
+                    (
+                        rise + inseam,
+                        rise,
+                        ranges.shorts_hem_fraction.sample(rng) * waist,
+                    )
+                } else {
+                    let length = ranges.pants_length_cm.sample(rng);
+                    (
+                        length,
+                        ranges.pants_crotch_depth_fraction.sample(rng) * length,
+                        ranges.pants_hem_fraction.sample(rng) * waist,
+                    )
+                };
                 pants(
                     waist,
                     length,
-                    ranges.pants_crotch_depth_fraction.sample(rng) * length,
-                    ranges.pants_hem_fraction.sample(rng) * waist,
+                    crotch_depth,
+                    hem,
                     ranges.pants_leg_spread_deg.sample(rng).to_radians(),
                 )
             }
@@ -324,13 +356,30 @@ mod tests {
         d1 * d2 < 0.0 && d3 * d4 < 0.0
     }
 
+    /// The default ranges with half the pants shorts, at the widest leg spread and leg opening
+    /// a scenario may set.
+    fn ranges_with_shorts() -> ShapeRanges {
+        ShapeRanges {
+            shorts_weight: 0.5,
+            shorts_inseam_cm: Range::new(2.0, 40.0),
+            shorts_hem_fraction: Range::new(0.25, 0.49),
+            pants_leg_spread_deg: Range::new(0.0, 30.0),
+            ..ShapeRanges::default()
+        }
+    }
+
     #[test]
     fn sampled_templates_are_simple_clockwise_polygons_with_named_landmarks() {
-        let ranges = ShapeRanges::default();
-        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        for (seed, ranges) in [(1, ShapeRanges::default()), (7, ranges_with_shorts())] {
+            simple_clockwise_polygons_with_named_landmarks(seed, &ranges);
+        }
+    }
+
+    fn simple_clockwise_polygons_with_named_landmarks(seed: u64, ranges: &ShapeRanges) {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
         for category in Category::ALL {
             for _ in 0..200 {
-                let t = GarmentTemplate::sample(category, &ranges, &mut rng);
+                let t = GarmentTemplate::sample(category, ranges, &mut rng);
                 assert!(t.doubled_signed_area() > 0.0, "{category} not clockwise");
                 assert_eq!(t.landmark_vertices.len(), category.landmark_count());
                 let n = t.outline_cm.len();
@@ -349,6 +398,51 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn shorts_have_the_drawn_rise_inseam_and_leg_opening_in_their_share() {
+        // Shorts at most 32 + 22 cm long, trousers at least 55: told apart by their length.
+        let ranges = ShapeRanges {
+            shorts_weight: 0.3,
+            shorts_inseam_cm: Range::new(2.0, 22.0),
+            ..ranges_with_shorts()
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let n = 2000;
+        let mut shorts = 0;
+        for _ in 0..n {
+            let t = GarmentTemplate::sample(Category::Pants, &ranges, &mut rng);
+            let at = |name| t.landmarks_cm()[Category::Pants.landmark_index(name).unwrap()];
+            let (waist_l, waist_r) = (at("left_waist"), at("right_waist"));
+            let waist = waist_r[0] - waist_l[0];
+            let rise = at("crotch")[1] - waist_l[1];
+            let (outer, inner) = (at("right_hem_outer"), at("right_hem_inner"));
+            let hem_centre = [(outer[0] + inner[0]) / 2.0, (outer[1] + inner[1]) / 2.0];
+            // The leg's axis runs from a quarter of the waist across, at the crotch's level.
+            let leg = dist(hem_centre, [waist / 4.0, at("crotch")[1]]);
+            let is_shorts = rise + leg < ranges.pants_length_cm.min - 1e-9;
+            if is_shorts {
+                shorts += 1;
+                assert!(ranges.shorts_rise_cm.contains(rise), "rise {rise}");
+                assert!(
+                    (ranges.shorts_inseam_cm.min - 1e-9..=ranges.shorts_inseam_cm.max + 1e-9)
+                        .contains(&leg),
+                    "inseam {leg}"
+                );
+                let opening = dist(outer, inner) / waist;
+                assert!(
+                    (ranges.shorts_hem_fraction.min - 1e-9..=ranges.shorts_hem_fraction.max + 1e-9)
+                        .contains(&opening),
+                    "opening {opening}"
+                );
+            }
+            // The legs stay apart at the inseam, on both kinds.
+            assert!(inner[0] > 0.0 && at("left_hem_inner")[0] < 0.0);
+        }
+        // Binomial(2000, 0.3): σ ≈ 0.010; four σ either side.
+        let share = shorts as f64 / n as f64;
+        assert!((share - 0.3).abs() < 0.041, "shorts share {share}");
     }
 
     #[test]

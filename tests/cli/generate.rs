@@ -133,7 +133,10 @@ fn a_rerun_with_another_seed_or_parameters_makes_the_stale_samples_again() {
     assert!(renoised_files == sample_files(&fresh));
     // The same scenario again: nothing is stale.
     let (again, _) = run(&noisy);
-    assert_eq!((&again["skipped_existing"], &again["replaced_stale"]), (&2.into(), &0.into()));
+    assert_eq!(
+        (&again["skipped_existing"], &again["replaced_stale"]),
+        (&2.into(), &0.into())
+    );
 }
 
 #[test]
