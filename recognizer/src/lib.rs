@@ -17,6 +17,7 @@ pub mod segmentation;
 #[cfg(test)]
 mod test_scene;
 pub mod training;
+pub mod trimmed_border;
 
 pub use garment::Category;
 pub use model::{MODEL_VERSION, Model, ModelError};

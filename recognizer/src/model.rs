@@ -57,6 +57,11 @@ pub struct SegmentationParams {
     /// [`crate::segmentation`]); `false` uses the learned model whatever the light.
     #[serde(default = "default_true")]
     pub relearn_table_under_other_light: bool,
+    /// When the `auto` background finds no garment, cut again with the border strip's pieces
+    /// least like the rest left out (beyond the paper, see [`crate::trimmed_border`]); `false`
+    /// keeps the paper's strip.
+    #[serde(default = "default_true")]
+    pub trim_border_without_garment: bool,
     /// Hard foreground is kept only inside a full square of this radius (beyond the paper, see
     /// [`crate::background_model::Trimap::with_eroded_foreground`]); 0 is the paper's trimap.
     pub trimap_erosion_px: usize,
@@ -81,6 +86,7 @@ impl Default for SegmentationParams {
             background_components: 3,
             border_strip_fraction: 0.04,
             relearn_table_under_other_light: true,
+            trim_border_without_garment: true,
             trimap_erosion_px: 2,
             refine_full_resolution: true,
             refinement_band_cells: 3,

@@ -11,6 +11,11 @@
 //! strip alone sees a thin frame of the table; the whole table the first cut found shows all
 //! its colours, so the second cut is the one a model learned under this light would give.
 //!
+//! When the `auto` background finds no garment, the garment may reach the border and put its
+//! colours into the strip: the cut is tried once more with the strip's pieces least like the
+//! rest left out ([`crate::trimmed_border`], beyond the paper; switch:
+//! [`SegmentationParams::trim_border_without_garment`]).
+//!
 //! It decides the failure cases of a real table: no garment (nothing unlike the table, or only
 //! specks), two garments (a second large component), and flags a garment touching the border.
 //!
@@ -24,6 +29,7 @@ use crate::connected_components::{Components, fill_holes};
 use crate::grabcut::{SegmentationError, grabcut};
 use crate::model::SegmentationParams;
 use crate::morphology::erode_square;
+use crate::trimmed_border::learn_from_trimmed_border;
 
 /// Why no garment mask could be produced.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -174,7 +180,21 @@ pub fn segment_garment(
             params.border_strip_fraction,
             params.background_components,
         )?;
-        cut(&strip)
+        match cut(&strip) {
+            // The strip's colours explain the garment: it reaches the border. The strip without
+            // its pieces least like the rest, if that cuts; else the first answer stands.
+            Err(no_garment @ GarmentMaskError::NoGarment { .. })
+                if params.trim_border_without_garment =>
+            {
+                let trimmed = learn_from_trimmed_border(
+                    &small,
+                    params.border_strip_fraction,
+                    params.background_components,
+                )?;
+                cut(&trimmed).map_err(|_| no_garment)
+            }
+            first => first,
+        }
     };
     let (trimap, low_mask) = match background {
         Some(table) if params.relearn_table_under_other_light && !fits_the_light(table, &small) => {
@@ -444,5 +464,36 @@ mod tests {
             segment_garment(&scene.image, Some(&table), &SegmentationParams::default()).unwrap();
         assert!(garment.touches_border);
         assert!(iou(&garment.mask, &scene.mask) > 0.98);
+    }
+
+    #[test]
+    fn a_garment_whose_sleeves_reach_two_borders_is_found_by_the_trimmed_strip() {
+        // A dark long-sleeved shape whose sleeves run off the left and right borders.
+        let shirt = vec![
+            [-5.0, 100.0],
+            [110.0, 90.0],
+            [120.0, 40.0],
+            [200.0, 40.0],
+            [210.0, 90.0],
+            [325.0, 100.0],
+            [325.0, 140.0],
+            [210.0, 135.0],
+            [205.0, 220.0],
+            [115.0, 220.0],
+            [110.0, 135.0],
+            [-5.0, 140.0],
+        ];
+        let scene = Scene::draw(3, 3, 320, 256, shirt, [0.05, 0.05, 0.07]);
+        let paper_strip = SegmentationParams {
+            trim_border_without_garment: false,
+            ..SegmentationParams::default()
+        };
+        assert!(matches!(
+            segment_garment(&scene.image, None, &paper_strip),
+            Err(GarmentMaskError::NoGarment { .. })
+        ));
+        let garment = segment_garment(&scene.image, None, &SegmentationParams::default()).unwrap();
+        assert!(garment.touches_border);
+        assert!(iou(&garment.mask, &scene.mask) > 0.97);
     }
 }

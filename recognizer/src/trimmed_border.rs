@@ -1,0 +1,198 @@
+//! The `auto` background learned from the border strip without the pieces of it the garment
+//! covers (beyond the paper).
+//!
+//! The paper's automatic background (Sec. 2.1) assumes that a strip along the image border shows
+//! only the table. A garment whose cuffs or hem reach the border puts its own colours into the
+//! strip; the table model learned from it then explains the garment as well, and the cut finds
+//! no garment. Here the strip is cut into [`PIECES`] pieces of equal length along the perimeter;
+//! a piece's colour is the mean of its pixels, and the [`DROPPED_SHARE`] of the pieces whose
+//! colours lie farthest (Euclidean, in RGB) from the channel-wise median of all pieces' colours
+//! are left out: the table shows on most of the border, so the median is the table's, and what
+//! differs most from it is what lies on the table. The remaining pixels are learned from as
+//! [`BackgroundModel::learn_from_border`] learns. The segmentation uses this model only when the
+//! whole strip's finds no garment (see [`crate::segmentation`]), since on a clean border it
+//! drops table colours for nothing.
+//!
+//! Cost: O(strip pixels) to assign pixels to pieces and average them, O(P log P) to rank the P
+//! pieces, then one GMM fit on the kept pixels.
+
+use crate::background_model::{BackgroundError, BackgroundModel};
+use crate::color_image::{ColorImage, Rgb};
+
+/// Pieces the border strip is cut into along the perimeter.
+pub const PIECES: usize = 32;
+
+/// The share of pieces left out: the most of the border a garment is taken to cover.
+pub const DROPPED_SHARE: f64 = 0.25;
+
+/// The border strip's pixels, `strip_fraction` of the shorter side wide, with the piece each
+/// lies in: its position along the perimeter (clockwise from the top-left corner, on the nearest
+/// side) in [`PIECES`] equal lengths.
+fn strip_pixels_by_piece(image: &ColorImage, strip_fraction: f64) -> Vec<(usize, Rgb)> {
+    let (w, h) = (image.width(), image.height());
+    let strip = ((w.min(h) as f64 * strip_fraction).round() as usize).clamp(1, w.min(h) / 2);
+    let perimeter = 2 * (w + h);
+    let mut pixels = Vec::new();
+    for y in 0..h {
+        for x in 0..w {
+            let (top, bottom, left, right) = (y, h - 1 - y, x, w - 1 - x);
+            let nearest = top.min(bottom).min(left).min(right);
+            if nearest >= strip {
+                continue;
+            }
+            let along = if nearest == top {
+                x
+            } else if nearest == right {
+                w + y
+            } else if nearest == bottom {
+                w + h + right
+            } else {
+                2 * w + h + bottom
+            };
+            pixels.push((along * PIECES / perimeter, image.get(x, y)));
+        }
+    }
+    pixels
+}
+
+/// The `auto` background from the border strip without its [`DROPPED_SHARE`] of pieces least
+/// like the rest; see the module doc.
+pub fn learn_from_trimmed_border(
+    image: &ColorImage,
+    strip_fraction: f64,
+    components: usize,
+) -> Result<BackgroundModel, BackgroundError> {
+    let (w, h) = (image.width(), image.height());
+    if w < 3 || h < 3 {
+        return Err(BackgroundError::TooSmall {
+            width: w,
+            height: h,
+        });
+    }
+    let pixels = strip_pixels_by_piece(image, strip_fraction);
+    let mut sums = [[0.0f64; 4]; PIECES];
+    for (piece, rgb) in &pixels {
+        let s = &mut sums[*piece];
+        for c in 0..3 {
+            s[c] += f64::from(rgb[c]);
+        }
+        s[3] += 1.0;
+    }
+    let means: Vec<(usize, [f64; 3])> = sums
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| s[3] > 0.0)
+        .map(|(piece, s)| (piece, [s[0] / s[3], s[1] / s[3], s[2] / s[3]]))
+        .collect();
+    let median: [f64; 3] = std::array::from_fn(|c| {
+        let mut v: Vec<f64> = means.iter().map(|(_, m)| m[c]).collect();
+        v.sort_by(f64::total_cmp);
+        let n = v.len();
+        if n % 2 == 1 {
+            v[n / 2]
+        } else {
+            (v[n / 2 - 1] + v[n / 2]) / 2.0
+        }
+    });
+    let mut by_distance: Vec<(f64, usize)> = means
+        .iter()
+        .map(|(piece, m)| {
+            let d2: f64 = (0..3).map(|c| (m[c] - median[c]).powi(2)).sum();
+            (d2, *piece)
+        })
+        .collect();
+    // Ties keep the earlier piece, so the choice does not depend on the sort's stability.
+    by_distance.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    let dropped = (by_distance.len() as f64 * DROPPED_SHARE).floor() as usize;
+    let mut kept = [false; PIECES];
+    for &(_, piece) in &by_distance[..by_distance.len() - dropped] {
+        kept[piece] = true;
+    }
+    let samples: Vec<Rgb> = pixels
+        .into_iter()
+        .filter(|(piece, _)| kept[*piece])
+        .map(|(_, rgb)| rgb)
+        .collect();
+    BackgroundModel::learn(&samples, components)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::background_model::TrimapLabel;
+
+    /// A grey table `w`×`h` with the given rectangles painted `colour`.
+    fn table_with(w: usize, h: usize, rects: &[[usize; 4]], colour: Rgb) -> ColorImage {
+        let pixels = (0..w * h)
+            .map(|i| {
+                let (x, y) = (i % w, i / w);
+                let on = rects
+                    .iter()
+                    .any(|r| (r[0]..r[2]).contains(&x) && (r[1]..r[3]).contains(&y));
+                // A little deterministic texture so the table's GMM has a spread.
+                let t = ((x * 7 + y * 13) % 11) as f32 / 11.0 * 0.04;
+                if on {
+                    colour
+                } else {
+                    [0.6 + t, 0.6 + t, 0.58 + t]
+                }
+            })
+            .collect();
+        ColorImage::new(w, h, pixels).unwrap()
+    }
+
+    #[test]
+    fn pieces_follow_the_perimeter_clockwise_in_equal_lengths() {
+        // 8×8, a one-pixel strip: perimeter 32, one piece per unit of length.
+        let image = table_with(8, 8, &[], [0.0; 3]);
+        let pieces: std::collections::HashMap<(usize, usize), usize> = {
+            let mut out = std::collections::HashMap::new();
+            let mut k = 0;
+            let by = strip_pixels_by_piece(&image, 1.0 / 8.0);
+            for y in 0..8 {
+                for x in 0..8 {
+                    if x == 0 || y == 0 || x == 7 || y == 7 {
+                        out.insert((x, y), by[k].0);
+                        k += 1;
+                    }
+                }
+            }
+            assert_eq!(k, by.len());
+            out
+        };
+        assert_eq!(pieces[&(3, 0)], 3); // top side, left to right
+        assert_eq!(pieces[&(7, 3)], 8 + 3); // right side, top to bottom
+        assert_eq!(pieces[&(4, 7)], 16 + 3); // bottom side, right to left
+        assert_eq!(pieces[&(0, 4)], 16 + 8 + 3); // left side, bottom to top
+    }
+
+    #[test]
+    fn a_garment_on_a_fifth_of_the_border_is_left_out_of_the_table_model() {
+        // A black garment across the middle reaching the left and right borders (two cuffs),
+        // covering 2 × 20 px of the 2 × (160 + 128) px perimeter.
+        let (w, h) = (160, 128);
+        let garment = [[0, 54, 160, 74], [50, 30, 110, 110]];
+        let black = [0.05, 0.05, 0.06];
+        let image = table_with(w, h, &garment, black);
+        let plain = BackgroundModel::learn_from_border(&image, 0.04, 3).unwrap();
+        let trimmed = learn_from_trimmed_border(&image, 0.04, 3).unwrap();
+        // The whole strip's model takes the black for table; the trimmed one calls it garment.
+        assert_ne!(plain.label(black), TrimapLabel::Foreground);
+        assert_eq!(trimmed.label(black), TrimapLabel::Foreground);
+        assert_eq!(trimmed.label([0.62, 0.62, 0.6]), TrimapLabel::Background);
+    }
+
+    #[test]
+    fn a_clean_border_keeps_the_table_colours() {
+        let image = table_with(160, 128, &[], [0.0; 3]);
+        let trimmed = learn_from_trimmed_border(&image, 0.04, 3).unwrap();
+        // No colour of the table's texture becomes surely garment.
+        for k in 0..11 {
+            let t = k as f32 / 11.0 * 0.04;
+            assert_ne!(
+                trimmed.label([0.6 + t, 0.6 + t, 0.58 + t]),
+                TrimapLabel::Foreground
+            );
+        }
+    }
+}
