@@ -124,6 +124,18 @@ impl Components {
         s
     }
 
+    /// The mask of every component of at least `min_pixels` pixels.
+    pub fn at_least(&self, min_pixels: usize) -> Vec<bool> {
+        let sizes = self.sizes();
+        let mut mask = vec![false; self.width * self.height];
+        for (run, &r) in self.runs.iter().zip(&self.roots) {
+            if sizes[r] >= min_pixels {
+                mask[run.y * self.width + run.x0..run.y * self.width + run.x1].fill(true);
+            }
+        }
+        mask
+    }
+
     /// The mask of the largest component (the first in raster order among equals), or `None`
     /// if there is no foreground.
     pub fn largest(&self) -> Option<Vec<bool>> {
@@ -184,6 +196,13 @@ mod tests {
             expected.sort_unstable_by(|a, b| b.cmp(a));
             let c = Components::label(&mask, w, h);
             assert_eq!(c.sizes_descending(), expected);
+            // `at_least`: the pixels whose flood-filled component has at least `min` pixels.
+            let min = rng.random_range(1..8);
+            let big: Vec<bool> = oracle
+                .iter()
+                .map(|l| *l != usize::MAX && sizes[l] >= min)
+                .collect();
+            assert_eq!(c.at_least(min), big);
             // Holes: background pixels whose 4-component does not reach the border.
             let background = flood_labels(&mask, w, h, false, false);
             let mut open = std::collections::HashSet::new();

@@ -62,6 +62,11 @@ pub struct SegmentationParams {
     /// keeps the paper's strip.
     #[serde(default = "default_true")]
     pub trim_border_without_garment: bool,
+    /// When the `auto` trimap's surely-garment regions look like two garments, cut with the
+    /// largest alone and keep the answer if the cut joins them into one (beyond the paper, see
+    /// [`crate::segmentation`]); `false` reports two garments at once.
+    #[serde(default = "default_true")]
+    pub join_split_garment: bool,
     /// Hard foreground is kept only inside a full square of this radius (beyond the paper, see
     /// [`crate::background_model::Trimap::with_eroded_foreground`]); 0 is the paper's trimap.
     pub trimap_erosion_px: usize,
@@ -87,6 +92,7 @@ impl Default for SegmentationParams {
             border_strip_fraction: 0.04,
             relearn_table_under_other_light: true,
             trim_border_without_garment: true,
+            join_split_garment: true,
             trimap_erosion_px: 2,
             refine_full_resolution: true,
             refinement_band_cells: 3,

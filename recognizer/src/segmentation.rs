@@ -16,6 +16,10 @@
 //! rest left out ([`crate::trimmed_border`], beyond the paper; switch:
 //! [`SegmentationParams::trim_border_without_garment`]).
 //!
+//! When the surely-garment regions of the `auto` trimap look like two garments, they may be one
+//! garment split by a print or a shadow: the cut is tried with the largest region alone, and
+//! stands if it joins the others into one garment ([`SegmentationParams::join_split_garment`]).
+//!
 //! It decides the failure cases of a real table: no garment (nothing unlike the table, or only
 //! specks), two garments (a second large component), and flags a garment touching the border.
 //!
@@ -103,20 +107,38 @@ pub fn garment_trimap(
     small: &ColorImage,
     params: &SegmentationParams,
 ) -> Result<Trimap, GarmentMaskError> {
+    let (trimap, components) = surely_garment_regions(background, small, params);
+    check_garment_count(
+        &components.sizes_descending(),
+        trimap.width() * trimap.height(),
+        params,
+    )?;
+    Ok(with_largest_region_only(&trimap, &components).expect("checked: a garment region exists"))
+}
+
+/// The trimap of Eq. 3 with eroded hard foreground, and the 8-connected regions of that hard
+/// foreground.
+fn surely_garment_regions(
+    background: &BackgroundModel,
+    small: &ColorImage,
+    params: &SegmentationParams,
+) -> (Trimap, Components) {
     let trimap = background
         .trimap(small)
         .with_eroded_foreground(params.trimap_erosion_px);
-    let (w, h) = (trimap.width(), trimap.height());
     let foreground: Vec<bool> = trimap
         .labels()
         .iter()
         .map(|l| *l == TrimapLabel::Foreground)
         .collect();
-    let components = Components::label(&foreground, w, h);
-    check_garment_count(&components.sizes_descending(), w * h, params)?;
-    let largest = components
-        .largest()
-        .expect("checked: a garment region exists");
+    let components = Components::label(&foreground, trimap.width(), trimap.height());
+    (trimap, components)
+}
+
+/// The trimap with hard foreground only in the largest region, the rest of it unknown; `None`
+/// without hard foreground.
+fn with_largest_region_only(trimap: &Trimap, components: &Components) -> Option<Trimap> {
+    let largest = components.largest()?;
     let labels = trimap
         .labels()
         .iter()
@@ -129,8 +151,36 @@ pub fn garment_trimap(
             }
         })
         .collect();
-    Ok(Trimap::new(w, h, labels).expect("same size"))
+    Trimap::new(trimap.width(), trimap.height(), labels)
 }
+
+/// The cut of a trimap whose surely-garment regions looked like two garments, when they are one:
+/// the trimap keeps the largest region surely garment and leaves the others to the cut (as
+/// [`garment_trimap`] does with small ones), and the answer stands only if the cut's garment
+/// takes in nearly all of every region that counted as a garment ([`JOINED_SHARE`]). A garment
+/// split by a print or a shadow band is joined by the cut; a second garment stays outside it,
+/// and then `None`: it is two garments.
+fn one_garment_split_in_the_trimap(
+    background: &BackgroundModel,
+    small: &ColorImage,
+    params: &SegmentationParams,
+) -> Option<(Trimap, Vec<bool>)> {
+    let (w, h) = (small.width(), small.height());
+    let (hard, components) = surely_garment_regions(background, small, params);
+    let min_pixels = (params.min_garment_fraction * (w * h) as f64).ceil() as usize;
+    let regions = components.at_least(min_pixels);
+    let trimap = with_largest_region_only(&hard, &components)?;
+    let labelling = grabcut(small, &trimap, &params.grabcut).ok()?;
+    let mask = garment_component(&labelling, w, h, params).ok()?;
+    let in_regions = regions.iter().filter(|&&r| r).count();
+    let joined = regions.iter().zip(&mask).filter(|&(&r, &m)| r && m).count();
+    (joined as f64 >= JOINED_SHARE * in_regions as f64).then_some((trimap, mask))
+}
+
+/// The share of the garment-sized surely-garment regions a cut must take in to make them one
+/// garment: a second garment at least [`SegmentationParams::second_garment_fraction`] the size
+/// of the first brings the share below 1/(1 + 0.25) = 0.8 when it is left out.
+pub const JOINED_SHARE: f64 = 0.95;
 
 /// "No garment" unless the largest region covers the minimum fraction of the image; "two
 /// garments" if the second covers it too and is not much smaller than the first.
@@ -181,6 +231,9 @@ pub fn segment_garment(
             params.background_components,
         )?;
         match cut(&strip) {
+            Err(two @ GarmentMaskError::MultipleGarments { .. }) if params.join_split_garment => {
+                one_garment_split_in_the_trimap(&strip, &small, params).ok_or(two)
+            }
             // The strip's colours explain the garment: it reaches the border. The strip without
             // its pieces least like the rest, if that cuts; else the first answer stands.
             Err(no_garment @ GarmentMaskError::NoGarment { .. })

@@ -1,0 +1,71 @@
+//! The segmentation's fallbacks on the two real photographs of `../shared/real-photos/` that
+//! need them (development images: the fallbacks were made while looking at them), against the
+//! categories in that folder's `labels.json`: with the fallback off each photo fails as the
+//! paper's path does, with it on `auto` names the labelled category.
+
+use recognizer::segmentation::GarmentMaskError;
+use recognizer::{Category, CategoryChoice, Model, RecognizeError, Recognizer};
+
+fn photo(prefix: &str) -> image::RgbImage {
+    let folder = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/real-photos");
+    let path = std::fs::read_dir(&folder)
+        .unwrap_or_else(|e| panic!("{}: {e}", folder.display()))
+        .flatten()
+        .map(|e| e.path())
+        .find(|p| {
+            p.file_name()
+                .is_some_and(|n| n.to_string_lossy().starts_with(prefix))
+        })
+        .unwrap_or_else(|| panic!("{prefix}* is absent from {}", folder.display()));
+    image::open(&path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .to_rgb8()
+}
+
+fn recognise(
+    image: &image::RgbImage,
+    edit: impl FnOnce(&mut Model),
+) -> Result<Category, RecognizeError> {
+    let mut model = Model::default();
+    edit(&mut model);
+    let recognizer = Recognizer::new(model).expect("a valid model");
+    recognizer
+        .recognize(image, CategoryChoice::Auto)
+        .map(|r| r.category)
+}
+
+#[test]
+fn a_black_shirt_whose_cuffs_reach_the_borders_is_found_by_the_trimmed_strip() {
+    // labels.json: "black long-sleeve on white sheet, cuffs near borders".
+    let image = photo("576ea34f");
+    let paper = recognise(&image, |m| {
+        m.segmentation.trim_border_without_garment = false
+    });
+    assert!(
+        matches!(
+            paper,
+            Err(RecognizeError::Segmentation(
+                GarmentMaskError::NoGarment { .. }
+            ))
+        ),
+        "{paper:?}"
+    );
+    assert_eq!(recognise(&image, |_| {}), Ok(Category::LongSleeved));
+}
+
+#[test]
+fn a_white_tee_whose_surely_garment_regions_split_is_one_garment() {
+    // labels.json: "white tee on beige cloth (low contrast)".
+    let image = photo("3b258cc6");
+    let paper = recognise(&image, |m| m.segmentation.join_split_garment = false);
+    assert!(
+        matches!(
+            paper,
+            Err(RecognizeError::Segmentation(
+                GarmentMaskError::MultipleGarments { .. }
+            ))
+        ),
+        "{paper:?}"
+    );
+    assert_eq!(recognise(&image, |_| {}), Ok(Category::ShortSleeved));
+}
