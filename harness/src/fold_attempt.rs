@@ -284,6 +284,7 @@ pub fn attempt(
         &spread.positions_cm,
         &plan,
         robot,
+        a.seed,
         observer,
     );
     score(

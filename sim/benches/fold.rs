@@ -35,6 +35,7 @@ fn bench(c: &mut Criterion) {
                 &sample.positions_cm,
                 &plan,
                 &robot,
+                sample.annotation.seed,
                 &mut NoObserver,
             )
         };

@@ -16,6 +16,7 @@ use rapier3d::prelude::*;
 use crate::cloth_mesh::ClothMesh;
 use crate::fabric::FabricPhysics;
 use crate::geometry::dist3;
+use crate::gripper::ClothSpring;
 
 const M_PER_CM: f32 = 0.01;
 
@@ -256,6 +257,27 @@ impl ClothWorld {
     /// Frees cloth particle `particle` from the body it is attached to.
     pub fn detach_particle(&mut self, particle: usize) {
         self.world.soft_bodies[self.cloth].detach_particle(particle);
+    }
+
+    /// The structural edges with their rest lengths.
+    pub fn structural_springs(&self) -> Vec<ClothSpring> {
+        self.world.soft_bodies[self.cloth]
+            .edges()
+            .iter()
+            .filter(|e| e.kind == SoftBodyEdgeKind::Structural)
+            .map(|e| ClothSpring {
+                particles: e.vertices,
+                rest_cm: f64::from(e.rest_length / M_PER_CM),
+            })
+            .collect()
+    }
+
+    pub fn particle_masses_kg(&self) -> Vec<f64> {
+        self.world.soft_bodies[self.cloth]
+            .particles()
+            .iter()
+            .map(|p| f64::from(p.mass()))
+            .collect()
     }
 
     /// The largest relative stretch of a structural edge, length / rest − 1 (compression, as in a

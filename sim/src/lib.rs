@@ -16,6 +16,7 @@ pub mod folding;
 pub mod g_fold;
 pub mod gaussian_blur;
 pub mod geometry;
+pub mod gripper;
 pub mod photo;
 pub mod render;
 pub mod sample;

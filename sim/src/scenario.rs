@@ -564,6 +564,43 @@ impl ScenarioFile {
         )?;
         check_value("folding.robot.grasp_inset_cm", r.grasp_inset_cm, 0.0, 10.0)?;
         check_value(
+            "folding.robot.finger_opening_cm",
+            r.finger_opening_cm,
+            0.5,
+            20.0,
+        )?;
+        check_value("folding.robot.pinch_depth_cm", r.pinch_depth_cm, 0.05, 10.0)?;
+        check_value(
+            "folding.robot.ridge_height_cm",
+            r.ridge_height_cm,
+            0.1,
+            20.0,
+        )?;
+        check_value("folding.robot.grip_force_n", r.grip_force_n, 0.001, 1000.0)?;
+        check_value("folding.robot.pad_friction", r.pad_friction, 0.01, 3.0)?;
+        check_value(
+            "folding.robot.positioning_sigma_cm",
+            r.positioning_sigma_cm,
+            0.0,
+            5.0,
+        )?;
+        let table = Table::default();
+        for (arm, base) in r.arm_bases_cm.iter().enumerate() {
+            // The top-view distance from the base to the nearest point of the table top.
+            let off = [0, 1].map(|c| (base[c].abs() - table.half_size_cm[c]).max(0.0));
+            let near_edge_cm = off[0].hypot(off[1]);
+            if r.reach_cm <= near_edge_cm {
+                return Err(invalid(
+                    "folding.robot.reach_cm",
+                    format!(
+                        "is {}, not beyond the {near_edge_cm:.1} cm from arm base {arm} to the \
+                         table's near edge",
+                        r.reach_cm
+                    ),
+                ));
+            }
+        }
+        check_value(
             "folding.robot.gripper_speed_cm_per_s",
             r.gripper_speed_cm_per_s,
             1.0,
@@ -826,6 +863,49 @@ mod tests {
             ),
             ("folding", "record_rate_hz", "0.0", "folding.record_rate_hz"),
             ("folding.robot", "reach_cm", "5.0", "folding.robot.reach_cm"),
+            (
+                "folding.robot",
+                "finger_opening_cm",
+                "0.0",
+                "folding.robot.finger_opening_cm",
+            ),
+            (
+                "folding.robot",
+                "grip_force_n",
+                "-5.0",
+                "folding.robot.grip_force_n",
+            ),
+            (
+                "folding.robot",
+                "pad_friction",
+                "-0.1",
+                "folding.robot.pad_friction",
+            ),
+            (
+                "folding.robot",
+                "positioning_sigma_cm",
+                "nan",
+                "folding.robot.positioning_sigma_cm",
+            ),
+            (
+                "folding.robot",
+                "pinch_depth_cm",
+                "0.0",
+                "folding.robot.pinch_depth_cm",
+            ),
+            (
+                "folding.robot",
+                "gripper",
+                "\"three_finger\"",
+                "gripper",
+            ),
+            // Bases 200 cm beyond the table's near edge (Z = 60) with a 150 cm reach.
+            (
+                "folding.robot",
+                "arm_bases_cm",
+                "[[-45.0, 260.0], [45.0, 260.0]]\nreach_cm = 150.0",
+                "folding.robot.reach_cm",
+            ),
             (
                 "folding.robot",
                 "gripper_speed_cm_per_s",

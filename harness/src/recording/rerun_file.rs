@@ -395,6 +395,7 @@ mod tests {
             &start,
             &plan,
             &params,
+            0,
             &mut recorder,
         );
         assert_eq!(run.failure, None);

@@ -173,6 +173,7 @@ mod tests {
             &start,
             &plan,
             &params,
+            0,
             &mut NoObserver,
         );
         assert!(

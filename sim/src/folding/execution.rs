@@ -1,10 +1,15 @@
 //! Executing a plan in the cloth world: the grippers are kinematic bodies of a [`ClothWorld`];
-//! fold by fold and pass by pass, each gripper closes on the cloth within `grasp_radius_cm` of
-//! its grasp point (every layer there), and when one closes on nothing the grippers open and the
-//! arms take the pass's next feasible option, as a robot that feels an empty gripper does. The
-//! grasped particles are attached to their gripper (rapier's soft-body attachments), the grippers
-//! follow the pass's [`GFold`] trajectory, release and park, and the cloth settles. Every step is
-//! reported to the [`FoldObserver`].
+//! fold by fold and pass by pass, each gripper closes on the cloth at its grasp point as its
+//! model decides ([`crate::gripper`]: the ideal gripper takes every particle within
+//! `grasp_radius_cm`, every layer; the two-finger gripper lands off by its positioning error and
+//! takes the top layer at an edge or a ridge), and when one closes on nothing the grippers open
+//! and the arms take the pass's next feasible option, as a robot that feels an empty gripper
+//! does. The grasped particles are attached to their gripper (rapier's soft-body attachments),
+//! the grippers follow the pass's [`GFold`] trajectory (shifted by their positioning errors: the
+//! arm carries out the planned motion in its own, miscalibrated frame), release and park, and
+//! the cloth settles. The two-finger gripper lets go of a particle pulled harder than its share
+//! of the grip's friction bound, each step. Every step, grasp and event is reported to the
+//! [`FoldObserver`], and every grasp kept as a [`GraspRecord`].
 //!
 //! Self-contacts stay on: without them the moved layer passes through the one below.
 //!
@@ -20,9 +25,11 @@ use crate::fabric::FabricPhysics;
 use crate::fold_plan::{Fold, FoldLine, FoldPlan};
 use crate::g_fold::GFold;
 use crate::geometry::{dist, top_view};
+use crate::gripper::{ClothSpring, GraspIndex, TwoFinger, positioning_error_cm};
 
 use super::arm_assignment::{FeasiblePasses, Grasping, PassOptions, assign_arms};
 use super::failure::FoldFailure;
+use super::grasp_record::{GraspOutcome, GraspRecord};
 use super::observer::{FoldFrame, FoldObserver};
 use super::params::FoldingParams;
 
@@ -56,9 +63,13 @@ pub struct Execution {
     pub steps: usize,
     pub sim_secs: f64,
     pub final_cm: Vec<[f64; 3]>,
+    /// Every grasp, in order, with its outcome (also those of a failed fold).
+    pub grasps: Vec<GraspRecord>,
 }
 
-/// Executes `plan` on the cloth of `mesh` lying at `start_cm`.
+/// Executes `plan` on the cloth of `mesh` lying at `start_cm`; `seed` draws the grippers'
+/// positioning errors.
+#[allow(clippy::too_many_arguments)]
 pub fn execute(
     mesh: &ClothMesh,
     fabric: &FabricPhysics,
@@ -66,6 +77,7 @@ pub fn execute(
     start_cm: &[[f64; 3]],
     plan: &FoldPlan,
     params: &FoldingParams,
+    seed: u64,
     observer: &mut dyn FoldObserver,
 ) -> Execution {
     let mut execution = Execution {
@@ -74,6 +86,7 @@ pub fn execute(
         steps: 0,
         sim_secs: 0.0,
         final_cm: start_cm.to_vec(),
+        grasps: Vec::new(),
     };
     let assignments = match assign_arms(plan, params) {
         Ok(a) => a,
@@ -94,12 +107,23 @@ pub fn execute(
         },
         start_cm,
     );
+    let two_finger = params.two_finger().map(|gripper| Hold {
+        gripper,
+        springs: world.structural_springs(),
+        masses_kg: world.particle_masses_kg(),
+        stretch_hz: fabric.stretch_hz,
+    });
     let mut sim = Simulation {
         grippers: [0, 1].map(|arm| world.insert_kinematic_body(params.parked_cm(arm))),
         world,
         params,
+        triangles: &mesh.triangles,
+        seed,
+        two_finger,
         gripper_cm: [0, 1].map(|arm| params.parked_cm(arm)),
         held: [Vec::new(), Vec::new()],
+        grasps: Vec::new(),
+        active: [None, None],
     };
     for (k, (fold, passes)) in plan.folds.iter().zip(&assignments).enumerate() {
         match sim.fold(k, fold, passes, observer) {
@@ -114,6 +138,7 @@ pub fn execute(
     execution.steps = sim.world.steps();
     execution.sim_secs = sim.time_secs();
     execution.final_cm = sim.world.positions_cm();
+    execution.grasps = sim.grasps;
     execution
 }
 
@@ -122,9 +147,39 @@ struct Simulation<'p> {
     world: ClothWorld,
     grippers: [RigidBodyHandle; 2],
     params: &'p FoldingParams,
+    triangles: &'p [[u32; 3]],
+    seed: u64,
+    /// The two-finger gripper and what its hold needs (none: the ideal gripper).
+    two_finger: Option<Hold>,
     gripper_cm: [[f64; 3]; 2],
     /// The particles each arm holds.
     held: [Vec<HeldParticle>; 2],
+    grasps: Vec<GraspRecord>,
+    /// The record of each arm's current grasp, while it holds.
+    active: [Option<usize>; 2],
+}
+
+/// The two-finger gripper with the cloth's springs and masses, for its friction-bounded hold.
+struct Hold {
+    gripper: TwoFinger,
+    springs: Vec<ClothSpring>,
+    masses_kg: Vec<f64>,
+    stretch_hz: f64,
+}
+
+/// A gripper closed on the cloth: the planned point's gripper, and its positioning error.
+struct Closed {
+    gripper: Gripper,
+    error_cm: [f64; 2],
+}
+
+/// `p` shifted by the positioning error `e` in the table plane (unchanged when there is none).
+fn shifted(p: [f64; 3], e: [f64; 2]) -> [f64; 3] {
+    if e == [0.0, 0.0] {
+        p
+    } else {
+        [p[0] + e[0], p[1], p[2] + e[1]]
+    }
 }
 
 /// A particle in a gripper, with its offset from the gripper at the grasp, cm.
@@ -158,6 +213,8 @@ impl Simulation<'_> {
             reason: e.to_string(),
         })?;
         self.gripper_cm = targets;
+        let positions = self.world.positions_cm();
+        self.let_go_of_pulled(&positions, observer);
         let arms = self.params.arms();
         let poses = [0, 1].map(|arm| arms[arm].pose(targets[arm]));
         let poses = match poses {
@@ -171,7 +228,6 @@ impl Simulation<'_> {
         };
         let held: [Vec<u32>; 2] =
             [0, 1].map(|arm| self.held[arm].iter().map(|h| h.particle).collect());
-        let positions = self.world.positions_cm();
         observer.frame(&FoldFrame {
             time_secs: self.time_secs(),
             step: self.world.steps(),
@@ -181,6 +237,65 @@ impl Simulation<'_> {
             grasped: [&held[0], &held[1]],
         });
         Ok(())
+    }
+
+    /// The two-finger gripper's hold: each arm lets go of the particles pulled out of it
+    /// ([`TwoFinger::slipping`]), and their grasp's record counts them as slipped.
+    fn let_go_of_pulled(&mut self, positions: &[[f64; 3]], observer: &mut dyn FoldObserver) {
+        let Some(hold) = &self.two_finger else {
+            return;
+        };
+        for arm in 0..2 {
+            if self.held[arm].is_empty() {
+                continue;
+            }
+            let mut mask = vec![false; positions.len()];
+            for h in &self.held[arm] {
+                mask[h.particle as usize] = true;
+            }
+            let slipping = hold.gripper.slipping(
+                positions,
+                &hold.springs,
+                &hold.masses_kg,
+                hold.stretch_hz,
+                &mask,
+            );
+            if slipping.is_empty() {
+                continue;
+            }
+            for &i in &slipping {
+                self.world.detach_particle(i as usize);
+            }
+            self.held[arm].retain(|h| slipping.binary_search(&h.particle).is_err());
+            let now = self.time_secs();
+            if let Some(record) = self.active[arm].map(|r| &mut self.grasps[r]) {
+                record.outcome = match record.outcome {
+                    GraspOutcome::Slipped {
+                        particles,
+                        slipped,
+                        first_secs,
+                    } => GraspOutcome::Slipped {
+                        particles,
+                        slipped: slipped + slipping.len(),
+                        first_secs,
+                    },
+                    _ => GraspOutcome::Slipped {
+                        particles: record.particles.len(),
+                        slipped: slipping.len(),
+                        first_secs: now,
+                    },
+                };
+            }
+            observer.event(
+                now,
+                &format!(
+                    "{} particles slipped out of the {} gripper ({} still held)",
+                    slipping.len(),
+                    ARM_NAMES[arm],
+                    self.held[arm].len()
+                ),
+            );
+        }
     }
 
     /// Fold `k`, each of its passes carried out with the first of its feasible graspings whose
@@ -205,12 +320,12 @@ impl Simulation<'_> {
                 format!("{}, pass {} of {}", fold.name, p + 1, count)
             };
             let positions = self.world.positions_cm();
-            let (grasping, grippers) = self.close_grippers(k, &positions, options, observer)?;
+            let (grasping, closed) = self.close_grippers(k, p, &positions, options, observer)?;
             let slip_cm = self.pass(
-                k, fold.line, &name, &positions, grasping, &grippers, observer,
+                k, fold.line, &name, &positions, grasping, &closed, observer,
             )?;
             grasps_cm.extend(&grasping.grasps_cm);
-            all_grippers.extend(grippers);
+            all_grippers.extend(closed.into_iter().map(|c| c.gripper));
             max_slip_cm = max_slip_cm.max(slip_cm);
         }
         Ok(ExecutedFold {
@@ -223,38 +338,115 @@ impl Simulation<'_> {
         })
     }
 
-    /// The first of `options` whose every gripper finds cloth (the particles at `positions`)
-    /// within the grasp radius of its point (in the top view, every layer), with the particles
-    /// each grasps; an option with an empty gripper is logged and passed over. When every option
-    /// has one, the first option's empty gripper is the failure.
-    fn close_grippers<'g>(
+    /// What the gripper of grasp `index` takes closing at `point` on the cloth at
+    /// `positions`, with its positioning error.
+    fn close(
         &self,
+        positions: &[[f64; 3]],
+        point: [f64; 2],
+        arm: usize,
+        index: GraspIndex,
+    ) -> Closed {
+        let (error_cm, grasped) = match &self.two_finger {
+            None => {
+                let r = self.params.grasp_radius_cm;
+                let grasped = (0..positions.len() as u32)
+                    .filter(|&i| dist(top_view(positions[i as usize]), point) <= r)
+                    .collect();
+                ([0.0, 0.0], grasped)
+            }
+            Some(hold) => {
+                let e = positioning_error_cm(self.seed, index, self.params.positioning_sigma_cm);
+                let at = [point[0] + e[0], point[1] + e[1]];
+                let taken = hold.gripper.close(positions, self.triangles, at);
+                (e, taken.particles)
+            }
+        };
+        Closed {
+            gripper: Gripper { arm, grasped },
+            error_cm,
+        }
+    }
+
+    /// Keeps the record of a grasp of option `option` of pass `pass` of fold `k`, shows it to
+    /// the observer, and returns its index.
+    fn record_grasp(
+        &mut self,
+        (k, pass, option): (usize, usize, usize),
+        planned_cm: [f64; 2],
+        closed: &Closed,
+        outcome: GraspOutcome,
+        positions: &[[f64; 3]],
+        observer: &mut dyn FoldObserver,
+    ) -> usize {
+        self.grasps.push(GraspRecord {
+            fold: k,
+            pass,
+            option,
+            arm: closed.gripper.arm,
+            planned_cm,
+            error_cm: closed.error_cm,
+            particles: closed.gripper.grasped.clone(),
+            outcome,
+        });
+        let record = self.grasps.last().expect("just pushed");
+        observer.grasp(self.time_secs(), record, positions);
+        self.grasps.len() - 1
+    }
+
+    /// The first of `options` of pass `pass` whose every gripper closes on cloth (the particles
+    /// at `positions`), with what each took; an option with an empty gripper is logged and
+    /// passed over. When every option has one, the first option's empty gripper is the failure.
+    fn close_grippers<'g>(
+        &mut self,
         k: usize,
+        pass: usize,
         positions: &[[f64; 3]],
         options: &'g PassOptions,
         observer: &mut dyn FoldObserver,
-    ) -> Result<(&'g Grasping, Vec<Gripper>), FoldFailure> {
-        let r = self.params.grasp_radius_cm;
+    ) -> Result<(&'g Grasping, Vec<Closed>), FoldFailure> {
+        let radius_cm = match &self.two_finger {
+            None => self.params.grasp_radius_cm,
+            Some(hold) => hold.gripper.footprint_radius_cm(),
+        };
         let mut first_miss = None;
         for (o, grasping) in options.options.iter().enumerate() {
-            let grippers: Vec<Gripper> = grasping
+            let closed: Vec<Closed> = grasping
                 .grasps_cm
                 .iter()
                 .zip(&grasping.arms)
-                .map(|(point, &arm)| Gripper {
-                    arm,
-                    grasped: (0..positions.len() as u32)
-                        .filter(|&i| dist(top_view(positions[i as usize]), *point) <= r)
-                        .collect(),
+                .enumerate()
+                .map(|(g, (&point, &arm))| {
+                    let index = GraspIndex {
+                        fold: k,
+                        pass,
+                        option: o,
+                        gripper: g,
+                    };
+                    self.close(positions, point, arm, index)
                 })
                 .collect();
-            match grippers.iter().position(|g| g.grasped.is_empty()) {
-                None => return Ok((grasping, grippers)),
+            let empty = closed.iter().position(|c| c.gripper.grasped.is_empty());
+            for (c, &planned) in closed.iter().zip(&grasping.grasps_cm) {
+                let n = c.gripper.grasped.len();
+                let outcome = match (empty, n) {
+                    (_, 0) => GraspOutcome::Empty,
+                    (None, _) => GraspOutcome::Held { particles: n },
+                    (Some(_), _) => GraspOutcome::PassedOver { particles: n },
+                };
+                let record =
+                    self.record_grasp((k, pass, o), planned, c, outcome, positions, observer);
+                if empty.is_none() {
+                    self.active[c.gripper.arm] = Some(record);
+                }
+            }
+            match empty {
+                None => return Ok((grasping, closed)),
                 Some(gripper) => {
                     let miss = FoldFailure::GraspMissed {
                         fold: k,
                         gripper,
-                        radius_cm: r,
+                        radius_cm,
                     };
                     observer.event(
                         self.time_secs(),
@@ -274,8 +466,9 @@ impl Simulation<'_> {
         }))
     }
 
-    /// One pass of fold `k` over `line` with `grippers` closed on the cloth (at `before`) at
-    /// the points of `grasping`: carry, release, settle. The largest slip.
+    /// One pass of fold `k` over `line` with the grippers `closed` on the cloth (at `before`)
+    /// at the points of `grasping`: carry, release, settle. The largest slip.
+    #[allow(clippy::too_many_arguments)]
     fn pass(
         &mut self,
         k: usize,
@@ -283,15 +476,17 @@ impl Simulation<'_> {
         name: &str,
         before: &[[f64; 3]],
         grasping: &Grasping,
-        grippers: &[Gripper],
+        closed: &[Closed],
         observer: &mut dyn FoldObserver,
     ) -> Result<f64, FoldFailure> {
         let arms = &grasping.arms[..];
+        let grippers: Vec<&Gripper> = closed.iter().map(|c| &c.gripper).collect();
+        let errors: Vec<[f64; 2]> = closed.iter().map(|c| c.error_cm).collect();
         // Each gripper closes on the top of the cloth at its grasp point.
         let starts: Vec<[f64; 3]> = grasping
             .grasps_cm
             .iter()
-            .zip(grippers)
+            .zip(&grippers)
             .map(|(point, gripper)| {
                 let top = gripper
                     .grasped
@@ -308,26 +503,24 @@ impl Simulation<'_> {
             self.params.g_fold_slack,
             self.params.gripper_speed_cm_per_s,
         );
-        // The grippers reach their grasp points (the cloth does not move meanwhile).
+        // The grippers reach their grasp points, off by their positioning errors (the cloth
+        // does not move meanwhile).
         let mut targets = self.gripper_cm;
         for (g, gripper) in grippers.iter().enumerate() {
-            targets[gripper.arm] = starts[g];
+            targets[gripper.arm] = shifted(starts[g], errors[g]);
             self.world
-                .set_body_translation(self.grippers[gripper.arm], starts[g]);
+                .set_body_translation(self.grippers[gripper.arm], targets[gripper.arm]);
         }
         self.gripper_cm = targets;
-        for (g, gripper) in grippers.iter().enumerate() {
+        for gripper in &grippers {
             let body = self.grippers[gripper.arm];
+            let at = targets[gripper.arm];
             for &i in &gripper.grasped {
                 self.world.attach_particle(i as usize, body);
                 let p = before[i as usize];
                 self.held[gripper.arm].push(HeldParticle {
                     particle: i,
-                    offset_cm: [
-                        p[0] - starts[g][0],
-                        p[1] - starts[g][1],
-                        p[2] - starts[g][2],
-                    ],
+                    offset_cm: [p[0] - at[0], p[1] - at[1], p[2] - at[2]],
                 });
             }
         }
@@ -349,14 +542,22 @@ impl Simulation<'_> {
         for s in 1..=steps {
             let t = s as f64 * dt;
             for (g, gripper) in grippers.iter().enumerate() {
-                targets[gripper.arm] = motion.position_cm(g, t);
+                targets[gripper.arm] = shifted(motion.position_cm(g, t), errors[g]);
             }
             self.step(k, targets, observer)?;
         }
-        // Slip: a grasped particle away from its place in the gripper.
+        // Slip: a grasped particle away from its place in the gripper (a solver failure: the
+        // attachment is rigid), or a gripper that lost all it took to its friction bound.
         let positions = self.world.positions_cm();
         let mut max_slip_cm: f64 = 0.0;
-        for gripper in grippers {
+        for gripper in &grippers {
+            if self.held[gripper.arm].is_empty() {
+                return Err(FoldFailure::GraspLost {
+                    fold: k,
+                    gripper: gripper.arm,
+                    particles: gripper.grasped.len(),
+                });
+            }
             let at = self.gripper_cm[gripper.arm];
             let mut slipped = 0;
             let mut worst: f64 = 0.0;
@@ -380,11 +581,14 @@ impl Simulation<'_> {
             }
         }
         // Release and lift the grippers away, then let the cloth settle.
-        for gripper in grippers {
+        for gripper in &grippers {
             for h in &self.held[gripper.arm] {
                 self.world.detach_particle(h.particle as usize);
             }
             self.held[gripper.arm].clear();
+            if let Some(r) = self.active[gripper.arm].take() {
+                observer.grasp(self.time_secs(), &self.grasps[r], &positions);
+            }
         }
         observer.event(self.time_secs(), &format!("fold {}: released", k + 1));
         let release = self.gripper_cm;
@@ -440,6 +644,7 @@ mod tests {
             &start,
             &plan,
             &params,
+            0,
             &mut NoObserver,
         );
         assert_eq!(run.failure, None);
@@ -455,13 +660,75 @@ mod tests {
             .collect();
         let on_top = moved_on_top_fraction(&fold.after_cm, &moved, 1.0).unwrap();
         assert!(on_top >= 0.95, "{on_top}");
+        // The default two-finger gripper: two grasps, off their points, held to the release.
+        assert_eq!(run.grasps.len(), 2);
+        for (grasp, gripper) in run.grasps.iter().zip(&fold.grippers) {
+            assert_ne!(grasp.error_cm, [0.0, 0.0]);
+            assert_eq!(grasp.particles, gripper.grasped);
+            assert_eq!(
+                grasp.outcome,
+                GraspOutcome::Held {
+                    particles: gripper.grasped.len()
+                }
+            );
+        }
+    }
+
+    #[test]
+    fn a_flap_pulled_beyond_a_weak_grip_slips_out() {
+        let (mesh, start, landmarks) = flat_towel(16.0, 24.0, 2.0);
+        let fabric = FabricPreset::Terry.physics();
+        // 1 mN of grip: far less than the flap's weight (about 0.1 N) pulls.
+        let params = FoldingParams {
+            grip_force_n: 0.001,
+            ..FoldingParams::default()
+        };
+        let mut plan = plan_folds(Category::Towel, &landmarks, params.grasp_inset_cm).unwrap();
+        plan.folds.truncate(1);
+        let run = execute(
+            &mesh,
+            &fabric,
+            Table::default(),
+            &start,
+            &plan,
+            &params,
+            0,
+            &mut NoObserver,
+        );
+        assert!(
+            matches!(run.failure, Some(FoldFailure::GraspLost { fold: 0, .. })),
+            "{:?}",
+            run.failure
+        );
+        assert!(run.folds.is_empty());
+        let slipped: Vec<&GraspRecord> = run
+            .grasps
+            .iter()
+            .filter(|g| matches!(g.outcome, GraspOutcome::Slipped { .. }))
+            .collect();
+        assert!(!slipped.is_empty(), "{:?}", run.grasps);
+        for g in slipped {
+            let GraspOutcome::Slipped {
+                particles,
+                slipped,
+                first_secs,
+            } = g.outcome
+            else {
+                unreachable!()
+            };
+            assert_eq!(particles, g.particles.len());
+            assert!(slipped >= 1 && slipped <= particles);
+            assert!(first_secs > 0.0 && first_secs <= run.sim_secs);
+        }
     }
 
     #[test]
     fn an_option_whose_gripper_closes_on_no_cloth_is_passed_over_for_the_next() {
         let (mesh, start, landmarks) = flat_towel(16.0, 24.0, 2.0);
         let fabric = FabricPreset::Terry.physics();
-        let params = FoldingParams::default();
+        // The ideal gripper: no positioning error, so the next option grasps as the first
+        // option of the plain plan does.
+        let params = FoldingParams::default().ideal();
         let mut plan = plan_folds(Category::Towel, &landmarks, params.grasp_inset_cm).unwrap();
         plan.folds.truncate(1);
         let run = |plan: &FoldPlan| {
@@ -472,6 +739,7 @@ mod tests {
                 &start,
                 plan,
                 &params,
+                0,
                 &mut NoObserver,
             )
         };
@@ -503,6 +771,16 @@ mod tests {
         assert_eq!(passed.folds[0].grasps_cm, plain.folds[0].grasps_cm);
         assert_eq!(passed.steps, plain.steps);
         assert_eq!(passed.final_cm, plain.final_cm);
+        assert_eq!(passed.grasps[0].outcome, GraspOutcome::Empty);
+        assert!(matches!(
+            passed.grasps[1].outcome,
+            GraspOutcome::PassedOver { .. }
+        ));
+        let taken = |g: &[GraspRecord]| -> Vec<(Vec<u32>, GraspOutcome)> {
+            g.iter().map(|g| (g.particles.clone(), g.outcome)).collect()
+        };
+        assert_eq!(taken(&passed.grasps[2..]), taken(&plain.grasps));
+        assert!(passed.grasps[2..].iter().all(|g| g.option == 1));
         // With no other option the fold fails there, before any step.
         missing.folds[0].passes[0].grasp_options_cm.truncate(1);
         let failed = run(&missing);
@@ -533,6 +811,7 @@ mod tests {
                 &start,
                 &plan,
                 &params,
+                0,
                 &mut NoObserver,
             )
         };

@@ -13,7 +13,7 @@ pub enum FoldFailure {
     #[error("fold {}: the arms would cross (links closer than {clearance_cm} cm)", .fold + 1)]
     ArmsCross { fold: usize, clearance_cm: f64 },
     #[error(
-        "fold {}: gripper {gripper} found no cloth within {radius_cm} cm of its grasp point",
+        "fold {}: gripper {gripper} closed on no cloth within {radius_cm} cm of its grasp point",
         .fold + 1
     )]
     GraspMissed {
@@ -30,6 +30,16 @@ pub enum FoldFailure {
         gripper: usize,
         particles: usize,
         distance_cm: f64,
+    },
+    #[error(
+        "fold {}: all {particles} particles slipped out of gripper {gripper} (pulled beyond its \
+         grip)",
+        .fold + 1
+    )]
+    GraspLost {
+        fold: usize,
+        gripper: usize,
+        particles: usize,
     },
     #[error("fold {}: the simulation became unhealthy: {reason}", .fold + 1)]
     Physics { fold: usize, reason: String },

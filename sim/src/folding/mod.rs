@@ -2,7 +2,7 @@
 //! out fold by fold and pass by pass in rapier, the grippers following g-fold trajectories.
 //!
 //! - `params`: [`FoldingParams`], the robot (arm bases, reach, tool, clearance), the grippers
-//!   (grasp radius and inset, slip bound), the motion (speed, release height, g-fold slack) and
+//!   (the model, `sim::gripper`, and its parameters; grasp inset, slip bound), the motion (speed, release height, g-fold slack) and
 //!   the simulation (step rate, solver iterations, settling, the strain bound after a fold).
 //! - `arm_assignment`: [`assign_arms`], for every pass of every fold the grasp options the arms
 //!   can carry out (every gripper point of the trajectory within reach, the arms never crossing),
@@ -12,9 +12,12 @@
 //!   gripper closes on no cloth; the result is an [`Execution`] of [`ExecutedFold`]s.
 //! - `observer`: [`FoldObserver`], which sees every step as a [`FoldFrame`] and every event
 //!   (recordings, progress bars); [`NoObserver`] sees nothing.
+//! - `grasp_record`: [`GraspRecord`], every grasp with its positioning error, taken particles
+//!   and [`GraspOutcome`] (held, slipped, empty, passed over).
 //! - `failure`: [`FoldFailure`], why an attempt stops: a point out of reach or crossing arms,
 //!   every feasible option of a pass closing a gripper on no cloth, grasped particles leaving a
-//!   gripper (slip), or an unhealthy simulation. An attempt never panics.
+//!   gripper (slip) or all pulled out of its grip, or an unhealthy simulation. An attempt never
+//!   panics.
 //!
 //! A fold is scored as a whole, from before its first pass to after its last, by the caller
 //! ([`crate::fold_score`]) against the ground-truth fold lines. This module knows nothing of
@@ -25,6 +28,7 @@
 mod arm_assignment;
 mod execution;
 mod failure;
+mod grasp_record;
 #[cfg(test)]
 mod fixtures;
 mod observer;
@@ -33,5 +37,6 @@ mod params;
 pub use arm_assignment::{FeasiblePasses, Grasping, PassOptions, assign_arms};
 pub use execution::{ExecutedFold, Execution, Gripper, execute};
 pub use failure::FoldFailure;
+pub use grasp_record::{GraspOutcome, GraspRecord};
 pub use observer::{FoldFrame, FoldObserver, NoObserver};
 pub use params::FoldingParams;

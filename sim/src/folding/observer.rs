@@ -5,6 +5,8 @@
 use crate::arm::ArmPose;
 use crate::g_fold::GFold;
 
+use super::grasp_record::GraspRecord;
+
 /// What the simulation shows at one step.
 #[derive(Debug)]
 pub struct FoldFrame<'a> {
@@ -24,6 +26,9 @@ pub trait FoldObserver {
     /// each of its grippers.
     fn fold_started(&mut self, _time_secs: f64, _fold: usize, _motion: &GFold, _arms: &[usize]) {}
     fn frame(&mut self, _frame: &FoldFrame<'_>) {}
+    /// A gripper closed (`_grasp` as it closed, with the cloth at `_positions_cm`), or released
+    /// its grasp (`_grasp` with its final outcome, the cloth as it is at the release).
+    fn grasp(&mut self, _time_secs: f64, _grasp: &GraspRecord, _positions_cm: &[[f64; 3]]) {}
     fn event(&mut self, _time_secs: f64, _text: &str) {}
 }
 

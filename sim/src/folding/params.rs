@@ -3,6 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::arm::ArmParams;
+use crate::gripper::{GripperKind, TwoFinger};
 
 /// The robot and the folding motion.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -17,8 +18,27 @@ pub struct FoldingParams {
     pub tool_length_cm: f64,
     /// Two arms cross when their links come closer than this, cm.
     pub arm_clearance_cm: f64,
-    /// A gripper closes on every particle within this top-view distance of its grasp point.
+    /// The gripper model (`sim::gripper`): `two_finger` (the default) or `ideal`.
+    pub gripper: GripperKind,
+    /// The ideal gripper closes on every particle within this top-view distance of its grasp
+    /// point, every layer.
     pub grasp_radius_cm: f64,
+    /// Two-finger gripper: the finger opening before closing, cm; the cloth within a disc of
+    /// this diameter is swept together (a Robotiq 2F-85 opens to 8.5 cm).
+    pub finger_opening_cm: f64,
+    /// Two-finger gripper: how far below the topmost cloth in its footprint the fingertips
+    /// reach, cm; deeper layers are not taken.
+    pub pinch_depth_cm: f64,
+    /// Two-finger gripper: the relief within its footprint that the fingers gather on cloth
+    /// without an edge, cm.
+    pub ridge_height_cm: f64,
+    /// Two-finger gripper: the fingers' closing force, N (2F-85: 20–235 N; Franka Hand: 70 N).
+    pub grip_force_n: f64,
+    /// Two-finger gripper: Coulomb friction between a finger pad and the cloth.
+    pub pad_friction: f64,
+    /// Two-finger gripper: the standard deviation of the grasp's positioning error per table
+    /// axis (the camera-to-robot calibration), cm.
+    pub positioning_sigma_cm: f64,
     /// Grasp points lie this far inside the garment from their landmark.
     pub grasp_inset_cm: f64,
     /// Mean speed of the farthest gripper along its arc.
@@ -53,7 +73,14 @@ impl Default for FoldingParams {
             reach_cm: 140.0,
             tool_length_cm: 20.0,
             arm_clearance_cm: 10.0,
+            gripper: GripperKind::TwoFinger,
             grasp_radius_cm: 2.0,
+            finger_opening_cm: 5.0,
+            pinch_depth_cm: 1.0,
+            ridge_height_cm: 1.0,
+            grip_force_n: 20.0,
+            pad_friction: 0.5,
+            positioning_sigma_cm: 0.5,
             grasp_inset_cm: 2.0,
             gripper_speed_cm_per_s: 30.0,
             release_height_cm: 2.0,
@@ -77,6 +104,26 @@ impl FoldingParams {
             reach_cm: self.reach_cm,
             tool_length_cm: self.tool_length_cm,
         })
+    }
+
+    /// The two-finger gripper, when it is the model.
+    pub fn two_finger(&self) -> Option<TwoFinger> {
+        (self.gripper == GripperKind::TwoFinger).then_some(TwoFinger {
+            finger_opening_cm: self.finger_opening_cm,
+            pinch_depth_cm: self.pinch_depth_cm,
+            ridge_height_cm: self.ridge_height_cm,
+            grip_force_n: self.grip_force_n,
+            pad_friction: self.pad_friction,
+        })
+    }
+
+    /// The ideal gripper's parameters (the old default behaviour): the same robot with
+    /// `gripper = "ideal"`.
+    pub fn ideal(self) -> Self {
+        Self {
+            gripper: GripperKind::Ideal,
+            ..self
+        }
     }
 
     /// Where an idle gripper waits: 30 cm in front of its base towards the table centre, 30 cm up.
