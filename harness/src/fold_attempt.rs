@@ -11,8 +11,8 @@
 //! the sequence at a silhouette IoU of [`SUCCESS_IOU`]) is kept beside it as `iou_success`. A
 //! failed attempt's cause is the first that applies: `recognition` (no
 //! usable recognition, a wrong category, or a landmark more than [`RECOGNITION_ERROR_CM`] from
-//! its truth), `unreachable`, `arms_cross`, `grasp_slip` (a gripper closed on no cloth, or held
-//! particles left it), `physics` (the simulation became unhealthy), else `inaccurate`, whose
+//! its truth), `unreachable`, `arms_cross`, `grasp_slip` (a gripper closed on no cloth, held
+//! particles left it, or all slipped out of its grip), `physics` (the simulation became unhealthy), else `inaccurate`, whose
 //! message names the first fold (or the sequence) that failed and its criterion.
 
 use std::path::Path;
@@ -35,7 +35,8 @@ use crate::landmark_error::table_errors_cm;
 use crate::overlay;
 use crate::recording::{CameraView, Recorder, RecordingScene, ViewLandmark};
 use crate::report::model::{
-    FailureCause, FoldRun, FoldScore, LandmarkSource, RECOGNITION_ERROR_CM, SUCCESS_IOU,
+    FailureCause, FoldRun, FoldScore, GraspTally, LandmarkSource, RECOGNITION_ERROR_CM,
+    SUCCESS_IOU,
 };
 
 impl FailureCause {
@@ -44,9 +45,9 @@ impl FailureCause {
         match failure {
             FoldFailure::Unreachable { .. } => FailureCause::Unreachable,
             FoldFailure::ArmsCross { .. } => FailureCause::ArmsCross,
-            FoldFailure::GraspMissed { .. } | FoldFailure::GraspSlip { .. } => {
-                FailureCause::GraspSlip
-            }
+            FoldFailure::GraspMissed { .. }
+            | FoldFailure::GraspSlip { .. }
+            | FoldFailure::GraspLost { .. } => FailureCause::GraspSlip,
             FoldFailure::Physics { .. } => FailureCause::Physics,
         }
     }
@@ -411,6 +412,7 @@ fn score(
     run.sequence_fault = criteria.judge(&sequence);
     run.sim_secs = execution.sim_secs;
     run.steps = execution.steps;
+    run.grasps = GraspTally::of(&execution.grasps);
     let v = verdict(
         &run.folds,
         &sequence,

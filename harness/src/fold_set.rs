@@ -21,8 +21,8 @@ use crate::model_file::ModelFile;
 use crate::progress::Progress;
 use crate::report::Filmstrip;
 use crate::report::model::{
-    CategoryFolding, FoldRun, FoldingReport, FoldingSummary, LandmarkSource, PAPER_SUCCESS_RATE,
-    RECOGNITION_ERROR_CM, SUCCESS_IOU,
+    CategoryFolding, FoldRun, FoldingReport, FoldingSummary, GraspTally, LandmarkSource,
+    PAPER_SUCCESS_RATE, RECOGNITION_ERROR_CM, SUCCESS_IOU,
 };
 use crate::stats::median;
 
@@ -219,6 +219,7 @@ pub fn summarise<'a>(runs: impl Iterator<Item = &'a FoldRun> + Clone) -> Folding
                         iou_success_rate: rate(iou_s, of.len()),
                         median_flap_error_cm: median(&flap_errors),
                         median_sequence_iou: median(&ious),
+                        grasps: GraspTally::sum(of.iter().map(|r| &r.grasps)),
                     },
                 )
             })
@@ -237,6 +238,7 @@ pub fn summarise<'a>(runs: impl Iterator<Item = &'a FoldRun> + Clone) -> Folding
         median_sequence_iou: median(&sequence_ious),
         median_particle_distance_cm: median(&distances),
         failure_causes,
+        grasps: GraspTally::sum(runs.clone().map(|r| &r.grasps)),
         fold_faults,
         categories,
     }

@@ -9,7 +9,10 @@
 //! the garment's fabric logged once, vertex positions per frame), `world/grasped` (the particles
 //! the grippers hold), `world/arms/{left,right}` (base, shoulder, elbow, wrist, gripper as a line
 //! strip), `world/plan/fold_K/{line,trajectory}` (the fold line and the planned gripper paths,
-//! from the fold's start), `camera/image` (the bird's-eye image the recognizer saw, with
+//! from the fold's start), `world/grasps/fold_K/pass_P/option_O/{left,right}` (each grasp's taken
+//! particles as it closed, logged again with its outcome at the release, coloured by outcome:
+//! held green, slipped orange, passed over grey; with `point`, where the gripper closed, the
+//! planned point plus its positioning error, labelled with the outcome), `camera/image` (the bird's-eye image the recognizer saw, with
 //! `contour`, `polygon` and `landmarks`), and `log` (a text log of every step and score).
 //!
 //! The file is written beside its destination and renamed into place by [`FoldRecorder::finish`],
@@ -19,7 +22,7 @@ use std::path::{Path, PathBuf};
 
 use rerun::{RecordingStream, RecordingStreamBuilder};
 use sim::arm::ARM_NAMES;
-use sim::folding::{FoldFrame, FoldObserver};
+use sim::folding::{FoldFrame, FoldObserver, GraspOutcome, GraspRecord};
 use sim::g_fold::GFold;
 
 use super::RecordingScene;
@@ -319,6 +322,70 @@ impl FoldObserver for FoldRecorder {
     fn event(&mut self, time_secs: f64, text: &str) {
         self.log_text(time_secs, text);
     }
+
+    fn grasp(&mut self, time_secs: f64, grasp: &GraspRecord, positions_cm: &[[f64; 3]]) {
+        let path = format!(
+            "world/grasps/fold_{}/pass_{}/option_{}/{}",
+            grasp.fold + 1,
+            grasp.pass + 1,
+            grasp.option + 1,
+            ARM_NAMES[grasp.arm]
+        );
+        let colour = match grasp.outcome {
+            GraspOutcome::Held { .. } => rerun::Color::from_rgb(40, 200, 80),
+            GraspOutcome::Slipped { .. } => rerun::Color::from_rgb(255, 140, 0),
+            GraspOutcome::Empty => rerun::Color::from_rgb(230, 30, 30),
+            GraspOutcome::PassedOver { .. } => rerun::Color::from_rgb(150, 150, 150),
+        };
+        let outcome = match grasp.outcome {
+            GraspOutcome::Held { particles } => format!("held {particles}"),
+            GraspOutcome::Slipped {
+                particles,
+                slipped,
+                first_secs,
+            } => format!("{slipped} of {particles} slipped from {first_secs:.2} s"),
+            GraspOutcome::Empty => "empty".to_string(),
+            GraspOutcome::PassedOver { particles } => format!("passed over ({particles} taken)"),
+        };
+        let at = [0, 1].map(|c| grasp.planned_cm[c] + grasp.error_cm[c]);
+        self.stream.set_duration_secs("sim_time", time_secs);
+        let taken: Vec<[f32; 3]> = grasp
+            .particles
+            .iter()
+            .map(|&i| f32x3(positions_cm[i as usize]))
+            .collect();
+        let results = [
+            self.stream.log(
+                path.as_str(),
+                &rerun::Points3D::new(taken)
+                    .with_radii([0.4])
+                    .with_colors([colour]),
+            ),
+            self.stream.log(
+                format!("{path}/point"),
+                &rerun::Points3D::new([[at[0] as f32, 0.0, at[1] as f32]])
+                    .with_radii([0.6])
+                    .with_colors([colour])
+                    .with_labels([outcome.clone()]),
+            ),
+        ];
+        for result in results {
+            self.keep_error(result);
+        }
+        self.log_text(
+            time_secs,
+            &format!(
+                "grasp of fold {}, pass {}, option {} ({} arm): {outcome}; positioning error \
+                 ({:.2}, {:.2}) cm",
+                grasp.fold + 1,
+                grasp.pass + 1,
+                grasp.option + 1,
+                ARM_NAMES[grasp.arm],
+                grasp.error_cm[0],
+                grasp.error_cm[1]
+            ),
+        );
+    }
 }
 
 #[cfg(test)]
@@ -445,6 +512,9 @@ mod tests {
             "/world/arms/right",
             "/world/plan/fold_1/line",
             "/world/plan/fold_1/trajectory",
+            "/world/grasps/fold_1/pass_1/option_1/left",
+            "/world/grasps/fold_1/pass_1/option_1/left/point",
+            "/world/grasps/fold_1/pass_1/option_1/right",
             "/camera/image",
             "/camera/image/contour",
             "/camera/image/polygon",

@@ -11,7 +11,8 @@ use garment::Category;
 
 use super::NamedFile;
 use super::model::{
-    CategoryFolding, DatasetInfo, FailureCause, FoldRun, FoldingReport, FoldingSummary, Report,
+    CategoryFolding, DatasetInfo, FailureCause, FoldRun, FoldingReport, FoldingSummary,
+    GraspTally, Report,
 };
 use sim::fold_score::{FoldFault, FoldScores};
 
@@ -388,6 +389,10 @@ fn folding_blocks(b: &mut Vec<Block>, folding: &FoldingReport, filmstrips: &[Nam
             |x| fmt(x.median_sequence_iou, 3),
         )
     };
+    let grasps = |s: &FoldingSummary, c| {
+        let cell = |g: &GraspTally| format!("{} / {} / {}", g.tried, g.empty, g.slipped);
+        per_category(s, c, |s| cell(&s.grasps), |x| cell(&x.grasps))
+    };
     let k = &folding.criteria;
     b.push(Block::Heading(2, "Folding".into()));
     b.push(Block::Paragraph(format!(
@@ -429,6 +434,7 @@ fn folding_blocks(b: &mut Vec<Block>, folding: &FoldingReport, filmstrips: &[Nam
         row("Recognised, IoU score", &|c| lenient(r, c)),
         row("Median flap error (cm)", &|c| flap_error(r, c)),
         row("Median sequence IoU", &|c| median_iou(r, c)),
+        row("Grasps tried / empty / slipped", &|c| grasps(r, c)),
     ];
     if let Some(gt) = &folding.ground_truth {
         rows.push(row("Ground-truth landmarks", &|c| strict(gt, c)));

@@ -8,6 +8,7 @@ use garment::Category;
 use recognizer::StageTimings;
 use serde::{Deserialize, Serialize};
 use sim::fold_score::{FoldCriteria, FoldFault, FoldScores};
+use sim::folding::{GraspOutcome, GraspRecord};
 
 use crate::stats::{ErrorStats, PixelErrorStats};
 
@@ -329,6 +330,9 @@ pub struct FoldingSummary {
     pub median_sequence_iou: Option<f64>,
     pub median_particle_distance_cm: Option<f64>,
     pub failure_causes: BTreeMap<String, usize>,
+    /// The attempts' grasps by outcome.
+    #[serde(default)]
+    pub grasps: GraspTally,
     /// Executed folds and sequences by the criterion they failed.
     pub fold_faults: BTreeMap<String, usize>,
     pub categories: BTreeMap<Category, CategoryFolding>,
@@ -344,6 +348,8 @@ pub struct CategoryFolding {
     pub iou_success_rate: f64,
     pub median_flap_error_cm: Option<f64>,
     pub median_sequence_iou: Option<f64>,
+    #[serde(default)]
+    pub grasps: GraspTally,
 }
 
 /// Where an attempt's landmarks come from.
@@ -401,6 +407,46 @@ pub struct FoldScore {
     pub max_slip_cm: f64,
 }
 
+/// Grasps of a set of attempts by outcome (`sim::folding::GraspOutcome`): every closing of a
+/// gripper is `tried`; each is held, slipped (some of its particles pulled out), empty, or
+/// passed over (it took cloth, but another gripper of its option closed on nothing).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct GraspTally {
+    pub tried: usize,
+    pub held: usize,
+    pub slipped: usize,
+    pub empty: usize,
+    pub passed_over: usize,
+}
+
+impl GraspTally {
+    /// The tally of `grasps`.
+    pub fn of(grasps: &[GraspRecord]) -> Self {
+        let mut t = Self::default();
+        for g in grasps {
+            t.tried += 1;
+            match g.outcome {
+                GraspOutcome::Held { .. } => t.held += 1,
+                GraspOutcome::Slipped { .. } => t.slipped += 1,
+                GraspOutcome::Empty => t.empty += 1,
+                GraspOutcome::PassedOver { .. } => t.passed_over += 1,
+            }
+        }
+        t
+    }
+
+    /// The sum of `tallies`.
+    pub fn sum<'a>(tallies: impl Iterator<Item = &'a GraspTally>) -> Self {
+        tallies.fold(Self::default(), |a, b| Self {
+            tried: a.tried + b.tried,
+            held: a.held + b.held,
+            slipped: a.slipped + b.slipped,
+            empty: a.empty + b.empty,
+            passed_over: a.passed_over + b.passed_over,
+        })
+    }
+}
+
 /// One fold attempt.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct FoldRun {
@@ -429,6 +475,9 @@ pub struct FoldRun {
     /// The recording, relative to the report folder.
     pub recording: Option<String>,
     pub frames: usize,
+    /// The attempt's grasps by outcome.
+    #[serde(default)]
+    pub grasps: GraspTally,
 }
 
 impl FoldRun {
@@ -452,6 +501,7 @@ impl FoldRun {
             steps: 0,
             recording: None,
             frames: 0,
+            grasps: GraspTally::default(),
         }
     }
 
