@@ -35,8 +35,7 @@ use crate::landmark_error::table_errors_cm;
 use crate::overlay;
 use crate::recording::{CameraView, Recorder, RecordingScene, ViewLandmark};
 use crate::report::model::{
-    FailureCause, FoldRun, FoldScore, GraspTally, LandmarkSource, RECOGNITION_ERROR_CM,
-    SUCCESS_IOU,
+    FailureCause, FoldRun, FoldScore, GraspTally, LandmarkSource, RECOGNITION_ERROR_CM, SUCCESS_IOU,
 };
 
 impl FailureCause {
@@ -743,6 +742,14 @@ mod tests {
                     fold: 0,
                     gripper: 1,
                     radius_cm: 2.0,
+                },
+                FailureCause::GraspSlip,
+            ),
+            (
+                FoldFailure::GraspLost {
+                    fold: 1,
+                    gripper: 0,
+                    particles: 12,
                 },
                 FailureCause::GraspSlip,
             ),

@@ -255,7 +255,8 @@ fn edge_bound(t: &[[f64; 2]; 3]) -> f64 {
 }
 
 fn in_triangle(q: [f64; 2], t: &[[f64; 2]; 3]) -> bool {
-    let side = |a: [f64; 2], b: [f64; 2]| (b[0] - a[0]) * (q[1] - a[1]) - (b[1] - a[1]) * (q[0] - a[0]);
+    let side =
+        |a: [f64; 2], b: [f64; 2]| (b[0] - a[0]) * (q[1] - a[1]) - (b[1] - a[1]) * (q[0] - a[0]);
     let s = [side(t[0], t[1]), side(t[1], t[2]), side(t[2], t[0])];
     s.iter().all(|&v| v >= 0.0) || s.iter().all(|&v| v <= 0.0)
 }
@@ -368,7 +369,10 @@ mod tests {
         // At the flap's edge the footprint stays on the cloth below: no rim leaves the cloth,
         // and the step down is 0.6 cm, under the ridge height.
         let q = [10.0, 10.0];
-        assert_eq!(gripper().close(&positions, &triangles, q).pinch, Pinch::None);
+        assert_eq!(
+            gripper().close(&positions, &triangles, q).pinch,
+            Pinch::None
+        );
         // At the stack's border X = 0 both layers end: the rim leaves, only the flap is taken.
         let q = [1.0, 10.0];
         let taken = gripper().close(&positions, &triangles, q);

@@ -893,12 +893,7 @@ mod tests {
                 "0.0",
                 "folding.robot.pinch_depth_cm",
             ),
-            (
-                "folding.robot",
-                "gripper",
-                "\"three_finger\"",
-                "gripper",
-            ),
+            ("folding.robot", "gripper", "\"three_finger\"", "gripper"),
             // Bases 200 cm beyond the table's near edge (Z = 60) with a 150 cm reach.
             (
                 "folding.robot",

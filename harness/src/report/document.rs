@@ -11,8 +11,8 @@ use garment::Category;
 
 use super::NamedFile;
 use super::model::{
-    CategoryFolding, DatasetInfo, FailureCause, FoldRun, FoldingReport, FoldingSummary,
-    GraspTally, Report,
+    CategoryFolding, DatasetInfo, FailureCause, FoldRun, FoldingReport, FoldingSummary, GraspTally,
+    Report,
 };
 use sim::fold_score::{FoldFault, FoldScores};
 

@@ -321,9 +321,8 @@ impl Simulation<'_> {
             };
             let positions = self.world.positions_cm();
             let (grasping, closed) = self.close_grippers(k, p, &positions, options, observer)?;
-            let slip_cm = self.pass(
-                k, fold.line, &name, &positions, grasping, &closed, observer,
-            )?;
+            let slip_cm =
+                self.pass(k, fold.line, &name, &positions, grasping, &closed, observer)?;
             grasps_cm.extend(&grasping.grasps_cm);
             all_grippers.extend(closed.into_iter().map(|c| c.gripper));
             max_slip_cm = max_slip_cm.max(slip_cm);

@@ -28,9 +28,9 @@
 mod arm_assignment;
 mod execution;
 mod failure;
-mod grasp_record;
 #[cfg(test)]
 mod fixtures;
+mod grasp_record;
 mod observer;
 mod params;
 
