@@ -171,6 +171,19 @@ fn fold_scores_every_attempt_with_its_recording_and_filmstrip() {
     assert_eq!(folding["successes"], successes);
     let iou_successes = runs.iter().filter(|r| r["iou_success"] == true).count();
     assert_eq!(folding["iou_successes"], iou_successes);
+    // Every grasp has one outcome; an executed fold took at least two; the summary sums them.
+    let count = |v: &serde_json::Value, k: &str| v["grasps"][k].as_u64().unwrap();
+    for run in runs {
+        let outcomes: u64 = ["held", "slipped", "empty", "passed_over"]
+            .iter()
+            .map(|k| count(run, k))
+            .sum();
+        assert_eq!(count(run, "tried"), outcomes, "{run}");
+        let folds = run["folds"].as_array().unwrap().len() as u64;
+        assert!(count(run, "tried") >= 2 * folds, "{run}");
+    }
+    let tried: u64 = runs.iter().map(|r| count(r, "tried")).sum();
+    assert_eq!(count(folding, "tried"), tried);
     let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
     assert!(md.contains("## Folding") && md.contains("70 %"), "{md}");
     // No recordings folder is left beside the report folder.
