@@ -2,12 +2,21 @@
 //! (the reference input), single thread, and the whole pipeline on real photographs
 //! scaled to the same size beside it. `cargo bench -p recognizer`.
 //!
+//! Beside the clean shirt, the group `adversarial_1280x1024` segments inputs built to grow the
+//! segmentation's work (see the work bounds of `recognizer::segmentation`): uniform noise, the
+//! garment filling the frame, the shirt on a table of two very different colours, and on a
+//! table of strong per-pixel texture. Segmentation of each is to stay within 2× of the clean
+//! shirt's time, measured in the same run.
+//!
 //! The photographs are three of `../shared/real-photos/` (jeans on a wood floor, a tee on a
 //! sheet, a sweater on tiles), read from beside the checkout; the group is left out, with a
 //! message, where that folder is absent.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use garment::Category;
+use image::{Rgb, RgbImage};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 use recognizer::model_matching::match_model;
 use recognizer::moore_tracing::trace_outer_contour;
 use recognizer::polygon_approximation::{Point, approximate_closed_curve};
@@ -72,6 +81,68 @@ fn stages(c: &mut Criterion) {
     group.finish();
 }
 
+/// The adversarial inputs, each 1280×1024, named, built from the clean shirt render.
+fn adversarial_images() -> Vec<(&'static str, RgbImage)> {
+    let shirt = FlatScene::sample(Category::LongSleeved, 3, &ShapeRanges::default()).render();
+    let (width, height) = shirt.image.dimensions();
+    let on_table = |x: u32, y: u32| shirt.mask.get_pixel(x, y)[0] == 0;
+    let mut rng = ChaCha8Rng::seed_from_u64(13);
+    let noise = RgbImage::from_fn(width, height, |_, _| Rgb(rng.random()));
+    // The middle of the shirt (sleeves, body) scaled up to cover the whole view.
+    let fills_frame = image::imageops::resize(
+        &image::imageops::crop_imm(
+            &shirt.image,
+            width * 5 / 16,
+            height * 5 / 16,
+            3 * width / 8,
+            3 * height / 8,
+        )
+        .to_image(),
+        width,
+        height,
+        image::imageops::FilterType::Triangle,
+    );
+    // The right half of the table turned blue, its texture kept.
+    let two_colours = RgbImage::from_fn(width, height, |x, y| {
+        let p = *shirt.image.get_pixel(x, y);
+        if on_table(x, y) && x >= width / 2 {
+            Rgb([p[2] / 3, p[1] / 2 + 40, 255 - p[0] / 3])
+        } else {
+            p
+        }
+    });
+    // Every table pixel brightened or darkened by up to 90 levels at random.
+    let mut rng = ChaCha8Rng::seed_from_u64(14);
+    let textured = RgbImage::from_fn(width, height, |x, y| {
+        let p = *shirt.image.get_pixel(x, y);
+        if on_table(x, y) {
+            let v: i16 = rng.random_range(-90..90);
+            Rgb(p.0.map(|c| (i16::from(c) + v).clamp(0, 255) as u8))
+        } else {
+            p
+        }
+    });
+    vec![
+        ("clean_shirt", shirt.image),
+        ("uniform_noise", noise),
+        ("garment_fills_frame", fills_frame),
+        ("two_colour_table", two_colours),
+        ("textured_table", textured),
+    ]
+}
+
+fn adversarial(c: &mut Criterion) {
+    let params = Model::default().segmentation;
+    let mut group = c.benchmark_group("adversarial_1280x1024");
+    group.sample_size(20);
+    for (name, image) in adversarial_images() {
+        group.bench_function(format!("{name}/segmentation"), |b| {
+            b.iter(|| segment_garment(&image, None, &params))
+        });
+    }
+    group.finish();
+}
+
 /// The photographs of the real-photo group, by file-name prefix.
 const REAL_PHOTOS: [(&str, &str); 3] = [
     ("6cd51968", "jeans_on_wood"),
@@ -111,5 +182,5 @@ fn real_photos(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, stages, real_photos);
+criterion_group!(benches, stages, adversarial, real_photos);
 criterion_main!(benches);

@@ -11,14 +11,22 @@
 //! one GrabCut graph cut (the same energy, [`crate::grabcut::graph_cut`]) labels the rest.
 //! Everything runs inside the garment's bounding box grown by one cell more than the band.
 //!
-//! Where colour leaves more than [`MAX_UNDECIDED_BAND_SHARE`] of the band undecided, the garment
-//! and the table are not told apart at full resolution any better than at low resolution, and
-//! the cut of such a band is slow (max-flow on a large graph with weak data terms): there is no
-//! refinement, and the low-resolution mask stands. So the refinement's cut never exceeds a
-//! quarter of the band, whatever the first cut was.
+//! The refinement's work is bounded by construction, whatever the first cut was:
+//! - the band holds at most [`MAX_BAND_SHARE`] of the image's pixels (twice the band of the
+//!   bench's clean shirt render, 7.4 % of its 1280×1024 pixels; the share does not depend on the
+//!   resolution); a longer boundary (a ragged first cut, texture the low resolution cut along)
+//!   is not refined;
+//! - the cut is left at most [`MAX_UNDECIDED_BAND_SHARE`] of the band and at most
+//!   [`MAX_CUT_SHARE`] of the image: where colour leaves more undecided, the garment and the
+//!   table are not told apart at full resolution any better than at low resolution, and the cut
+//!   of such a band is slow (max-flow on a large graph with weak data terms).
 //!
-//! Cost: O(W·H) over the box for the trimap and the GMM fit, and one max-flow over at most a
-//! quarter of the band, O(perimeter × band width) nodes.
+//! An unrefined band leaves the low-resolution mask standing ([`Refinement`] says why).
+//!
+//! Cost: O(W·H) over the box (at most the image) for the trimap and the GMM fits (on every
+//! second pixel each way, at most W·H/4 samples); the colour test over at most
+//! [`MAX_BAND_SHARE`]·W·H band pixels; one max-flow over at most [`MAX_CUT_SHARE`]·W·H nodes
+//! with at most 4 arcs each.
 
 use crate::background_model::{Trimap, TrimapLabel};
 use crate::color_gmm::{ColorGmm, GmmError};
@@ -32,6 +40,37 @@ pub const CONFIDENT_NATS: f64 = 8.0;
 
 /// The largest share of the band left to the cut; see the module doc.
 pub const MAX_UNDECIDED_BAND_SHARE: f64 = 0.25;
+
+/// The largest band, as a share of the image's pixels; see the module doc.
+pub const MAX_BAND_SHARE: f64 = 0.15;
+
+/// The most pixels left to the cut, as a share of the image's pixels; see the module doc.
+pub const MAX_CUT_SHARE: f64 = 0.01;
+
+/// The largest band refined in an image of `image_px` pixels.
+pub fn max_band_px(image_px: usize) -> usize {
+    (MAX_BAND_SHARE * image_px as f64) as usize
+}
+
+/// The most pixels left to the cut of a band of `band_px` pixels in an image of `image_px`.
+pub fn max_cut_px(band_px: usize, image_px: usize) -> usize {
+    ((MAX_UNDECIDED_BAND_SHARE * band_px as f64) as usize)
+        .min((MAX_CUT_SHARE * image_px as f64) as usize)
+}
+
+/// What the refinement of a band did.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Refinement {
+    /// The refined mask of the box (row-major over it), and how many pixels its cut labelled.
+    Refined { mask: Vec<bool>, cut_px: usize },
+    /// The band exceeds [`max_band_px`]: nothing past the trimap was computed.
+    BandTooWide { band_px: usize, max_band_px: usize },
+    /// Colour leaves more of the band undecided than [`max_cut_px`]: no cut was made.
+    Undecided {
+        undecided_px: usize,
+        max_cut_px: usize,
+    },
+}
 
 /// A rectangle of pixels `[x0, x1) × [y0, y1)`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -52,8 +91,7 @@ impl PixelBox {
     }
 }
 
-/// The refined mask of the box `region` of the full image (row-major over the box); `None`
-/// where colour decides too little of the band (see the module doc).
+/// Refines the box `region` of the full image, within the work bounds of the module doc.
 pub fn refine_boundary(
     full: &impl RgbSource,
     low_mask: &[bool],
@@ -63,7 +101,7 @@ pub fn refine_boundary(
     band_cells: usize,
     components: usize,
     gamma: f64,
-) -> Result<Option<Vec<bool>>, GmmError> {
+) -> Result<Refinement, GmmError> {
     let (sx, sy) = (
         full.width() as f64 / low_width as f64,
         full.height() as f64 / low_height as f64,
@@ -83,6 +121,7 @@ pub fn refine_boundary(
     let (w, h) = (region.width(), region.height());
     let image = ColorImage::from_region(full, region.x0, region.y0, w, h);
     let mut labels = Vec::with_capacity(w * h);
+    let mut band_px = 0;
     for y in region.y0..region.y1 {
         for x in region.x0..region.x1 {
             let (cx, cy) = cell_of(x, y);
@@ -92,9 +131,17 @@ pub fn refine_boundary(
             } else if outside[cell] {
                 TrimapLabel::Background
             } else {
+                band_px += 1;
                 TrimapLabel::Unknown
             });
         }
+    }
+    let image_px = full.width() * full.height();
+    if band_px > max_band_px(image_px) {
+        return Ok(Refinement::BandTooWide {
+            band_px,
+            max_band_px: max_band_px(image_px),
+        });
     }
     // Colour models: the garment from the band's inside (surely garment), the table from all
     // that the low resolution calls table, the band included, so that the table right beside
@@ -144,11 +191,18 @@ pub fn refine_boundary(
         .iter()
         .filter(|&&l| l == TrimapLabel::Unknown)
         .count();
-    if undecided as f64 > MAX_UNDECIDED_BAND_SHARE * unknown.len() as f64 {
-        return Ok(None);
+    let max_cut_px = max_cut_px(band_px, image_px);
+    if undecided > max_cut_px {
+        return Ok(Refinement::Undecided {
+            undecided_px: undecided,
+            max_cut_px,
+        });
     }
     let trimap = Trimap::new(w, h, labels).expect("sizes agree");
-    Ok(Some(graph_cut(&image, &trimap, |p| data[p], gamma, beta)))
+    Ok(Refinement::Refined {
+        mask: graph_cut(&image, &trimap, |p| data[p], gamma, beta),
+        cut_px: undecided,
+    })
 }
 
 #[cfg(test)]
@@ -180,7 +234,83 @@ mod tests {
             .collect();
         let refined =
             refine_boundary(&scene.image, &low_mask, 160, 128, WHOLE, 3, 3, 50.0).unwrap();
-        assert!(refined.is_none());
+        assert!(
+            matches!(refined, Refinement::Undecided { undecided_px, max_cut_px }
+                if undecided_px > max_cut_px),
+            "{refined:?}"
+        );
+    }
+
+    /// The pixels of a 640×512 image whose 4×4 cell lies within `band_cells` cells (Chebyshev)
+    /// of a cell of the other label of a 160×128 mask, by brute force.
+    fn brute_force_band_px(low_mask: &[bool], band_cells: usize) -> usize {
+        let (w, h, r) = (160isize, 128isize, band_cells as isize);
+        let label = |x: isize, y: isize| low_mask[(y * w + x) as usize];
+        let in_band = |x: isize, y: isize| {
+            (-r..=r).any(|dy| {
+                (-r..=r).any(|dx| {
+                    let (nx, ny) = (x + dx, y + dy);
+                    (0..w).contains(&nx) && (0..h).contains(&ny) && label(nx, ny) != label(x, y)
+                })
+            })
+        };
+        (0..h)
+            .flat_map(|y| (0..w).map(move |x| (x, y)))
+            .filter(|&(x, y)| in_band(x, y))
+            .count()
+            * 16
+    }
+
+    #[test]
+    fn a_ragged_first_cut_is_not_refined() {
+        // A first cut that followed table texture: blobs of 3×3 cells scattered over the
+        // image, so that almost every cell is near a boundary.
+        let scene = Scene::random_polygon(4, 640, 512);
+        let low_mask: Vec<bool> = (0..160 * 128)
+            .map(|i| {
+                let (bx, by) = ((i % 160) / 3, (i / 160) / 3);
+                (bx * 7 + by * 13) % 5 < 2
+            })
+            .collect();
+        let refined =
+            refine_boundary(&scene.image, &low_mask, 160, 128, WHOLE, 3, 3, 50.0).unwrap();
+        let band_px = brute_force_band_px(&low_mask, 3);
+        assert!(band_px > max_band_px(640 * 512));
+        assert_eq!(
+            refined,
+            Refinement::BandTooWide {
+                band_px,
+                max_band_px: max_band_px(640 * 512)
+            }
+        );
+    }
+
+    #[test]
+    fn a_garment_band_is_refined_within_the_work_bounds() {
+        for seed in 0..4 {
+            let scene = Scene::random_polygon(seed, 640, 512);
+            let low_mask: Vec<bool> = (0..160 * 128)
+                .map(|i| {
+                    let p = [
+                        f64::from(i % 160) * 4.0 + 2.0,
+                        f64::from(i / 160) * 4.0 + 2.0,
+                    ];
+                    crate::test_scene::inside(&scene.polygon, p)
+                })
+                .collect();
+            let band_px = brute_force_band_px(&low_mask, 3);
+            assert!(
+                band_px <= max_band_px(640 * 512),
+                "seed {seed}: band {band_px}"
+            );
+            match refine_boundary(&scene.image, &low_mask, 160, 128, WHOLE, 3, 3, 50.0).unwrap() {
+                Refinement::Refined { mask, cut_px } => {
+                    assert!(cut_px <= max_cut_px(band_px, 640 * 512), "seed {seed}");
+                    assert_eq!(mask.len(), 640 * 512);
+                }
+                other => panic!("seed {seed}: a drawn polygon's band is refined, got {other:?}"),
+            }
+        }
     }
 
     #[test]
@@ -207,8 +337,10 @@ mod tests {
             3,
             50.0,
         )
-        .unwrap()
-        .expect("a drawn polygon's colour decides most of the band");
+        .unwrap();
+        let Refinement::Refined { mask: refined, .. } = refined else {
+            panic!("a drawn polygon's colour decides most of the band: {refined:?}");
+        };
         let upsampled: Vec<bool> = (0..640 * 512)
             .map(|i| low_mask[(i / 640 / 4) * 160 + (i % 640) / 4])
             .collect();

@@ -14,10 +14,15 @@
 //! It decides the failure cases of a real table: no garment (nothing unlike the table, or only
 //! specks), two garments (a second large component), and flags a garment touching the border.
 //!
-//! Cost: dominated by GrabCut at the segmentation size and by the band cut at full resolution.
+//! Cost, bounded whatever the photo shows: O(W·H) for the area downsampling and the
+//! full-resolution mask; at the segmentation size w·h (at most `width_px`·`height_px`, 320×256,
+//! whatever the input size), the trimap, and at most two GrabCuts (the second only when a
+//! learned table is learned again), each of `grabcut.iterations` GMM fits on at most w·h
+//! samples and max-flows over at most w·h nodes; then the band cut at full resolution, whose
+//! band and graph are capped by [`crate::boundary_refinement`] at fixed shares of W·H.
 
 use crate::background_model::{BackgroundError, BackgroundModel, Trimap, TrimapLabel};
-use crate::boundary_refinement::{PixelBox, refine_boundary};
+use crate::boundary_refinement::{PixelBox, Refinement, refine_boundary};
 use crate::color_gmm::GmmError;
 use crate::color_image::{ColorImage, Rgb, RgbSource, area_downsample};
 use crate::connected_components::{Components, fill_holes};
@@ -201,7 +206,7 @@ pub fn segment_garment(
             full_h,
             params.refinement_band_cells + 1,
         );
-        refine_boundary(
+        match refine_boundary(
             full,
             &low_mask,
             w,
@@ -210,8 +215,10 @@ pub fn segment_garment(
             params.refinement_band_cells,
             params.grabcut.components,
             params.grabcut.gamma,
-        )?
-        .map(|refined| (region, refined))
+        )? {
+            Refinement::Refined { mask, .. } => Some((region, mask)),
+            Refinement::BandTooWide { .. } | Refinement::Undecided { .. } => None,
+        }
     } else {
         None
     };
