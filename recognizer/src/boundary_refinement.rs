@@ -12,21 +12,24 @@
 //! Everything runs inside the garment's bounding box grown by one cell more than the band.
 //!
 //! The refinement's work is bounded by construction, whatever the first cut was:
-//! - the band holds at most [`MAX_BAND_SHARE`] of the image's pixels (twice the band of the
-//!   bench's clean shirt render, 7.4 % of its 1280×1024 pixels; the share does not depend on the
-//!   resolution); a longer boundary (a ragged first cut, texture the low resolution cut along)
-//!   is not refined;
+//! - the band holds at most [`MAX_BAND_SHARE`] of the image's pixels (the bench's clean shirt
+//!   render's band is 7.4 % of its 1280×1024 pixels, the real photos' 8–14 %; the share does
+//!   not depend on the resolution); a longer boundary (a ragged first cut, texture the low
+//!   resolution cut along) is not refined;
 //! - the cut is left at most [`MAX_UNDECIDED_BAND_SHARE`] of the band and at most
-//!   [`MAX_CUT_SHARE`] of the image: where colour leaves more undecided, the garment and the
-//!   table are not told apart at full resolution any better than at low resolution, and the cut
-//!   of such a band is slow (max-flow on a large graph with weak data terms).
+//!   [`MAX_CUT_PX`] pixels: where colour leaves more undecided, the garment and the table are
+//!   not told apart at full resolution any better than at low resolution, and the cut of such a
+//!   band is slow (max-flow on a large graph with weak data terms: 29 000 such nodes take four
+//!   times the clean shirt's whole segmentation). The cap is a count, not a share of the image,
+//!   because it bounds the max-flow's work: a larger photo is refined only where its colour
+//!   decides nearly all of the band.
 //!
 //! An unrefined band leaves the low-resolution mask standing ([`Refinement`] says why).
 //!
 //! Cost: O(W·H) over the box (at most the image) for the trimap and the GMM fits (on every
 //! second pixel each way, at most W·H/4 samples); the colour test over at most
-//! [`MAX_BAND_SHARE`]·W·H band pixels; one max-flow over at most [`MAX_CUT_SHARE`]·W·H nodes
-//! with at most 4 arcs each.
+//! [`MAX_BAND_SHARE`]·W·H band pixels; one max-flow over at most [`MAX_CUT_PX`] nodes
+//! with at most four edges each.
 
 use crate::background_model::{Trimap, TrimapLabel};
 use crate::color_gmm::{ColorGmm, GmmError};
@@ -42,20 +45,19 @@ pub const CONFIDENT_NATS: f64 = 8.0;
 pub const MAX_UNDECIDED_BAND_SHARE: f64 = 0.25;
 
 /// The largest band, as a share of the image's pixels; see the module doc.
-pub const MAX_BAND_SHARE: f64 = 0.15;
+pub const MAX_BAND_SHARE: f64 = 0.2;
 
-/// The most pixels left to the cut, as a share of the image's pixels; see the module doc.
-pub const MAX_CUT_SHARE: f64 = 0.01;
+/// The most pixels left to the cut (1.25 % of a 1280×1024 image); see the module doc.
+pub const MAX_CUT_PX: usize = 16_384;
 
 /// The largest band refined in an image of `image_px` pixels.
 pub fn max_band_px(image_px: usize) -> usize {
     (MAX_BAND_SHARE * image_px as f64) as usize
 }
 
-/// The most pixels left to the cut of a band of `band_px` pixels in an image of `image_px`.
-pub fn max_cut_px(band_px: usize, image_px: usize) -> usize {
-    ((MAX_UNDECIDED_BAND_SHARE * band_px as f64) as usize)
-        .min((MAX_CUT_SHARE * image_px as f64) as usize)
+/// The most pixels left to the cut of a band of `band_px` pixels.
+pub fn max_cut_px(band_px: usize) -> usize {
+    ((MAX_UNDECIDED_BAND_SHARE * band_px as f64) as usize).min(MAX_CUT_PX)
 }
 
 /// What the refinement of a band did.
@@ -191,7 +193,7 @@ pub fn refine_boundary(
         .iter()
         .filter(|&&l| l == TrimapLabel::Unknown)
         .count();
-    let max_cut_px = max_cut_px(band_px, image_px);
+    let max_cut_px = max_cut_px(band_px);
     if undecided > max_cut_px {
         return Ok(Refinement::Undecided {
             undecided_px: undecided,
@@ -305,7 +307,7 @@ mod tests {
             );
             match refine_boundary(&scene.image, &low_mask, 160, 128, WHOLE, 3, 3, 50.0).unwrap() {
                 Refinement::Refined { mask, cut_px } => {
-                    assert!(cut_px <= max_cut_px(band_px, 640 * 512), "seed {seed}");
+                    assert!(cut_px <= max_cut_px(band_px), "seed {seed}");
                     assert_eq!(mask.len(), 640 * 512);
                 }
                 other => panic!("seed {seed}: a drawn polygon's band is refined, got {other:?}"),
