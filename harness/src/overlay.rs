@@ -5,6 +5,7 @@
 use font8x8::UnicodeFonts;
 use image::{Rgb, RgbImage};
 use recognizer::background_model::{Trimap, TrimapLabel};
+use recognizer::boundary_refinement::PixelBox;
 use recognizer::{Landmark, Recognition};
 use tiny_skia::{Color, LineCap, LineJoin, Paint, PathBuilder, Pixmap, Stroke, Transform};
 
@@ -23,6 +24,8 @@ fn trimap_colour(label: TrimapLabel) -> [f32; 3] {
 #[derive(Debug, Clone)]
 pub struct RecognitionOverlay {
     pub trimap: Trimap,
+    /// The input pixels the trimap covers (the region of interest's box, or all).
+    pub trimap_region: PixelBox,
     pub contour_px: Vec<[f64; 2]>,
     pub polygon_px: Vec<[f64; 2]>,
     pub landmarks: Vec<Landmark>,
@@ -32,6 +35,7 @@ impl RecognitionOverlay {
     pub fn of(recognition: &Recognition) -> Self {
         Self {
             trimap: recognition.mask.trimap.clone(),
+            trimap_region: recognition.mask.trimap_region,
             contour_px: recognition.contour.clone(),
             polygon_px: recognition.polygon.clone(),
             landmarks: recognition.landmarks.clone(),
@@ -43,15 +47,25 @@ impl RecognitionOverlay {
 pub fn draw(image: &RgbImage, recognition: &RecognitionOverlay) -> RgbImage {
     let (w, h) = image.dimensions();
     let trimap = &recognition.trimap;
-    let (tw, th) = (trimap.width() as u32, trimap.height() as u32);
+    let (tw, th) = (trimap.width(), trimap.height());
+    let r = recognition.trimap_region;
     let mut pixmap = Pixmap::new(w, h).expect("non-empty image");
     for (i, px) in pixmap.pixels_mut().iter_mut().enumerate() {
-        let (x, y) = (i as u32 % w, i as u32 / w);
-        let label = trimap.labels()[((y * th / h) * tw + x * tw / w) as usize];
-        let tint = trimap_colour(label);
-        let p = image.get_pixel(x, y);
+        let (x, y) = (i % w as usize, i / w as usize);
+        let p = image.get_pixel(x as u32, y as u32);
+        // The trimap's cell under the pixel, none outside its region.
+        let alpha = if (r.x0..r.x1).contains(&x) && (r.y0..r.y1).contains(&y) {
+            TRIMAP_ALPHA
+        } else {
+            0.0
+        };
+        let (cx, cy) = (
+            (x.saturating_sub(r.x0) * tw / r.width()).min(tw - 1),
+            (y.saturating_sub(r.y0) * th / r.height()).min(th - 1),
+        );
+        let tint = trimap_colour(trimap.labels()[cy * tw + cx]);
         let c: [u8; 3] = std::array::from_fn(|k| {
-            ((1.0 - TRIMAP_ALPHA) * f32::from(p[k]) + TRIMAP_ALPHA * 255.0 * tint[k]).round() as u8
+            ((1.0 - alpha) * f32::from(p[k]) + alpha * 255.0 * tint[k]).round() as u8
         });
         *px = tiny_skia::ColorU8::from_rgba(c[0], c[1], c[2], 255).premultiply();
     }

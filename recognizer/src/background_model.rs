@@ -166,6 +166,18 @@ impl BackgroundModel {
         strip_fraction: f64,
         components: usize,
     ) -> Result<Self, BackgroundError> {
+        Self::learn_from_border_within(image, None, strip_fraction, components)
+    }
+
+    /// [`Self::learn_from_border`] of a region (`inside`, row-major; `None`: the whole image):
+    /// the strip is the region's pixels within the strip width of the image border or of a
+    /// pixel outside the region, i.e. the band just inside the region's edges.
+    pub fn learn_from_border_within(
+        image: &ColorImage,
+        inside: Option<&[bool]>,
+        strip_fraction: f64,
+        components: usize,
+    ) -> Result<Self, BackgroundError> {
         let (w, h) = (image.width(), image.height());
         if w < 3 || h < 3 {
             return Err(BackgroundError::TooSmall {
@@ -174,9 +186,23 @@ impl BackgroundModel {
             });
         }
         let strip = ((w.min(h) as f64 * strip_fraction).round() as usize).clamp(1, w.min(h) / 2);
+        // Region pixels with a pixel outside the region within `strip` (Chebyshev).
+        let near_outside = inside.map(|inside| erode_square(inside, w, h, strip));
+        let in_strip = |x: usize, y: usize| match (inside, &near_outside) {
+            (Some(inside), Some(kept)) => inside[y * w + x] && !kept[y * w + x],
+            _ => false,
+        };
+        let in_region = |x: usize, y: usize| inside.is_none_or(|inside| inside[y * w + x]);
         let samples: Vec<Rgb> = (0..h)
             .flat_map(|y| (0..w).map(move |x| (x, y)))
-            .filter(|&(x, y)| x < strip || y < strip || x >= w - strip || y >= h - strip)
+            .filter(|&(x, y)| {
+                in_region(x, y)
+                    && (x < strip
+                        || y < strip
+                        || x >= w - strip
+                        || y >= h - strip
+                        || in_strip(x, y))
+            })
             .map(|(x, y)| image.get(x, y))
             .collect();
         Self::learn(&samples, components)

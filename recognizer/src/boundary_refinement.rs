@@ -93,7 +93,9 @@ impl PixelBox {
     }
 }
 
-/// Refines the box `region` of the full image, within the work bounds of the module doc.
+/// Refines the box `region` of the full image, within the work bounds of the module doc;
+/// pixels not `inside` a region of interest (row-major over the full image; `None`: all are)
+/// stay table and take no part in the colour models.
 pub fn refine_boundary(
     full: &impl RgbSource,
     low_mask: &[bool],
@@ -101,6 +103,7 @@ pub fn refine_boundary(
     low_height: usize,
     region: PixelBox,
     band_cells: usize,
+    inside: Option<&[bool]>,
     components: usize,
     gamma: f64,
 ) -> Result<Refinement, GmmError> {
@@ -117,9 +120,11 @@ pub fn refine_boundary(
         .collect();
     let cell_of = |x: usize, y: usize| (column_cell[x - region.x0], row_cell[y - region.y0]);
     // Cells within `band_cells` of a cell of the other label are unknown.
-    let inside = erode_square(low_mask, low_width, low_height, band_cells);
+    let inside_cells = erode_square(low_mask, low_width, low_height, band_cells);
     let outside_mask: Vec<bool> = low_mask.iter().map(|m| !m).collect();
-    let outside = erode_square(&outside_mask, low_width, low_height, band_cells);
+    let outside_cells = erode_square(&outside_mask, low_width, low_height, band_cells);
+    // Pixels outside the region of interest are table no model is fitted to.
+    let in_region = |x: usize, y: usize| inside.is_none_or(|inside| inside[y * full.width() + x]);
     let (w, h) = (region.width(), region.height());
     let image = ColorImage::from_region(full, region.x0, region.y0, w, h);
     let mut labels = Vec::with_capacity(w * h);
@@ -128,9 +133,11 @@ pub fn refine_boundary(
         for x in region.x0..region.x1 {
             let (cx, cy) = cell_of(x, y);
             let cell = cy * low_width + cx;
-            labels.push(if inside[cell] {
+            labels.push(if !in_region(x, y) {
+                TrimapLabel::Background
+            } else if inside_cells[cell] {
                 TrimapLabel::Foreground
-            } else if outside[cell] {
+            } else if outside_cells[cell] {
                 TrimapLabel::Background
             } else {
                 band_px += 1;
@@ -155,7 +162,10 @@ pub fn refine_boundary(
             let (cx, cy) = cell_of(x, y);
             let cell = cy * low_width + cx;
             let z = image.get(x - region.x0, y - region.y0);
-            if inside[cell] {
+            if !in_region(x, y) {
+                continue;
+            }
+            if inside_cells[cell] {
                 fg.push(z);
             } else if !low_mask[cell] {
                 bg.push(z);
@@ -235,7 +245,7 @@ mod tests {
             .map(|i| (40..120).contains(&(i % 160)) && (30..100).contains(&(i / 160)))
             .collect();
         let refined =
-            refine_boundary(&scene.image, &low_mask, 160, 128, WHOLE, 3, 3, 50.0).unwrap();
+            refine_boundary(&scene.image, &low_mask, 160, 128, WHOLE, 3, None, 3, 50.0).unwrap();
         assert!(
             matches!(refined, Refinement::Undecided { undecided_px, max_cut_px }
                 if undecided_px > max_cut_px),
@@ -275,7 +285,7 @@ mod tests {
             })
             .collect();
         let refined =
-            refine_boundary(&scene.image, &low_mask, 160, 128, WHOLE, 3, 3, 50.0).unwrap();
+            refine_boundary(&scene.image, &low_mask, 160, 128, WHOLE, 3, None, 3, 50.0).unwrap();
         let band_px = brute_force_band_px(&low_mask, 3);
         assert!(band_px > max_band_px(640 * 512));
         assert_eq!(
@@ -305,7 +315,9 @@ mod tests {
                 band_px <= max_band_px(640 * 512),
                 "seed {seed}: band {band_px}"
             );
-            match refine_boundary(&scene.image, &low_mask, 160, 128, WHOLE, 3, 3, 50.0).unwrap() {
+            match refine_boundary(&scene.image, &low_mask, 160, 128, WHOLE, 3, None, 3, 50.0)
+                .unwrap()
+            {
                 Refinement::Refined { mask, cut_px } => {
                     assert!(cut_px <= max_cut_px(band_px), "seed {seed}");
                     assert_eq!(mask.len(), 640 * 512);
@@ -336,6 +348,7 @@ mod tests {
             low.height(),
             WHOLE,
             1,
+            None,
             3,
             50.0,
         )

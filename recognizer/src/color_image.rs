@@ -26,9 +26,10 @@ pub trait RgbSource {
         }
     }
 
-    /// Adds the sums of row `y`'s consecutive runs of `kx` pixels to `acc` (one per run).
-    fn add_block_sums(&self, y: usize, kx: usize, acc: &mut [Rgb]) {
-        for (o, x) in acc.iter_mut().zip((0..).step_by(kx)) {
+    /// Adds the sums of row `y`'s consecutive runs of `kx` pixels from column `x0` to `acc`
+    /// (one per run).
+    fn add_block_sums(&self, x0: usize, y: usize, kx: usize, acc: &mut [Rgb]) {
+        for (o, x) in acc.iter_mut().zip((x0..).step_by(kx)) {
             for k in 0..kx {
                 let z = self.rgb(x + k, y);
                 for c in 0..3 {
@@ -59,9 +60,10 @@ impl RgbSource for RgbImage {
     }
 
     /// Sums whole bytes first: one conversion per block instead of one per pixel.
-    fn add_block_sums(&self, y: usize, kx: usize, acc: &mut [Rgb]) {
+    fn add_block_sums(&self, x0: usize, y: usize, kx: usize, acc: &mut [Rgb]) {
         let w = RgbImage::width(self) as usize;
-        let row = &self.as_raw()[3 * y * w..3 * (y + 1) * w];
+        let start = 3 * (y * w + x0);
+        let row = &self.as_raw()[start..start + 3 * kx * acc.len()];
         for (o, block) in acc.iter_mut().zip(row.chunks_exact(3 * kx)) {
             let mut sum = [0u32; 3];
             for p in block.chunks_exact(3) {
@@ -101,6 +103,55 @@ impl RgbSource for ColorImage {
     #[inline]
     fn rgb(&self, x: usize, y: usize) -> Rgb {
         self.get(x, y)
+    }
+}
+
+/// A rectangle of another source, read in place: pixel (x, y) is the source's
+/// (x0 + x, y0 + y). Every read is the source's own, so a crop's colours and block sums are
+/// exactly those of a copied crop.
+#[derive(Debug, Clone, Copy)]
+pub struct Crop<'a, S> {
+    source: &'a S,
+    x0: usize,
+    y0: usize,
+    width: usize,
+    height: usize,
+}
+
+impl<'a, S: RgbSource> Crop<'a, S> {
+    /// `None` unless the rectangle is non-empty and inside the source.
+    pub fn new(source: &'a S, x0: usize, y0: usize, width: usize, height: usize) -> Option<Self> {
+        (width > 0 && height > 0 && x0 + width <= source.width() && y0 + height <= source.height())
+            .then_some(Self {
+                source,
+                x0,
+                y0,
+                width,
+                height,
+            })
+    }
+}
+
+impl<S: RgbSource> RgbSource for Crop<'_, S> {
+    fn width(&self) -> usize {
+        self.width
+    }
+
+    fn height(&self) -> usize {
+        self.height
+    }
+
+    fn rgb(&self, x: usize, y: usize) -> Rgb {
+        self.source.rgb(self.x0 + x, self.y0 + y)
+    }
+
+    fn read_row(&self, x0: usize, y: usize, out: &mut [Rgb]) {
+        self.source.read_row(self.x0 + x0, self.y0 + y, out);
+    }
+
+    fn add_block_sums(&self, x0: usize, y: usize, kx: usize, acc: &mut [Rgb]) {
+        self.source
+            .add_block_sums(self.x0 + x0, self.y0 + y, kx, acc);
     }
 }
 
@@ -209,7 +260,12 @@ fn block_mean(source: &impl RgbSource, kx: usize, ky: usize) -> ColorImage {
     let mut pixels = vec![[0f32; 3]; width * height];
     let scale = 1.0 / (kx * ky) as f32;
     for y in 0..height * ky {
-        source.add_block_sums(y, kx, &mut pixels[(y / ky) * width..(y / ky + 1) * width]);
+        source.add_block_sums(
+            0,
+            y,
+            kx,
+            &mut pixels[(y / ky) * width..(y / ky + 1) * width],
+        );
     }
     for p in &mut pixels {
         for c in p.iter_mut() {
@@ -286,5 +342,25 @@ mod tests {
             let total: f32 = w.iter().map(|t| t.1).sum();
             assert!((total - 1.0).abs() < 1e-6);
         }
+    }
+
+    #[test]
+    fn a_crop_reads_exactly_what_a_copied_crop_holds() {
+        let image = RgbImage::from_fn(37, 29, |x, y| {
+            image::Rgb([(x * 7 + y) as u8, (x * y) as u8, (200 - x - y) as u8])
+        });
+        let copied = image::imageops::crop_imm(&image, 5, 3, 24, 20).to_image();
+        let crop = Crop::new(&image, 5, 3, 24, 20).unwrap();
+        // Integer factors (block sums) and fractional ones (rows).
+        for (w, h) in [(12, 10), (6, 5), (7, 9), (24, 20)] {
+            assert_eq!(
+                area_downsample(&crop, w, h).pixels(),
+                area_downsample(&copied, w, h).pixels(),
+                "{w}×{h}"
+            );
+        }
+        assert_eq!(crop.rgb(23, 19), copied.rgb(23, 19));
+        assert!(Crop::new(&image, 5, 3, 33, 20).is_none());
+        assert!(Crop::new(&image, 5, 3, 0, 20).is_none());
     }
 }

@@ -194,6 +194,17 @@ pub fn grabcut(
     trimap: &Trimap,
     params: &GrabCutParams,
 ) -> Result<Vec<bool>, SegmentationError> {
+    grabcut_within(image, trimap, params, None)
+}
+
+/// [`grabcut`] where only the pixels `inside` a region (row-major, `None`: all) are fitted
+/// by the colour models; the trimap labels the others background.
+pub fn grabcut_within(
+    image: &ColorImage,
+    trimap: &Trimap,
+    params: &GrabCutParams,
+    inside: Option<&[bool]>,
+) -> Result<Vec<bool>, SegmentationError> {
     let labels = trimap.labels();
     if !labels.contains(&TrimapLabel::Foreground) {
         return Err(SegmentationError::NoForeground);
@@ -218,8 +229,10 @@ pub fn grabcut(
         .collect();
     let far_from_foreground = erode_square(&not_foreground, image.width(), image.height(), 2);
     for iteration in 0..params.iterations.max(1) {
-        let counted =
-            |i: usize| iteration > 0 || labels[i] != TrimapLabel::Unknown || far_from_foreground[i];
+        let counted = |i: usize| {
+            inside.is_none_or(|inside| inside[i])
+                && (iteration > 0 || labels[i] != TrimapLabel::Unknown || far_from_foreground[i])
+        };
         let (foreground, background) = fit_models(image, &mask, counted, params.components)?;
         let (to_background, to_foreground) = (
             background.log_densities(&colours),

@@ -13,6 +13,7 @@ pub mod morphology;
 pub mod polygon_approximation;
 pub mod polygonal_model;
 pub mod recognition;
+pub mod region_of_interest;
 pub mod segmentation;
 #[cfg(test)]
 mod test_scene;

@@ -31,7 +31,8 @@ use crate::model_matching::{MatchError, Matching, match_model};
 use crate::moore_tracing::trace_outer_contour;
 use crate::polygon_approximation::{Point, approximate_closed_curve, merge_close_vertices};
 use crate::polygonal_model::{inner_angles, satisfies_condition, vertex_classes};
-use crate::segmentation::{GarmentMask, GarmentMaskError, segment_garment};
+use crate::region_of_interest::RegionOfInterest;
+use crate::segmentation::{GarmentMask, GarmentMaskError, segment_garment, segment_garment_in};
 
 /// The smallest image side the pipeline accepts.
 pub const MIN_IMAGE_SIDE_PX: u32 = 16;
@@ -156,8 +157,20 @@ impl Recognizer {
         image: &RgbImage,
         choice: CategoryChoice,
     ) -> Result<Recognition, RecognizeError> {
+        self.recognize_in(image, None, choice)
+    }
+
+    /// [`Self::recognize`] inside a region of interest (see
+    /// [`crate::segmentation::segment_garment_in`]); landmarks are in the whole image's
+    /// coordinates.
+    pub fn recognize_in(
+        &self,
+        image: &RgbImage,
+        roi: Option<&RegionOfInterest>,
+        choice: CategoryChoice,
+    ) -> Result<Recognition, RecognizeError> {
         let start = Instant::now();
-        let segmented = self.segment(image)?;
+        let segmented = self.segment_in(image, roi)?;
         let mut recognition = self.recognize_segmented(&segmented, choice)?;
         recognition.timings_ms.total = ms_since(start);
         Ok(recognition)
@@ -166,6 +179,16 @@ impl Recognizer {
     /// The first two stages: the garment's mask and its outer contour. One segmentation serves
     /// any number of model fits ([`Self::recognize_segmented`]).
     pub fn segment(&self, image: &RgbImage) -> Result<Segmented, RecognizeError> {
+        self.segment_in(image, None)
+    }
+
+    /// [`Self::segment`] inside a region of interest; the mask and the contour are the whole
+    /// image's.
+    pub fn segment_in(
+        &self,
+        image: &RgbImage,
+        roi: Option<&RegionOfInterest>,
+    ) -> Result<Segmented, RecognizeError> {
         let (width, height) = image.dimensions();
         if width < MIN_IMAGE_SIDE_PX || height < MIN_IMAGE_SIDE_PX {
             return Err(RecognizeError::ImageTooSmall {
@@ -175,11 +198,11 @@ impl Recognizer {
             });
         }
         let t = Instant::now();
-        let mask = segment_garment(
-            image,
-            self.model.background.as_ref(),
-            &self.model.segmentation,
-        )?;
+        let (background, params) = (self.model.background.as_ref(), &self.model.segmentation);
+        let mask = match roi {
+            Some(roi) => segment_garment_in(image, roi, background, params)?,
+            None => segment_garment(image, background, params)?,
+        };
         let segmentation_ms = ms_since(t);
         let t = Instant::now();
         let contour: Vec<Point> = trace_outer_contour(&mask.mask, mask.width, mask.height)

@@ -24,11 +24,12 @@
 use crate::background_model::{BackgroundError, BackgroundModel, Trimap, TrimapLabel};
 use crate::boundary_refinement::{PixelBox, Refinement, refine_boundary};
 use crate::color_gmm::GmmError;
-use crate::color_image::{ColorImage, Rgb, RgbSource, area_downsample};
+use crate::color_image::{ColorImage, Crop, Rgb, RgbSource, area_downsample};
 use crate::connected_components::{Components, fill_holes};
-use crate::grabcut::{SegmentationError, grabcut};
+use crate::grabcut::{SegmentationError, grabcut_within};
 use crate::model::SegmentationParams;
 use crate::morphology::erode_square;
+use crate::region_of_interest::RegionOfInterest;
 
 /// Why no garment mask could be produced.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -50,6 +51,8 @@ pub enum GarmentMaskError {
     },
     #[error("full-resolution refinement")]
     Refinement(#[from] GmmError),
+    #[error("the region of interest does not fit the {width}×{height} px image")]
+    RegionOutsideImage { width: usize, height: usize },
 }
 
 /// A segmented garment.
@@ -59,9 +62,13 @@ pub struct GarmentMask {
     pub mask: Vec<bool>,
     pub width: usize,
     pub height: usize,
-    /// The automatic trimap at the segmentation size (Fig. 2b).
+    /// The automatic trimap at the segmentation size (Fig. 2b) of `trimap_region`.
     pub trimap: Trimap,
-    /// Whether the garment touches the image border (it may be cut off).
+    /// The full-resolution pixels the trimap covers: the whole image, or the bounding box of
+    /// the region of interest.
+    pub trimap_region: PixelBox,
+    /// Whether the garment touches the image border, or the region of interest's edge (it may
+    /// be cut off).
     pub touches_border: bool,
 }
 
@@ -102,9 +109,28 @@ pub fn garment_trimap(
     small: &ColorImage,
     params: &SegmentationParams,
 ) -> Result<Trimap, GarmentMaskError> {
-    let trimap = background
-        .trimap(small)
-        .with_eroded_foreground(params.trimap_erosion_px);
+    garment_trimap_within(background, small, None, params)
+}
+
+/// [`garment_trimap`] with the pixels outside a region (`inside`, row-major; `None`: all
+/// inside) hard background.
+pub fn garment_trimap_within(
+    background: &BackgroundModel,
+    small: &ColorImage,
+    inside: Option<&[bool]>,
+    params: &SegmentationParams,
+) -> Result<Trimap, GarmentMaskError> {
+    let mut trimap = background.trimap(small);
+    if let Some(inside) = inside {
+        let labels = trimap
+            .labels()
+            .iter()
+            .zip(inside)
+            .map(|(&l, &i)| if i { l } else { TrimapLabel::Background })
+            .collect();
+        trimap = Trimap::new(small.width(), small.height(), labels).expect("same size");
+    }
+    let trimap = trimap.with_eroded_foreground(params.trimap_erosion_px);
     let (w, h) = (trimap.width(), trimap.height());
     let foreground: Vec<bool> = trimap
         .labels()
@@ -166,28 +192,91 @@ pub fn segment_garment(
     background: Option<&BackgroundModel>,
     params: &SegmentationParams,
 ) -> Result<GarmentMask, GarmentMaskError> {
-    let (w, h) = segmentation_size(full.width(), full.height(), params);
+    segment_region(full, None, background, params)
+}
+
+/// Segments the garment inside a region of interest of a full-resolution image: on the
+/// region's bounding box, with the pixels outside the region hard table that no colour model
+/// is fitted to, and the `auto` background learned from the strip just inside the region's
+/// edges. The mask is the whole image's (nothing outside the region is garment); the trimap is
+/// the bounding box's at its segmentation size; `touches_border` says whether the garment
+/// reaches the region's edge.
+pub fn segment_garment_in(
+    full: &impl RgbSource,
+    roi: &RegionOfInterest,
+    background: Option<&BackgroundModel>,
+    params: &SegmentationParams,
+) -> Result<GarmentMask, GarmentMaskError> {
+    let (full_w, full_h) = (full.width(), full.height());
+    let b = roi.bounding_box();
+    let crop = Crop::new(full, b.x0, b.y0, b.width(), b.height()).ok_or(
+        GarmentMaskError::RegionOutsideImage {
+            width: full_w,
+            height: full_h,
+        },
+    )?;
+    let inside = (!roi.fills_its_box()).then(|| roi.inside_mask());
+    let local = segment_region(&crop, inside.as_deref(), background, params)?;
+    let mut mask = vec![false; full_w * full_h];
+    for (y, row) in local.mask.chunks_exact(b.width()).enumerate() {
+        let start = (b.y0 + y) * full_w + b.x0;
+        mask[start..start + b.width()].copy_from_slice(row);
+    }
+    Ok(GarmentMask {
+        mask,
+        width: full_w,
+        height: full_h,
+        trimap_region: b,
+        ..local
+    })
+}
+
+/// The segmentation of `full`, of which only the pixels `inside` (row-major, `None`: all) are
+/// table or garment.
+fn segment_region(
+    full: &impl RgbSource,
+    inside: Option<&[bool]>,
+    background: Option<&BackgroundModel>,
+    params: &SegmentationParams,
+) -> Result<GarmentMask, GarmentMaskError> {
+    let (full_w, full_h) = (full.width(), full.height());
+    let (w, h) = segmentation_size(full_w, full_h, params);
     let small = area_downsample(full, w, h);
+    // A cell is inside where the pixel under its centre is.
+    let small_inside: Option<Vec<bool>> = inside.map(|inside| {
+        (0..w * h)
+            .map(|i| {
+                let x = ((i % w) * 2 + 1) * full_w / (2 * w);
+                let y = ((i / w) * 2 + 1) * full_h / (2 * h);
+                inside[y * full_w + x]
+            })
+            .collect()
+    });
+    let small_inside = small_inside.as_deref();
     let cut = |background: &BackgroundModel| -> Result<(Trimap, Vec<bool>), GarmentMaskError> {
-        let trimap = garment_trimap(background, &small, params)?;
-        let labelling = grabcut(&small, &trimap, &params.grabcut)?;
+        let trimap = garment_trimap_within(background, &small, small_inside, params)?;
+        let labelling = grabcut_within(&small, &trimap, &params.grabcut, small_inside)?;
         Ok((trimap, garment_component(&labelling, w, h, params)?))
     };
     let auto_cut = || {
-        let strip = BackgroundModel::learn_from_border(
+        let strip = BackgroundModel::learn_from_border_within(
             &small,
+            small_inside,
             params.border_strip_fraction,
             params.background_components,
         )?;
         cut(&strip)
     };
     let (trimap, low_mask) = match background {
-        Some(table) if params.relearn_table_under_other_light && !fits_the_light(table, &small) => {
+        Some(table)
+            if params.relearn_table_under_other_light
+                && !fits_the_light(table, &small, small_inside) =>
+        {
             // The table as the `auto` background finds it, then the model learned again from
             // it; the auto cut stands if the relearned model cannot cut.
             let first = auto_cut()?;
             let relearned = BackgroundModel::learn(
-                &table_pixels(&small, &first.1),
+                &table_pixels(&small, &first.1, small_inside),
                 table.gmm().components().len(),
             )?;
             cut(&relearned).unwrap_or(first)
@@ -196,7 +285,6 @@ pub fn segment_garment(
         None => auto_cut()?,
     };
 
-    let (full_w, full_h) = (full.width(), full.height());
     let refined = if params.refine_full_resolution && (full_w > w || full_h > h) {
         let region = grown_bounding_box(
             &low_mask,
@@ -213,6 +301,7 @@ pub fn segment_garment(
             h,
             region,
             params.refinement_band_cells,
+            inside,
             params.grabcut.components,
             params.grabcut.gamma,
         )? {
@@ -244,39 +333,57 @@ pub fn segment_garment(
             .map(|i| {
                 let (x, y) = (i % full_w, i / full_w);
                 low_mask[(y * h / full_h) * w + x * w / full_w]
+                    && inside.is_none_or(|inside| inside[i])
             })
             .collect(),
     };
+    let outside = |x: usize, y: usize| inside.is_some_and(|inside| !inside[y * full_w + x]);
     let touches_border = (0..full_w).any(|x| mask[x] || mask[(full_h - 1) * full_w + x])
-        || (0..full_h).any(|y| mask[y * full_w] || mask[y * full_w + full_w - 1]);
+        || (0..full_h).any(|y| mask[y * full_w] || mask[y * full_w + full_w - 1])
+        || (inside.is_some()
+            && (1..full_h - 1).any(|y| {
+                (1..full_w - 1).any(|x| {
+                    mask[y * full_w + x]
+                        && (outside(x - 1, y)
+                            || outside(x + 1, y)
+                            || outside(x, y - 1)
+                            || outside(x, y + 1))
+                })
+            }));
     Ok(GarmentMask {
         mask,
         width: full_w,
         height: full_h,
         trimap,
+        trimap_region: PixelBox {
+            x0: 0,
+            y0: 0,
+            x1: full_w,
+            y1: full_h,
+        },
         touches_border,
     })
 }
 
 /// Whether a learned table model fits the photo's light: it calls at most
-/// [`MAX_SURELY_GARMENT_SHARE`] of the image surely garment (Eq. 3).
-fn fits_the_light(table: &BackgroundModel, small: &ColorImage) -> bool {
+/// [`MAX_SURELY_GARMENT_SHARE`] of the image (of the region `inside`) surely garment (Eq. 3).
+fn fits_the_light(table: &BackgroundModel, small: &ColorImage, inside: Option<&[bool]>) -> bool {
     let labels = table.trimap(small);
-    let garment = labels
-        .labels()
-        .iter()
-        .filter(|&&l| l == TrimapLabel::Foreground)
+    let in_region = |i: usize| inside.is_none_or(|inside| inside[i]);
+    let garment = (0..labels.labels().len())
+        .filter(|&i| in_region(i) && labels.labels()[i] == TrimapLabel::Foreground)
         .count();
-    garment as f64 <= MAX_SURELY_GARMENT_SHARE * labels.labels().len() as f64
+    let region = (0..labels.labels().len()).filter(|&i| in_region(i)).count();
+    garment as f64 <= MAX_SURELY_GARMENT_SHARE * region as f64
 }
 
 /// More of the image than a spread garment covers: a learned table model that calls more of
 /// the photo surely garment has met other light than it was learned in.
 pub const MAX_SURELY_GARMENT_SHARE: f64 = 0.75;
 
-/// The colours of the pixels a cut left to the table, farther than [`TABLE_MARGIN_CELLS`]
-/// from its garment.
-fn table_pixels(small: &ColorImage, garment: &[bool]) -> Vec<Rgb> {
+/// The colours of the pixels a cut left to the table (inside the region), farther than
+/// [`TABLE_MARGIN_CELLS`] from its garment.
+fn table_pixels(small: &ColorImage, garment: &[bool], inside: Option<&[bool]>) -> Vec<Rgb> {
     let (w, h) = (small.width(), small.height());
     let outside: Vec<bool> = garment.iter().map(|&g| !g).collect();
     let table = erode_square(&outside, w, h, TABLE_MARGIN_CELLS);
@@ -284,8 +391,9 @@ fn table_pixels(small: &ColorImage, garment: &[bool]) -> Vec<Rgb> {
         .pixels()
         .iter()
         .zip(&table)
-        .filter(|&(_, &t)| t)
-        .map(|(&p, _)| p)
+        .enumerate()
+        .filter(|&(i, (_, &t))| t && inside.is_none_or(|inside| inside[i]))
+        .map(|(_, (&p, _))| p)
         .collect()
 }
 
@@ -451,5 +559,96 @@ mod tests {
             segment_garment(&scene.image, Some(&table), &SegmentationParams::default()).unwrap();
         assert!(garment.touches_border);
         assert!(iou(&garment.mask, &scene.mask) > 0.98);
+    }
+
+    /// A 400×320 table scene placed at (120, 96) in a 640×512 room of a noisy slate blue,
+    /// the table only where `table` holds (in room pixels); the image and the garment's mask.
+    fn in_a_room(seed: u64, table: impl Fn(usize, usize) -> bool) -> (ColorImage, Vec<bool>) {
+        let inner = Scene::random_polygon(seed, 400, 320);
+        let (mut pixels, mut mask) = (Vec::new(), Vec::new());
+        for y in 0..512usize {
+            for x in 0..640usize {
+                let (ix, iy) = (x.wrapping_sub(120), y.wrapping_sub(96));
+                let on_table = ix < 400 && iy < 320 && table(x, y);
+                let ripple = ((x * 7 + y * 13) % 9) as f32 * 0.01;
+                pixels.push(if on_table {
+                    inner.image.get(ix, iy)
+                } else {
+                    [0.18 + ripple, 0.22, 0.34 - ripple]
+                });
+                mask.push(on_table && inner.mask[iy * 400 + ix]);
+            }
+        }
+        (ColorImage::new(640, 512, pixels).unwrap(), mask)
+    }
+
+    #[test]
+    fn a_table_in_a_room_is_segmented_inside_its_rectangle() {
+        let (image, truth) = in_a_room(5, |_, _| true);
+        let params = SegmentationParams::default();
+        // The border strip sees the room: the whole table is unlike it.
+        match segment_garment(&image, None, &params) {
+            Ok(g) => assert!(iou(&g.mask, &truth) < 0.5, "{}", iou(&g.mask, &truth)),
+            Err(e) => assert!(
+                !matches!(e, GarmentMaskError::RegionOutsideImage { .. }),
+                "{e}"
+            ),
+        }
+        let roi = RegionOfInterest::rectangle(120.0, 96.0, 520.0, 416.0, 640, 512).unwrap();
+        let garment = segment_garment_in(&image, &roi, None, &params).unwrap();
+        let score = iou(&garment.mask, &truth);
+        assert!(score > 0.98, "IoU {score}");
+        assert!(!garment.touches_border);
+        // The rectangle segments exactly as the cropped image does.
+        let cropped = ColorImage::from_region(&image, 120, 96, 400, 320);
+        let alone = segment_garment(&cropped, None, &params).unwrap();
+        for y in 0..512usize {
+            for x in 0..640usize {
+                let (ix, iy) = (x.wrapping_sub(120), y.wrapping_sub(96));
+                let expected = ix < 400 && iy < 320 && alone.mask[iy * 400 + ix];
+                assert_eq!(garment.mask[y * 640 + x], expected, "({x}, {y})");
+            }
+        }
+    }
+
+    #[test]
+    fn a_polygonal_table_is_segmented_inside_its_polygon() {
+        // The table's rectangle with its corners cut off by 60 px: the room shows inside the
+        // polygon's bounding box.
+        let octagon = vec![
+            [180.0, 96.0],
+            [460.0, 96.0],
+            [520.0, 156.0],
+            [520.0, 356.0],
+            [460.0, 416.0],
+            [180.0, 416.0],
+            [120.0, 356.0],
+            [120.0, 156.0],
+        ];
+        let on_table = |x: usize, y: usize| {
+            crate::test_scene::inside(&octagon, [x as f64 + 0.5, y as f64 + 0.5])
+        };
+        let (image, truth) = in_a_room(6, on_table);
+        let roi = RegionOfInterest::polygon(octagon.clone(), 640, 512).unwrap();
+        let params = SegmentationParams::default();
+        let garment = segment_garment_in(&image, &roi, None, &params).unwrap();
+        let score = iou(&garment.mask, &truth);
+        assert!(score > 0.98, "IoU {score}");
+        assert!(
+            garment
+                .mask
+                .iter()
+                .enumerate()
+                .all(|(i, &m)| !m || on_table(i % 640, i / 640))
+        );
+        // The same ROI on a smaller image does not fit it.
+        let small = ColorImage::from_region(&image, 0, 0, 500, 400);
+        assert_eq!(
+            segment_garment_in(&small, &roi, None, &params).unwrap_err(),
+            GarmentMaskError::RegionOutsideImage {
+                width: 500,
+                height: 400
+            }
+        );
     }
 }

@@ -5,6 +5,7 @@
 use std::f64::consts::PI;
 
 use garment::Category;
+use recognizer::region_of_interest::RegionOfInterest;
 use recognizer::{CategoryChoice, Model, Recognizer};
 use sim::camera::Camera;
 use sim::flat_scene::FlatScene;
@@ -122,5 +123,58 @@ fn shifting_the_contour_start_by_moving_the_garment_does_not_change_the_labels()
             .recognize(&drawn.image, CategoryChoice::Known(Category::ShortSleeved))
             .unwrap();
         assert!(worst_error_px(Category::ShortSleeved, &r.landmarks, &drawn.landmarks_px) <= 3.0);
+    }
+}
+
+/// The render framed by a room of a uniform dark colour, `margin` px on each side.
+fn in_a_room(image: &image::RgbImage, margin: [u32; 2]) -> image::RgbImage {
+    let (w, h) = image.dimensions();
+    image::RgbImage::from_fn(w + 2 * margin[0], h + 2 * margin[1], |x, y| {
+        let (ix, iy) = (x.wrapping_sub(margin[0]), y.wrapping_sub(margin[1]));
+        if ix < w && iy < h {
+            *image.get_pixel(ix, iy)
+        } else {
+            image::Rgb([40 + (x * 7 + y * 13) as u8 % 9, 52, 70])
+        }
+    })
+}
+
+#[test]
+fn a_rectangular_region_gives_the_landmarks_of_the_cropped_image_plus_its_offset() {
+    let recognizer = Recognizer::new(Model::default()).unwrap();
+    for (k, template) in garments().into_iter().enumerate().skip(1).step_by(2) {
+        let drawn = scene(template, 0.3 * k as f64, 40 + k as u64).render();
+        let margin = [96 + 16 * k as u32, 64 + 8 * k as u32];
+        let room = in_a_room(&drawn.image, margin);
+        let (w, h) = drawn.image.dimensions();
+        let roi = RegionOfInterest::rectangle(
+            f64::from(margin[0]),
+            f64::from(margin[1]),
+            f64::from(margin[0] + w),
+            f64::from(margin[1] + h),
+            room.width() as usize,
+            room.height() as usize,
+        )
+        .unwrap();
+        let cropped = recognizer
+            .recognize(&drawn.image, CategoryChoice::Auto)
+            .unwrap();
+        let framed = recognizer
+            .recognize_in(&room, Some(&roi), CategoryChoice::Auto)
+            .unwrap();
+        assert_eq!(framed.category, cropped.category);
+        assert_eq!(framed.landmarks.len(), cropped.landmarks.len());
+        for (f, c) in framed.landmarks.iter().zip(&cropped.landmarks) {
+            assert_eq!(f.name, c.name);
+            let (dx, dy) = (
+                f.x - c.x - f64::from(margin[0]),
+                f.y - c.y - f64::from(margin[1]),
+            );
+            assert!(
+                dx.abs() < 1e-9 && dy.abs() < 1e-9,
+                "{}: off by ({dx}, {dy})",
+                f.name
+            );
+        }
     }
 }

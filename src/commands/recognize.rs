@@ -1,10 +1,11 @@
-//! `foldbench recognize IMAGE`: one image in, one JSON object out (the recognizer itself, with
+//! `foldbench recognize IMAGE [--roi ...]`: one image in, one JSON object out (the recognizer itself, with
 //! the harness's file reading and overlay).
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, anyhow};
 use garment::Category;
+use recognizer::region_of_interest::RegionOfInterest;
 use recognizer::segmentation::learn_table_background;
 use recognizer::{
     CategoryChoice, CategoryScore, Flag, Landmark, Model, Recognition, Recognizer, StageTimings,
@@ -34,6 +35,11 @@ pub struct Args {
     /// Write the garment mask (255 on the garment) to this PNG.
     #[arg(long)]
     mask: Option<PathBuf>,
+    /// Segment only inside this region of interest, in pixels: a rectangle `x0,y0,x1,y1` or a
+    /// polygon `x,y;x,y;...` (the table in a photo of a room); the `auto` background learns
+    /// from the strip just inside its edges. Landmarks stay in the whole image's coordinates.
+    #[arg(long, allow_hyphen_values = true)]
+    roi: Option<String>,
     /// Refuse images (and the table image) of more megapixels, before decoding them.
     #[arg(long, default_value_t = ImageLimits::DEFAULT_MAX_PIXELS / 1_000_000)]
     max_megapixels: u64,
@@ -98,9 +104,17 @@ pub fn run(args: &Args) -> Result<()> {
         }
     }
     let image = files::read_rgb_within(&args.image, limits)?;
+    let roi = args
+        .roi
+        .as_deref()
+        .map(|text| {
+            RegionOfInterest::parse(text, image.width() as usize, image.height() as usize)
+                .map_err(|e| anyhow!("--roi {text:?}: {e}"))
+        })
+        .transpose()?;
     let recognizer = Recognizer::new(model)?;
     let recognition = recognizer
-        .recognize(&image, choice)
+        .recognize_in(&image, roi.as_ref(), choice)
         .with_context(|| format!("recognising {}", args.image.display()))?;
     if let Some(path) = &args.overlay {
         files::write_png(

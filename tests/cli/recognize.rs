@@ -196,3 +196,34 @@ fn the_table_learned_from_an_empty_table_image_recognises_the_garment() {
         assert!(d < 4.0, "{}: {d:.1} px", a["name"]);
     }
 }
+
+#[test]
+fn a_region_of_interest_keeps_landmarks_in_image_coordinates_and_a_bad_one_is_a_clear_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let image = draw(dir.path(), "towel", 4);
+    let image = image.to_str().unwrap();
+    let landmarks = |args: &[&str]| -> Vec<f64> {
+        let o = foldbench(&[&["recognize", image, "--category", "towel"], args].concat());
+        assert!(o.status.success(), "{}", stderr(&o));
+        let out: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        out["landmarks"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .flat_map(|l| [l["x"].as_f64().unwrap(), l["y"].as_f64().unwrap()])
+            .collect()
+    };
+    // The whole frame as a rectangle and as a polygon: the same as no region.
+    let whole = landmarks(&[]);
+    assert_eq!(landmarks(&["--roi", "0,0,1280,1024"]), whole);
+    assert_eq!(landmarks(&["--roi", "0,0;1280,0;1280,1024;0,1024"]), whole);
+    for (roi, needle) in [
+        ("0,0,1280", "--roi \"0,0,1280\": "),
+        ("0,0,1300,1024", "outside the 1280×1024 px image"),
+        ("0,0;100,100;100,0;0,100", "not simple"),
+        ("10,10,20,20", "at least 32"),
+        ("-5,0,100,100", "outside"),
+    ] {
+        fails_with(&["recognize", image, "--roi", roi], needle);
+    }
+}
