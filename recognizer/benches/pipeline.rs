@@ -5,8 +5,8 @@
 //! Beside the clean shirt, the group `adversarial_1280x1024` segments inputs built to grow the
 //! segmentation's work (see the work bounds of `recognizer::segmentation`): uniform noise, the
 //! garment filling the frame, the shirt on a table of two very different colours, and on a
-//! table of strong per-pixel texture. Segmentation of each is to stay within 2× of the clean
-//! shirt's time, measured in the same run.
+//! table of strong per-pixel texture. The issue asks each to stay within 2× of the clean
+//! shirt's time, which the same run measures beside them.
 //!
 //! The photographs are three of `../shared/real-photos/` (jeans on a wood floor, a tee on a
 //! sheet, a sweater on tiles), read from beside the checkout; the group is left out, with a

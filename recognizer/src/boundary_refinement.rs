@@ -133,12 +133,10 @@ pub fn refine_boundary(
         for x in region.x0..region.x1 {
             let (cx, cy) = cell_of(x, y);
             let cell = cy * low_width + cx;
-            labels.push(if !in_region(x, y) {
+            labels.push(if outside_cells[cell] || !in_region(x, y) {
                 TrimapLabel::Background
             } else if inside_cells[cell] {
                 TrimapLabel::Foreground
-            } else if outside_cells[cell] {
-                TrimapLabel::Background
             } else {
                 band_px += 1;
                 TrimapLabel::Unknown
