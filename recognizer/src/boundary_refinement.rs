@@ -186,21 +186,18 @@ pub fn refine_boundary(
         background.log_densities(&colours),
         foreground.log_densities(&colours),
     );
-    let mut data = vec![(0.0, 0.0); labels.len()];
+    let mut undecided = 0;
     for (k, &p) in unknown.iter().enumerate() {
-        data[p] = (-f64::from(to_background[k]), -f64::from(to_foreground[k]));
         // How much likelier the garment is than the table.
         let margin = f64::from(to_foreground[k] - to_background[k]);
         if margin > CONFIDENT_NATS {
             labels[p] = TrimapLabel::Foreground;
         } else if margin < -CONFIDENT_NATS {
             labels[p] = TrimapLabel::Background;
+        } else {
+            undecided += 1;
         }
     }
-    let undecided = labels
-        .iter()
-        .filter(|&&l| l == TrimapLabel::Unknown)
-        .count();
     let max_cut_px = max_cut_px(band_px);
     if undecided > max_cut_px {
         return Ok(Refinement::Undecided {
@@ -210,7 +207,18 @@ pub fn refine_boundary(
     }
     let trimap = Trimap::new(w, h, labels).expect("sizes agree");
     Ok(Refinement::Refined {
-        mask: graph_cut(&image, &trimap, |p| data[p], gamma, beta),
+        // The data terms of an undecided pixel, found by its place among the band's pixels
+        // (raster order): no full-box array of them.
+        mask: graph_cut(
+            &image,
+            &trimap,
+            |p| {
+                let k = unknown.binary_search(&p).expect("a band pixel");
+                (-f64::from(to_background[k]), -f64::from(to_foreground[k]))
+            },
+            gamma,
+            beta,
+        ),
         cut_px: undecided,
     })
 }
