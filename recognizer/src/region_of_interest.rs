@@ -103,14 +103,14 @@ impl RegionOfInterest {
                 height: box_h,
             });
         }
-        // The pixels whose centres can lie inside: [floor(min − ½) + 1, ceil(max − ½)).
-        let first_px = |v: f64| ((v - 0.5).floor() + 1.0).max(0.0) as usize;
-        let end_px = |v: f64, limit: usize| ((v - 0.5).ceil().max(0.0) as usize).min(limit);
+        // The pixels whose centres c can lie inside, min ≤ c < max (the crossing-number test's
+        // ties): [ceil(min − ½), ceil(max − ½)).
+        let first_px = |v: f64, limit: usize| ((v - 0.5).ceil().max(0.0) as usize).min(limit);
         let bounds = PixelBox {
-            x0: first_px(min(0)),
-            y0: first_px(min(1)),
-            x1: end_px(max(0), width),
-            y1: end_px(max(1), height),
+            x0: first_px(min(0), width),
+            y0: first_px(min(1), height),
+            x1: first_px(max(0), width),
+            y1: first_px(max(1), height),
         };
         Ok(Self { vertices, bounds })
     }
@@ -186,9 +186,9 @@ impl RegionOfInterest {
             }
             crossings.sort_by(f64::total_cmp);
             for pair in crossings.chunks_exact(2) {
-                // Pixel centres x + ½ in [pair[0], pair[1]).
-                let from = ((pair[0] - 0.5).ceil().max(b.x0 as f64) as usize).min(b.x1);
-                let to = ((pair[1] - 0.5).ceil().max(b.x0 as f64) as usize).min(b.x1);
+                // Pixel centres x + ½ in [pair[0], pair[1]), as the crossing-number test.
+                let first = |c: f64| ((c - 0.5).ceil().max(b.x0 as f64) as usize).min(b.x1);
+                let (from, to) = (first(pair[0]), first(pair[1]));
                 for x in from..to {
                     mask[row * w + x - b.x0] = true;
                 }
@@ -294,6 +294,14 @@ mod tests {
                 [0.0, 100.0],
             ],
             vec![[20.0, 10.0], [60.0, 10.0], [60.0, 50.0], [20.0, 50.0]],
+            // Edges through pixel centres.
+            vec![
+                [20.5, 10.5],
+                [60.5, 10.5],
+                [60.5, 50.5],
+                [40.5, 70.5],
+                [20.5, 50.5],
+            ],
         ];
         for vertices in polygons {
             let roi = RegionOfInterest::polygon(vertices.clone(), 100, 100).unwrap();
