@@ -4,19 +4,21 @@
 //! The paper's automatic background (Sec. 2.1) assumes that a strip along the image border shows
 //! only the table. A garment whose cuffs or hem reach the border puts its own colours into the
 //! strip; the table model learned from it then explains the garment as well, and the cut finds
-//! no garment. Here the strip is cut into [`PIECES`] pieces of equal length along the perimeter;
+//! no garment. Here the strip (the image's, or a region of interest's band just inside its
+//! edges) is cut into [`PIECES`] pieces by direction from the image centre, equal angles;
 //! a piece's colour is the mean of its pixels, and the [`DROPPED_SHARE`] of the pieces whose
 //! colours lie farthest (Euclidean, in RGB) from the channel-wise median of all pieces' colours
 //! are left out: the table shows on most of the border, so the median is the table's, and what
 //! differs most from it is what lies on the table. The remaining pixels are learned from as
-//! [`BackgroundModel::learn_from_border`] learns. The segmentation uses this model only when the
+//! [`BackgroundModel::learn_from_border_within`] learns. The segmentation uses this model only when the
 //! whole strip's finds no garment (see [`crate::segmentation`]), since on a clean border it
 //! drops table colours for nothing.
 //!
-//! Cost: O(strip pixels) to assign pixels to pieces and average them, O(P log P) to rank the P
+//! Cost: O(W·H) to find the strip (as the plain strip), O(strip pixels) to assign them to pieces
+//! and average them, O(P log P) to rank the P
 //! pieces, then one GMM fit on the kept pixels.
 
-use crate::background_model::{BackgroundError, BackgroundModel};
+use crate::background_model::{BackgroundError, BackgroundModel, border_strip};
 use crate::color_image::{ColorImage, Rgb};
 
 /// Pieces the border strip is cut into along the perimeter.
@@ -25,51 +27,34 @@ pub const PIECES: usize = 32;
 /// The share of pieces left out: the most of the border a garment is taken to cover.
 pub const DROPPED_SHARE: f64 = 0.25;
 
-/// The border strip's pixels, `strip_fraction` of the shorter side wide, with the piece each
-/// lies in: its position along the perimeter (clockwise from the top-left corner, on the nearest
-/// side) in [`PIECES`] equal lengths.
-fn strip_pixels_by_piece(image: &ColorImage, strip_fraction: f64) -> Vec<(usize, Rgb)> {
-    let (w, h) = (image.width(), image.height());
-    let strip = ((w.min(h) as f64 * strip_fraction).round() as usize).clamp(1, w.min(h) / 2);
-    let perimeter = 2 * (w + h);
-    let mut pixels = Vec::new();
-    for y in 0..h {
-        for x in 0..w {
-            let (top, bottom, left, right) = (y, h - 1 - y, x, w - 1 - x);
-            let nearest = top.min(bottom).min(left).min(right);
-            if nearest >= strip {
-                continue;
-            }
-            let along = if nearest == top {
-                x
-            } else if nearest == right {
-                w + y
-            } else if nearest == bottom {
-                w + h + right
-            } else {
-                2 * w + h + bottom
-            };
-            pixels.push((along * PIECES / perimeter, image.get(x, y)));
-        }
-    }
-    pixels
+/// The border strip's pixels with the piece each lies in: its direction from the image centre,
+/// in [`PIECES`] equal angles clockwise on the screen from the direction to the right.
+fn strip_pixels_by_piece(
+    image: &ColorImage,
+    inside: Option<&[bool]>,
+    strip_fraction: f64,
+) -> Result<Vec<(usize, Rgb)>, BackgroundError> {
+    let centre = [image.width() as f64 / 2.0, image.height() as f64 / 2.0];
+    Ok(border_strip(image, inside, strip_fraction)?
+        .into_iter()
+        .map(|[x, y]| {
+            let angle = (y as f64 + 0.5 - centre[1]).atan2(x as f64 + 0.5 - centre[0]);
+            let turn = angle.rem_euclid(std::f64::consts::TAU) / std::f64::consts::TAU;
+            let piece = ((turn * PIECES as f64) as usize).min(PIECES - 1);
+            (piece, image.get(x, y))
+        })
+        .collect())
 }
 
 /// The `auto` background from the border strip without its [`DROPPED_SHARE`] of pieces least
 /// like the rest; see the module doc.
 pub fn learn_from_trimmed_border(
     image: &ColorImage,
+    inside: Option<&[bool]>,
     strip_fraction: f64,
     components: usize,
 ) -> Result<BackgroundModel, BackgroundError> {
-    let (w, h) = (image.width(), image.height());
-    if w < 3 || h < 3 {
-        return Err(BackgroundError::TooSmall {
-            width: w,
-            height: h,
-        });
-    }
-    let pixels = strip_pixels_by_piece(image, strip_fraction);
+    let pixels = strip_pixels_by_piece(image, inside, strip_fraction)?;
     let mut sums = [[0.0f64; 4]; PIECES];
     for (piece, rgb) in &pixels {
         let s = &mut sums[*piece];
@@ -142,28 +127,26 @@ mod tests {
     }
 
     #[test]
-    fn pieces_follow_the_perimeter_clockwise_in_equal_lengths() {
-        // 8×8, a one-pixel strip: perimeter 32, one piece per unit of length.
+    fn pieces_are_directions_from_the_centre_clockwise_from_the_right() {
+        // 8×8, a one-pixel strip: 28 pixels; centre (4, 4).
         let image = table_with(8, 8, &[], [0.0; 3]);
-        let pieces: std::collections::HashMap<(usize, usize), usize> = {
-            let mut out = std::collections::HashMap::new();
-            let mut k = 0;
-            let by = strip_pixels_by_piece(&image, 1.0 / 8.0);
-            for y in 0..8 {
-                for x in 0..8 {
-                    if x == 0 || y == 0 || x == 7 || y == 7 {
-                        out.insert((x, y), by[k].0);
-                        k += 1;
-                    }
-                }
-            }
-            assert_eq!(k, by.len());
-            out
+        let by = strip_pixels_by_piece(&image, None, 1.0 / 8.0).unwrap();
+        assert_eq!(by.len(), 28);
+        let piece = |x: usize, y: usize| {
+            by[border_strip(&image, None, 1.0 / 8.0)
+                .unwrap()
+                .iter()
+                .position(|&p| p == [x, y])
+                .unwrap()]
+            .0
         };
-        assert_eq!(pieces[&(3, 0)], 3); // top side, left to right
-        assert_eq!(pieces[&(7, 3)], 8 + 3); // right side, top to bottom
-        assert_eq!(pieces[&(4, 7)], 16 + 3); // bottom side, right to left
-        assert_eq!(pieces[&(0, 4)], 16 + 8 + 3); // left side, bottom to top
+        // Pixel centres from the centre: (7, 4) at (3.5, 0.5), 8.1° below the right: piece 0 of
+        // 32 (11.25° each); (4, 7) at (0.5, 3.5), 81.9°: piece 7; (0, 4) at (−3.5, 0.5), 171.9°:
+        // piece 15; (4, 0) at (0.5, −3.5), 278.1°: piece 24.
+        assert_eq!(piece(7, 4), 0);
+        assert_eq!(piece(4, 7), 7);
+        assert_eq!(piece(0, 4), 15);
+        assert_eq!(piece(4, 0), 24);
     }
 
     #[test]
@@ -175,7 +158,7 @@ mod tests {
         let black = [0.05, 0.05, 0.06];
         let image = table_with(w, h, &garment, black);
         let plain = BackgroundModel::learn_from_border(&image, 0.04, 3).unwrap();
-        let trimmed = learn_from_trimmed_border(&image, 0.04, 3).unwrap();
+        let trimmed = learn_from_trimmed_border(&image, None, 0.04, 3).unwrap();
         // The whole strip's model takes the black for table; the trimmed one calls it garment.
         assert_ne!(plain.label(black), TrimapLabel::Foreground);
         assert_eq!(trimmed.label(black), TrimapLabel::Foreground);
@@ -185,7 +168,7 @@ mod tests {
     #[test]
     fn a_clean_border_keeps_the_table_colours() {
         let image = table_with(160, 128, &[], [0.0; 3]);
-        let trimmed = learn_from_trimmed_border(&image, 0.04, 3).unwrap();
+        let trimmed = learn_from_trimmed_border(&image, None, 0.04, 3).unwrap();
         // No colour of the table's texture becomes surely garment.
         for k in 0..11 {
             let t = k as f32 / 11.0 * 0.04;
