@@ -327,18 +327,20 @@ fn segment_region(
             Err(two @ GarmentMaskError::MultipleGarments { .. }) if params.join_split_garment => {
                 one_garment_split_in_the_trimap(&strip, &small, small_inside, params).ok_or(two)
             }
-            // The strip's colours explain the garment: it reaches the border. The strip without
-            // its pieces least like the rest, if that cuts; else the first answer stands.
+            // The strip's colours may explain the garment: it reaches the border. The strip
+            // without its pieces that stand out, if any do and that cuts; else the first answer.
             Err(no_garment @ GarmentMaskError::NoGarment { .. })
                 if params.trim_border_without_garment =>
             {
-                let trimmed = learn_from_trimmed_border(
+                match learn_from_trimmed_border(
                     &small,
                     small_inside,
                     params.border_strip_fraction,
                     params.background_components,
-                )?;
-                cut(&trimmed).map_err(|_| no_garment)
+                )? {
+                    Some(trimmed) => cut(&trimmed).map_err(|_| no_garment),
+                    None => Err(no_garment),
+                }
             }
             first => first,
         }

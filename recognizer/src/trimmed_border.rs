@@ -6,10 +6,12 @@
 //! strip; the table model learned from it then explains the garment as well, and the cut finds
 //! no garment. Here the strip (the image's, or a region of interest's band just inside its
 //! edges) is cut into [`PIECES`] pieces by direction from the image centre, equal angles;
-//! a piece's colour is the mean of its pixels, and the [`DROPPED_SHARE`] of the pieces whose
-//! colours lie farthest (Euclidean, in RGB) from the channel-wise median of all pieces' colours
-//! are left out: the table shows on most of the border, so the median is the table's, and what
-//! differs most from it is what lies on the table. The remaining pixels are learned from as
+//! a piece's colour is the mean of its pixels, and the pieces whose colours stand out
+//! (Euclidean distance in RGB from the channel-wise median of all pieces' colours beyond
+//! [`OUTLIER_FACTOR`] times the median piece's and beyond [`MIN_OUTLIER_DISTANCE`]), at most
+//! [`DROPPED_SHARE`] of them, farthest first, are left out: the table shows on most of the
+//! border, so the median is the table's, and what stands out from it lies on the table. When no
+//! piece stands out there is nothing to leave out, and no second model. The remaining pixels are learned from as
 //! [`BackgroundModel::learn_from_border_within`] learns. The segmentation uses this model only when the
 //! whole strip's finds no garment (see [`crate::segmentation`]), since on a clean border it
 //! drops table colours for nothing.
@@ -24,8 +26,17 @@ use crate::color_image::{ColorImage, Rgb};
 /// Pieces the border strip is cut into along the perimeter.
 pub const PIECES: usize = 32;
 
-/// The share of pieces left out: the most of the border a garment is taken to cover.
+/// The largest share of pieces left out: the most of the border a garment is taken to cover.
 pub const DROPPED_SHARE: f64 = 0.25;
+
+/// A piece stands out when its colour lies farther from the median colour than this many times
+/// the median piece's distance...
+pub const OUTLIER_FACTOR: f64 = 4.0;
+
+/// ...and farther than this (RGB in [0, 1]): beyond the falloff of vignetting and a light
+/// gradient across a table (a corner 12 % darker than the centre of a mid-grey table lies about
+/// 0.1 from it), so that an empty table's border has no piece to leave out.
+pub const MIN_OUTLIER_DISTANCE: f64 = 0.15;
 
 /// The border strip's pixels with the piece each lies in: its direction from the image centre,
 /// in [`PIECES`] equal angles clockwise on the screen from the direction to the right.
@@ -46,14 +57,14 @@ fn strip_pixels_by_piece(
         .collect())
 }
 
-/// The `auto` background from the border strip without its [`DROPPED_SHARE`] of pieces least
-/// like the rest; see the module doc.
+/// The `auto` background from the border strip without the pieces that stand out from the rest
+/// (at most [`DROPPED_SHARE`] of them); `None` when none stands out. See the module doc.
 pub fn learn_from_trimmed_border(
     image: &ColorImage,
     inside: Option<&[bool]>,
     strip_fraction: f64,
     components: usize,
-) -> Result<BackgroundModel, BackgroundError> {
+) -> Result<Option<BackgroundModel>, BackgroundError> {
     let pixels = strip_pixels_by_piece(image, inside, strip_fraction)?;
     let mut sums = [[0.0f64; 4]; PIECES];
     for (piece, rgb) in &pixels {
@@ -83,12 +94,23 @@ pub fn learn_from_trimmed_border(
         .iter()
         .map(|(piece, m)| {
             let d2: f64 = (0..3).map(|c| (m[c] - median[c]).powi(2)).sum();
-            (d2, *piece)
+            (d2.sqrt(), *piece)
         })
         .collect();
     // Ties keep the earlier piece, so the choice does not depend on the sort's stability.
     by_distance.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-    let dropped = (by_distance.len() as f64 * DROPPED_SHARE).floor() as usize;
+    let typical = by_distance[by_distance.len() / 2].0;
+    let outlier = (OUTLIER_FACTOR * typical).max(MIN_OUTLIER_DISTANCE);
+    let most = (by_distance.len() as f64 * DROPPED_SHARE).floor() as usize;
+    let dropped = by_distance
+        .iter()
+        .rev()
+        .take(most)
+        .take_while(|(d, _)| *d > outlier)
+        .count();
+    if dropped == 0 {
+        return Ok(None);
+    }
     let mut kept = [false; PIECES];
     for &(_, piece) in &by_distance[..by_distance.len() - dropped] {
         kept[piece] = true;
@@ -98,7 +120,7 @@ pub fn learn_from_trimmed_border(
         .filter(|(piece, _)| kept[*piece])
         .map(|(_, rgb)| rgb)
         .collect();
-    BackgroundModel::learn(&samples, components)
+    BackgroundModel::learn(&samples, components).map(Some)
 }
 
 #[cfg(test)]
@@ -158,7 +180,9 @@ mod tests {
         let black = [0.05, 0.05, 0.06];
         let image = table_with(w, h, &garment, black);
         let plain = BackgroundModel::learn_from_border(&image, 0.04, 3).unwrap();
-        let trimmed = learn_from_trimmed_border(&image, None, 0.04, 3).unwrap();
+        let trimmed = learn_from_trimmed_border(&image, None, 0.04, 3)
+            .unwrap()
+            .unwrap();
         // The whole strip's model takes the black for table; the trimmed one calls it garment.
         assert_ne!(plain.label(black), TrimapLabel::Foreground);
         assert_eq!(trimmed.label(black), TrimapLabel::Foreground);
@@ -166,16 +190,23 @@ mod tests {
     }
 
     #[test]
-    fn a_clean_border_keeps_the_table_colours() {
-        let image = table_with(160, 128, &[], [0.0; 3]);
-        let trimmed = learn_from_trimmed_border(&image, None, 0.04, 3).unwrap();
-        // No colour of the table's texture becomes surely garment.
-        for k in 0..11 {
-            let t = k as f32 / 11.0 * 0.04;
-            assert_ne!(
-                trimmed.label([0.6 + t, 0.6 + t, 0.58 + t]),
-                TrimapLabel::Foreground
-            );
-        }
+    fn an_empty_table_under_vignetting_and_a_light_gradient_has_nothing_to_leave_out() {
+        // The sensor's defaults: corners 12 % darker (vignetting), 8 % more light to the right.
+        let (w, h) = (160usize, 128usize);
+        let plain = table_with(w, h, &[], [0.0; 3]);
+        let pixels = (0..w * h)
+            .map(|i| {
+                let (x, y) = ((i % w) as f32 + 0.5, (i / w) as f32 + 0.5);
+                let (u, v) = (x / w as f32 * 2.0 - 1.0, y / h as f32 * 2.0 - 1.0);
+                let light = (1.0 - 0.12 * (u * u + v * v) / 2.0) * (1.0 + 0.04 * u);
+                plain.pixels()[i].map(|c| c * light)
+            })
+            .collect();
+        let image = ColorImage::new(w, h, pixels).unwrap();
+        assert!(
+            learn_from_trimmed_border(&image, None, 0.04, 3)
+                .unwrap()
+                .is_none()
+        );
     }
 }
