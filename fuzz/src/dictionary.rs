@@ -173,7 +173,7 @@ const TOML_SYNTAX: [&str; 19] = [
 ];
 
 /// The keys and syntax of a scenario file.
-pub const SCENARIO: &[&str] = &concat_tokens::<{ TOML_SYNTAX.len() + 71 }>(&[
+pub const SCENARIO: &[&str] = &concat_tokens::<{ TOML_SYNTAX.len() + 84 }>(&[
     &TOML_SYNTAX,
     &[
         "name",
@@ -247,6 +247,19 @@ pub const SCENARIO: &[&str] = &concat_tokens::<{ TOML_SYNTAX.len() + 71 }>(&[
         "chroma_noise_sigma",
         "chroma_noise_scale_px",
         "jpeg_quality",
+        "gripper",
+        "\"two_finger\"",
+        "\"ideal\"",
+        "finger_opening_cm",
+        "pinch_depth_cm",
+        "ridge_height_cm",
+        "grip_force_n",
+        "pad_friction",
+        "positioning_sigma_cm",
+        "shorts_weight",
+        "shorts_rise_cm",
+        "shorts_inseam_cm",
+        "shorts_hem_fraction",
     ],
 ]);
 
