@@ -34,38 +34,40 @@ fn recognise(
         .map(|r| r.category)
 }
 
+/// Without the fallback (`disable`) the photo fails as `paper_error` says; with it `auto` names
+/// `category`.
+fn fails_without_and_is_named_with_the_fallback(
+    prefix: &str,
+    disable: impl FnOnce(&mut Model),
+    paper_error: impl FnOnce(&GarmentMaskError) -> bool,
+    category: Category,
+) {
+    let image = photo(prefix);
+    match recognise(&image, disable) {
+        Err(RecognizeError::Segmentation(e)) if paper_error(&e) => {}
+        other => panic!("{prefix} without the fallback: {other:?}"),
+    }
+    assert_eq!(recognise(&image, |_| {}), Ok(category));
+}
+
 #[test]
 fn a_black_shirt_whose_cuffs_reach_the_borders_is_found_by_the_trimmed_strip() {
     // labels.json: "black long-sleeve on white sheet, cuffs near borders".
-    let image = photo("576ea34f");
-    let paper = recognise(&image, |m| {
-        m.segmentation.trim_border_without_garment = false
-    });
-    assert!(
-        matches!(
-            paper,
-            Err(RecognizeError::Segmentation(
-                GarmentMaskError::NoGarment { .. }
-            ))
-        ),
-        "{paper:?}"
+    fails_without_and_is_named_with_the_fallback(
+        "576ea34f",
+        |m| m.segmentation.trim_border_without_garment = false,
+        |e| matches!(e, GarmentMaskError::NoGarment { .. }),
+        Category::LongSleeved,
     );
-    assert_eq!(recognise(&image, |_| {}), Ok(Category::LongSleeved));
 }
 
 #[test]
 fn a_white_tee_whose_surely_garment_regions_split_is_one_garment() {
     // labels.json: "white tee on beige cloth (low contrast)".
-    let image = photo("3b258cc6");
-    let paper = recognise(&image, |m| m.segmentation.join_split_garment = false);
-    assert!(
-        matches!(
-            paper,
-            Err(RecognizeError::Segmentation(
-                GarmentMaskError::MultipleGarments { .. }
-            ))
-        ),
-        "{paper:?}"
+    fails_without_and_is_named_with_the_fallback(
+        "3b258cc6",
+        |m| m.segmentation.join_split_garment = false,
+        |e| matches!(e, GarmentMaskError::MultipleGarments { .. }),
+        Category::ShortSleeved,
     );
-    assert_eq!(recognise(&image, |_| {}), Ok(Category::ShortSleeved));
 }
