@@ -97,6 +97,8 @@ pub struct SplitSummary {
     /// Samples on disk from another seed, scenario or simulator revision, made again (counted
     /// in `generated` or `failed` too).
     pub replaced_stale: usize,
+    /// Samples on disk beyond the split's count (another scenario's), removed.
+    pub removed_beyond_counts: usize,
     pub failed: usize,
     /// Attempts rejected (unhealthy physics, garment off the view) before samples were accepted.
     pub rejected_attempts: usize,
@@ -128,6 +130,7 @@ pub fn generate(
     progress: &dyn Progress,
 ) -> Result<Summary> {
     let start = Instant::now();
+    let removed = remove_beyond_counts(scenario, out)?;
     let jobs: Vec<(Split, usize, Category)> = Split::ALL
         .into_iter()
         .flat_map(|split| scenario.samples(split).map(move |(i, c)| (split, i, c)))
@@ -147,7 +150,16 @@ pub fn generate(
         })
         .collect();
     progress.finish();
-    let mut splits: BTreeMap<Split, SplitSummary> = BTreeMap::new();
+    let mut splits: BTreeMap<Split, SplitSummary> = removed
+        .into_iter()
+        .map(|(split, removed_beyond_counts)| {
+            let summary = SplitSummary {
+                removed_beyond_counts,
+                ..SplitSummary::default()
+            };
+            (split, summary)
+        })
+        .collect();
     let mut failures = Vec::new();
     let mut sample_secs = Vec::new();
     for (&(split, index, _), outcome) in jobs.iter().zip(outcomes) {
@@ -220,6 +232,16 @@ pub fn generate(
         None => "summary.json".to_string(),
     };
     files::write_json(&out.join(name), &summary)?;
+    let beyond: usize = summary
+        .splits
+        .values()
+        .map(|s| s.removed_beyond_counts)
+        .sum();
+    if beyond > 0 {
+        progress.note(&format!(
+            "{beyond} samples on disk lay beyond this scenario's counts (another scenario's) and were removed"
+        ));
+    }
     let replaced: usize = summary.splits.values().map(|s| s.replaced_stale).sum();
     if replaced > 0 {
         progress.note(&format!(
@@ -234,6 +256,43 @@ pub fn generate(
         ));
     }
     Ok(summary)
+}
+
+/// Removes, in every split the scenario generates, the samples on disk whose index lies beyond
+/// the split's count (left by another scenario), annotation first so that an interruption leaves
+/// no finished-looking sample; the count per split.
+fn remove_beyond_counts(scenario: &Scenario, out: &Path) -> Result<BTreeMap<Split, usize>> {
+    let mut removed = BTreeMap::new();
+    for split in Split::ALL {
+        let count = scenario.counts.of(split).total();
+        let dir = split_dir(out, split);
+        let Ok(entries) = std::fs::read_dir(dir.join("annotations")) else {
+            continue;
+        };
+        if count == 0 {
+            continue;
+        }
+        let mut beyond: Vec<usize> = Vec::new();
+        for entry in entries {
+            let path = entry.map_err(Error::io("listing", &dir))?.path();
+            let index = path
+                .file_stem()
+                .and_then(|s| s.to_str())
+                .filter(|_| path.extension().is_some_and(|e| e == "json"))
+                .and_then(|s| s.parse::<usize>().ok());
+            beyond.extend(index.filter(|&i| i >= count));
+        }
+        for &i in &beyond {
+            let paths = SamplePaths::new(&dir, i);
+            for path in [&paths.annotation, &paths.image, &paths.mask] {
+                files::remove_if_exists(path)?;
+            }
+        }
+        if !beyond.is_empty() {
+            removed.insert(split, beyond.len());
+        }
+    }
+    Ok(removed)
 }
 
 fn write_sample(paths: &SamplePaths, sample: &Sample) -> Result<()> {

@@ -137,6 +137,18 @@ fn a_rerun_with_another_seed_or_parameters_makes_the_stale_samples_again() {
         (&again["skipped_existing"], &again["replaced_stale"]),
         (&2.into(), &0.into())
     );
+    // Fewer samples: those beyond the new count go, and the folder is the fresh one's.
+    let one =
+        "seed = 4\nname = \"stale\"\n[counts.test]\ntowel = 1\n[sensor]\nnoise_sigma = 0.05\n";
+    let (fewer, fewer_files) = run(one);
+    assert_eq!(
+        (&fewer["removed_beyond_counts"], &fewer["skipped_existing"]),
+        (&1.into(), &1.into()),
+        "{fewer}"
+    );
+    let fresh_one = dir.path().join("fresh-one");
+    generate(&write_scenario(dir.path(), one), &fresh_one, &[]);
+    assert!(fewer_files == sample_files(&fresh_one));
 }
 
 #[test]
