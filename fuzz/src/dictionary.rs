@@ -173,7 +173,7 @@ const TOML_SYNTAX: [&str; 19] = [
 ];
 
 /// The keys and syntax of a scenario file.
-pub const SCENARIO: &[&str] = &concat_tokens::<{ TOML_SYNTAX.len() + 84 }>(&[
+pub const SCENARIO: &[&str] = &concat_tokens::<{ TOML_SYNTAX.len() + 86 }>(&[
     &TOML_SYNTAX,
     &[
         "name",
@@ -260,6 +260,8 @@ pub const SCENARIO: &[&str] = &concat_tokens::<{ TOML_SYNTAX.len() + 84 }>(&[
         "shorts_rise_cm",
         "shorts_inseam_cm",
         "shorts_hem_fraction",
+        "split",
+        "\"train\"",
     ],
 ]);
 

@@ -1,4 +1,5 @@
-//! Folding a test split: the first `[folding] count` test garments of each category, each from
+//! Folding a split (`[folding] split`, the test split unless developing the plan): the first
+//! `[folding] count` garments of each category, each from
 //! its recognised landmarks and (with `[folding] reference = true`) from its true ones, one
 //! [`fold_attempt::attempt`] each, in parallel (each attempt on one thread, so the scores are the
 //! same with any thread count); the folding part of the report, the filmstrips and the folder of
@@ -38,17 +39,17 @@ pub struct Folded {
     pub recordings: Option<tempfile::TempDir>,
 }
 
-/// Folds the scenario's folding set of the test split folder `test` on the current rayon pool;
-/// recordings (with the `recording` feature) go to a temporary folder beside the report folder
-/// `out`.
-pub fn fold_test_split(
+/// Folds the scenario's folding set of the split folder `split` (the scenario's
+/// `[folding] split`) on the current rayon pool; recordings (with the `recording` feature) go to
+/// a temporary folder beside the report folder `out`.
+pub fn fold_split(
     scenario: &Scenario,
-    test: &Path,
+    split: &Path,
     model: &ModelFile,
     out: &Path,
     progress: &dyn Progress,
 ) -> Result<Folded> {
-    let samples = list_samples(test)?;
+    let samples = list_samples(split)?;
     let settings = &scenario.folding;
     let mut chosen: Vec<&StoredSample> = Vec::new();
     for c in Category::ALL {
@@ -115,7 +116,7 @@ pub fn fold_test_split(
                         recordings.as_ref().map(tempfile::TempDir::path),
                         filmstrip_of(sample, source),
                     )
-                    .map_err(|e| e.in_sample("folding test sample", sample.index));
+                    .map_err(|e| e.in_sample("folding sample", sample.index));
                     progress.advance();
                     outcome
                 })
@@ -143,6 +144,7 @@ pub fn fold_test_split(
         .then(|| of_source(LandmarkSource::GroundTruth));
     Ok(Folded {
         report: FoldingReport {
+            split: settings.split,
             criteria: FoldCriteria::default(),
             success_iou: SUCCESS_IOU,
             recognition_error_cm: RECOGNITION_ERROR_CM,

@@ -106,15 +106,20 @@ pub fn fold(
     out: &Path,
     progress: &dyn Progress,
 ) -> Result<Report> {
-    let test = split_dir(data, Split::Test);
-    if !test.is_dir() {
-        return Err(Error::Invalid(format!(
-            "{} has no test split: run `foldbench generate` first",
-            data.display()
-        )));
+    let (test, folding) = (
+        split_dir(data, Split::Test),
+        split_dir(data, scenario.folding.split),
+    );
+    for (dir, split) in [(&test, Split::Test), (&folding, scenario.folding.split)] {
+        if !dir.is_dir() {
+            return Err(Error::Invalid(format!(
+                "{} has no {split} split: run `foldbench generate` first",
+                data.display()
+            )));
+        }
     }
     let evaluation = evaluation::evaluate(&test, model, progress)?;
-    let folded = fold_set::fold_test_split(scenario, &test, model, out, progress)?;
+    let folded = fold_set::fold_split(scenario, &folding, model, out, progress)?;
     let (report, artifacts) = artifacts(evaluation, Some(folded), Vec::new());
     report::write_folder(out, &report, &artifacts)?;
     Ok(report)
@@ -154,11 +159,15 @@ pub fn run(
     });
     let folded = if scenario.folding.count > 0 {
         progress.note(&format!(
-            "[4/4] folding {} garments per category",
-            scenario.folding.count
+            "[4/4] folding {} {} garments per category",
+            scenario.folding.count, scenario.folding.split
         ));
-        Some(fold_set::fold_test_split(
-            scenario, &test, &model, out, progress,
+        Some(fold_set::fold_split(
+            scenario,
+            &split_dir(data, scenario.folding.split),
+            &model,
+            out,
+            progress,
         )?)
     } else {
         None

@@ -149,11 +149,16 @@ impl Default for Physics {
     }
 }
 
-/// Which garments are folded and how (the test split's first `count` samples per category).
+/// Which garments are folded and how (the folding split's first `count` samples per category).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct FoldingSettings {
-    /// Test samples folded per category (the first of each category, in index order).
+    /// The split whose garments are folded: `test` for the figures a report states, `train` to
+    /// develop and tune the fold plan on garments no reported figure comes from (the recognizer
+    /// has learned from those images, so their recognised landmarks are better than a test
+    /// garment's).
+    pub split: Split,
+    /// Samples folded per category (the first of each category, in index order).
     pub count: usize,
     /// Also fold each garment from its ground-truth landmarks (the reference runs).
     pub reference: bool,
@@ -166,6 +171,7 @@ pub struct FoldingSettings {
 impl Default for FoldingSettings {
     fn default() -> Self {
         Self {
+            split: Split::Test,
             count: 10,
             reference: true,
             record_rate_hz: 20.0,
@@ -696,6 +702,10 @@ mod tests {
         assert_eq!(s.sample, SampleParams::default());
         assert_eq!(s.folding, FoldingSettings::default());
         assert_eq!(s.folding.robot.reach_cm, 140.0);
+        assert_eq!(s.folding.split, Split::Test);
+        let developing =
+            Scenario::from_toml(&format!("{MINIMAL}[folding]\nsplit = \"train\"\n")).unwrap();
+        assert_eq!(developing.folding.split, Split::Train);
         assert_eq!(s.counts.test.total(), 3);
         assert_eq!(
             s.samples(Split::Test).collect::<Vec<_>>(),
@@ -879,6 +889,7 @@ mod tests {
                 "photo.chroma_noise_scale_px",
             ),
             ("folding", "record_rate_hz", "0.0", "folding.record_rate_hz"),
+            ("folding", "split", "\"dev\"", "split"),
             ("folding.robot", "reach_cm", "5.0", "folding.robot.reach_cm"),
             (
                 "folding.robot",

@@ -116,6 +116,7 @@ fn fold_scores_every_attempt_with_its_recording_and_filmstrip() {
     let f = json(&dir.join("report.json"));
     let folding = &f["folding"];
     assert_eq!(folding["attempts"], 4);
+    assert_eq!(folding["split"], "test");
     assert!(folding["ground_truth"].is_null());
     assert_eq!(folding["success_iou"], 0.8);
     assert_eq!(folding["criteria"]["max_flap_error_cm"], 3.0);
@@ -193,6 +194,37 @@ fn fold_scores_every_attempt_with_its_recording_and_filmstrip() {
             .to_string_lossy()
             .starts_with(".folds-")
     }));
+}
+
+#[test]
+fn folding_the_train_split_folds_the_first_training_garments_and_says_so() {
+    let t = tiny();
+    let scenario = t.root.join("tiny-train-folds.toml");
+    let text = crate::fixture::TINY.replace("[folding]\n", "[folding]\nsplit = \"train\"\n");
+    std::fs::write(&scenario, text).unwrap();
+    let out = t.root.join("train-folds").join("report");
+    run_ok(&[
+        "fold",
+        &s(&scenario),
+        "--model",
+        &s(&t.model),
+        "--data",
+        &s(&t.data),
+        "--out",
+        &s(&out),
+    ]);
+    let r = json(&out.join("report.json"));
+    assert_eq!(r["folding"]["split"], "train");
+    // The training split holds four of each category, towels first: the first of each.
+    let indices: Vec<u64> = r["folding"]["runs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|run| run["index"].as_u64().unwrap())
+        .collect();
+    assert_eq!(indices, vec![0, 4, 8, 12]);
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains("## Folding (train split)"), "{md}");
 }
 
 #[test]

@@ -394,7 +394,10 @@ fn folding_blocks(b: &mut Vec<Block>, folding: &FoldingReport, filmstrips: &[Nam
         per_category(s, c, |s| cell(&s.grasps), |x| cell(&x.grasps))
     };
     let k = &folding.criteria;
-    b.push(Block::Heading(2, "Folding".into()));
+    b.push(Block::Heading(
+        2,
+        format!("Folding ({} split)", folding.split),
+    ));
     b.push(Block::Paragraph(format!(
         "Dual-arm g-folds planned from the landmarks and simulated in rapier, each scored against \
          the ideal fold across the line planned from the ground-truth landmarks \

@@ -9,6 +9,7 @@ use recognizer::StageTimings;
 use serde::{Deserialize, Serialize};
 use sim::fold_score::{FoldCriteria, FoldFault, FoldScores};
 use sim::folding::{GraspOutcome, GraspRecord};
+use sim::scenario::Split;
 
 use crate::stats::{ErrorStats, PixelErrorStats};
 
@@ -301,6 +302,8 @@ pub const PAPER_SUCCESS_RATE: f64 = 0.7;
 /// checks), the reference attempts' beside it, then every attempt.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct FoldingReport {
+    /// The split the folded garments come from (`[folding] split`).
+    pub split: Split,
     /// The strict score's thresholds: what makes an attempt a success.
     pub criteria: FoldCriteria,
     /// The lenient score's bound (`iou_success`).
