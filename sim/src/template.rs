@@ -409,8 +409,8 @@ mod tests {
             ..ranges_with_shorts()
         };
         let mut rng = ChaCha8Rng::seed_from_u64(3);
-        let n = 2000;
-        let mut shorts = 0;
+        let n = 2000u32;
+        let mut shorts = 0u32;
         for _ in 0..n {
             let t = GarmentTemplate::sample(Category::Pants, &ranges, &mut rng);
             let at = |name| t.landmarks_cm()[Category::Pants.landmark_index(name).unwrap()];
@@ -441,7 +441,7 @@ mod tests {
             assert!(inner[0] > 0.0 && at("left_hem_inner")[0] < 0.0);
         }
         // Binomial(2000, 0.3): σ ≈ 0.010; four σ either side.
-        let share = shorts as f64 / n as f64;
+        let share = f64::from(shorts) / f64::from(n);
         assert!((share - 0.3).abs() < 0.041, "shorts share {share}");
     }
 
