@@ -60,6 +60,14 @@ pub fn read_annotation(path: &Path) -> Result<Annotation> {
     files::read_json(path, "a sample annotation")
 }
 
+/// The sample index an annotation file's name gives (`NNNNN.json`); `None` for other files.
+pub fn annotation_index(path: &Path) -> Option<usize> {
+    path.file_stem()
+        .and_then(|s| s.to_str())
+        .filter(|_| path.extension().is_some_and(|e| e == "json"))
+        .and_then(|s| s.parse::<usize>().ok())
+}
+
 /// Every finished sample of a split folder, by index.
 pub fn list_samples(split_dir: &Path) -> Result<Vec<StoredSample>> {
     let dir = split_dir.join("annotations");
@@ -72,12 +80,7 @@ pub fn list_samples(split_dir: &Path) -> Result<Vec<StoredSample>> {
     let mut samples = Vec::new();
     for entry in entries {
         let path = entry.map_err(Error::io("listing", &dir))?.path();
-        let Some(index) = path
-            .file_stem()
-            .and_then(|s| s.to_str())
-            .filter(|_| path.extension().is_some_and(|e| e == "json"))
-            .and_then(|s| s.parse::<usize>().ok())
-        else {
+        let Some(index) = annotation_index(&path) else {
             continue;
         };
         let paths = SamplePaths::new(split_dir, index);

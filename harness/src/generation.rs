@@ -17,11 +17,11 @@ use garment::Category;
 use image::RgbImage;
 use rayon::prelude::*;
 use serde::Serialize;
-use sim::sample::{Annotation, Sample, SampleError, generate_sample};
+use sim::sample::{Annotation, GeneratorStamp, Sample, SampleError, generate_sample};
 use sim::scenario::{Scenario, Split};
 
 use crate::coco::{self, Coco};
-use crate::dataset::{SamplePaths, read_annotation, split_dir};
+use crate::dataset::{SamplePaths, annotation_index, read_annotation, split_dir};
 use crate::error::{Error, Result};
 use crate::files;
 use crate::overlay;
@@ -131,6 +131,7 @@ pub fn generate(
 ) -> Result<Summary> {
     let start = Instant::now();
     let removed = remove_beyond_counts(scenario, out)?;
+    let stamp = scenario.sample.stamp();
     let jobs: Vec<(Split, usize, Category)> = Split::ALL
         .into_iter()
         .flat_map(|split| scenario.samples(split).map(move |(i, c)| (split, i, c)))
@@ -144,7 +145,7 @@ pub fn generate(
     let outcomes: Vec<Result<Outcome>> = jobs
         .par_iter()
         .map(|&(split, index, category)| {
-            let result = generate_one(scenario, out, split, index, category);
+            let result = generate_one(scenario, &stamp, out, split, index, category);
             progress.advance();
             result
         })
@@ -275,12 +276,7 @@ fn remove_beyond_counts(scenario: &Scenario, out: &Path) -> Result<BTreeMap<Spli
         let mut beyond: Vec<usize> = Vec::new();
         for entry in entries {
             let path = entry.map_err(Error::io("listing", &dir))?.path();
-            let index = path
-                .file_stem()
-                .and_then(|s| s.to_str())
-                .filter(|_| path.extension().is_some_and(|e| e == "json"))
-                .and_then(|s| s.parse::<usize>().ok());
-            beyond.extend(index.filter(|&i| i >= count));
+            beyond.extend(annotation_index(&path).filter(|&i| i >= count));
         }
         for &i in &beyond {
             let paths = SamplePaths::new(&dir, i);
@@ -303,6 +299,7 @@ fn write_sample(paths: &SamplePaths, sample: &Sample) -> Result<()> {
 
 fn generate_one(
     scenario: &Scenario,
+    stamp: &GeneratorStamp,
     out: &Path,
     split: Split,
     index: usize,
@@ -310,11 +307,10 @@ fn generate_one(
 ) -> Result<Outcome> {
     let paths = SamplePaths::new(&split_dir(out, split), index);
     let seed = scenario.sample_seed(split, index);
-    let stamp = scenario.sample.stamp();
     let mut replaced = false;
     if paths.annotation.exists() {
         let same = read_annotation(&paths.annotation).is_ok_and(|a| {
-            a.category == category && a.seed == seed && a.generator.as_ref() == Some(&stamp)
+            a.category == category && a.seed == seed && a.generator.as_ref() == Some(stamp)
         });
         if same {
             return Ok(Outcome::Skipped);

@@ -228,7 +228,7 @@ impl BackgroundModel {
 }
 
 /// The value below which `fraction` of the sorted values lie (nearest rank).
-fn percentile(sorted: &[f64], fraction: f64) -> f64 {
+pub(crate) fn percentile(sorted: &[f64], fraction: f64) -> f64 {
     let index = ((sorted.len() as f64 * fraction).floor() as usize).min(sorted.len() - 1);
     sorted[index]
 }

@@ -57,8 +57,8 @@ pub struct SegmentationParams {
     /// [`crate::segmentation`]); `false` uses the learned model whatever the light.
     #[serde(default = "default_true")]
     pub relearn_table_under_other_light: bool,
-    /// When the `auto` background finds no garment, cut again with the border strip's pieces
-    /// least like the rest left out (beyond the paper, see [`crate::trimmed_border`]); `false`
+    /// When the `auto` background finds no garment, cut again without the border strip's pieces
+    /// whose colour stands out from the rest (beyond the paper, see [`crate::trimmed_border`]); `false`
     /// keeps the paper's strip.
     #[serde(default = "default_true")]
     pub trim_border_without_garment: bool,

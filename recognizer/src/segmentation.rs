@@ -12,8 +12,8 @@
 //! its colours, so the second cut is the one a model learned under this light would give.
 //!
 //! When the `auto` background finds no garment, the garment may reach the border and put its
-//! colours into the strip: the cut is tried once more with the strip's pieces least like the
-//! rest left out ([`crate::trimmed_border`], beyond the paper; switch:
+//! colours into the strip: the cut is tried once more without the strip's pieces whose colour
+//! stands out from the rest ([`crate::trimmed_border`], beyond the paper; switch:
 //! [`SegmentationParams::trim_border_without_garment`]).
 //!
 //! When the surely-garment regions of the `auto` trimap look like two garments, they may be one

@@ -20,7 +20,7 @@
 //! and average them, O(P log P) to rank the P
 //! pieces, then one GMM fit on the kept pixels.
 
-use crate::background_model::{BackgroundError, BackgroundModel, border_strip};
+use crate::background_model::{BackgroundError, BackgroundModel, border_strip, percentile};
 use crate::color_image::{ColorImage, Rgb};
 
 /// Pieces the border strip is cut into along the perimeter.
@@ -83,12 +83,7 @@ pub fn learn_from_trimmed_border(
     let median: [f64; 3] = std::array::from_fn(|c| {
         let mut v: Vec<f64> = means.iter().map(|(_, m)| m[c]).collect();
         v.sort_by(f64::total_cmp);
-        let n = v.len();
-        if n % 2 == 1 {
-            v[n / 2]
-        } else {
-            (v[n / 2 - 1] + v[n / 2]) / 2.0
-        }
+        percentile(&v, 0.5)
     });
     let mut by_distance: Vec<(f64, usize)> = means
         .iter()

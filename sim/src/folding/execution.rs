@@ -629,23 +629,33 @@ mod tests {
     use crate::folding::fixtures::flat_towel;
     use garment::Category;
 
-    #[test]
-    fn a_towel_folded_in_half_from_true_landmarks_matches_the_ideal_with_the_moved_half_on_top() {
-        let (mesh, start, landmarks) = flat_towel(30.0, 45.0, 1.25);
-        let params = FoldingParams::default();
-        let mut plan = plan_folds(Category::Towel, &landmarks, params.grasp_inset_cm).unwrap();
+    /// The first fold of a terry towel's plan from `landmarks`, executed with seed 0.
+    fn first_towel_fold(
+        mesh: &ClothMesh,
+        start: &[[f64; 3]],
+        landmarks: &[[f64; 2]],
+        params: &FoldingParams,
+    ) -> (FoldPlan, Execution) {
+        let mut plan = plan_folds(Category::Towel, landmarks, params.grasp_inset_cm).unwrap();
         plan.folds.truncate(1);
         let fabric = FabricPreset::Terry.physics();
         let run = execute(
-            &mesh,
+            mesh,
             &fabric,
             Table::default(),
-            &start,
+            start,
             &plan,
-            &params,
+            params,
             0,
             &mut NoObserver,
         );
+        (plan, run)
+    }
+
+    #[test]
+    fn a_towel_folded_in_half_from_true_landmarks_matches_the_ideal_with_the_moved_half_on_top() {
+        let (mesh, start, landmarks) = flat_towel(30.0, 45.0, 1.25);
+        let (plan, run) = first_towel_fold(&mesh, &start, &landmarks, &FoldingParams::default());
         assert_eq!(run.failure, None);
         let fold = &run.folds[0];
         let line = &plan.folds[0].line;
@@ -676,24 +686,12 @@ mod tests {
     #[test]
     fn a_flap_pulled_beyond_a_weak_grip_slips_out() {
         let (mesh, start, landmarks) = flat_towel(16.0, 24.0, 2.0);
-        let fabric = FabricPreset::Terry.physics();
         // 1 mN of grip: far less than the flap's weight (about 0.1 N) pulls.
         let params = FoldingParams {
             grip_force_n: 0.001,
             ..FoldingParams::default()
         };
-        let mut plan = plan_folds(Category::Towel, &landmarks, params.grasp_inset_cm).unwrap();
-        plan.folds.truncate(1);
-        let run = execute(
-            &mesh,
-            &fabric,
-            Table::default(),
-            &start,
-            &plan,
-            &params,
-            0,
-            &mut NoObserver,
-        );
+        let (_, run) = first_towel_fold(&mesh, &start, &landmarks, &params);
         assert!(
             matches!(run.failure, Some(FoldFailure::GraspLost { fold: 0, .. })),
             "{:?}",
