@@ -173,7 +173,7 @@ const TOML_SYNTAX: [&str; 19] = [
 ];
 
 /// The keys and syntax of a scenario file.
-pub const SCENARIO: &[&str] = &concat_tokens::<{ TOML_SYNTAX.len() + 86 }>(&[
+pub const SCENARIO: &[&str] = &concat_tokens::<{ TOML_SYNTAX.len() + 88 }>(&[
     &TOML_SYNTAX,
     &[
         "name",
@@ -260,6 +260,8 @@ pub const SCENARIO: &[&str] = &concat_tokens::<{ TOML_SYNTAX.len() + 86 }>(&[
         "shorts_rise_cm",
         "shorts_inseam_cm",
         "shorts_hem_fraction",
+        "square_towel_weight",
+        "square_towel_aspect",
         "split",
         "\"train\"",
     ],

@@ -109,26 +109,72 @@ impl fmt::Display for Category {
     }
 }
 
-/// Per-landmark errors of `found` against `truth` (both in landmark order), under the
-/// equivalent labeling of `category` with the smallest total error; `distance` measures one
-/// pair (pixels, or centimetres on the table).
-pub fn landmark_errors<P: Copy>(
+/// Towels whose two side lengths (each the mean of two opposite sides) differ by less than
+/// this ratio are square: which side is the long one then depends on how the towel was spread,
+/// not on the towel (a spread changes a side's length by a few per cent), so their corners are
+/// defined only up to a quarter turn.
+pub const SQUARE_TOWEL_MAX_ASPECT: f64 = 1.1;
+
+/// The relabelings under which `truth` (landmark order, any unit) describes the same garment:
+/// [`Category::equivalent_labelings`], and for a square towel (see [`SQUARE_TOWEL_MAX_ASPECT`])
+/// every quarter turn.
+pub fn equivalent_labelings_of(
     category: Category,
-    found: &[P],
-    truth: &[P],
-    distance: impl Fn(P, P) -> f64,
-) -> Vec<f64> {
-    category
-        .equivalent_labelings()
+    truth: &[[f64; 2]],
+) -> &'static [&'static [usize]] {
+    if category == Category::Towel && truth.len() == 4 && is_square_towel(truth) {
+        &[&[0, 1, 2, 3], &[1, 2, 3, 0], &[2, 3, 0, 1], &[3, 0, 1, 2]]
+    } else {
+        category.equivalent_labelings()
+    }
+}
+
+/// Whether a towel's corners (clockwise) make a square in the sense of
+/// [`SQUARE_TOWEL_MAX_ASPECT`].
+fn is_square_towel(corners: &[[f64; 2]]) -> bool {
+    let d =
+        |i: usize, j: usize| (corners[i][0] - corners[j][0]).hypot(corners[i][1] - corners[j][1]);
+    let across = (d(0, 1) + d(3, 2)) / 2.0;
+    let along = (d(1, 2) + d(0, 3)) / 2.0;
+    let (short, long) = (across.min(along), across.max(along));
+    short > 0.0 && long < SQUARE_TOWEL_MAX_ASPECT * short
+}
+
+/// Of the relabelings of `truth` ([`equivalent_labelings_of`]), the one closest to `found` (both
+/// in landmark order): landmark `i` of `found` is scored against landmark `perm[i]` of `truth`.
+/// `distance` measures one pair (pixels, or centimetres on the table).
+pub fn best_labeling(
+    category: Category,
+    found: &[[f64; 2]],
+    truth: &[[f64; 2]],
+    distance: impl Fn([f64; 2], [f64; 2]) -> f64,
+) -> &'static [usize] {
+    let cost = |perm: &[usize]| -> f64 {
+        perm.iter()
+            .enumerate()
+            .map(|(i, &j)| distance(found[i], truth[j]))
+            .sum()
+    };
+    equivalent_labelings_of(category, truth)
         .iter()
-        .map(|perm| {
-            perm.iter()
-                .enumerate()
-                .map(|(i, &j)| distance(found[i], truth[j]))
-                .collect::<Vec<f64>>()
-        })
-        .min_by(|a, b| a.iter().sum::<f64>().total_cmp(&b.iter().sum::<f64>()))
+        .copied()
+        .min_by(|a, b| cost(a).total_cmp(&cost(b)))
         .expect("every category has the identity labeling")
+}
+
+/// Per-landmark errors of `found` against `truth` (both in landmark order), under the
+/// relabeling of [`best_labeling`]; `distance` measures one pair.
+pub fn landmark_errors(
+    category: Category,
+    found: &[[f64; 2]],
+    truth: &[[f64; 2]],
+    distance: impl Fn([f64; 2], [f64; 2]) -> f64,
+) -> Vec<f64> {
+    best_labeling(category, found, truth, &distance)
+        .iter()
+        .enumerate()
+        .map(|(i, &j)| distance(found[i], truth[j]))
+        .collect()
 }
 
 /// A category name that is none of the four.
@@ -205,6 +251,57 @@ mod tests {
                 .sum::<f64>()
                 > 1.0
         );
+    }
+
+    /// The corners of a `w` × `h` towel, clockwise from the top left.
+    fn towel(w: f64, h: f64) -> [[f64; 2]; 4] {
+        [[0.0, 0.0], [w, 0.0], [w, h], [0.0, h]]
+    }
+
+    /// `corners` labelled a quarter turn on: each label on the next corner clockwise.
+    fn quarter_turned(corners: [[f64; 2]; 4]) -> [[f64; 2]; 4] {
+        std::array::from_fn(|i| corners[(i + 1) % 4])
+    }
+
+    #[test]
+    fn a_quarter_turned_square_towel_labeling_scores_as_exact() {
+        let d = |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).hypot(a[1] - b[1]);
+        // Sides 40 and 43 cm: within the square bound.
+        let square = towel(40.0, 43.0);
+        let found = quarter_turned(square);
+        assert_eq!(
+            landmark_errors(Category::Towel, &found, &square, d),
+            vec![0.0; 4]
+        );
+        assert_eq!(
+            best_labeling(Category::Towel, &found, &square, d),
+            &[1, 2, 3, 0]
+        );
+        // Every quarter turn, and the half turn of a long towel, are equivalent; a mirror is not.
+        assert_eq!(equivalent_labelings_of(Category::Towel, &square).len(), 4);
+        let mirrored = [square[1], square[0], square[3], square[2]];
+        let errors = landmark_errors(Category::Towel, &mirrored, &square, d);
+        assert!(errors.iter().sum::<f64>() > 100.0, "{errors:?}");
+    }
+
+    #[test]
+    fn a_quarter_turned_long_towel_labeling_is_wrong() {
+        let d = |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).hypot(a[1] - b[1]);
+        // Sides 40 and 46 cm: beyond the square bound (1.15 > 1.1).
+        let long = towel(40.0, 46.0);
+        assert_eq!(
+            equivalent_labelings_of(Category::Towel, &long),
+            Category::Towel.equivalent_labelings()
+        );
+        // Brute force: the best of the half-turn labelings leaves each corner on a neighbour,
+        // 40 or 46 cm away.
+        let errors = landmark_errors(Category::Towel, &quarter_turned(long), &long, d);
+        let mut sorted = errors.clone();
+        sorted.sort_by(f64::total_cmp);
+        assert_eq!(sorted, vec![40.0, 40.0, 46.0, 46.0]);
+        // Other categories keep their own labelings whatever their shape.
+        let pants: Vec<[f64; 2]> = (0..7).map(|k| [f64::from(k), 0.0]).collect();
+        assert_eq!(equivalent_labelings_of(Category::Pants, &pants).len(), 1);
     }
 
     #[test]

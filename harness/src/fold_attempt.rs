@@ -131,24 +131,17 @@ fn recognized_landmarks(
     })
 }
 
-/// The true landmarks on the table, relabelled (among the category's equivalent labelings) to
-/// be closest to `like`.
+/// The true landmarks on the table, relabelled (among the garment's equivalent labelings,
+/// [`garment::best_labeling`]) to be closest to `like`.
 fn truth_landmarks_cm(sample: &StoredSample, like: &[[f64; 2]]) -> Vec<[f64; 2]> {
     let a = &sample.annotation;
     let truth: Vec<[f64; 2]> = a.landmarks.iter().map(LandmarkTruth::top_view_cm).collect();
-    let cost = |perm: &[usize]| -> f64 {
-        perm.iter()
-            .zip(like)
-            .map(|(&j, p)| (truth[j][0] - p[0]).hypot(truth[j][1] - p[1]))
-            .sum()
-    };
-    let best = a
-        .category
-        .equivalent_labelings()
-        .iter()
-        .min_by(|x, y| cost(x).total_cmp(&cost(y)))
-        .expect("every category has the identity labeling");
-    best.iter().map(|&j| truth[j]).collect()
+    garment::best_labeling(a.category, like, &truth, |p, q| {
+        (p[0] - q[0]).hypot(p[1] - q[1])
+    })
+    .iter()
+    .map(|&j| truth[j])
+    .collect()
 }
 
 /// One fold attempt on `garment` from `source` landmarks: recognise, simulate, score, record

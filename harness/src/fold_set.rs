@@ -1,12 +1,15 @@
 //! Folding a split (`[folding] split`, the test split unless developing the plan): the first
-//! `[folding] count` garments of each category, each from
+//! `[folding] count` garments of each category ([`FoldingSet::Scenario`]), or the garments named
+//! by their recordings' names ([`FoldingSet::Only`], `fold --only towel-0003`), each from
 //! its recognised landmarks and (with `[folding] reference = true`) from its true ones, one
 //! [`fold_attempt::attempt`] each, in parallel (each attempt on one thread, so the scores are the
 //! same with any thread count); the folding part of the report, the filmstrips and the folder of
 //! recordings.
 
 use std::collections::BTreeMap;
+use std::fmt;
 use std::path::Path;
+use std::str::FromStr;
 use std::time::Instant;
 
 use garment::Category;
@@ -30,6 +33,97 @@ use crate::stats::median;
 /// JPEG quality of the camera image in a recording.
 const RECORDING_JPEG_QUALITY: u8 = 85;
 
+/// A garment of a split by the name its recordings carry: its category and its index in the
+/// split, `towel-0003` (`short_sleeved-0012`; `short-sleeved-0012` too).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct GarmentId {
+    pub category: Category,
+    pub index: usize,
+}
+
+/// A garment name that is not `CATEGORY-INDEX`.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{0:?} does not name a garment: expected CATEGORY-INDEX, e.g. towel-0003")]
+pub struct InvalidGarmentId(pub String);
+
+impl FromStr for GarmentId {
+    type Err = InvalidGarmentId;
+
+    fn from_str(s: &str) -> std::result::Result<Self, Self::Err> {
+        let invalid = || InvalidGarmentId(s.to_owned());
+        let (category, index) = s.rsplit_once('-').ok_or_else(invalid)?;
+        if index.is_empty() || !index.bytes().all(|b| b.is_ascii_digit()) {
+            return Err(invalid());
+        }
+        Ok(Self {
+            category: category.parse().map_err(|_| invalid())?,
+            index: index.parse().map_err(|_| invalid())?,
+        })
+    }
+}
+
+impl fmt::Display for GarmentId {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}-{:04}", self.category, self.index)
+    }
+}
+
+/// Which garments of the split are folded.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum FoldingSet {
+    /// The scenario's: the first `[folding] count` of each category.
+    Scenario,
+    /// These, in this order, whatever the count (each must be in the split, of its category).
+    Only(Vec<GarmentId>),
+}
+
+impl FoldingSet {
+    /// The samples of `samples` (the split at `split`) this set folds.
+    fn choose<'s>(
+        &self,
+        samples: &'s [StoredSample],
+        count: usize,
+        split: &Path,
+    ) -> Result<Vec<&'s StoredSample>> {
+        match self {
+            FoldingSet::Scenario => Ok(Category::ALL
+                .iter()
+                .flat_map(|&c| {
+                    samples
+                        .iter()
+                        .filter(move |s| s.annotation.category == c)
+                        .take(count)
+                })
+                .collect()),
+            FoldingSet::Only(ids) => ids
+                .iter()
+                .map(|id| {
+                    let sample = samples
+                        .iter()
+                        .find(|s| s.index == id.index)
+                        .ok_or_else(|| {
+                            Error::Invalid(format!(
+                                "{id}: {} has no sample {}",
+                                split.display(),
+                                id.index
+                            ))
+                        })?;
+                    if sample.annotation.category != id.category {
+                        return Err(Error::Invalid(format!(
+                            "{id}: sample {} of {} is {}, not {}",
+                            id.index,
+                            split.display(),
+                            sample.annotation.category,
+                            id.category
+                        )));
+                    }
+                    Ok(sample)
+                })
+                .collect(),
+        }
+    }
+}
+
 /// The folding part of a report folder: the scores, the filmstrips, and the folder of recordings
 /// (beside the report folder, to be moved into it as `folds/`).
 #[derive(Debug)]
@@ -39,27 +133,20 @@ pub struct Folded {
     pub recordings: Option<tempfile::TempDir>,
 }
 
-/// Folds the scenario's folding set of the split folder `split` (the scenario's
-/// `[folding] split`) on the current rayon pool; recordings (with the `recording` feature) go to
-/// a temporary folder beside the report folder `out`.
+/// Folds `set` of the split folder `split` (the scenario's `[folding] split`) on the current
+/// rayon pool; recordings (with the `recording` feature) go to a temporary folder beside the
+/// report folder `out`.
 pub fn fold_split(
     scenario: &Scenario,
     split: &Path,
+    set: &FoldingSet,
     model: &ModelFile,
     out: &Path,
     progress: &dyn Progress,
 ) -> Result<Folded> {
     let samples = list_samples(split)?;
     let settings = &scenario.folding;
-    let mut chosen: Vec<&StoredSample> = Vec::new();
-    for c in Category::ALL {
-        chosen.extend(
-            samples
-                .iter()
-                .filter(|s| s.annotation.category == c)
-                .take(settings.count),
-        );
-    }
+    let chosen = set.choose(&samples, settings.count, split)?;
     let sources: &[LandmarkSource] = if settings.reference {
         &[LandmarkSource::Recognized, LandmarkSource::GroundTruth]
     } else {
@@ -243,5 +330,49 @@ pub fn summarise<'a>(runs: impl Iterator<Item = &'a FoldRun> + Clone) -> Folding
         grasps: GraspTally::sum(runs.clone().map(|r| &r.grasps)),
         fold_faults,
         categories,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn garment_names_parse_as_the_recordings_write_them() {
+        for (text, category, index) in [
+            ("towel-0003", Category::Towel, 3),
+            ("pants-12", Category::Pants, 12),
+            ("short_sleeved-0000", Category::ShortSleeved, 0),
+            ("short-sleeved-0007", Category::ShortSleeved, 7),
+            ("long_sleeved-0101", Category::LongSleeved, 101),
+        ] {
+            let id: GarmentId = text.parse().unwrap();
+            assert_eq!(id, GarmentId { category, index });
+            // Written back as the recording's name begins, and read again.
+            assert_eq!(id.to_string().parse::<GarmentId>(), Ok(id));
+        }
+        assert_eq!(
+            GarmentId {
+                category: Category::LongSleeved,
+                index: 7
+            }
+            .to_string(),
+            "long_sleeved-0007"
+        );
+        for bad in [
+            "towel",
+            "towel-",
+            "sock-0001",
+            "towel-3a",
+            "towel--1",
+            "-0003",
+            "",
+        ] {
+            assert_eq!(
+                bad.parse::<GarmentId>(),
+                Err(InvalidGarmentId(bad.to_owned())),
+                "{bad}"
+            );
+        }
     }
 }

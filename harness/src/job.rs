@@ -13,7 +13,7 @@ use crate::dataset::split_dir;
 use crate::error::{Error, Result};
 use crate::evaluation::{self, Evaluation};
 use crate::files;
-use crate::fold_set::{self, Folded};
+use crate::fold_set::{self, Folded, FoldingSet};
 use crate::generation;
 use crate::model_file::ModelFile;
 use crate::progress::Progress;
@@ -97,11 +97,12 @@ pub fn evaluate(
     Ok(report)
 }
 
-/// Evaluates `model` on the test split of the data set `data` and folds the scenario's folding
-/// set there; writes the report folder `out`.
+/// Evaluates `model` on the test split of the data set `data` and folds `set` of the
+/// scenario's folding split; writes the report folder `out`.
 pub fn fold(
     scenario: &Scenario,
     data: &Path,
+    set: &FoldingSet,
     model: &ModelFile,
     out: &Path,
     progress: &dyn Progress,
@@ -119,7 +120,7 @@ pub fn fold(
         }
     }
     let evaluation = evaluation::evaluate(&test, model, progress)?;
-    let folded = fold_set::fold_split(scenario, &folding, model, out, progress)?;
+    let folded = fold_set::fold_split(scenario, &folding, set, model, out, progress)?;
     let (report, artifacts) = artifacts(evaluation, Some(folded), Vec::new());
     report::write_folder(out, &report, &artifacts)?;
     Ok(report)
@@ -165,6 +166,7 @@ pub fn run(
         Some(fold_set::fold_split(
             scenario,
             &split_dir(data, scenario.folding.split),
+            &FoldingSet::Scenario,
             &model,
             out,
             progress,

@@ -44,7 +44,9 @@
 //!    shoulder and the bottom corner. A longer sleeve hangs beside the body with its cuff near the
 //!    bottom corner, too close for two grippers, and the side folds in two passes: first the
 //!    sleeve with its root (options: the cuff's middle with the middle of shoulder and armpit;
-//!    the cuff's middle with the point halfway from there to the cuff; the cuff's middle alone),
+//!    the cuff's middle with the middle of the sleeve's top edge, shoulder to outer cuff corner,
+//!    an edge where a two-finger gripper can pinch when the root is flat cloth; the cuff's
+//!    middle with the point halfway from the root to the cuff; the cuff's middle alone),
 //!    then the rest of the side (options: halfway down the side from the armpit with the bottom
 //!    corner; the middle of shoulder and armpit with the bottom corner; the shoulder line's point
 //!    halfway between the shoulder and the fold line with the bottom corner; the pair options of
@@ -295,7 +297,8 @@ fn shirt_folds(l: &[[f64; 2]], inset_cm: f64) -> Result<Vec<Fold>, PlanError> {
     // and at the middle of shoulder and armpit: both land where the ideal fold puts them, so
     // the sleeve between lies straight on the back (held at the cuff and halfway along it, its
     // root stays out on the side, and the next pass, lifting the side from under it, drags it
-    // back). Then the rest of the side, held at its bottom corner and halfway up its edge, or
+    // back). A two-finger gripper finds no edge at the root, where the sleeve joins the body;
+    // the middle of the sleeve's top edge is the next best second point. Then the rest of the side, held at its bottom corner and halfway up its edge, or
     // higher up; the first pass pulls some of the side along, so the options end with the
     // bottom corner alone.
     let side_fold = |name: &str,
@@ -313,6 +316,7 @@ fn shirt_folds(l: &[[f64; 2]], inset_cm: f64) -> Result<Vec<Fold>, PlanError> {
         let root = at(mid(shoulder, armpit));
         let sleeve = vec![
             vec![at(cuff), root],
+            vec![at(cuff), at(mid(shoulder, outer))],
             vec![at(cuff), lerp(root, at(cuff), 0.5)],
             vec![at(cuff)],
         ];
@@ -563,6 +567,12 @@ mod tests {
             let body_side = FoldLine::through(l[0], l[6], l[1]).unwrap();
             assert!(body_side.signed_distance_cm(cuff_middle) < 0.0);
             assert!(body_side.signed_distance_cm(root).abs() < 1e-9);
+            // Next the cuff's middle with the middle of the sleeve's top edge (shoulder to outer
+            // cuff corner: an edge a two-finger gripper can pinch; no inset here).
+            assert_eq!(
+                passes[0].grasp_options_cm[1],
+                vec![cuff_middle, mid(l[0], l[9])]
+            );
             // Then the rest of the side, halfway up its edge and at its bottom corner, else
             // higher up; last the bottom corner alone.
             let rest = &passes[1].grasp_options_cm;

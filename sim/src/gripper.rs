@@ -19,15 +19,18 @@
 //!    hand-eye calibration leaves a few millimetres, hence 0.5 cm). The draw comes from a ChaCha8
 //!    stream keyed by the attempt's seed and the grasp's fold, pass, option and gripper index
 //!    ([`positioning_error_cm`]), so it is the same on any thread count.
-//! 2. **Layer.** Of the particles in the footprint, those within `pinch_depth_cm` below the
-//!    topmost one: the fingertips close on the top of the cloth and reach that far down, so a
-//!    layer lying deeper under another is not taken.
-//! 3. **Pinch.** Fingers can only close on cloth they can get under or gather: at an **edge**,
+//! 2. **Pinch.** Fingers can only close on cloth they can get under or gather: at an **edge**,
 //!    where the footprint's rim leaves the cloth in the top view (a free edge, a fold's crease or
-//!    a stack's border: the lower finger slides along the table under it), or at a **ridge**,
-//!    where the cloth in the footprint stands at least `ridge_height_cm` above its lowest part (a
-//!    wrinkle the fingers gather). On flat interior cloth the fingers slide over it and close on
-//!    nothing: the grasp is [`Pinch::None`] and takes no particle (an empty gripper).
+//!    a stack's border), or at a **ridge**, where the cloth in the footprint stands at least
+//!    `ridge_height_cm` above its lowest part (a wrinkle the fingers gather). On flat interior
+//!    cloth the fingers slide over it and close on nothing: the grasp is [`Pinch::None`] and
+//!    takes no particle (an empty gripper).
+//! 3. **Layers.** At an edge the lower finger slides along the table under the cloth, so it
+//!    takes every layer in the footprint: a folded stack is grasped whole at its border. At a
+//!    ridge the fingertips gather the cloth from above and reach `pinch_depth_cm` below the
+//!    topmost particle in the footprint, so a layer lying deeper under another is not taken.
+//!    Where one layer lies over another without an edge in the footprint (a flap's free edge on
+//!    the cloth beneath), the step down is a ridge only when it is `ridge_height_cm` high.
 //!
 //! **Hold** ([`TwoFinger::slipping`]): the taken particles are attached rigidly to the gripper
 //! (rapier's soft-body attachment, which is stable), and each step every held particle's pull
@@ -57,7 +60,8 @@ use crate::geometry::{dist, top_view};
 pub enum GripperKind {
     /// Every particle within the grasp radius, every layer, held rigidly.
     Ideal,
-    /// A parallel two-finger gripper: top layer, edges and ridges only, friction-bounded hold.
+    /// A parallel two-finger gripper: edges (every layer) and ridges (the top) only,
+    /// friction-bounded hold.
     #[default]
     TwoFinger,
 }
@@ -67,7 +71,7 @@ pub enum GripperKind {
 pub struct TwoFinger {
     /// The finger opening before closing, cm.
     pub finger_opening_cm: f64,
-    /// How far below the topmost cloth in the footprint the fingertips reach, cm.
+    /// How far below the topmost cloth in the footprint the fingertips reach at a ridge, cm.
     pub pinch_depth_cm: f64,
     /// The relief within the footprint that the fingers can gather, cm.
     pub ridge_height_cm: f64,
@@ -174,7 +178,8 @@ impl TwoFinger {
         };
         let particles = match pinch {
             Pinch::None => Vec::new(),
-            Pinch::Edge | Pinch::Ridge => inside
+            Pinch::Edge => inside,
+            Pinch::Ridge => inside
                 .into_iter()
                 .filter(|i| height(i) >= top - self.pinch_depth_cm)
                 .collect(),
@@ -358,14 +363,33 @@ mod tests {
         assert_eq!(taken.particles.len(), 5);
     }
 
-    #[test]
-    fn on_a_double_layer_only_the_top_layer_is_taken() {
-        // A 20 × 20 cm sheet at 0.2 cm and a 10 × 20 cm flap over its half X ≤ 10 at 0.8 cm,
-        // the flap's free edge at X = 10 (a fold over the edge X = 0 would look the same).
+    /// A 20 × 20 cm sheet at 0.2 cm and a 10 × 20 cm flap over its half X ≤ 10 at 0.8 cm, the
+    /// flap's free edge at X = 10 (a fold over the edge X = 0 would look the same).
+    fn double_layer() -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
         let (mut positions, mut triangles) = grid(21, 21, 1.0, 0.2, 0);
         let (flap, flap_triangles) = grid(11, 21, 1.0, 0.8, positions.len() as u32);
         positions.extend(flap);
         triangles.extend(flap_triangles);
+        (positions, triangles)
+    }
+
+    #[test]
+    fn at_a_stacks_border_every_layer_is_taken() {
+        let (positions, triangles) = double_layer();
+        // At the stack's border X = 0 both layers end: the rim leaves the cloth and the lower
+        // finger slides under both.
+        let q = [1.0, 10.0];
+        let taken = gripper().close(&positions, &triangles, q);
+        assert_eq!(taken.pinch, Pinch::Edge);
+        assert_eq!(taken.particles, within(&positions, q, 2.0, 0.0));
+        let sheet = 21 * 21;
+        assert!(taken.particles.iter().any(|&i| i < sheet));
+        assert!(taken.particles.iter().any(|&i| i >= sheet));
+    }
+
+    #[test]
+    fn over_a_layer_beneath_only_the_top_is_taken() {
+        let (mut positions, triangles) = double_layer();
         // At the flap's edge the footprint stays on the cloth below: no rim leaves the cloth,
         // and the step down is 0.6 cm, under the ridge height.
         let q = [10.0, 10.0];
@@ -373,19 +397,18 @@ mod tests {
             gripper().close(&positions, &triangles, q).pinch,
             Pinch::None
         );
-        // At the stack's border X = 0 both layers end: the rim leaves, only the flap is taken.
-        let q = [1.0, 10.0];
+        // A 1.5 cm wrinkle of the flap along X = 5 is gathered from above: its crest within the
+        // pinch depth, nothing of the sheet 0.6 cm under the flap.
+        let sheet = 21 * 21;
+        for p in positions.iter_mut().skip(sheet) {
+            p[1] += 1.5 * (-(p[0] - 5.0).powi(2)).exp();
+        }
+        let q = [5.0, 10.0];
         let taken = gripper().close(&positions, &triangles, q);
-        assert_eq!(taken.pinch, Pinch::Edge);
-        assert_eq!(taken.particles, within(&positions, q, 2.0, 0.8));
-        assert!(taken.particles.iter().all(|&i| i >= 21 * 21));
-        // A pinch reaching deeper than the layers' gap takes both.
-        let deep = TwoFinger {
-            pinch_depth_cm: 1.0,
-            ..gripper()
-        };
-        let both = deep.close(&positions, &triangles, q);
-        assert_eq!(both.particles, within(&positions, q, 2.0, 0.0));
+        assert_eq!(taken.pinch, Pinch::Ridge);
+        assert_eq!(taken.particles, within(&positions, q, 2.0, 2.3 - 0.5));
+        assert!(!taken.particles.is_empty());
+        assert!(taken.particles.iter().all(|&i| i as usize >= sheet));
     }
 
     #[test]

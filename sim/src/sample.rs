@@ -551,6 +551,37 @@ mod tests {
     }
 
     #[test]
+    fn spread_square_towels_stay_square_for_scoring() {
+        // Every towel square, at the widest drawn aspect: after the spread's wrinkles the
+        // scoring must still take each as square (labels up to a quarter turn).
+        let params = SampleParams {
+            shapes: ShapeRanges {
+                square_towel_weight: 1.0,
+                square_towel_aspect: Range::new(
+                    crate::template::MAX_SQUARE_TOWEL_ASPECT,
+                    crate::template::MAX_SQUARE_TOWEL_ASPECT,
+                ),
+                ..ShapeRanges::default()
+            },
+            ..SampleParams::default()
+        };
+        for seed in 0..4 {
+            let s = generate_sample(Category::Towel, seed, &params).unwrap();
+            let corners: Vec<[f64; 2]> = s
+                .annotation
+                .landmarks
+                .iter()
+                .map(LandmarkTruth::top_view_cm)
+                .collect();
+            assert_eq!(
+                garment::equivalent_labelings_of(Category::Towel, &corners).len(),
+                4,
+                "seed {seed}: {corners:?}"
+            );
+        }
+    }
+
+    #[test]
     fn landmarks_are_the_projection_of_their_particles_and_lie_on_the_mask() {
         let params = SampleParams::default();
         for (k, category) in Category::ALL.into_iter().enumerate() {

@@ -20,7 +20,7 @@ use crate::render::{FabricColour, SensorParams};
 use crate::sample::{CameraParams, SampleParams};
 use crate::spread::SpreadParams;
 use crate::table_texture::Surface;
-use crate::template::{Range, ShapeRanges};
+use crate::template::{MAX_SQUARE_TOWEL_ASPECT, Range, ShapeRanges};
 
 /// A data-set split.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
@@ -413,6 +413,18 @@ impl ScenarioFile {
             80.0,
         )?;
         check_range("shapes.towel_aspect", s.towel_aspect, 1.05, 3.0)?;
+        check_value(
+            "shapes.square_towel_weight",
+            s.square_towel_weight,
+            0.0,
+            1.0,
+        )?;
+        check_range(
+            "shapes.square_towel_aspect",
+            s.square_towel_aspect,
+            1.0,
+            MAX_SQUARE_TOWEL_ASPECT,
+        )?;
         check_range("shapes.pants_waist_cm", s.pants_waist_cm, 15.0, 60.0)?;
         check_range("shapes.pants_length_cm", s.pants_length_cm, 30.0, 90.0)?;
         check_range(
@@ -851,6 +863,18 @@ mod tests {
                 "shapes.towel_aspect",
             ),
             ("shapes", "shorts_weight", "-0.1", "shapes.shorts_weight"),
+            (
+                "shapes",
+                "square_towel_weight",
+                "1.5",
+                "shapes.square_towel_weight",
+            ),
+            (
+                "shapes",
+                "square_towel_aspect",
+                "[1.0, 1.2]",
+                "shapes.square_towel_aspect",
+            ),
             (
                 "shapes",
                 "shorts_hem_fraction",

@@ -58,6 +58,12 @@ impl Range {
     }
 }
 
+/// The largest aspect a square towel is drawn with: below `garment::SQUARE_TOWEL_MAX_ASPECT`,
+/// under which scoring takes a towel as square, by the few per cent a spread changes a side.
+pub const MAX_SQUARE_TOWEL_ASPECT: f64 = 1.05;
+
+const _: () = assert!(MAX_SQUARE_TOWEL_ASPECT < garment::SQUARE_TOWEL_MAX_ASPECT);
+
 /// Size and pose ranges of every category, in cm and degrees.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -66,6 +72,13 @@ pub struct ShapeRanges {
     /// Long side over short side: clearly rectangular, as the towel model's height > width
     /// condition needs to tell the sides apart.
     pub towel_aspect: Range,
+    /// The share of towels that are square (0 to 1; 0: long towels only), a face cloth or a
+    /// square kitchen towel. A square towel's corners are labelled only up to a quarter turn
+    /// (`garment::equivalent_labelings_of`), so its aspect stays below
+    /// `garment::SQUARE_TOWEL_MAX_ASPECT`.
+    pub square_towel_weight: f64,
+    /// A square towel's long side over its short side.
+    pub square_towel_aspect: Range,
     pub pants_waist_cm: Range,
     pub pants_length_cm: Range,
     pub pants_crotch_depth_fraction: Range,
@@ -97,6 +110,8 @@ impl Default for ShapeRanges {
             // Hand towel to a small bath towel.
             towel_short_side_cm: Range::new(30.0, 50.0),
             towel_aspect: Range::new(1.25, 1.8),
+            square_towel_weight: 0.0,
+            square_towel_aspect: Range::new(1.0, 1.04),
             pants_waist_cm: Range::new(26.0, 42.0),
             pants_length_cm: Range::new(55.0, 82.0),
             pants_crotch_depth_fraction: Range::new(0.28, 0.36),
@@ -188,8 +203,17 @@ impl GarmentTemplate {
     pub fn sample(category: Category, ranges: &ShapeRanges, rng: &mut impl Rng) -> Self {
         match category {
             Category::Towel => {
+                // Drawn only when square towels can occur, so long-only ranges draw as they
+                // always have.
+                let square = ranges.square_towel_weight > 0.0
+                    && rng.random_bool(ranges.square_towel_weight.min(1.0));
                 let short = ranges.towel_short_side_cm.sample(rng);
-                towel(short, short * ranges.towel_aspect.sample(rng))
+                let aspect = if square {
+                    ranges.square_towel_aspect
+                } else {
+                    ranges.towel_aspect
+                };
+                towel(short, short * aspect.sample(rng))
             }
             Category::Pants => {
                 // Drawn only when shorts can occur, so trousers-only ranges draw as they always have.
@@ -398,6 +422,32 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn square_towels_have_their_aspect_in_their_share() {
+        let ranges = ShapeRanges {
+            square_towel_weight: 0.25,
+            ..ShapeRanges::default()
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(4);
+        let n = 2000u32;
+        let mut square = 0u32;
+        for _ in 0..n {
+            let t = GarmentTemplate::sample(Category::Towel, &ranges, &mut rng);
+            let [tl, tr, br] = [t.outline_cm[0], t.outline_cm[1], t.outline_cm[2]];
+            let (w, h) = (tr[0] - tl[0], br[1] - tr[1]);
+            assert!(ranges.towel_short_side_cm.contains(w));
+            // The two aspect ranges are apart: each towel falls in one.
+            if ranges.square_towel_aspect.contains(h / w) {
+                square += 1;
+            } else {
+                assert!(ranges.towel_aspect.contains(h / w), "aspect {}", h / w);
+            }
+        }
+        // Binomial(2000, 0.25): σ ≈ 0.0097; four σ either side.
+        let share = f64::from(square) / f64::from(n);
+        assert!((share - 0.25).abs() < 0.039, "square share {share}");
     }
 
     #[test]

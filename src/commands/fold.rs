@@ -4,6 +4,7 @@
 use std::path::PathBuf;
 
 use anyhow::Result;
+use harness::fold_set::{FoldingSet, GarmentId};
 use harness::model_file::ModelFile;
 
 use crate::args::{Job, JobArgs};
@@ -16,6 +17,10 @@ pub struct Args {
     /// The recognizer's model (from `train`).
     #[arg(long)]
     pub model: PathBuf,
+    /// Fold only this garment of the folding split, by its recordings' name (`towel-0003`:
+    /// category and index in the split), whatever `[folding] count` says; repeat for more.
+    #[arg(long, value_name = "GARMENT")]
+    pub only: Vec<GarmentId>,
 }
 
 pub fn run(args: &Args) -> Result<()> {
@@ -26,8 +31,21 @@ pub fn run(args: &Args) -> Result<()> {
         pool,
     } = args.job.resolve()?;
     let model = ModelFile::read(&args.model)?;
-    let report = pool
-        .install(|| harness::job::fold(&scenario, &data, &model, &out, &ProgressBars::default()))?;
+    let set = if args.only.is_empty() {
+        FoldingSet::Scenario
+    } else {
+        FoldingSet::Only(args.only.clone())
+    };
+    let report = pool.install(|| {
+        harness::job::fold(
+            &scenario,
+            &data,
+            &set,
+            &model,
+            &out,
+            &ProgressBars::default(),
+        )
+    })?;
     print_summary(&report);
     eprintln!("wrote {}", out.join("report.html").display());
     Ok(())

@@ -4,7 +4,7 @@
 
 use crate::fails_with;
 use crate::fixture::{evaluated, folded, json, run_ok, s, tiny};
-use crate::foldbench;
+use crate::{foldbench, stderr};
 
 #[test]
 fn train_learns_the_categories_angles_and_the_table_and_writes_the_angles_chart() {
@@ -225,6 +225,44 @@ fn folding_the_train_split_folds_the_first_training_garments_and_says_so() {
     assert_eq!(indices, vec![0, 4, 8, 12]);
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(md.contains("## Folding (train split)"), "{md}");
+}
+
+#[test]
+fn fold_only_folds_the_named_garments_and_rejects_names_the_split_lacks() {
+    let t = tiny();
+    // The tiny test split: one garment of each category, towel first; fold the pants alone.
+    let out = t.root.join("only").join("report");
+    let fold = |only: &str| {
+        foldbench(&[
+            "fold",
+            &s(&t.scenario),
+            "--model",
+            &s(&t.model),
+            "--data",
+            &s(&t.data),
+            "--out",
+            &s(&out),
+            "--only",
+            only,
+        ])
+    };
+    let o = fold("pants-0001");
+    assert!(o.status.success(), "{}", stderr(&o));
+    let r = json(&out.join("report.json"));
+    let runs = r["folding"]["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 1);
+    assert_eq!(runs[0]["index"], 1);
+    assert_eq!(runs[0]["category"], "pants");
+    // The name of a garment of another category, of one beyond the split, of nothing.
+    for (only, says) in [
+        ("towel-0001", "sample 1 of"),
+        ("pants-0009", "has no sample 9"),
+        ("trousers-0001", "does not name a garment"),
+    ] {
+        let o = fold(only);
+        assert!(!o.status.success(), "{only}");
+        assert!(stderr(&o).contains(says), "{only}: {}", stderr(&o));
+    }
 }
 
 #[test]

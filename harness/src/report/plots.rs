@@ -16,8 +16,9 @@ fn scored(report: &Report, category: Category) -> impl Iterator<Item = &SampleRe
         .filter(move |s| s.category == category && s.scored())
 }
 
-/// The found landmarks relabelled, among the category's equivalent labelings (the towel's half
-/// turn), to the one closest to the truth, as the errors are measured: each found landmark
+/// The found landmarks relabelled, among the garment's equivalent labelings (the towel's half
+/// turn, a square towel's quarter turns: [`garment::best_labeling`]), to the one closest to the
+/// truth, as the errors are measured: each found landmark
 /// then sits at its true landmark's index.
 fn found_labelled_as_truth(
     category: Category,
@@ -27,19 +28,9 @@ fn found_labelled_as_truth(
     if found_px.len() != truth_px.len() {
         return found_px.to_vec();
     }
-    let cost = |perm: &[usize]| -> f64 {
-        perm.iter()
-            .enumerate()
-            .map(|(i, &j)| (found_px[i][0] - truth_px[j][0]).hypot(found_px[i][1] - truth_px[j][1]))
-            .sum()
-    };
-    let Some(best) = category
-        .equivalent_labelings()
-        .iter()
-        .min_by(|a, b| cost(a).total_cmp(&cost(b)))
-    else {
-        return found_px.to_vec();
-    };
+    let best = garment::best_labeling(category, found_px, truth_px, |p, q| {
+        (p[0] - q[0]).hypot(p[1] - q[1])
+    });
     let mut labelled = found_px.to_vec();
     for (i, &j) in best.iter().enumerate() {
         labelled[j] = found_px[i];

@@ -2,7 +2,7 @@
 //! fold by fold and pass by pass, each gripper closes on the cloth at its grasp point as its
 //! model decides ([`crate::gripper`]: the ideal gripper takes every particle within
 //! `grasp_radius_cm`, every layer; the two-finger gripper lands off by its positioning error and
-//! takes the top layer at an edge or a ridge), and when one closes on nothing the grippers open
+//! takes every layer at an edge and the top at a ridge), and when one closes on nothing the grippers open
 //! and the arms take the pass's next feasible option, as a robot that feels an empty gripper
 //! does. The grasped particles are attached to their gripper (rapier's soft-body attachments),
 //! the grippers follow the pass's [`GFold`] trajectory (shifted by their positioning errors: the

@@ -27,7 +27,7 @@ pub struct FoldingParams {
     /// this diameter is swept together (a Robotiq 2F-85 opens to 8.5 cm).
     pub finger_opening_cm: f64,
     /// Two-finger gripper: how far below the topmost cloth in its footprint the fingertips
-    /// reach, cm; deeper layers are not taken.
+    /// reach on a ridge, cm; deeper layers are not taken there (at an edge every layer is).
     pub pinch_depth_cm: f64,
     /// Two-finger gripper: the relief within its footprint that the fingers gather on cloth
     /// without an edge, cm.
