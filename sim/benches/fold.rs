@@ -1,7 +1,8 @@
 //! One complete fold sequence of a towel (both folds, from its true landmarks) at the default
-//! folding settings (60 Hz, 8 solver iterations, self-contacts), against the same with 4
-//! iterations, in one run. The towel is the first data-set sample of a towel (1.25 cm particle
-//! spacing, spread and settled); the setup prints its particles and simulated seconds.
+//! folding settings (60 Hz, 8 solver iterations, self-contacts, grippers at 45 cm/s, settling
+//! for at most 1 s), against the slower motion it replaced (30 cm/s, at most 1.5 s), in one run.
+//! The towel is the first data-set sample of a towel (1.25 cm particle spacing, spread and
+//! settled); the setup prints its particles and simulated seconds.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use garment::Category;
@@ -21,11 +22,12 @@ fn bench(c: &mut Criterion) {
     let fabric = sample.annotation.fabric.physics();
     let mut group = c.benchmark_group("fold");
     group.sample_size(10);
-    for solver_iterations in [8, 4] {
-        let robot = FoldingParams {
-            solver_iterations,
-            ..FoldingParams::default()
-        };
+    let slower = FoldingParams {
+        gripper_speed_cm_per_s: 30.0,
+        max_settle_secs: 1.5,
+        ..FoldingParams::default()
+    };
+    for (name, robot) in [("default", FoldingParams::default()), ("slower", slower)] {
         let plan = plan_folds(Category::Towel, &truth, robot.grasp_inset_cm).expect("a plan");
         let run = || {
             execute(
@@ -42,16 +44,13 @@ fn bench(c: &mut Criterion) {
         let once = run();
         assert_eq!(once.failure, None, "the benchmark towel folds");
         eprintln!(
-            "towel: {} particles, {} folds, {:.1} s simulated in {} steps ({solver_iterations} iterations)",
+            "towel: {} particles, {} folds, {:.1} s simulated in {} steps ({name} motion)",
             sample.mesh.particle_count(),
             once.folds.len(),
             once.sim_secs,
             once.steps
         );
-        group.bench_function(
-            format!("towel_sequence/{solver_iterations}_iterations"),
-            |b| b.iter(run),
-        );
+        group.bench_function(format!("towel_sequence/{name}"), |b| b.iter(run));
     }
     group.finish();
 }

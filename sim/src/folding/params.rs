@@ -41,7 +41,8 @@ pub struct FoldingParams {
     pub positioning_sigma_cm: f64,
     /// Grasp points lie this far inside the garment from their landmark.
     pub grasp_inset_cm: f64,
-    /// Mean speed of the farthest gripper along its arc.
+    /// Mean speed of the farthest gripper along its arc (45 cm/s: an unhurried motion for an
+    /// industrial arm, whose tool speeds reach metres per second).
     pub gripper_speed_cm_per_s: f64,
     /// Gripper height above the table at release.
     pub release_height_cm: f64,
@@ -54,6 +55,8 @@ pub struct FoldingParams {
     /// After a release: settled when no particle is faster than this.
     pub settle_speed_cm_per_s: f64,
     pub min_settle_secs: f64,
+    /// At most this long after a release the cloth is taken as settled: a flap laid down comes
+    /// to rest within it, and only slow creep is left after.
     pub max_settle_secs: f64,
     /// Largest structural edge strain accepted after a fold has settled: beyond it the
     /// simulation is taken as unstable. Crease edges pinned by contact and friction stay
@@ -82,13 +85,13 @@ impl Default for FoldingParams {
             pad_friction: 0.5,
             positioning_sigma_cm: 0.5,
             grasp_inset_cm: 2.0,
-            gripper_speed_cm_per_s: 30.0,
+            gripper_speed_cm_per_s: 45.0,
             release_height_cm: 2.0,
             g_fold_slack: 0.1,
             slip_cm: 1.5,
             settle_speed_cm_per_s: 2.0,
             min_settle_secs: 0.3,
-            max_settle_secs: 1.5,
+            max_settle_secs: 1.0,
             max_rest_strain: 1.0,
             step_rate_hz: 60.0,
             solver_iterations: 8,
