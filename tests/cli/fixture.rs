@@ -92,21 +92,23 @@ pub fn evaluated() -> &'static Path {
     })
 }
 
+/// `fold` of the tiny data set and model under `scenario` into the report folder `out`, with
+/// `extra` arguments.
+pub fn fold(scenario: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
+    let t = tiny();
+    let (scenario, model, data, out) = (s(scenario), s(&t.model), s(&t.data), s(out));
+    let mut args = vec![
+        "fold", &scenario, "--model", &model, "--data", &data, "--out", &out,
+    ];
+    args.extend_from_slice(extra);
+    foldbench(&args)
+}
+
 /// `fold`'s report folder, on one thread.
 pub fn folded() -> &'static Path {
     static CELL: OnceLock<PathBuf> = OnceLock::new();
     report_once(&CELL, "folded", |t, out| {
-        run_ok(&[
-            "fold",
-            &s(&t.scenario),
-            "--model",
-            &s(&t.model),
-            "--data",
-            &s(&t.data),
-            "--out",
-            &s(out),
-            "--threads",
-            "1",
-        ]);
+        let o = fold(&t.scenario, out, &["--threads", "1"]);
+        assert!(o.status.success(), "{}", stderr(&o));
     })
 }

@@ -3,7 +3,7 @@
 //! thread and on two, and the regression check failing on a worse report.
 
 use crate::fails_with;
-use crate::fixture::{evaluated, folded, json, run_ok, s, tiny};
+use crate::fixture::{evaluated, fold, folded, json, run_ok, s, tiny};
 use crate::{foldbench, stderr};
 
 #[test]
@@ -203,16 +203,8 @@ fn folding_the_train_split_folds_the_first_training_garments_and_says_so() {
     let text = crate::fixture::TINY.replace("[folding]\n", "[folding]\nsplit = \"train\"\n");
     std::fs::write(&scenario, text).unwrap();
     let out = t.root.join("train-folds").join("report");
-    run_ok(&[
-        "fold",
-        &s(&scenario),
-        "--model",
-        &s(&t.model),
-        "--data",
-        &s(&t.data),
-        "--out",
-        &s(&out),
-    ]);
+    let o = fold(&scenario, &out, &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
     let r = json(&out.join("report.json"));
     assert_eq!(r["folding"]["split"], "train");
     // The training split holds four of each category, towels first: the first of each.
@@ -232,20 +224,7 @@ fn fold_only_folds_the_named_garments_and_rejects_names_the_split_lacks() {
     let t = tiny();
     // The tiny test split: one garment of each category, towel first; fold the pants alone.
     let out = t.root.join("only").join("report");
-    let fold = |only: &str| {
-        foldbench(&[
-            "fold",
-            &s(&t.scenario),
-            "--model",
-            &s(&t.model),
-            "--data",
-            &s(&t.data),
-            "--out",
-            &s(&out),
-            "--only",
-            only,
-        ])
-    };
+    let fold = |only: &str| fold(&t.scenario, &out, &["--only", only]);
     let o = fold("pants-0001");
     assert!(o.status.success(), "{}", stderr(&o));
     let r = json(&out.join("report.json"));
