@@ -25,8 +25,9 @@
 //!
 //! Cost, bounded whatever the photo shows: O(W·H) for the area downsampling and the
 //! full-resolution mask; at the segmentation size w·h (at most `width_px`·`height_px`, 320×256,
-//! whatever the input size), the trimap, and at most two GrabCuts (the second only when a
-//! learned table is learned again), each of `grabcut.iterations` GMM fits on at most w·h
+//! whatever the input size), the trimap (once per background model), and at most three
+//! GrabCuts (the `auto` cut, its fallback when it finds no garment or two, and the cut of a
+//! learned table learned again), each of `grabcut.iterations` GMM fits on at most w·h
 //! samples and max-flows over at most w·h nodes; then the band cut at full resolution, whose
 //! band and graph are capped by [`crate::boundary_refinement`] at fixed shares of W·H.
 
@@ -130,7 +131,15 @@ pub fn garment_trimap_within(
     inside: Option<&[bool]>,
     params: &SegmentationParams,
 ) -> Result<Trimap, GarmentMaskError> {
-    let (trimap, components) = surely_garment_regions(background, small, inside, params);
+    garment_trimap_from(trimap_within(background, small, inside), params)
+}
+
+/// [`garment_trimap`] from the trimap of Eq. 3 ([`trimap_within`]).
+fn garment_trimap_from(
+    eq3: Trimap,
+    params: &SegmentationParams,
+) -> Result<Trimap, GarmentMaskError> {
+    let (trimap, components) = surely_garment_regions(eq3, params);
     check_garment_count(
         &components.sizes_descending(),
         trimap.width() * trimap.height(),
@@ -139,25 +148,29 @@ pub fn garment_trimap_within(
     Ok(with_largest_region_only(&trimap, &components).expect("checked: a garment region exists"))
 }
 
-/// The trimap of Eq. 3 (hard background outside `inside`) with eroded hard foreground, and the
-/// 8-connected regions of that hard foreground.
-fn surely_garment_regions(
+/// The trimap of Eq. 3, hard background outside `inside`.
+fn trimap_within(
     background: &BackgroundModel,
     small: &ColorImage,
     inside: Option<&[bool]>,
-    params: &SegmentationParams,
-) -> (Trimap, Components) {
-    let mut trimap = background.trimap(small);
-    if let Some(inside) = inside {
-        let labels = trimap
-            .labels()
-            .iter()
-            .zip(inside)
-            .map(|(&l, &i)| if i { l } else { TrimapLabel::Background })
-            .collect();
-        trimap = Trimap::new(small.width(), small.height(), labels).expect("same size");
-    }
-    let trimap = trimap.with_eroded_foreground(params.trimap_erosion_px);
+) -> Trimap {
+    let trimap = background.trimap(small);
+    let Some(inside) = inside else {
+        return trimap;
+    };
+    let labels = trimap
+        .labels()
+        .iter()
+        .zip(inside)
+        .map(|(&l, &i)| if i { l } else { TrimapLabel::Background })
+        .collect();
+    Trimap::new(small.width(), small.height(), labels).expect("same size")
+}
+
+/// The trimap of Eq. 3 (`eq3`) with eroded hard foreground, and the 8-connected regions of
+/// that hard foreground.
+fn surely_garment_regions(eq3: Trimap, params: &SegmentationParams) -> (Trimap, Components) {
+    let trimap = eq3.with_eroded_foreground(params.trimap_erosion_px);
     let foreground: Vec<bool> = trimap
         .labels()
         .iter()
@@ -199,7 +212,8 @@ fn one_garment_split_in_the_trimap(
     params: &SegmentationParams,
 ) -> Option<(Trimap, Vec<bool>)> {
     let (w, h) = (small.width(), small.height());
-    let (hard, components) = surely_garment_regions(background, small, inside, params);
+    let (hard, components) =
+        surely_garment_regions(trimap_within(background, small, inside), params);
     let min_pixels = (params.min_garment_fraction * (w * h) as f64).ceil() as usize;
     let regions = components.at_least(min_pixels);
     let trimap = with_largest_region_only(&hard, &components)?;
@@ -311,11 +325,13 @@ fn segment_region(
             .collect()
     });
     let small_inside = small_inside.as_deref();
-    let cut = |background: &BackgroundModel| -> Result<(Trimap, Vec<bool>), GarmentMaskError> {
-        let trimap = garment_trimap_within(background, &small, small_inside, params)?;
+    let cut_trimap = |eq3: Trimap| -> Result<(Trimap, Vec<bool>), GarmentMaskError> {
+        let trimap = garment_trimap_from(eq3, params)?;
         let labelling = grabcut_within(&small, &trimap, &params.grabcut, small_inside)?;
         Ok((trimap, garment_component(&labelling, w, h, params)?))
     };
+    let cut =
+        |background: &BackgroundModel| cut_trimap(trimap_within(background, &small, small_inside));
     let auto_cut = || {
         let strip = BackgroundModel::learn_from_border_within(
             &small,
@@ -346,20 +362,21 @@ fn segment_region(
         }
     };
     let (trimap, low_mask) = match background {
-        Some(table)
-            if params.relearn_table_under_other_light
-                && !fits_the_light(table, &small, small_inside) =>
-        {
-            // The table as the `auto` background finds it, then the model learned again from
-            // it; the auto cut stands if the relearned model cannot cut.
-            let first = auto_cut()?;
-            let relearned = BackgroundModel::learn(
-                &table_pixels(&small, &first.1, small_inside),
-                table.gmm().components().len(),
-            )?;
-            cut(&relearned).unwrap_or(first)
+        Some(table) => {
+            let eq3 = trimap_within(table, &small, small_inside);
+            if !params.relearn_table_under_other_light || fits_the_light(&eq3, small_inside) {
+                cut_trimap(eq3)?
+            } else {
+                // The table as the `auto` background finds it, then the model learned again
+                // from it; the auto cut stands if the relearned model cannot cut.
+                let first = auto_cut()?;
+                let relearned = BackgroundModel::learn(
+                    &table_pixels(&small, &first.1, small_inside),
+                    table.gmm().components().len(),
+                )?;
+                cut(&relearned).unwrap_or(first)
+            }
         }
-        Some(table) => cut(table)?,
         None => auto_cut()?,
     };
 
@@ -443,10 +460,10 @@ fn segment_region(
     })
 }
 
-/// Whether a learned table model fits the photo's light: it calls at most
-/// [`MAX_SURELY_GARMENT_SHARE`] of the image (of the region `inside`) surely garment (Eq. 3).
-fn fits_the_light(table: &BackgroundModel, small: &ColorImage, inside: Option<&[bool]>) -> bool {
-    let labels = table.trimap(small);
+/// Whether a learned table model fits the photo's light: its trimap of Eq. 3 (`labels`, from
+/// [`trimap_within`]) calls at most [`MAX_SURELY_GARMENT_SHARE`] of the image (of the region
+/// `inside`) surely garment.
+fn fits_the_light(labels: &Trimap, inside: Option<&[bool]>) -> bool {
     let in_region = |i: usize| inside.is_none_or(|inside| inside[i]);
     let garment = (0..labels.labels().len())
         .filter(|&i| in_region(i) && labels.labels()[i] == TrimapLabel::Foreground)
