@@ -279,6 +279,7 @@ pub fn attempt(
         robot,
         a.seed,
         observer,
+        &mut sim::folding::OpenLoop,
     );
     score(
         &mut run,

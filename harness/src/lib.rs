@@ -27,6 +27,7 @@ pub mod external_dataset;
 pub mod files;
 pub mod fold_attempt;
 pub mod fold_set;
+pub mod folded_state;
 pub mod generation;
 pub mod job;
 pub mod landmark_error;

@@ -7,7 +7,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use garment::Category;
 use sim::fold_plan::plan_folds;
-use sim::folding::{FoldingParams, NoObserver, execute};
+use sim::folding::{FoldingParams, NoObserver, OpenLoop, execute};
 use sim::sample::{LandmarkTruth, SampleParams, generate_sample};
 
 fn bench(c: &mut Criterion) {
@@ -39,6 +39,7 @@ fn bench(c: &mut Criterion) {
                 &robot,
                 sample.annotation.seed,
                 &mut NoObserver,
+                &mut OpenLoop,
             )
         };
         let once = run();

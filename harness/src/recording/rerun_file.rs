@@ -400,7 +400,7 @@ mod tests {
     use sim::cloth_world::Table;
     use sim::fabric::FabricPreset;
     use sim::fold_plan::plan_folds;
-    use sim::folding::{FoldingParams, execute};
+    use sim::folding::{FoldingParams, OpenLoop, execute};
     use sim::template::{Placement, towel};
     use std::collections::{BTreeMap, BTreeSet};
 
@@ -464,6 +464,7 @@ mod tests {
             &params,
             0,
             &mut recorder,
+            &mut OpenLoop,
         );
         assert_eq!(run.failure, None);
         assert!(!path.exists(), "nothing at the destination before finish");

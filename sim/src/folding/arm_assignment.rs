@@ -7,7 +7,7 @@
 //! trajectory, two assignments of arms to grippers).
 
 use crate::arm::{ARM_NAMES, arms_cross};
-use crate::fold_plan::{FoldLine, FoldPlan, Pass};
+use crate::fold_plan::{Fold, FoldLine, FoldPlan, Pass};
 use crate::g_fold::GFold;
 
 use super::failure::FoldFailure;
@@ -44,15 +44,22 @@ pub fn assign_arms(
     plan.folds
         .iter()
         .enumerate()
-        .map(|(k, fold)| {
-            let passes = fold
-                .passes
-                .iter()
-                .map(|pass| assign_pass(k, fold.line, pass, params))
-                .collect::<Result<_, _>>()?;
-            Ok(FeasiblePasses { passes })
-        })
+        .map(|(k, fold)| assign_fold(k, fold, params))
         .collect()
+}
+
+/// The feasible options of each pass of `fold`, the plan's fold `k`; or why a pass has none.
+pub fn assign_fold(
+    k: usize,
+    fold: &Fold,
+    params: &FoldingParams,
+) -> Result<FeasiblePasses, FoldFailure> {
+    let passes = fold
+        .passes
+        .iter()
+        .map(|pass| assign_pass(k, fold.line, pass, params))
+        .collect::<Result<_, _>>()?;
+    Ok(FeasiblePasses { passes })
 }
 
 fn assign_pass(
@@ -154,7 +161,7 @@ mod tests {
     use crate::fabric::FabricPreset;
     use crate::fold_plan::plan_folds;
     use crate::folding::fixtures::flat_towel;
-    use crate::folding::{NoObserver, execute};
+    use crate::folding::{NoObserver, OpenLoop, execute};
     use garment::Category;
 
     #[test]
@@ -175,6 +182,7 @@ mod tests {
             &params,
             0,
             &mut NoObserver,
+            &mut OpenLoop,
         );
         assert!(
             matches!(run.failure, Some(FoldFailure::Unreachable { fold: 0, .. })),

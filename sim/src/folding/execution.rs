@@ -27,11 +27,12 @@ use crate::g_fold::GFold;
 use crate::geometry::{dist, top_view};
 use crate::gripper::{ClothSpring, GraspIndex, TwoFinger, positioning_error_cm};
 
-use super::arm_assignment::{FeasiblePasses, Grasping, PassOptions, assign_arms};
+use super::arm_assignment::{FeasiblePasses, Grasping, PassOptions, assign_arms, assign_fold};
 use super::failure::FoldFailure;
 use super::grasp_record::{GraspOutcome, GraspRecord};
 use super::observer::{FoldFrame, FoldObserver};
 use super::params::FoldingParams;
+use super::supervisor::{FoldSupervisor, Supervision};
 
 /// One gripper during a fold.
 #[derive(Debug, Clone, PartialEq)]
@@ -43,7 +44,13 @@ pub struct Gripper {
 /// One completed fold.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ExecutedFold {
-    /// The grasp points used (one of the options of each pass, in order).
+    /// The fold as carried out: its first try's name and line (the plan's, or as the
+    /// supervisor revised it).
+    pub name: String,
+    pub line: FoldLine,
+    /// How many times its passes were carried out: 1, and one more for each retry.
+    pub tries: usize,
+    /// The grasp points used (one of the options of each pass, in order, retries included).
     pub grasps_cm: Vec<[f64; 2]>,
     /// The grippers of every pass, in order.
     pub grippers: Vec<Gripper>,
@@ -68,7 +75,7 @@ pub struct Execution {
 }
 
 /// Executes `plan` on the cloth of `mesh` lying at `start_cm`; `seed` draws the grippers'
-/// positioning errors.
+/// positioning errors. After each fold `supervisor` says what comes next ([`Supervision`]).
 #[allow(clippy::too_many_arguments)]
 pub fn execute(
     mesh: &ClothMesh,
@@ -79,6 +86,7 @@ pub fn execute(
     params: &FoldingParams,
     seed: u64,
     observer: &mut dyn FoldObserver,
+    supervisor: &mut dyn FoldSupervisor,
 ) -> Execution {
     let mut execution = Execution {
         folds: Vec::new(),
@@ -125,8 +133,11 @@ pub fn execute(
         grasps: Vec::new(),
         active: [None, None],
     };
-    for (k, (fold, passes)) in plan.folds.iter().zip(&assignments).enumerate() {
-        match sim.fold(k, fold, passes, observer) {
+    let mut folds = plan.folds.clone();
+    let mut assignments = assignments;
+    let mut k = 0;
+    while k < folds.len() {
+        match sim.supervised_fold(k, &mut folds, &mut assignments, supervisor, observer) {
             Ok(done) => execution.folds.push(done),
             Err(e) => {
                 observer.event(sim.time_secs(), &format!("failed: {e}"));
@@ -134,6 +145,7 @@ pub fn execute(
                 break;
             }
         }
+        k += 1;
     }
     execution.steps = sim.world.steps();
     execution.sim_secs = sim.time_secs();
@@ -141,6 +153,10 @@ pub fn execute(
     execution.grasps = sim.grasps;
     execution
 }
+
+/// The most times one fold's passes are carried out, retries included, whatever a supervisor
+/// asks.
+pub const MAX_TRIES: usize = 4;
 
 /// The world with its two gripper bodies.
 struct Simulation<'p> {
@@ -298,43 +314,110 @@ impl Simulation<'_> {
         }
     }
 
-    /// Fold `k`, each of its passes carried out with the first of its feasible graspings whose
-    /// grippers all close on cloth.
-    fn fold(
+    /// Fold `k` of `folds` (its arms in `assignments[k]`), then what `supervisor` says after it:
+    /// retries carried out as further passes of the fold, or the remaining folds revised (each
+    /// revised fold with its arms assigned; one the arms cannot carry out leaves the one it
+    /// replaces). At most [`MAX_TRIES`] tries.
+    fn supervised_fold(
         &mut self,
         k: usize,
-        fold: &Fold,
-        passes: &FeasiblePasses,
+        folds: &mut [Fold],
+        assignments: &mut [FeasiblePasses],
+        supervisor: &mut dyn FoldSupervisor,
         observer: &mut dyn FoldObserver,
     ) -> Result<ExecutedFold, FoldFailure> {
         let start_steps = self.world.steps();
-        let before_cm = self.world.positions_cm();
-        let mut all_grippers = Vec::new();
-        let mut max_slip_cm: f64 = 0.0;
-        let mut grasps_cm = Vec::new();
+        let mut done = ExecutedFold {
+            name: folds[k].name.clone(),
+            line: folds[k].line,
+            tries: 0,
+            grasps_cm: Vec::new(),
+            grippers: Vec::new(),
+            before_cm: self.world.positions_cm(),
+            after_cm: Vec::new(),
+            max_slip_cm: 0.0,
+            steps: 0,
+        };
+        let mut current = (folds[k].clone(), assignments[k].clone());
+        let mut passes_done = 0;
+        loop {
+            self.passes(k, passes_done, &current.0, &current.1, &mut done, observer)?;
+            passes_done += current.1.passes.len();
+            done.tries += 1;
+            if done.tries >= MAX_TRIES {
+                break;
+            }
+            let positions = self.world.positions_cm();
+            let now = self.time_secs();
+            let next =
+                supervisor.after_fold(k, done.tries, &folds[k + 1..], &positions, now, observer);
+            match next {
+                Supervision::Continue => break,
+                Supervision::Revise(revised) => {
+                    for (j, fold) in revised.into_iter().enumerate() {
+                        let index = k + 1 + j;
+                        if index >= folds.len() {
+                            break;
+                        }
+                        match assign_fold(index, &fold, self.params) {
+                            Ok(arms) => {
+                                folds[index] = fold;
+                                assignments[index] = arms;
+                            }
+                            Err(e) => observer.event(
+                                now,
+                                &format!("revised {e}; the fold stays as planned"),
+                            ),
+                        }
+                    }
+                    break;
+                }
+                Supervision::Retry(retry) => match assign_fold(k, &retry, self.params) {
+                    Ok(arms) => current = (retry, arms),
+                    Err(e) => {
+                        observer.event(now, &format!("retry of {e}; not retried"));
+                        break;
+                    }
+                },
+            }
+        }
+        done.after_cm = self.world.positions_cm();
+        done.steps = self.world.steps() - start_steps;
+        Ok(done)
+    }
+
+    /// The passes of `fold` (try `done.tries + 1` of the plan's fold `k`; `first_pass` passes of
+    /// it done before), each carried out with the first of its feasible graspings whose grippers
+    /// all close on cloth; what they grasped and slipped added to `done`.
+    fn passes(
+        &mut self,
+        k: usize,
+        first_pass: usize,
+        fold: &Fold,
+        passes: &FeasiblePasses,
+        done: &mut ExecutedFold,
+        observer: &mut dyn FoldObserver,
+    ) -> Result<(), FoldFailure> {
         let count = passes.passes.len();
         for (p, options) in passes.passes.iter().enumerate() {
-            let name = if count == 1 {
+            let mut name = if count == 1 {
                 fold.name.clone()
             } else {
                 format!("{}, pass {} of {}", fold.name, p + 1, count)
             };
+            if done.tries > 0 {
+                name = format!("{name}, try {}", done.tries + 1);
+            }
             let positions = self.world.positions_cm();
-            let (grasping, closed) = self.close_grippers(k, p, &positions, options, observer)?;
+            let (grasping, closed) =
+                self.close_grippers(k, first_pass + p, &positions, options, observer)?;
             let slip_cm =
                 self.pass(k, fold.line, &name, &positions, grasping, &closed, observer)?;
-            grasps_cm.extend(&grasping.grasps_cm);
-            all_grippers.extend(closed.into_iter().map(|c| c.gripper));
-            max_slip_cm = max_slip_cm.max(slip_cm);
+            done.grasps_cm.extend(&grasping.grasps_cm);
+            done.grippers.extend(closed.into_iter().map(|c| c.gripper));
+            done.max_slip_cm = done.max_slip_cm.max(slip_cm);
         }
-        Ok(ExecutedFold {
-            grasps_cm,
-            grippers: all_grippers,
-            before_cm,
-            after_cm: self.world.positions_cm(),
-            max_slip_cm,
-            steps: self.world.steps() - start_steps,
-        })
+        Ok(())
     }
 
     /// What the gripper of grasp `index` takes closing at `point` on the cloth at
@@ -625,7 +708,7 @@ mod tests {
     use crate::fabric::FabricPreset;
     use crate::fold_plan::plan_folds;
     use crate::fold_score::{ideal_fold_cm, moved_on_top_fraction, silhouette_iou, top_view_cm};
-    use crate::folding::NoObserver;
+    use crate::folding::{NoObserver, OpenLoop};
     use crate::folding::fixtures::flat_towel;
     use garment::Category;
 
@@ -648,6 +731,7 @@ mod tests {
             params,
             0,
             &mut NoObserver,
+            &mut OpenLoop,
         );
         (plan, run)
     }
@@ -738,6 +822,7 @@ mod tests {
                 &params,
                 0,
                 &mut NoObserver,
+                &mut OpenLoop,
             )
         };
         let plain = run(&plan);
@@ -810,6 +895,7 @@ mod tests {
                 &params,
                 0,
                 &mut NoObserver,
+                &mut OpenLoop,
             )
         };
         let here = run();

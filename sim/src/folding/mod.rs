@@ -14,6 +14,9 @@
 //!   (recordings, progress bars); [`NoObserver`] sees nothing.
 //! - `grasp_record`: [`GraspRecord`], every grasp with its positioning error, taken particles
 //!   and [`GraspOutcome`] (held, slipped, empty, passed over).
+//! - `supervisor`: [`FoldSupervisor`], which looks after each fold and says what comes next
+//!   ([`Supervision`]: go on, the remaining folds revised, or the fold retried); [`OpenLoop`]
+//!   never looks.
 //! - `failure`: [`FoldFailure`], why an attempt stops: a point out of reach or crossing arms,
 //!   every feasible option of a pass closing a gripper on no cloth, grasped particles leaving a
 //!   gripper (slip) or all pulled out of its grip, or an unhealthy simulation. An attempt never
@@ -33,10 +36,12 @@ mod fixtures;
 mod grasp_record;
 mod observer;
 mod params;
+mod supervisor;
 
-pub use arm_assignment::{FeasiblePasses, Grasping, PassOptions, assign_arms};
-pub use execution::{ExecutedFold, Execution, Gripper, execute};
+pub use arm_assignment::{FeasiblePasses, Grasping, PassOptions, assign_arms, assign_fold};
+pub use execution::{ExecutedFold, Execution, Gripper, MAX_TRIES, execute};
 pub use failure::FoldFailure;
 pub use grasp_record::{GraspOutcome, GraspRecord};
 pub use observer::{FoldFrame, FoldObserver, NoObserver};
 pub use params::FoldingParams;
+pub use supervisor::{FoldSupervisor, OpenLoop, Supervision};
