@@ -24,11 +24,12 @@ use sim::fold_plan::{FoldPlan, plan_folds};
 use sim::fold_score::{
     FoldCriteria, FoldScores, LAYER_RADIUS_CM, fold_scores, ideal_fold_cm, top_view_cm,
 };
-use sim::folding::{Execution, FoldFailure, FoldObserver, execute};
+use sim::folding::{Execution, FoldFailure, FoldObserver, FoldSupervisor, OpenLoop, execute};
 use sim::render::ClothSurface;
 use sim::sample::{LandmarkTruth, Sample, generate_sample};
 use sim::scenario::Scenario;
 
+use crate::closed_loop::ClosedLoop;
 use crate::dataset::StoredSample;
 use crate::error::{Error, Result};
 use crate::landmark_error::table_errors_cm;
@@ -131,35 +132,55 @@ fn recognized_landmarks(
     })
 }
 
-/// The true landmarks on the table, relabelled (among the garment's equivalent labelings,
-/// [`garment::best_labeling`]) to be closest to `like`.
-fn truth_landmarks_cm(sample: &StoredSample, like: &[[f64; 2]]) -> Vec<[f64; 2]> {
+/// For each of `like`'s landmarks, the index of the true landmark it is labelled as (among the
+/// garment's equivalent labelings, [`garment::best_labeling`]: the one closest to `like`).
+fn truth_labeling(sample: &StoredSample, like: &[[f64; 2]]) -> Vec<usize> {
     let a = &sample.annotation;
     let truth: Vec<[f64; 2]> = a.landmarks.iter().map(LandmarkTruth::top_view_cm).collect();
     garment::best_labeling(a.category, like, &truth, |p, q| {
         (p[0] - q[0]).hypot(p[1] - q[1])
     })
-    .iter()
-    .map(|&j| truth[j])
-    .collect()
+    .to_vec()
 }
 
-/// One fold attempt on `garment` from `source` landmarks: recognise, simulate, score, record
-/// (into `recordings` when given); with a filmstrip when asked. `spread` holds the sample's
-/// spread once simulated again, for its other attempts.
+/// How an attempt is made: from which landmarks, and whether the robot looks again after each
+/// fold (`crate::closed_loop`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct AttemptKind {
+    pub source: LandmarkSource,
+    pub closed_loop: bool,
+}
+
+impl AttemptKind {
+    /// The name its recording carries: `recognized`, `ground_truth`, with `-open_loop` when the
+    /// scenario's loop is closed and this attempt's is not.
+    pub fn recording_suffix(self, scenario_closed_loop: bool) -> String {
+        if scenario_closed_loop && !self.closed_loop {
+            format!("{}-open_loop", self.source.as_str())
+        } else {
+            self.source.as_str().to_string()
+        }
+    }
+}
+
+/// One fold attempt on `garment` of `kind`: recognise, simulate, score, record (into
+/// `recordings` when given); with a filmstrip when asked. `spread` holds the sample's spread once
+/// simulated again, for its other attempts.
 pub fn attempt(
     scenario: &Scenario,
     recognizer: &Recognizer,
     garment: &Garment<'_>,
     spread: &mut Option<Sample>,
-    source: LandmarkSource,
+    kind: AttemptKind,
     recordings: Option<&Path>,
     want_filmstrip: bool,
 ) -> Result<AttemptOutcome> {
+    let source = kind.source;
     let sample = garment.sample;
     let a = &sample.annotation;
     let settings = &scenario.folding;
     let mut run = FoldRun::new(sample.index, a.category, source);
+    run.closed_loop = kind.closed_loop;
     let unfolded = |run: FoldRun| AttemptOutcome {
         run,
         filmstrip: None,
@@ -210,7 +231,11 @@ pub fn attempt(
         }
     };
     run.planned_folds = plan.folds.len();
-    let truth_cm = truth_landmarks_cm(sample, &landmarks.table_cm);
+    let labeling = truth_labeling(sample, &landmarks.table_cm);
+    let truth_cm: Vec<[f64; 2]> = labeling
+        .iter()
+        .map(|&j| a.landmarks[j].top_view_cm())
+        .collect();
     let ideal_plan =
         plan_folds(a.category, &truth_cm, robot.grasp_inset_cm).map_err(|source| Error::Plan {
             index: sample.index,
@@ -230,7 +255,12 @@ pub fn attempt(
                 .map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8)
         })
         .collect();
-    let name = format!("{}-{:04}-{}.rrd", a.category, sample.index, source.as_str());
+    let name = format!(
+        "{}-{:04}-{}.rrd",
+        a.category,
+        sample.index,
+        kind.recording_suffix(settings.closed_loop)
+    );
     let mut view = landmarks.view;
     view.jpeg = garment.jpeg.to_vec();
     let mut recorder = match recordings {
@@ -270,6 +300,22 @@ pub fn attempt(
         Some(r) => r,
         None => &mut no_observer,
     };
+    let particles: Vec<u32> = labeling.iter().map(|&j| a.landmarks[j].particle).collect();
+    let mut closed_loop = kind.closed_loop.then(|| {
+        ClosedLoop::new(
+            recognizer,
+            spread,
+            &landmarks.table_cm,
+            particles,
+            plan.folds.clone(),
+            settings.retries,
+        )
+    });
+    let mut open_loop = OpenLoop;
+    let supervisor: &mut dyn FoldSupervisor = match &mut closed_loop {
+        Some(c) => c,
+        None => &mut open_loop,
+    };
     let execution = execute(
         &spread.mesh,
         &a.fabric.physics(),
@@ -279,8 +325,16 @@ pub fn attempt(
         robot,
         a.seed,
         observer,
-        &mut sim::folding::OpenLoop,
+        supervisor,
     );
+    if let Some(c) = closed_loop {
+        if let Some(r) = &mut recorder {
+            for v in &c.views {
+                r.log_view(v.time_secs, &v.view);
+            }
+        }
+        run.looks = c.looks;
+    }
     score(
         &mut run,
         spread,
@@ -329,7 +383,7 @@ pub fn attempt(
         run.frames = recorder.finish()?;
         run.recording = Some(format!("folds/{name}"));
     }
-    let filmstrip = want_filmstrip.then(|| filmstrip(spread, &plan, &execution, &run));
+    let filmstrip = want_filmstrip.then(|| filmstrip(spread, &execution, &run));
     Ok(AttemptOutcome { run, filmstrip })
 }
 
@@ -388,6 +442,9 @@ fn score(
             fault: criteria.judge(&scores),
             grasped: fold.grippers.iter().map(|g| g.grasped.len()).collect(),
             max_slip_cm: fold.max_slip_cm,
+            line: Some(fold.line),
+            ideal_line: Some(ideal.line),
+            tries: fold.tries,
         });
     }
     let mut ideal = top_view_cm(&spread.positions_cm);
@@ -494,7 +551,7 @@ pub fn verdict(
 }
 
 /// The camera's view before each fold (with its line and grasps) and at the end.
-fn filmstrip(spread: &Sample, plan: &FoldPlan, execution: &Execution, run: &FoldRun) -> RgbImage {
+fn filmstrip(spread: &Sample, execution: &Execution, run: &FoldRun) -> RgbImage {
     let stage = &spread.stage;
     let camera = &stage.camera;
     let render = |positions: &[[f64; 3]]| {
@@ -512,9 +569,9 @@ fn filmstrip(spread: &Sample, plan: &FoldPlan, execution: &Execution, run: &Fold
     };
     let px = |p: [f64; 2]| camera.pixel_from_table(p).unwrap_or([0.0, 0.0]);
     let mut frames = Vec::new();
-    for (k, (fold, planned)) in execution.folds.iter().zip(&plan.folds).enumerate() {
-        let n = planned.line.normal;
-        let centre = planned.line.foot(fold.grasps_cm[0]);
+    for (k, fold) in execution.folds.iter().enumerate() {
+        let n = fold.line.normal;
+        let centre = fold.line.foot(fold.grasps_cm[0]);
         let d = [-n[1], n[0]];
         let line_px = [-80.0, 80.0].map(|t| px([centre[0] + t * d[0], centre[1] + t * d[1]]));
         let grasps_px: Vec<[f64; 2]> = fold.grasps_cm.iter().map(|&g| px(g)).collect();
@@ -528,7 +585,7 @@ fn filmstrip(spread: &Sample, plan: &FoldPlan, execution: &Execution, run: &Fold
             &render(&fold.before_cm),
             line_px,
             &grasps_px,
-            &format!("{}. {}{score}", k + 1, planned.name),
+            &format!("{}. {}{score}", k + 1, fold.name),
         ));
     }
     let caption = match (run.success, run.cause) {
@@ -573,6 +630,9 @@ mod tests {
 
     fn fold(name: &str, scores: FoldScores) -> FoldScore {
         FoldScore {
+            line: None,
+            ideal_line: None,
+            tries: 1,
             name: name.to_string(),
             scores,
             fault: FoldCriteria::default().judge(&scores),

@@ -15,23 +15,23 @@ use std::time::Instant;
 use garment::Category;
 use rayon::prelude::*;
 use sim::fold_score::{FoldCriteria, FoldScores};
-use sim::scenario::Scenario;
+use sim::scenario::{FoldingSettings, Scenario};
 
 use crate::dataset::{StoredSample, list_samples};
 use crate::error::{Error, Result};
 use crate::files;
-use crate::fold_attempt::{self, AttemptOutcome, Garment};
+use crate::fold_attempt::{self, AttemptKind, AttemptOutcome, Garment};
 use crate::model_file::ModelFile;
 use crate::progress::Progress;
 use crate::report::Filmstrip;
 use crate::report::model::{
-    CategoryFolding, FoldRun, FoldingReport, FoldingSummary, GraspTally, LandmarkSource,
+    CategoryFolding, FoldRun, FoldingReport, FoldingSummary, GraspTally, LandmarkSource, LookTally,
     PAPER_SUCCESS_RATE, RECOGNITION_ERROR_CM, SUCCESS_IOU,
 };
 use crate::stats::median;
 
 /// JPEG quality of the camera image in a recording.
-const RECORDING_JPEG_QUALITY: u8 = 85;
+pub const RECORDING_JPEG_QUALITY: u8 = 85;
 
 /// A garment of a split by the name its recordings carry: its category and its index in the
 /// split, `towel-0003` (`short_sleeved-0012`; `short-sleeved-0012` too).
@@ -147,11 +147,7 @@ pub fn fold_split(
     let samples = list_samples(split)?;
     let settings = &scenario.folding;
     let chosen = set.choose(&samples, settings.count, split)?;
-    let sources: &[LandmarkSource] = if settings.reference {
-        &[LandmarkSource::Recognized, LandmarkSource::GroundTruth]
-    } else {
-        &[LandmarkSource::Recognized]
-    };
+    let kinds = attempt_kinds(settings);
     let recordings = if cfg!(feature = "recording") {
         let parent = files::folder_of(out);
         files::create_folder(parent)?;
@@ -165,8 +161,8 @@ pub fn fold_split(
         None
     };
     // The filmstrip of a category shows its first recognised attempt.
-    let filmstrip_of = |s: &StoredSample, source: LandmarkSource| {
-        source == LandmarkSource::Recognized
+    let filmstrip_of = |s: &StoredSample, kind: AttemptKind| {
+        kind == kinds[0]
             && chosen
                 .iter()
                 .find(|c| c.annotation.category == s.annotation.category)
@@ -174,7 +170,7 @@ pub fn fold_split(
     };
     progress.start(
         &format!("folding {}", scenario.name),
-        chosen.len() * sources.len(),
+        chosen.len() * kinds.len(),
         "attempts",
     );
     let start = Instant::now();
@@ -191,17 +187,17 @@ pub fn fold_split(
                 jpeg: &jpeg,
             };
             let mut spread = None;
-            sources
+            kinds
                 .iter()
-                .map(|&source| {
+                .map(|&kind| {
                     let outcome = fold_attempt::attempt(
                         scenario,
                         &model.recognizer,
                         &garment,
                         &mut spread,
-                        source,
+                        kind,
                         recordings.as_ref().map(tempfile::TempDir::path),
-                        filmstrip_of(sample, source),
+                        filmstrip_of(sample, kind),
                     )
                     .map_err(|e| e.in_sample("folding sample", sample.index));
                     progress.advance();
@@ -223,12 +219,24 @@ pub fn fold_split(
         }
         runs.push(outcome.run);
     }
-    let of_source =
-        |source: LandmarkSource| summarise(runs.iter().filter(move |r| r.landmarks == source));
-    let recognized = of_source(LandmarkSource::Recognized);
-    let ground_truth = settings
-        .reference
-        .then(|| of_source(LandmarkSource::GroundTruth));
+    let of_kind = |kind: AttemptKind| {
+        summarise(runs.iter().filter(move |r| {
+            r.landmarks == kind.source && r.closed_loop == kind.closed_loop
+        }))
+    };
+    let recognized = of_kind(kinds[0]);
+    let ground_truth = settings.reference.then(|| {
+        of_kind(AttemptKind {
+            source: LandmarkSource::GroundTruth,
+            closed_loop: settings.closed_loop,
+        })
+    });
+    let open_loop = (settings.closed_loop && settings.open_loop_beside).then(|| {
+        of_kind(AttemptKind {
+            source: LandmarkSource::Recognized,
+            closed_loop: false,
+        })
+    });
     Ok(Folded {
         report: FoldingReport {
             split: settings.split,
@@ -238,12 +246,38 @@ pub fn fold_split(
             paper_success_rate: PAPER_SUCCESS_RATE,
             recognized,
             ground_truth,
+            open_loop,
+            closed_loop: settings.closed_loop,
+            retries: settings.retries,
             wall_secs,
             runs,
         },
         filmstrips,
         recordings,
     })
+}
+
+/// The attempts made on each garment: from its recognised landmarks with the scenario's loop
+/// first (the headline figures), then from them open-loop (when the loop is closed and
+/// `open_loop_beside`), then from its true landmarks with the scenario's loop (`reference`).
+pub fn attempt_kinds(settings: &FoldingSettings) -> Vec<AttemptKind> {
+    let mut kinds = vec![AttemptKind {
+        source: LandmarkSource::Recognized,
+        closed_loop: settings.closed_loop,
+    }];
+    if settings.closed_loop && settings.open_loop_beside {
+        kinds.push(AttemptKind {
+            source: LandmarkSource::Recognized,
+            closed_loop: false,
+        });
+    }
+    if settings.reference {
+        kinds.push(AttemptKind {
+            source: LandmarkSource::GroundTruth,
+            closed_loop: settings.closed_loop,
+        });
+    }
+    kinds
 }
 
 /// The scores of a set of attempts: success rates (strict and by IoU) overall and per category,
@@ -309,6 +343,7 @@ pub fn summarise<'a>(runs: impl Iterator<Item = &'a FoldRun> + Clone) -> Folding
                         median_flap_error_cm: median(&flap_errors),
                         median_sequence_iou: median(&ious),
                         grasps: GraspTally::sum(of.iter().map(|r| &r.grasps)),
+                        looks: LookTally::of(of.iter().copied()),
                     },
                 )
             })
@@ -328,6 +363,7 @@ pub fn summarise<'a>(runs: impl Iterator<Item = &'a FoldRun> + Clone) -> Folding
         median_particle_distance_cm: median(&distances),
         failure_causes,
         grasps: GraspTally::sum(runs.clone().map(|r| &r.grasps)),
+        looks: LookTally::of(runs.clone()),
         fold_faults,
         categories,
     }

@@ -10,7 +10,8 @@
 //! the union of the two. Its corners are the corners of the staying part, of the mirrored part,
 //! and the two ends of the crease (where the line crosses the outline), those that lie on the
 //! union's outline and turn it: corners closer than [`MERGE_CM`] are one (each corner keeps the
-//! landmarks that lie at it, a folded towel's moved corner on the corner beneath), and a corner
+//! landmarks that lie at it, a folded towel's moved corner on the corner beneath, and the place
+//! of the corner that stayed), and a corner
 //! that turns the outline by less than [`MIN_TURN_DEG`] is no corner. The union is found on a
 //! raster of [`RASTER_CM`] in the table plane (traced by `recognizer::moore_tracing`), so any
 //! simple outline and line work, convex or not.
@@ -20,7 +21,7 @@
 //! the paper's polygon approximation with [`EXTRA_VERTICES`] more vertices than the model has
 //! corners, and the model is matched to it by `recognizer::model_matching` with the condition
 //! that every corner is found within a radius of where the model expects it: less than half the
-//! distance between its two closest corners (so that no corner can be taken for another, which
+//! distance to the corner expected nearest it (so that no corner can be taken for another, which
 //! the angles alone cannot tell on a folded rectangle), and at most [`MAX_SHIFT_CM`]. Each matched
 //! corner is refined to the crossing of its two fitted edge lines (`corner_refinement`), then
 //! taken to the table plane by the camera.
@@ -39,13 +40,13 @@ use sim::geometry::FoldLine;
 /// The raster the union of the staying and the mirrored parts is found on, cm a cell.
 pub const RASTER_CM: f64 = 0.25;
 /// Corners of a folded outline closer than this are one corner, cm.
-pub const MERGE_CM: f64 = 1.5;
+pub const MERGE_CM: f64 = 3.0;
 /// A corner turns the outline by at least this much, degrees.
 pub const MIN_TURN_DEG: f64 = 20.0;
 /// The standard deviation of a folded-state corner's angle distribution, degrees.
 pub const ANGLE_STD_DEG: f64 = 20.0;
 /// How many vertices the observed polygon has beyond the model's corners.
-pub const EXTRA_VERTICES: usize = 2;
+pub const EXTRA_VERTICES: usize = 4;
 /// The farthest a corner is looked for from where the model expects it, cm.
 pub const MAX_SHIFT_CM: f64 = 10.0;
 
@@ -78,7 +79,8 @@ impl Outline {
         }
     }
 
-    fn points(&self) -> Vec<[f64; 2]> {
+    /// The corners' points, in order.
+    pub fn points(&self) -> Vec<[f64; 2]> {
         self.corners.iter().map(|c| c.point_cm).collect()
     }
 
@@ -99,30 +101,34 @@ impl Outline {
             .map(|p| p.iter().map(|c| c.point_cm).collect())
             .collect();
         let traced = union_outline(&parts)?;
-        // Candidates on the union's outline, in order along it.
-        let mut on_outline: Vec<(usize, OutlineCorner)> = staying
-            .into_iter()
-            .chain(mirrored)
-            .filter_map(|c| {
-                let (index, d) = nearest(&traced, c.point_cm);
-                (d <= 2.0 * RASTER_CM + 1e-9).then_some((index, c))
-            })
-            .collect();
-        on_outline.sort_by_key(|(index, _)| *index);
-        let mut corners: Vec<OutlineCorner> = Vec::new();
-        for (_, c) in on_outline {
-            match corners
+        // Candidates on the union's outline, those that stay first, so that a moved corner
+        // laid on one that stays is merged into it and the corner keeps the place of the one
+        // beneath (where the plan put it, not where the fold should have laid the other).
+        let on_outline = |corners: Vec<OutlineCorner>| -> Vec<(usize, OutlineCorner)> {
+            corners
+                .into_iter()
+                .filter_map(|c| {
+                    let (index, d) = nearest(&traced, c.point_cm);
+                    (d <= 2.0 * RASTER_CM + 1e-9).then_some((index, c))
+                })
+                .collect()
+        };
+        let mut merged: Vec<(usize, OutlineCorner)> = Vec::new();
+        for (index, c) in on_outline(staying).into_iter().chain(on_outline(mirrored)) {
+            match merged
                 .iter_mut()
-                .find(|k| dist(k.point_cm, c.point_cm) < MERGE_CM)
+                .find(|(_, k)| dist(k.point_cm, c.point_cm) < MERGE_CM)
             {
-                Some(k) => {
+                Some((_, k)) => {
                     k.landmarks.extend(&c.landmarks);
                     k.landmarks.sort_unstable();
                     k.landmarks.dedup();
                 }
-                None => corners.push(c),
+                None => merged.push((index, c)),
             }
         }
+        merged.sort_by_key(|(index, _)| *index);
+        let mut corners: Vec<OutlineCorner> = merged.into_iter().map(|(_, c)| c).collect();
         // Drop the corners that hardly turn the outline, flattest first.
         while corners.len() > 3 {
             let points: Vec<[f64; 2]> = corners.iter().map(|c| c.point_cm).collect();
@@ -321,21 +327,19 @@ pub fn recognize_folded_state(
                 .expect("a finite angle and a positive variance")
         })
         .collect();
-    // Within less than half the closest corners' distance of where each corner is expected, and
-    // at most MAX_SHIFT_CM (in pixels at that corner).
-    let closest_px = (0..m)
-        .flat_map(|i| (i + 1..m).map(move |j| (i, j)))
-        .map(|(i, j)| dist(expected_px[i], expected_px[j]))
-        .fold(f64::INFINITY, f64::min);
-    let radius_px: Vec<f64> = order
-        .iter()
-        .map(|&k| {
-            let p = model.corners[k].point_cm;
+    // Each corner within less than half the distance to the corner expected nearest it, and at
+    // most MAX_SHIFT_CM (in pixels at that corner).
+    let radius_px: Vec<f64> = (0..m)
+        .map(|v| {
+            let nearest_px = (0..m)
+                .filter(|&u| u != v)
+                .map(|u| dist(expected_px[u], expected_px[v]))
+                .fold(f64::INFINITY, f64::min);
+            let p = model.corners[order[v]].point_cm;
             let shifted = camera
                 .pixel_from_table([p[0] + MAX_SHIFT_CM, p[1]])
                 .unwrap_or([f64::INFINITY; 2]);
-            let q = camera.pixel_from_table(p).unwrap_or([0.0; 2]);
-            dist(shifted, q).min(0.49 * closest_px)
+            dist(shifted, expected_px[v]).min(0.49 * nearest_px)
         })
         .collect();
     let matching = match_model(&inner_angles(&polygon), &distributions, |points| {

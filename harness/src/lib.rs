@@ -17,6 +17,7 @@
 //! Errors are [`Error`]; long steps report to a [`Progress`]. Nothing here prints.
 
 pub mod charts;
+pub mod closed_loop;
 pub mod coco;
 pub mod dataset;
 pub mod demo;

@@ -5,17 +5,20 @@ use serde::{Deserialize, Serialize};
 
 /// The median: the middle value, or the mean of the two middle values; `None` when empty.
 pub fn median(values: &[f64]) -> Option<f64> {
+    quantile(values, 0.5)
+}
+
+/// The `q` quantile (0 ≤ q ≤ 1), linearly interpolated between the order statistics (Hyndman
+/// and Fan's type 7, the default of R and NumPy); `None` when empty.
+pub fn quantile(values: &[f64], q: f64) -> Option<f64> {
     if values.is_empty() {
         return None;
     }
     let mut v = values.to_vec();
     v.sort_by(f64::total_cmp);
-    let n = v.len();
-    Some(if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    })
+    let h = (v.len() - 1) as f64 * q.clamp(0.0, 1.0);
+    let (lo, hi) = (h.floor() as usize, h.ceil() as usize);
+    Some(v[lo] + (h - lo as f64) * (v[hi] - v[lo]))
 }
 
 /// Median, mean and (population) standard deviation of a set of errors.
@@ -72,6 +75,18 @@ pub fn fnv1a64(bytes: &[u8]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn quantiles_interpolate_between_order_statistics() {
+        let v = [4.0, 1.0, 3.0, 2.0];
+        assert_eq!(median(&v), Some(2.5));
+        assert_eq!(quantile(&v, 0.0), Some(1.0));
+        assert_eq!(quantile(&v, 1.0), Some(4.0));
+        // h = 3 · 0.9 = 2.7: 3 + 0.7 · (4 − 3).
+        assert!((quantile(&v, 0.9).unwrap() - 3.7).abs() < 1e-12);
+        assert_eq!(median(&[5.0, 1.0, 3.0]), Some(3.0));
+        assert_eq!(quantile(&[], 0.5), None);
+    }
 
     #[test]
     fn error_stats_are_the_hand_computed_ones() {

@@ -162,6 +162,14 @@ pub struct FoldingSettings {
     pub count: usize,
     /// Also fold each garment from its ground-truth landmarks (the reference runs).
     pub reference: bool,
+    /// Look again after each fold (the closed loop: recognise the folded state, revise the next
+    /// folds from it, retry a fold seen undone); every attempt folds so.
+    pub closed_loop: bool,
+    /// With the closed loop: how many times a fold seen undone is retried.
+    pub retries: usize,
+    /// With the closed loop: also fold each garment from its recognised landmarks open-loop,
+    /// for the comparison.
+    pub open_loop_beside: bool,
     /// Frames per simulated second in each attempt's recording.
     pub record_rate_hz: f64,
     /// The arms and the motion.
@@ -174,6 +182,9 @@ impl Default for FoldingSettings {
             split: Split::Test,
             count: 10,
             reference: true,
+            closed_loop: true,
+            retries: 1,
+            open_loop_beside: true,
             record_rate_hz: 20.0,
             robot: FoldingParams::default(),
         }
@@ -562,6 +573,12 @@ impl ScenarioFile {
         let f = &self.folding;
         check_value("folding.count", f.count as f64, 0.0, 10_000.0)?;
         check_value("folding.record_rate_hz", f.record_rate_hz, 1.0, 240.0)?;
+        check_value(
+            "folding.retries",
+            f.retries as f64,
+            0.0,
+            (crate::folding::MAX_TRIES - 1) as f64,
+        )?;
         let r = &f.robot;
         for (field, base) in [
             ("folding.robot.arm_bases_cm[0]", r.arm_bases_cm[0]),
@@ -913,6 +930,7 @@ mod tests {
                 "photo.chroma_noise_scale_px",
             ),
             ("folding", "record_rate_hz", "0.0", "folding.record_rate_hz"),
+            ("folding", "retries", "9", "folding.retries"),
             ("folding", "split", "\"dev\"", "split"),
             ("folding.robot", "reach_cm", "5.0", "folding.robot.reach_cm"),
             (

@@ -61,6 +61,10 @@ impl Recorder {
         match *self {}
     }
 
+    pub fn log_view(&mut self, _time_secs: f64, _view: &CameraView) {
+        match *self {}
+    }
+
     pub fn finish(self) -> crate::error::Result<usize> {
         match self {}
     }

@@ -25,7 +25,7 @@ use sim::arm::ARM_NAMES;
 use sim::folding::{FoldFrame, FoldObserver, GraspOutcome, GraspRecord};
 use sim::g_fold::GFold;
 
-use super::RecordingScene;
+use super::{CameraView, RecordingScene};
 use crate::error::{Error, Result};
 
 type BoxedError = Box<dyn std::error::Error + Send + Sync>;
@@ -145,35 +145,7 @@ impl FoldRecorder {
                 ),
         )?;
         if let Some(view) = view {
-            s.log_static(
-                "camera/image",
-                &rerun::EncodedImage::from_file_contents(view.jpeg.clone())
-                    .with_media_type(rerun::MediaType::JPEG),
-            )?;
-            let closed = |points: &[[f64; 2]]| -> Vec<[f32; 2]> {
-                points
-                    .iter()
-                    .chain(points.first())
-                    .map(|p| f32x2(*p))
-                    .collect()
-            };
-            s.log_static(
-                "camera/image/contour",
-                &rerun::LineStrips2D::new([closed(&view.contour_px)])
-                    .with_colors([rerun::Color::from_rgb(0, 200, 255)]),
-            )?;
-            s.log_static(
-                "camera/image/polygon",
-                &rerun::LineStrips2D::new([closed(&view.polygon_px)])
-                    .with_colors([rerun::Color::from_rgb(255, 220, 0)]),
-            )?;
-            s.log_static(
-                "camera/image/landmarks",
-                &rerun::Points2D::new(view.landmarks.iter().map(|l| f32x2(l.px)))
-                    .with_labels(view.landmarks.iter().map(|l| l.name.clone()))
-                    .with_radii([6.0])
-                    .with_colors([rerun::Color::from_rgb(255, 40, 40)]),
-            )?;
+            self.log_camera_view(0.0, view)?;
         }
         s.set_duration_secs("sim_time", 0.0);
         s.log(
@@ -184,6 +156,53 @@ impl FoldRecorder {
         self.frames = 1;
         self.next_frame_secs = self.frame_period_secs;
         Ok(())
+    }
+
+    /// What the camera saw at `time_secs` and what was found there: the image on `camera/image`,
+    /// the contour, the matched polygon and the landmarks (or folded-state corners) on it.
+    fn log_camera_view(
+        &self,
+        time_secs: f64,
+        view: &CameraView,
+    ) -> Result<(), rerun::RecordingStreamError> {
+        let s = &self.stream;
+        s.set_duration_secs("sim_time", time_secs);
+        s.log(
+            "camera/image",
+            &rerun::EncodedImage::from_file_contents(view.jpeg.clone())
+                .with_media_type(rerun::MediaType::JPEG),
+        )?;
+        let closed = |points: &[[f64; 2]]| -> Vec<[f32; 2]> {
+            points
+                .iter()
+                .chain(points.first())
+                .map(|p| f32x2(*p))
+                .collect()
+        };
+        s.log(
+            "camera/image/contour",
+            &rerun::LineStrips2D::new([closed(&view.contour_px)])
+                .with_colors([rerun::Color::from_rgb(0, 200, 255)]),
+        )?;
+        s.log(
+            "camera/image/polygon",
+            &rerun::LineStrips2D::new([closed(&view.polygon_px)])
+                .with_colors([rerun::Color::from_rgb(255, 220, 0)]),
+        )?;
+        s.log(
+            "camera/image/landmarks",
+            &rerun::Points2D::new(view.landmarks.iter().map(|l| f32x2(l.px)))
+                .with_labels(view.landmarks.iter().map(|l| l.name.clone()))
+                .with_radii([6.0])
+                .with_colors([rerun::Color::from_rgb(255, 40, 40)]),
+        )?;
+        Ok(())
+    }
+
+    /// A later look of the camera (the closed loop's view after a fold) at `time_secs`.
+    pub fn log_view(&mut self, time_secs: f64, view: &CameraView) {
+        let result = self.log_camera_view(time_secs, view);
+        self.keep_error(result);
     }
 
     /// A line in the text log at simulated time `time_secs`.

@@ -11,7 +11,7 @@ use garment::Category;
 
 use super::NamedFile;
 use super::model::{
-    CategoryFolding, DatasetInfo, FailureCause, FoldRun, FoldingReport, FoldingSummary, GraspTally,
+    CategoryFolding, DatasetInfo, FailureCause, FoldRun, FoldingReport, FoldingSummary, GraspTally, LookTally,
     Report,
 };
 use sim::fold_score::{FoldFault, FoldScores};
@@ -432,15 +432,54 @@ fn folding_blocks(b: &mut Vec<Block>, folding: &FoldingReport, filmstrips: &[Nam
             .collect()
     };
     let r = &folding.recognized;
+    let loop_kind = if folding.closed_loop {
+        ", closed loop"
+    } else {
+        ""
+    };
     let mut rows = vec![
-        row("Recognised landmarks", &|c| strict(r, c)),
+        row(&format!("Recognised landmarks{loop_kind}"), &|c| strict(r, c)),
         row("Recognised, IoU score", &|c| lenient(r, c)),
         row("Median flap error (cm)", &|c| flap_error(r, c)),
         row("Median sequence IoU", &|c| median_iou(r, c)),
         row("Grasps tried / empty / slipped", &|c| grasps(r, c)),
     ];
+    if folding.closed_loop {
+        let seen = |s: &FoldingSummary, c| {
+            let cell = |t: &LookTally| format!("{} / {} / {}", t.looks, t.done, t.unrecognised);
+            per_category(s, c, |s| cell(&s.looks), |x| cell(&x.looks))
+        };
+        let retries = |s: &FoldingSummary, c| {
+            let cell = |t: &LookTally| format!("{} / {}", t.retries, t.retries_won);
+            per_category(s, c, |s| cell(&s.looks), |x| cell(&x.looks))
+        };
+        let corner_error = |s: &FoldingSummary, c| {
+            let cell = |t: &LookTally| {
+                format!(
+                    "{} / {}",
+                    fmt(t.median_corner_error_cm, 2),
+                    fmt(t.p90_corner_error_cm, 2)
+                )
+            };
+            per_category(s, c, |s| cell(&s.looks), |x| cell(&x.looks))
+        };
+        rows.push(row("Looks / seen done / unrecognised", &|c| seen(r, c)));
+        rows.push(row("Retries tried / won", &|c| retries(r, c)));
+        rows.push(row("Folded-state landmark error, median / 90 % (cm)", &|c| {
+            corner_error(r, c)
+        }));
+    }
+    if let Some(open) = &folding.open_loop {
+        rows.push(row("Recognised landmarks, open loop", &|c| strict(open, c)));
+        rows.push(row("Open loop, IoU score", &|c| lenient(open, c)));
+        rows.push(row("Open loop, median flap error (cm)", &|c| {
+            flap_error(open, c)
+        }));
+    }
     if let Some(gt) = &folding.ground_truth {
-        rows.push(row("Ground-truth landmarks", &|c| strict(gt, c)));
+        rows.push(row(&format!("Ground-truth landmarks{loop_kind}"), &|c| {
+            strict(gt, c)
+        }));
         rows.push(row("Ground-truth, IoU score", &|c| lenient(gt, c)));
     }
     rows.push(row("Paper (real robot)", &|c| {
@@ -483,7 +522,7 @@ fn folding_blocks(b: &mut Vec<Block>, folding: &FoldingReport, filmstrips: &[Nam
                 "{} {} ({}): {} — {}{}",
                 r.category,
                 r.index,
-                r.landmarks.as_str().replace('_', " "),
+                attempt_kind(r),
                 r.cause.map_or("?", FailureCause::as_str),
                 r.message.clone().unwrap_or_default(),
                 if r.iou_success {
@@ -499,6 +538,15 @@ fn folding_blocks(b: &mut Vec<Block>, folding: &FoldingReport, filmstrips: &[Nam
         b.push(Block::List(failures));
     }
     b.extend(filmstrips.iter().map(|f| Block::Image(f.clone())));
+}
+
+/// An attempt's landmarks and loop, in words: "recognized, closed loop".
+fn attempt_kind(r: &FoldRun) -> String {
+    format!(
+        "{}, {} loop",
+        r.landmarks.as_str().replace('_', " "),
+        if r.closed_loop { "closed" } else { "open" }
+    )
 }
 
 /// A summary's cell for category `c` (`one` of its scores), or for all (`all`, when none).
@@ -517,12 +565,7 @@ fn per_category(
 /// An attempt's rows of the per-attempt fold table: one per executed fold, then the sequence's
 /// with the attempt's verdict by both scores (or one row saying why nothing was folded).
 fn attempt_rows(r: &FoldRun) -> Vec<Vec<String>> {
-    let attempt = format!(
-        "{} {} ({})",
-        r.category,
-        r.index,
-        r.landmarks.as_str().replace('_', " ")
-    );
+    let attempt = format!("{} {} ({})", r.category, r.index, attempt_kind(r));
     let cells = |fold: &str, s: &FoldScores, fault: Option<FoldFault>| -> Vec<String> {
         vec![
             attempt.clone(),
@@ -540,7 +583,14 @@ fn attempt_rows(r: &FoldRun) -> Vec<Vec<String>> {
         .folds
         .iter()
         .enumerate()
-        .map(|(k, f)| cells(&format!("{}. {}", k + 1, f.name), &f.scores, f.fault))
+        .map(|(k, f)| {
+            let tries = if f.tries > 1 {
+                format!(" ({} tries)", f.tries)
+            } else {
+                String::new()
+            };
+            cells(&format!("{}. {}{tries}", k + 1, f.name), &f.scores, f.fault)
+        })
         .collect();
     let outcome = format!(
         "attempt: {}; IoU score: {}",

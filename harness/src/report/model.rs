@@ -7,6 +7,7 @@ use std::collections::BTreeMap;
 use garment::Category;
 use recognizer::StageTimings;
 use serde::{Deserialize, Serialize};
+use sim::fold_plan::FoldLine;
 use sim::fold_score::{FoldCriteria, FoldFault, FoldScores};
 use sim::folding::{GraspOutcome, GraspRecord};
 use sim::scenario::Split;
@@ -313,6 +314,16 @@ pub struct FoldingReport {
     #[serde(flatten)]
     pub recognized: FoldingSummary,
     pub ground_truth: Option<FoldingSummary>,
+    /// The recognised landmarks' attempts open-loop, beside the closed loop's (`[folding]
+    /// open_loop_beside`).
+    #[serde(default)]
+    pub open_loop: Option<FoldingSummary>,
+    /// Whether the headline and reference attempts looked again after each fold, and how many
+    /// retries a fold had.
+    #[serde(default)]
+    pub closed_loop: bool,
+    #[serde(default)]
+    pub retries: usize,
     pub wall_secs: f64,
     pub runs: Vec<FoldRun>,
 }
@@ -338,6 +349,9 @@ pub struct FoldingSummary {
     /// The attempts' grasps by outcome.
     #[serde(default)]
     pub grasps: GraspTally,
+    /// The closed loop's looks.
+    #[serde(default)]
+    pub looks: LookTally,
     /// Executed folds and sequences by the criterion they failed.
     pub fold_faults: BTreeMap<String, usize>,
     pub categories: BTreeMap<Category, CategoryFolding>,
@@ -355,6 +369,8 @@ pub struct CategoryFolding {
     pub median_sequence_iou: Option<f64>,
     #[serde(default)]
     pub grasps: GraspTally,
+    #[serde(default)]
+    pub looks: LookTally,
 }
 
 /// Where an attempt's landmarks come from.
@@ -399,6 +415,103 @@ impl FailureCause {
     }
 }
 
+/// What the closed loop saw after a try of a fold (`crate::closed_loop`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LookOutcome {
+    /// The folded state the fold should have made was recognised; the next folds were revised
+    /// from it.
+    Done,
+    /// The state before the fold was recognised: the fold was not made, and was retried.
+    Retried,
+    /// The state before the fold was recognised, with no retry left.
+    Undone,
+    /// Neither state was recognised; the plan went on unrevised.
+    Unrecognised,
+}
+
+impl LookOutcome {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            LookOutcome::Done => "done",
+            LookOutcome::Retried => "retried",
+            LookOutcome::Undone => "undone",
+            LookOutcome::Unrecognised => "unrecognised",
+        }
+    }
+}
+
+/// One corner of the outline a look matched: the landmarks that lie there (none at a crease's
+/// end), where it was expected and found on the table, and the found corner's distance from the
+/// nearest of those landmarks' true positions, cm.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LookCorner {
+    pub landmarks: Vec<String>,
+    pub expected_cm: [f64; 2],
+    pub found_cm: Option<[f64; 2]>,
+    pub error_cm: Option<f64>,
+}
+
+/// One look of the closed loop: after try `tries` (from 1) of fold `fold` (from 0), at
+/// simulated time `time_secs`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Look {
+    pub fold: usize,
+    pub tries: usize,
+    pub time_secs: f64,
+    pub outcome: LookOutcome,
+    pub corners: Vec<LookCorner>,
+    /// Whether the remaining folds were revised from it.
+    #[serde(default)]
+    pub revised: bool,
+    pub message: Option<String>,
+}
+
+/// The closed loop's looks over a set of attempts: how many, by outcome; retries tried and won
+/// (a retried fold seen done afterwards); and the error of the folded-state landmarks the looks
+/// found (`corners` of them, with a landmark), median and 90th percentile, cm.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct LookTally {
+    pub looks: usize,
+    pub done: usize,
+    pub unrecognised: usize,
+    pub retries: usize,
+    pub retries_won: usize,
+    pub corners: usize,
+    pub median_corner_error_cm: Option<f64>,
+    pub p90_corner_error_cm: Option<f64>,
+}
+
+impl LookTally {
+    /// The tally of the looks of `runs`.
+    pub fn of<'a>(runs: impl Iterator<Item = &'a FoldRun>) -> Self {
+        let mut t = Self::default();
+        let mut errors = Vec::new();
+        for run in runs {
+            for (i, look) in run.looks.iter().enumerate() {
+                t.looks += 1;
+                match look.outcome {
+                    LookOutcome::Done => t.done += 1,
+                    LookOutcome::Unrecognised => t.unrecognised += 1,
+                    LookOutcome::Retried => {
+                        t.retries += 1;
+                        let next = run.looks[i + 1..].iter().find(|l| l.fold == look.fold);
+                        if next.is_some_and(|l| l.outcome == LookOutcome::Done) {
+                            t.retries_won += 1;
+                        }
+                    }
+                    LookOutcome::Undone => {}
+                }
+                errors.extend(look.corners.iter().filter_map(|c| c.error_cm));
+            }
+        }
+        t.corners = errors.len();
+        t.median_corner_error_cm = crate::stats::median(&errors);
+        t.p90_corner_error_cm = crate::stats::quantile(&errors, 0.9);
+        t
+    }
+}
+
 /// One executed fold's scores.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct FoldScore {
@@ -410,6 +523,19 @@ pub struct FoldScore {
     /// Particles each gripper held, pass after pass.
     pub grasped: Vec<usize>,
     pub max_slip_cm: f64,
+    /// The fold's line as carried out (planned from the landmarks, revised by the closed loop),
+    /// and the line it is scored against (planned from the true landmarks).
+    #[serde(default)]
+    pub line: Option<FoldLine>,
+    #[serde(default)]
+    pub ideal_line: Option<FoldLine>,
+    /// How many times its passes were carried out (1, and one more a retry).
+    #[serde(default = "one")]
+    pub tries: usize,
+}
+
+fn one() -> usize {
+    1
 }
 
 /// Grasps of a set of attempts by outcome (`sim::folding::GraspOutcome`): every closing of a
@@ -483,6 +609,12 @@ pub struct FoldRun {
     /// The attempt's grasps by outcome.
     #[serde(default)]
     pub grasps: GraspTally,
+    /// Whether the robot looked again after each fold (the closed loop).
+    #[serde(default)]
+    pub closed_loop: bool,
+    /// What it saw, look by look (closed loop).
+    #[serde(default)]
+    pub looks: Vec<Look>,
 }
 
 impl FoldRun {
@@ -507,6 +639,8 @@ impl FoldRun {
             recording: None,
             frames: 0,
             grasps: GraspTally::default(),
+            closed_loop: false,
+            looks: Vec::new(),
         }
     }
 
