@@ -234,9 +234,7 @@ impl<'a> ClosedLoop<'a> {
     /// The camera's image of the cloth at `positions_cm`, after try `tries` of fold `k`.
     fn view(&self, k: usize, tries: usize, positions_cm: &[[f64; 3]]) -> image::RgbImage {
         let s = self.spread;
-        let seed = fnv1a64(
-            format!("look {} {} {}", s.annotation.seed, k, tries).as_bytes(),
-        );
+        let seed = fnv1a64(format!("look {} {} {}", s.annotation.seed, k, tries).as_bytes());
         s.stage
             .render(
                 Some(ClothSurface {
@@ -355,7 +353,8 @@ impl FoldSupervisor for ClosedLoop<'_> {
                     match recognize_folded_state(&before, contour, camera) {
                         Ok(seen) => {
                             look.outcome = LookOutcome::Undone;
-                            look.corners = self.corners(&before, Some(&seen.found_cm), positions_cm);
+                            look.corners =
+                                self.corners(&before, Some(&seen.found_cm), positions_cm);
                             self.outline = moved(&before, &seen.found_cm);
                             seen_model = Some(self.outline.clone());
                             let affine = landmark_fit(&before, &seen.found_cm);
@@ -507,7 +506,11 @@ mod tests {
         let from = &POINTS[..3];
         let to: Vec<[f64; 2]> = from.iter().map(|&p| truth.apply(p)).collect();
         let fitted = Affine::fit(from, &to);
-        assert!(close(fitted.apply([50.0, 50.0]), truth.apply([50.0, 50.0]), 1e-9));
+        assert!(close(
+            fitted.apply([50.0, 50.0]),
+            truth.apply([50.0, 50.0]),
+            1e-9
+        ));
     }
 
     #[test]
@@ -573,11 +576,21 @@ mod tests {
             .iter()
             .map(|l| l.top_view_cm())
             .collect();
-        let particles = spread.annotation.landmarks.iter().map(|l| l.particle).collect();
+        let particles = spread
+            .annotation
+            .landmarks
+            .iter()
+            .map(|l| l.particle)
+            .collect();
         let mut model = Model::default();
         let table = spread.stage.render(None, 1).image;
         model.background = Some(learn_table_background(&table, &model.segmentation).unwrap());
-        (spread, landmarks, particles, Recognizer::new(model).unwrap())
+        (
+            spread,
+            landmarks,
+            particles,
+            Recognizer::new(model).unwrap(),
+        )
     }
 
     #[test]
@@ -677,7 +690,10 @@ mod tests {
             .iter()
             .zip(&planned.passes[0].grasp_options_cm[0])
         {
-            assert!(close(*g, [p[0] + shift[0], p[1] + shift[1]], 1.0), "{g:?} against {p:?}");
+            assert!(
+                close(*g, [p[0] + shift[0], p[1] + shift[1]], 1.0),
+                "{g:?} against {p:?}"
+            );
         }
         let (a, b) = (planned.line, revised[0].line);
         let moved_point = [a.point_cm[0] + shift[0], a.point_cm[1] + shift[1]];

@@ -220,9 +220,10 @@ pub fn fold_split(
         runs.push(outcome.run);
     }
     let of_kind = |kind: AttemptKind| {
-        summarise(runs.iter().filter(move |r| {
-            r.landmarks == kind.source && r.closed_loop == kind.closed_loop
-        }))
+        summarise(
+            runs.iter()
+                .filter(move |r| r.landmarks == kind.source && r.closed_loop == kind.closed_loop),
+        )
     };
     let recognized = of_kind(kinds[0]);
     let ground_truth = settings.reference.then(|| {

@@ -231,7 +231,9 @@ fn union_outline(parts: &[Vec<[f64; 2]>]) -> Option<Vec<[f64; 2]>> {
     let lo = all
         .clone()
         .fold([f64::INFINITY; 2], |m, p| [m[0].min(p[0]), m[1].min(p[1])]);
-    let hi = all.fold([f64::NEG_INFINITY; 2], |m, p| [m[0].max(p[0]), m[1].max(p[1])]);
+    let hi = all.fold([f64::NEG_INFINITY; 2], |m, p| {
+        [m[0].max(p[0]), m[1].max(p[1])]
+    });
     if !(lo[0].is_finite() && hi[0].is_finite()) {
         return None;
     }

@@ -120,8 +120,48 @@ fn fold_scores_every_attempt_with_its_recording_and_filmstrip() {
     assert!(folding["ground_truth"].is_null());
     assert_eq!(folding["success_iou"], 0.8);
     assert_eq!(folding["criteria"]["max_flap_error_cm"], 3.0);
+    // The closed loop's attempts (the headline), each garment's open-loop attempt beside.
+    assert_eq!(folding["closed_loop"], true);
+    assert_eq!(folding["open_loop"]["attempts"], 4);
     let runs = folding["runs"].as_array().unwrap();
-    assert_eq!(runs.len(), 4);
+    assert_eq!(runs.len(), 8);
+    let closed: Vec<&serde_json::Value> =
+        runs.iter().filter(|r| r["closed_loop"] == true).collect();
+    assert_eq!(closed.len(), 4);
+    for run in runs {
+        let looks = run["looks"].as_array().unwrap();
+        let folds = run["folds"].as_array().unwrap();
+        if run["closed_loop"] == true {
+            // One look after every try of every fold carried out (a failed fold has none).
+            let tries: u64 = folds.iter().map(|f| f["tries"].as_u64().unwrap()).sum();
+            assert!(
+                looks.len() as u64 <= tries && looks.len() + 1 >= folds.len(),
+                "{run}"
+            );
+            for look in looks {
+                assert!(
+                    ["done", "retried", "undone", "unrecognised"]
+                        .contains(&look["outcome"].as_str().unwrap()),
+                    "{look}"
+                );
+            }
+        } else {
+            assert!(looks.is_empty(), "{run}");
+        }
+        if let Some(recording) = run["recording"].as_str() {
+            let suffix = if run["closed_loop"] == true {
+                "-recognized.rrd"
+            } else {
+                "-recognized-open_loop.rrd"
+            };
+            assert!(recording.ends_with(suffix), "{recording}");
+        }
+    }
+    let looks: usize = closed
+        .iter()
+        .map(|r| r["looks"].as_array().unwrap().len())
+        .sum();
+    assert_eq!(folding["looks"]["looks"], looks);
     for run in runs {
         let category = run["category"].as_str().unwrap();
         assert_eq!(run["landmarks"], "recognized");
@@ -168,9 +208,9 @@ fn fold_scores_every_attempt_with_its_recording_and_filmstrip() {
             }
         }
     }
-    let successes = runs.iter().filter(|r| r["success"] == true).count();
+    let successes = closed.iter().filter(|r| r["success"] == true).count();
     assert_eq!(folding["successes"], successes);
-    let iou_successes = runs.iter().filter(|r| r["iou_success"] == true).count();
+    let iou_successes = closed.iter().filter(|r| r["iou_success"] == true).count();
     assert_eq!(folding["iou_successes"], iou_successes);
     // Every grasp has one outcome; an executed fold took at least two; the summary sums them.
     let count = |v: &serde_json::Value, k: &str| v["grasps"][k].as_u64().unwrap();
@@ -183,10 +223,16 @@ fn fold_scores_every_attempt_with_its_recording_and_filmstrip() {
         let folds = run["folds"].as_array().unwrap().len() as u64;
         assert!(count(run, "tried") >= 2 * folds, "{run}");
     }
-    let tried: u64 = runs.iter().map(|r| count(r, "tried")).sum();
+    let tried: u64 = closed.iter().map(|r| count(r, "tried")).sum();
     assert_eq!(count(folding, "tried"), tried);
     let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
     assert!(md.contains("## Folding") && md.contains("70 %"), "{md}");
+    assert!(
+        md.contains("Recognised landmarks, closed loop")
+            && md.contains("Recognised landmarks, open loop")
+            && md.contains("Retries tried / won"),
+        "{md}"
+    );
     // No recordings folder is left beside the report folder.
     assert!(std::fs::read_dir(dir.parent().unwrap()).unwrap().all(|e| {
         !e.unwrap()
@@ -212,6 +258,7 @@ fn folding_the_train_split_folds_the_first_training_garments_and_says_so() {
         .as_array()
         .unwrap()
         .iter()
+        .filter(|run| run["closed_loop"] == true)
         .map(|run| run["index"].as_u64().unwrap())
         .collect();
     assert_eq!(indices, vec![0, 4, 8, 12]);
@@ -229,9 +276,11 @@ fn fold_only_folds_the_named_garments_and_rejects_names_the_split_lacks() {
     assert!(o.status.success(), "{}", stderr(&o));
     let r = json(&out.join("report.json"));
     let runs = r["folding"]["runs"].as_array().unwrap();
-    assert_eq!(runs.len(), 1);
-    assert_eq!(runs[0]["index"], 1);
-    assert_eq!(runs[0]["category"], "pants");
+    assert_eq!(runs.len(), 2, "closed and open loop");
+    for run in runs {
+        assert_eq!(run["index"], 1);
+        assert_eq!(run["category"], "pants");
+    }
     // The name of a garment of another category, of one beyond the split, of nothing.
     for (only, says) in [
         ("towel-0001", "sample 1 of"),

@@ -11,8 +11,8 @@ use garment::Category;
 
 use super::NamedFile;
 use super::model::{
-    CategoryFolding, DatasetInfo, FailureCause, FoldRun, FoldingReport, FoldingSummary, GraspTally, LookTally,
-    Report,
+    CategoryFolding, DatasetInfo, FailureCause, FoldRun, FoldingReport, FoldingSummary, GraspTally,
+    LookTally, Report,
 };
 use sim::fold_score::{FoldFault, FoldScores};
 
@@ -438,7 +438,9 @@ fn folding_blocks(b: &mut Vec<Block>, folding: &FoldingReport, filmstrips: &[Nam
         ""
     };
     let mut rows = vec![
-        row(&format!("Recognised landmarks{loop_kind}"), &|c| strict(r, c)),
+        row(&format!("Recognised landmarks{loop_kind}"), &|c| {
+            strict(r, c)
+        }),
         row("Recognised, IoU score", &|c| lenient(r, c)),
         row("Median flap error (cm)", &|c| flap_error(r, c)),
         row("Median sequence IoU", &|c| median_iou(r, c)),
@@ -465,9 +467,10 @@ fn folding_blocks(b: &mut Vec<Block>, folding: &FoldingReport, filmstrips: &[Nam
         };
         rows.push(row("Looks / seen done / unrecognised", &|c| seen(r, c)));
         rows.push(row("Retries tried / won", &|c| retries(r, c)));
-        rows.push(row("Folded-state landmark error, median / 90 % (cm)", &|c| {
-            corner_error(r, c)
-        }));
+        rows.push(row(
+            "Folded-state landmark error, median / 90 % (cm)",
+            &|c| corner_error(r, c),
+        ));
     }
     if let Some(open) = &folding.open_loop {
         rows.push(row("Recognised landmarks, open loop", &|c| strict(open, c)));

@@ -364,10 +364,8 @@ impl Simulation<'_> {
                                 folds[index] = fold;
                                 assignments[index] = arms;
                             }
-                            Err(e) => observer.event(
-                                now,
-                                &format!("revised {e}; the fold stays as planned"),
-                            ),
+                            Err(e) => observer
+                                .event(now, &format!("revised {e}; the fold stays as planned")),
                         }
                     }
                     break;
@@ -706,10 +704,10 @@ impl Simulation<'_> {
 mod tests {
     use super::*;
     use crate::fabric::FabricPreset;
-    use crate::fold_plan::plan_folds;
+    use crate::fold_plan::{Pass, plan_folds};
     use crate::fold_score::{ideal_fold_cm, moved_on_top_fraction, silhouette_iou, top_view_cm};
-    use crate::folding::{NoObserver, OpenLoop};
     use crate::folding::fixtures::flat_towel;
+    use crate::folding::{NoObserver, OpenLoop};
     use garment::Category;
 
     /// The first fold of a terry towel's plan from `landmarks`, executed with seed 0.
@@ -904,5 +902,164 @@ mod tests {
         assert_eq!(here.folds.len(), 2);
         assert_eq!(here.steps, there.steps);
         assert_eq!(here.final_cm, there.final_cm);
+    }
+
+    /// A supervisor that answers its looks from a script (then goes on), and keeps what it was
+    /// shown: the fold, its tries so far and how many folds remained.
+    struct Scripted {
+        script: Vec<Supervision>,
+        seen: Vec<(usize, usize, usize)>,
+    }
+
+    impl FoldSupervisor for Scripted {
+        fn after_fold(
+            &mut self,
+            fold: usize,
+            tries: usize,
+            remaining: &[Fold],
+            _positions_cm: &[[f64; 3]],
+            _time_secs: f64,
+            _observer: &mut dyn FoldObserver,
+        ) -> Supervision {
+            self.seen.push((fold, tries, remaining.len()));
+            if self.script.is_empty() {
+                Supervision::Continue
+            } else {
+                self.script.remove(0)
+            }
+        }
+    }
+
+    /// `fold` undone: across its line the other way, held where its first option's points land.
+    fn folded_back(fold: &Fold) -> Fold {
+        let line = fold.line;
+        Fold {
+            name: "back".to_string(),
+            line: FoldLine {
+                point_cm: line.point_cm,
+                normal: [-line.normal[0], -line.normal[1]],
+            },
+            passes: vec![Pass {
+                grasp_options_cm: vec![
+                    fold.passes[0].grasp_options_cm[0]
+                        .iter()
+                        .map(|&g| line.mirror(g))
+                        .collect(),
+                ],
+            }],
+        }
+    }
+
+    /// A small towel, its two-fold plan and the ideal gripper.
+    fn small_towel() -> (ClothMesh, Vec<[f64; 3]>, FoldPlan, FoldingParams) {
+        let (mesh, start, landmarks) = flat_towel(16.0, 24.0, 2.0);
+        let params = FoldingParams::default().ideal();
+        let plan = plan_folds(Category::Towel, &landmarks, params.grasp_inset_cm).unwrap();
+        (mesh, start, plan, params)
+    }
+
+    fn supervised(
+        mesh: &ClothMesh,
+        start: &[[f64; 3]],
+        plan: &FoldPlan,
+        params: &FoldingParams,
+        supervisor: &mut dyn FoldSupervisor,
+    ) -> Execution {
+        let fabric = FabricPreset::Terry.physics();
+        let table = Table::default();
+        execute(
+            mesh,
+            &fabric,
+            table,
+            start,
+            plan,
+            params,
+            0,
+            &mut NoObserver,
+            supervisor,
+        )
+    }
+
+    #[test]
+    fn a_retry_is_more_passes_of_its_fold_and_a_revision_replaces_the_next_fold() {
+        let (mesh, start, plan, params) = small_towel();
+        // Retry the first fold by folding the flap back, then revise the second into the first
+        // fold once more.
+        let first = &plan.folds[0];
+        let back = folded_back(first);
+        let again = Fold {
+            name: "again".to_string(),
+            ..first.clone()
+        };
+        let mut supervisor = Scripted {
+            script: vec![
+                Supervision::Retry(back),
+                Supervision::Revise(vec![again.clone()]),
+            ],
+            seen: Vec::new(),
+        };
+        let run = supervised(&mesh, &start, &plan, &params, &mut supervisor);
+        assert_eq!(run.failure, None);
+        // Looks after the first fold's two tries and after the second fold.
+        assert_eq!(supervisor.seen, vec![(0, 1, 1), (0, 2, 1), (1, 1, 0)]);
+        assert_eq!(run.folds.len(), 2);
+        let [done, revised] = [&run.folds[0], &run.folds[1]];
+        assert_eq!(
+            (done.tries, done.name.as_str()),
+            (1 + 1, first.name.as_str())
+        );
+        assert_eq!(done.grasps_cm.len(), 4, "two grasps a try");
+        let moved_before = done
+            .before_cm
+            .iter()
+            .zip(&start)
+            .map(|(p, q)| crate::geometry::dist3(*p, *q))
+            .fold(0.0, f64::max);
+        assert!(
+            moved_before < 1e-4,
+            "the fold starts from the start: {moved_before}"
+        );
+        assert_eq!((revised.name.as_str(), revised.line), ("again", again.line));
+        // The retry's grasps are recorded as the fold's second pass.
+        assert!(run.grasps.iter().any(|g| g.fold == 0 && g.pass == 1));
+    }
+
+    #[test]
+    fn a_revision_the_arms_cannot_reach_leaves_the_plan_and_retries_stop_at_the_bound() {
+        let (mesh, start, plan, params) = small_towel();
+        let mut unreachable = plan.folds[1].clone();
+        unreachable.name = "out of reach".to_string();
+        for option in &mut unreachable.passes[0].grasp_options_cm {
+            for g in option.iter_mut() {
+                g[1] -= 500.0;
+            }
+        }
+        let mut one_fold = plan.clone();
+        one_fold.folds.truncate(1);
+        // Back and forth, for ever.
+        let (first, back) = (plan.folds[0].clone(), folded_back(&plan.folds[0]));
+        let mut endless = Scripted {
+            script: (0..2 * MAX_TRIES)
+                .map(|i| {
+                    Supervision::Retry(if i % 2 == 0 {
+                        back.clone()
+                    } else {
+                        first.clone()
+                    })
+                })
+                .collect(),
+            seen: Vec::new(),
+        };
+        let retried = supervised(&mesh, &start, &one_fold, &params, &mut endless);
+        assert_eq!(retried.folds.first().map(|f| f.tries), Some(MAX_TRIES));
+        assert_eq!(endless.seen.len(), MAX_TRIES - 1);
+        let mut revising = Scripted {
+            script: vec![Supervision::Revise(vec![unreachable])],
+            seen: Vec::new(),
+        };
+        let kept = supervised(&mesh, &start, &plan, &params, &mut revising);
+        assert_eq!(kept.failure, None);
+        assert_eq!(kept.folds[1].name, plan.folds[1].name);
+        assert_eq!(kept.folds[1].line, plan.folds[1].line);
     }
 }
