@@ -173,7 +173,7 @@ const TOML_SYNTAX: [&str; 19] = [
 ];
 
 /// The keys and syntax of a scenario file.
-pub const SCENARIO: &[&str] = &concat_tokens::<{ TOML_SYNTAX.len() + 88 }>(&[
+pub const SCENARIO: &[&str] = &concat_tokens::<{ TOML_SYNTAX.len() + 91 }>(&[
     &TOML_SYNTAX,
     &[
         "name",
@@ -228,6 +228,9 @@ pub const SCENARIO: &[&str] = &concat_tokens::<{ TOML_SYNTAX.len() + 88 }>(&[
         "grasp_radius_cm",
         "gripper_speed_cm_per_s",
         "record_rate_hz",
+        "closed_loop",
+        "retries",
+        "open_loop_beside",
         "[photo]",
         "bright_spot_gain",
         "bright_spot_radius_fraction",

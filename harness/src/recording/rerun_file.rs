@@ -13,7 +13,9 @@
 //! particles as it closed, logged again with its outcome at the release, coloured by outcome:
 //! held green, slipped orange, passed over grey; with `point`, where the gripper closed, the
 //! planned point plus its positioning error, labelled with the outcome), `camera/image` (the bird's-eye image the recognizer saw, with
-//! `contour`, `polygon` and `landmarks`), and `log` (a text log of every step and score).
+//! `contour`, `polygon` and `landmarks`, at time 0, and again at each later look: the closed
+//! loop's view after a fold, with the folded-state model as found), and `log` (a text log of
+//! every step, look and score).
 //!
 //! The file is written beside its destination and renamed into place by [`FoldRecorder::finish`],
 //! so a recording is either whole or absent.
@@ -486,6 +488,8 @@ mod tests {
             &mut OpenLoop,
         );
         assert_eq!(run.failure, None);
+        // A later look of the camera (the closed loop's, after the fold).
+        recorder.log_view(run.sim_secs, &view);
         assert!(!path.exists(), "nothing at the destination before finish");
         assert!(temporary.exists());
         let frames = recorder.finish().unwrap();
@@ -510,6 +514,7 @@ mod tests {
         // Read it back with rerun's own decoder.
         let file = std::io::BufReader::new(std::fs::File::open(&path).unwrap());
         let mut cloth_times: BTreeSet<i64> = BTreeSet::new();
+        let mut image_times: BTreeSet<i64> = BTreeSet::new();
         let mut entities: BTreeMap<String, usize> = BTreeMap::new();
         for msg in DecoderApp::decode_lazy(file) {
             if let LogMsg::ArrowMsg(_, arrow) = msg.unwrap() {
@@ -520,6 +525,11 @@ mod tests {
                     && let Some(times) = chunk.timelines().get(&"sim_time".into())
                 {
                     cloth_times.extend(times.times_raw().iter().copied());
+                }
+                if entity == "/camera/image"
+                    && let Some(times) = chunk.timelines().get(&"sim_time".into())
+                {
+                    image_times.extend(times.times_raw().iter().copied());
                 }
             }
         }
@@ -550,5 +560,11 @@ mod tests {
         // time), the first at 0.
         assert_eq!(cloth_times.len(), expected_frames);
         assert_eq!(cloth_times.first(), Some(&0));
+        // The camera's image at the start and at the later look, on the same timeline.
+        let last_ns = (run.sim_secs * 1e9).round() as i64;
+        assert_eq!(
+            image_times.into_iter().collect::<Vec<_>>(),
+            vec![0, last_ns]
+        );
     }
 }
