@@ -463,7 +463,7 @@ mod tests {
     use super::*;
     use recognizer::Model;
     use recognizer::segmentation::learn_table_background;
-    use sim::fold_plan::plan_folds;
+    use sim::fold_plan::{FoldPlan, plan_folds};
     use sim::folding::NoObserver;
     use sim::geometry::top_view;
     use sim::sample::{SampleParams, generate_sample};
@@ -641,11 +641,12 @@ mod tests {
             .collect()
     }
 
-    #[test]
-    fn an_ideal_fold_is_seen_done_with_its_corners_at_their_landmarks_and_the_plan_kept() {
+    /// The look after the towel's first fold laid ideally, then shifted by `shift_cm`: the
+    /// plan, what the supervisor said and its look.
+    fn look_after_first_fold(shift_cm: [f64; 2]) -> (FoldPlan, Supervision, Look) {
         let (spread, landmarks, particles, recognizer) = towel();
         let plan = plan_folds(Category::Towel, &landmarks, 2.0).unwrap();
-        let folded = ideally_folded(&spread, plan.folds[0].line, [0.0, 0.0]);
+        let folded = ideally_folded(&spread, plan.folds[0].line, shift_cm);
         let mut supervisor = ClosedLoop::new(
             &recognizer,
             &spread,
@@ -655,8 +656,14 @@ mod tests {
             1,
         );
         let next = supervisor.after_fold(0, 1, &plan.folds[1..], &folded, 1.0, &mut NoObserver);
-        assert_eq!(next, Supervision::Continue, "{:?}", supervisor.looks);
-        let look = &supervisor.looks[0];
+        let look = supervisor.looks.remove(0);
+        (plan, next, look)
+    }
+
+    #[test]
+    fn an_ideal_fold_is_seen_done_with_its_corners_at_their_landmarks_and_the_plan_kept() {
+        let (_, next, look) = look_after_first_fold([0.0, 0.0]);
+        assert_eq!(next, Supervision::Continue, "{look:?}");
         assert_eq!(look.outcome, LookOutcome::Done);
         assert!(!look.revised);
         assert_eq!(look.corners.len(), 4);
@@ -667,23 +674,12 @@ mod tests {
 
     #[test]
     fn a_folded_garment_that_slid_is_seen_where_it_lies_and_the_next_fold_follows_it() {
-        let (spread, landmarks, particles, recognizer) = towel();
-        let plan = plan_folds(Category::Towel, &landmarks, 2.0).unwrap();
         let shift = [3.0, -2.0];
-        let folded = ideally_folded(&spread, plan.folds[0].line, shift);
-        let mut supervisor = ClosedLoop::new(
-            &recognizer,
-            &spread,
-            &landmarks,
-            particles,
-            plan.folds.clone(),
-            1,
-        );
-        let next = supervisor.after_fold(0, 1, &plan.folds[1..], &folded, 1.0, &mut NoObserver);
+        let (plan, next, look) = look_after_first_fold(shift);
         let Supervision::Revise(revised) = next else {
-            panic!("expected a revision, got {next:?}: {:?}", supervisor.looks);
+            panic!("expected a revision, got {next:?}: {look:?}");
         };
-        assert!(supervisor.looks[0].revised);
+        assert!(look.revised);
         // The next fold moved with the garment: its grasps and its line by the shift.
         let planned = &plan.folds[1];
         for (g, p) in revised[0].passes[0].grasp_options_cm[0]

@@ -26,7 +26,7 @@
 //! corner is refined to the crossing of its two fitted edge lines (`corner_refinement`), then
 //! taken to the table plane by the camera.
 //!
-//! Cost: O(R · C) for the raster of R cells and C outline corners, plus the approximation and the
+//! Cost: O(R + C²) for the raster of R cells and C outline corners, plus the approximation and the
 //! match of the recognizer (`polygon_approximation`, `model_matching`).
 
 use recognizer::corner_refinement::refine_landmark;
@@ -35,6 +35,9 @@ use recognizer::moore_tracing::trace_outer_contour;
 use recognizer::polygon_approximation::approximate_closed_curve;
 use recognizer::polygonal_model::{AngleDistribution, inner_angles};
 use sim::camera::Camera;
+
+use crate::external_dataset::keypoint_map::signed_area2;
+use crate::external_dataset::polygon_fill::fill;
 use sim::geometry::FoldLine;
 
 /// The raster the union of the staying and the mirrored parts is found on, cm a cell.
@@ -209,22 +212,6 @@ fn split(corners: &[OutlineCorner], line: &FoldLine) -> (Vec<OutlineCorner>, Vec
     (staying, moving)
 }
 
-/// Whether `p` lies inside the polygon (even–odd rule).
-fn inside(polygon: &[[f64; 2]], p: [f64; 2]) -> bool {
-    let n = polygon.len();
-    let mut inside = false;
-    for i in 0..n {
-        let (a, b) = (polygon[i], polygon[(i + 1) % n]);
-        if (a[1] > p[1]) != (b[1] > p[1]) {
-            let x = a[0] + (p[1] - a[1]) / (b[1] - a[1]) * (b[0] - a[0]);
-            if p[0] < x {
-                inside = !inside;
-            }
-        }
-    }
-    inside
-}
-
 /// The outer outline of the union of `parts`, traced on the raster, as the cells' centres, cm.
 fn union_outline(parts: &[Vec<[f64; 2]>]) -> Option<Vec<[f64; 2]>> {
     let all = parts.iter().flatten();
@@ -247,11 +234,21 @@ fn union_outline(parts: &[Vec<[f64; 2]>]) -> Option<Vec<[f64; 2]>> {
             origin[1] + (y as f64 + 0.5) * RASTER_CM,
         ]
     };
+    // Each part filled on its own (the fill's even–odd rule would cut their overlap out), then
+    // the union.
     let mut mask = vec![false; width * height];
-    for y in 0..height {
-        for x in 0..width {
-            let c = centre(x, y);
-            mask[y * width + x] = parts.iter().any(|part| inside(part, c));
+    for part in parts {
+        let cells: Vec<[f64; 2]> = part
+            .iter()
+            .map(|p| {
+                [
+                    (p[0] - origin[0]) / RASTER_CM,
+                    (p[1] - origin[1]) / RASTER_CM,
+                ]
+            })
+            .collect();
+        for (m, f) in mask.iter_mut().zip(fill(&[cells], width, height)) {
+            *m |= f;
         }
     }
     let traced = trace_outer_contour(&mask, width, height)?;
@@ -300,7 +297,7 @@ pub fn recognize_folded_state(
         .ok_or(FoldedStateError::OutOfView)?;
     let m = expected_px.len();
     // The model clockwise on the screen, as the contour.
-    let clockwise = doubled_area(&expected_px) > 0.0;
+    let clockwise = signed_area2(&expected_px) > 0.0;
     if !clockwise {
         expected_px.reverse();
     }
@@ -362,18 +359,6 @@ pub fn recognize_folded_state(
         found_cm,
         energy: matching.energy,
     })
-}
-
-/// Twice the signed area of a polygon in image coordinates: positive when clockwise on the
-/// screen.
-fn doubled_area(points: &[[f64; 2]]) -> f64 {
-    let n = points.len();
-    (0..n)
-        .map(|i| {
-            let (a, b) = (points[i], points[(i + 1) % n]);
-            a[0] * b[1] - b[0] * a[1]
-        })
-        .sum()
 }
 
 #[cfg(test)]
@@ -503,9 +488,7 @@ mod tests {
             .map(|&p| camera.pixel_from_table(p).unwrap())
             .collect();
         let (w, h) = (camera.width_px as usize, camera.height_px as usize);
-        let mask: Vec<bool> = (0..w * h)
-            .map(|i| inside(&px, [(i % w) as f64 + 0.5, (i / w) as f64 + 0.5]))
-            .collect();
+        let mask = fill(&[px], w, h);
         trace_outer_contour(&mask, w, h)
             .unwrap()
             .iter()
