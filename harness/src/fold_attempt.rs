@@ -1,7 +1,9 @@
 //! One fold attempt on a test garment: recognise its image (`auto`), simulate its spread again
 //! from its seed (checked against the stored annotation), plan the folds from the landmarks on
 //! the table plane (`sim::fold_plan`, where the plan is described), execute the plan in rapier
-//! with both arms (`sim::folding`), record it, and score each fold against the ideal fold across
+//! with both arms (`sim::folding`), open-loop or looking again after each fold
+//! ([`crate::closed_loop`], which may retry a fold or revise the next ones), record it, and
+//! score each fold (its retries with it) against the ideal fold across
 //! the line planned from the ground-truth landmarks (labelled like the recognised ones where the
 //! towel's symmetry allows either), and the whole sequence against all ideal folds in turn.
 //!
