@@ -109,6 +109,11 @@ fn default_metrics() -> Vec<(String, Better, Tolerance)> {
         m.push((format!("landmarks.{c}.mean_cm"), Better::Lower, error));
     }
     m.push(("folding.success_rate".to_string(), Better::Higher, rate));
+    m.push((
+        "folding.looks.median_corner_error_cm".to_string(),
+        Better::Lower,
+        error,
+    ));
     m
 }
 
@@ -323,6 +328,27 @@ mod tests {
         assert!(!names.contains(&"segmentation.success_rate".to_string()));
         assert!(names.contains(&"classification.accuracy".to_string()));
         assert_eq!(names.len(), 10, "{names:?}");
+    }
+
+    #[test]
+    fn the_closed_loops_folded_state_error_is_guarded_when_the_report_has_looks() {
+        let mut looked = report();
+        looked["folding"]["looks"] = serde_json::json!({"median_corner_error_cm": 0.28});
+        let baseline = baseline_from(&looked, None);
+        let name = "folding.looks.median_corner_error_cm";
+        assert!(baseline.metrics.iter().any(|m| m.name == name));
+        assert!(
+            !baseline_from(&report(), None)
+                .metrics
+                .iter()
+                .any(|m| m.name == name)
+        );
+        assert!(!regressed(&looked, &baseline));
+        // Within 25 % plus 0.01 cm it passes; twice the error fails.
+        looked["folding"]["looks"]["median_corner_error_cm"] = serde_json::json!(0.28 * 1.25);
+        assert!(!regressed(&looked, &baseline));
+        looked["folding"]["looks"]["median_corner_error_cm"] = serde_json::json!(0.56);
+        assert!(regressed(&looked, &baseline));
     }
 
     #[test]
