@@ -26,7 +26,8 @@ use garment::Category;
 use recognizer::Recognizer;
 use sim::fnv::fnv1a64;
 use sim::fold_plan::{Fold, FoldLine, Pass};
-use sim::folding::{FoldObserver, FoldSupervisor, Supervision};
+use sim::folding::{FoldObserver, FoldSupervisor, SettledFold, Supervision};
+use sim::geometry::dist;
 use sim::render::ClothSurface;
 use sim::sample::Sample;
 
@@ -189,46 +190,48 @@ pub struct TimedView {
     pub view: CameraView,
 }
 
-/// The closed loop's supervisor for one attempt; its looks, and the camera views for the
-/// recording, kept in order.
+/// The closed loop's supervisor for one attempt; its looks, and (when asked for, for the
+/// recording) the camera views, kept in order.
 #[derive(Debug)]
 pub struct ClosedLoop<'a> {
     recognizer: &'a Recognizer,
     spread: &'a Sample,
-    category: Category,
     /// The particle of each landmark, in the order of the landmarks the plan was made from.
     particles: Vec<u32>,
     retries: usize,
-    /// The folds as planned and revised so far; fold `k` as last carried out.
-    folds: Vec<Fold>,
     /// The outline before the fold being carried out, as last seen (or as planned).
     outline: Outline,
+    keep_views: bool,
     pub looks: Vec<Look>,
     pub views: Vec<TimedView>,
 }
 
 impl<'a> ClosedLoop<'a> {
-    /// The loop for folding the garment of `spread` by `folds`, planned from `landmarks_cm`
-    /// (whose particles are `particles`), with up to `retries` retries a fold.
+    /// The loop for folding the garment of `spread` from `landmarks_cm` (whose particles are
+    /// `particles`), with up to `retries` retries a fold; each look's camera view is kept when
+    /// `keep_views` (a recording shows them).
     pub fn new(
         recognizer: &'a Recognizer,
         spread: &'a Sample,
         landmarks_cm: &[[f64; 2]],
         particles: Vec<u32>,
-        folds: Vec<Fold>,
         retries: usize,
+        keep_views: bool,
     ) -> Self {
         Self {
             recognizer,
             spread,
-            category: spread.annotation.category,
             particles,
             retries,
-            folds,
             outline: Outline::of_landmarks(landmarks_cm),
+            keep_views,
             looks: Vec::new(),
             views: Vec::new(),
         }
+    }
+
+    fn category(&self) -> Category {
+        self.spread.annotation.category
     }
 
     /// The camera's image of the cloth at `positions_cm`, after try `tries` of fold `k`.
@@ -256,7 +259,7 @@ impl<'a> ClosedLoop<'a> {
         found_cm: Option<&[[f64; 2]]>,
         positions_cm: &[[f64; 3]],
     ) -> Vec<LookCorner> {
-        let names = self.category.landmark_names();
+        let names = self.category().landmark_names();
         model
             .corners
             .iter()
@@ -283,6 +286,47 @@ impl<'a> ClosedLoop<'a> {
     }
 }
 
+impl ClosedLoop<'_> {
+    /// A look's view for the recording: the rendered `image`, its `contour`, and the model as
+    /// found (when one was) with its corners labelled by their landmarks (`crease` at a
+    /// crease's end).
+    fn camera_view(
+        &self,
+        image: &image::RgbImage,
+        contour: &[[f64; 2]],
+        found: Option<&Outline>,
+    ) -> CameraView {
+        let camera = &self.spread.stage.camera;
+        let names = self.category().landmark_names();
+        let corners = found.map_or(&[][..], |m| &m.corners);
+        CameraView {
+            jpeg: crate::files::jpeg_bytes(image, crate::fold_set::RECORDING_JPEG_QUALITY)
+                .unwrap_or_default(),
+            contour_px: contour.to_vec(),
+            polygon_px: corners
+                .iter()
+                .filter_map(|c| camera.pixel_from_table(c.point_cm))
+                .collect(),
+            landmarks: corners
+                .iter()
+                .filter_map(|c| {
+                    let px = camera.pixel_from_table(c.point_cm)?;
+                    let name = if c.landmarks.is_empty() {
+                        "crease".to_string()
+                    } else {
+                        c.landmarks
+                            .iter()
+                            .map(|&l| names[l])
+                            .collect::<Vec<_>>()
+                            .join("+")
+                    };
+                    Some(ViewLandmark { name, px })
+                })
+                .collect(),
+        }
+    }
+}
+
 /// `model` with its corners moved to `found_cm`.
 fn moved(model: &Outline, found_cm: &[[f64; 2]]) -> Outline {
     Outline {
@@ -301,16 +345,19 @@ fn moved(model: &Outline, found_cm: &[[f64; 2]]) -> Outline {
 impl FoldSupervisor for ClosedLoop<'_> {
     fn after_fold(
         &mut self,
-        k: usize,
-        tries: usize,
-        remaining: &[Fold],
-        positions_cm: &[[f64; 3]],
-        time_secs: f64,
+        settled: &SettledFold<'_>,
         observer: &mut dyn FoldObserver,
     ) -> Supervision {
+        let &SettledFold {
+            index: k,
+            fold,
+            tries,
+            remaining,
+            positions_cm,
+            time_secs,
+        } = settled;
         let camera = &self.spread.stage.camera;
-        let line = self.folds[k].line;
-        let expected = self.outline.folded(&line);
+        let expected = self.outline.folded(&fold.line);
         let image = self.view(k, tries, positions_cm);
         let segmented = self.recognizer.segment(&image);
         let contour: &[[f64; 2]] = segmented.as_ref().map_or(&[], |s| &s.contour);
@@ -332,41 +379,35 @@ impl FoldSupervisor for ClosedLoop<'_> {
                 Ok(seen) => {
                     look.outcome = LookOutcome::Done;
                     look.corners = self.corners(expected, Some(&seen.found_cm), positions_cm);
-                    seen_model = Some(moved(expected, &seen.found_cm));
+                    let found = moved(expected, &seen.found_cm);
                     if off_by_more_than(expected, &seen.found_cm, REVISE_ABOVE_CM) {
                         let affine = landmark_fit(expected, &seen.found_cm);
                         let revised: Vec<Fold> = remaining
                             .iter()
                             .map(|f| affine.fold(f).unwrap_or_else(|| f.clone()))
                             .collect();
-                        self.folds.truncate(k + 1);
-                        self.folds.extend(revised.iter().cloned());
-                        self.outline = moved(expected, &seen.found_cm);
+                        self.outline = found.clone();
                         look.revised = true;
                         supervision = Supervision::Revise(revised);
                     } else {
                         self.outline = expected.clone();
                     }
+                    seen_model = Some(found);
                 }
                 Err(folded_error) => {
-                    let before = self.outline.clone();
-                    match recognize_folded_state(&before, contour, camera) {
+                    let before = &self.outline;
+                    match recognize_folded_state(before, contour, camera) {
                         Ok(seen) => {
                             look.outcome = LookOutcome::Undone;
-                            look.corners =
-                                self.corners(&before, Some(&seen.found_cm), positions_cm);
-                            self.outline = moved(&before, &seen.found_cm);
-                            seen_model = Some(self.outline.clone());
-                            let affine = landmark_fit(&before, &seen.found_cm);
+                            look.corners = self.corners(before, Some(&seen.found_cm), positions_cm);
                             if tries <= self.retries {
-                                let again = affine
-                                    .fold(&self.folds[k])
-                                    .unwrap_or_else(|| self.folds[k].clone());
-                                let again = rotated(again, tries);
-                                self.folds[k] = again.clone();
+                                let affine = landmark_fit(before, &seen.found_cm);
+                                let again = affine.fold(fold).unwrap_or_else(|| fold.clone());
                                 look.outcome = LookOutcome::Retried;
-                                supervision = Supervision::Retry(again);
+                                supervision = Supervision::Retry(rotated(again, 1));
                             }
+                            self.outline = moved(before, &seen.found_cm);
+                            seen_model = Some(self.outline.clone());
                         }
                         Err(_) => {
                             look.corners = self.corners(expected, None, positions_cm);
@@ -388,39 +429,10 @@ impl FoldSupervisor for ClosedLoop<'_> {
                     .map_or(String::new(), |m| format!(" ({m})"))
             ),
         );
-        let names = self.category.landmark_names();
-        let view = CameraView {
-            jpeg: crate::files::jpeg_bytes(&image, crate::fold_set::RECORDING_JPEG_QUALITY)
-                .unwrap_or_default(),
-            contour_px: contour.to_vec(),
-            polygon_px: seen_model
-                .as_ref()
-                .map(|m| {
-                    m.corners
-                        .iter()
-                        .filter_map(|c| camera.pixel_from_table(c.point_cm))
-                        .collect()
-                })
-                .unwrap_or_default(),
-            landmarks: seen_model
-                .iter()
-                .flat_map(|m| &m.corners)
-                .filter_map(|c| {
-                    let px = camera.pixel_from_table(c.point_cm)?;
-                    let name = if c.landmarks.is_empty() {
-                        "crease".to_string()
-                    } else {
-                        c.landmarks
-                            .iter()
-                            .map(|&l| names[l])
-                            .collect::<Vec<_>>()
-                            .join("+")
-                    };
-                    Some(ViewLandmark { name, px })
-                })
-                .collect(),
-        };
-        self.views.push(TimedView { time_secs, view });
+        if self.keep_views {
+            let view = self.camera_view(&image, contour, seen_model.as_ref());
+            self.views.push(TimedView { time_secs, view });
+        }
         self.looks.push(look);
         supervision
     }
@@ -452,10 +464,6 @@ fn off_by_more_than(model: &Outline, found_cm: &[[f64; 2]], bound_cm: f64) -> bo
         .iter()
         .zip(found_cm)
         .any(|(c, f)| !c.landmarks.is_empty() && dist(c.point_cm, *f) > bound_cm)
-}
-
-fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
-    (a[0] - b[0]).hypot(a[1] - b[1])
 }
 
 #[cfg(test)]
@@ -593,21 +601,34 @@ mod tests {
         )
     }
 
+    /// What `supervisor` says after try `tries` of `plan`'s first fold, carried out as `fold`,
+    /// left the cloth at `positions_cm`.
+    fn after_first_fold(
+        supervisor: &mut ClosedLoop<'_>,
+        plan: &FoldPlan,
+        fold: &Fold,
+        tries: usize,
+        positions_cm: &[[f64; 3]],
+    ) -> Supervision {
+        let settled = SettledFold {
+            index: 0,
+            fold,
+            tries,
+            remaining: &plan.folds[1..],
+            positions_cm,
+            time_secs: tries as f64,
+        };
+        supervisor.after_fold(&settled, &mut NoObserver)
+    }
+
     #[test]
     fn a_fold_seen_not_made_is_retried_from_its_next_grasp_then_given_up() {
         let (spread, landmarks, particles, recognizer) = towel();
         let plan = plan_folds(Category::Towel, &landmarks, 2.0).unwrap();
-        let mut supervisor = ClosedLoop::new(
-            &recognizer,
-            &spread,
-            &landmarks,
-            particles,
-            plan.folds.clone(),
-            1,
-        );
+        let mut supervisor = ClosedLoop::new(&recognizer, &spread, &landmarks, particles, 1, false);
         // The cloth as it was before the fold: nothing moved.
         let unmoved = &spread.positions_cm;
-        let first = supervisor.after_fold(0, 1, &plan.folds[1..], unmoved, 1.0, &mut NoObserver);
+        let first = after_first_fold(&mut supervisor, &plan, &plan.folds[0], 1, unmoved);
         let Supervision::Retry(again) = first else {
             panic!("expected a retry, got {first:?}");
         };
@@ -618,9 +639,11 @@ mod tests {
             assert!(close(*g, *p, 2.0), "{g:?} against {p:?}");
         }
         assert_eq!(supervisor.looks[0].outcome, LookOutcome::Retried);
-        let second = supervisor.after_fold(0, 2, &plan.folds[1..], unmoved, 2.0, &mut NoObserver);
+        // The retry, carried out, left the cloth as it was again.
+        let second = after_first_fold(&mut supervisor, &plan, &again, 2, unmoved);
         assert_eq!(second, Supervision::Continue);
         assert_eq!(supervisor.looks[1].outcome, LookOutcome::Undone);
+        assert!(supervisor.views.is_empty(), "no views kept unless asked");
     }
 
     /// The towel's cloth after the ideal first fold of `plan`: each particle of the moving half
@@ -647,16 +670,14 @@ mod tests {
         let (spread, landmarks, particles, recognizer) = towel();
         let plan = plan_folds(Category::Towel, &landmarks, 2.0).unwrap();
         let folded = ideally_folded(&spread, plan.folds[0].line, shift_cm);
-        let mut supervisor = ClosedLoop::new(
-            &recognizer,
-            &spread,
-            &landmarks,
-            particles,
-            plan.folds.clone(),
-            1,
-        );
-        let next = supervisor.after_fold(0, 1, &plan.folds[1..], &folded, 1.0, &mut NoObserver);
+        let mut supervisor = ClosedLoop::new(&recognizer, &spread, &landmarks, particles, 1, true);
+        let next = after_first_fold(&mut supervisor, &plan, &plan.folds[0], 1, &folded);
         let look = supervisor.looks.remove(0);
+        // The view kept for the recording shows the model as found, corner for corner.
+        let views = &supervisor.views;
+        assert_eq!(views.len(), 1);
+        assert_eq!(views[0].view.polygon_px.len(), look.corners.len());
+        assert!(!views[0].view.jpeg.is_empty());
         (plan, next, look)
     }
 

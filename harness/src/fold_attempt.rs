@@ -309,8 +309,8 @@ pub fn attempt(
             spread,
             &landmarks.table_cm,
             particles,
-            plan.folds.clone(),
             settings.retries,
+            recordings.is_some(),
         )
     });
     let mut open_loop = OpenLoop;

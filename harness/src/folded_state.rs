@@ -38,7 +38,7 @@ use sim::camera::Camera;
 
 use crate::external_dataset::keypoint_map::signed_area2;
 use crate::external_dataset::polygon_fill::fill;
-use sim::geometry::FoldLine;
+use sim::geometry::{FoldLine, dist};
 
 /// The raster the union of the staying and the mirrored parts is found on, cm a cell.
 pub const RASTER_CM: f64 = 0.25;
@@ -149,10 +149,6 @@ impl Outline {
     }
 }
 
-fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
-    (a[0] - b[0]).hypot(a[1] - b[1])
-}
-
 /// The index of the point of `points` nearest `p`, and its distance.
 fn nearest(points: &[[f64; 2]], p: [f64; 2]) -> (usize, f64) {
     points
@@ -163,18 +159,12 @@ fn nearest(points: &[[f64; 2]], p: [f64; 2]) -> (usize, f64) {
         .expect("a traced outline has points")
 }
 
-/// How much the polygon turns at each vertex, degrees in [0, 180].
+/// How much the polygon turns at each vertex, degrees in [0, 180]: how far its inner angle is
+/// from a straight one, whichever way the polygon runs.
 fn turns_deg(points: &[[f64; 2]]) -> Vec<f64> {
-    let n = points.len();
-    (0..n)
-        .map(|i| {
-            let (a, p, b) = (points[(i + n - 1) % n], points[i], points[(i + 1) % n]);
-            let e1 = [p[0] - a[0], p[1] - a[1]];
-            let e2 = [b[0] - p[0], b[1] - p[1]];
-            let cross = e1[0] * e2[1] - e1[1] * e2[0];
-            let dot = e1[0] * e2[0] + e1[1] * e2[1];
-            cross.atan2(dot).abs().to_degrees()
-        })
+    inner_angles(points)
+        .into_iter()
+        .map(|a| (std::f64::consts::PI - a).abs().to_degrees())
         .collect()
 }
 

@@ -32,7 +32,7 @@ use super::failure::FoldFailure;
 use super::grasp_record::{GraspOutcome, GraspRecord};
 use super::observer::{FoldFrame, FoldObserver};
 use super::params::FoldingParams;
-use super::supervisor::{FoldSupervisor, Supervision};
+use super::supervisor::{FoldSupervisor, SettledFold, Supervision};
 
 /// One gripper during a fold.
 #[derive(Debug, Clone, PartialEq)]
@@ -349,8 +349,15 @@ impl Simulation<'_> {
             }
             let positions = self.world.positions_cm();
             let now = self.time_secs();
-            let next =
-                supervisor.after_fold(k, done.tries, &folds[k + 1..], &positions, now, observer);
+            let settled = SettledFold {
+                index: k,
+                fold: &current.0,
+                tries: done.tries,
+                remaining: &folds[k + 1..],
+                positions_cm: &positions,
+                time_secs: now,
+            };
+            let next = supervisor.after_fold(&settled, observer);
             match next {
                 Supervision::Continue => break,
                 Supervision::Revise(revised) => {
@@ -905,23 +912,22 @@ mod tests {
     }
 
     /// A supervisor that answers its looks from a script (then goes on), and keeps what it was
-    /// shown: the fold, its tries so far and how many folds remained.
+    /// shown: the fold's index, its tries so far, how many folds remained, and the name of the
+    /// fold as last carried out.
     struct Scripted {
         script: Vec<Supervision>,
-        seen: Vec<(usize, usize, usize)>,
+        seen: Vec<(usize, usize, usize, String)>,
     }
 
     impl FoldSupervisor for Scripted {
         fn after_fold(
             &mut self,
-            fold: usize,
-            tries: usize,
-            remaining: &[Fold],
-            _positions_cm: &[[f64; 3]],
-            _time_secs: f64,
+            settled: &SettledFold<'_>,
             _observer: &mut dyn FoldObserver,
         ) -> Supervision {
-            self.seen.push((fold, tries, remaining.len()));
+            let s = settled;
+            self.seen
+                .push((s.index, s.tries, s.remaining.len(), s.fold.name.clone()));
             if self.script.is_empty() {
                 Supervision::Continue
             } else {
@@ -1001,7 +1007,16 @@ mod tests {
         let run = supervised(&mesh, &start, &plan, &params, &mut supervisor);
         assert_eq!(run.failure, None);
         // Looks after the first fold's two tries and after the second fold.
-        assert_eq!(supervisor.seen, vec![(0, 1, 1), (0, 2, 1), (1, 1, 0)]);
+        let seen =
+            |index, tries, remaining, name: &str| (index, tries, remaining, name.to_string());
+        assert_eq!(
+            supervisor.seen,
+            vec![
+                seen(0, 1, 1, &first.name),
+                seen(0, 2, 1, "back"),
+                seen(1, 1, 0, "again")
+            ]
+        );
         assert_eq!(run.folds.len(), 2);
         let [done, revised] = [&run.folds[0], &run.folds[1]];
         assert_eq!(

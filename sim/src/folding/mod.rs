@@ -44,4 +44,4 @@ pub use failure::FoldFailure;
 pub use grasp_record::{GraspOutcome, GraspRecord};
 pub use observer::{FoldFrame, FoldObserver, NoObserver};
 pub use params::FoldingParams;
-pub use supervisor::{FoldSupervisor, OpenLoop, Supervision};
+pub use supervisor::{FoldSupervisor, OpenLoop, SettledFold, Supervision};

@@ -23,18 +23,28 @@ pub enum Supervision {
     Retry(Fold),
 }
 
+/// A fold that has just settled, as a supervisor is shown it.
+#[derive(Debug, Clone, Copy)]
+pub struct SettledFold<'a> {
+    /// Its index in the plan, from 0.
+    pub index: usize,
+    /// The fold as last carried out: the plan's, a revision of it, or the last retry.
+    pub fold: &'a Fold,
+    /// How many times its passes were carried out so far: 1 after the planned ones.
+    pub tries: usize,
+    /// The folds still to come.
+    pub remaining: &'a [Fold],
+    /// The cloth as it settled, and when.
+    pub positions_cm: &'a [[f64; 3]],
+    pub time_secs: f64,
+}
+
 /// Decides, after each fold, what the arms do next.
 pub trait FoldSupervisor {
-    /// Fold `fold` (from 0; `tries` passes sequences so far, 1 after its planned passes) has
-    /// settled with the cloth at `positions_cm` at `time_secs`; `remaining` are the folds still
-    /// to come. The supervisor may log to `observer`.
+    /// What comes after `settled`; the supervisor may log to `observer`.
     fn after_fold(
         &mut self,
-        fold: usize,
-        tries: usize,
-        remaining: &[Fold],
-        positions_cm: &[[f64; 3]],
-        time_secs: f64,
+        settled: &SettledFold<'_>,
         observer: &mut dyn FoldObserver,
     ) -> Supervision;
 }
@@ -46,11 +56,7 @@ pub struct OpenLoop;
 impl FoldSupervisor for OpenLoop {
     fn after_fold(
         &mut self,
-        _fold: usize,
-        _tries: usize,
-        _remaining: &[Fold],
-        _positions_cm: &[[f64; 3]],
-        _time_secs: f64,
+        _settled: &SettledFold<'_>,
         _observer: &mut dyn FoldObserver,
     ) -> Supervision {
         Supervision::Continue
