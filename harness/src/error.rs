@@ -107,6 +107,9 @@ pub enum Error {
         #[source]
         source: Box<dyn std::error::Error + Send + Sync>,
     },
+    /// No rerun viewer to stream recordings to at an address (`fold --connect`, `--spawn`).
+    #[error("cannot stream to a rerun viewer at {url}: {reason}")]
+    LiveViewer { url: String, reason: String },
     /// A data set or report that is not laid out or consistent as it should be.
     #[error("{0}")]
     Invalid(String),

@@ -36,7 +36,7 @@ use crate::dataset::StoredSample;
 use crate::error::{Error, Result};
 use crate::landmark_error::table_errors_cm;
 use crate::overlay;
-use crate::recording::{CameraView, Recorder, RecordingScene, ViewLandmark};
+use crate::recording::{CameraView, LiveViewer, Recorder, RecordingScene, ViewLandmark};
 use crate::report::model::{
     FailureCause, FoldRun, FoldScore, GraspTally, LandmarkSource, RECOGNITION_ERROR_CM, SUCCESS_IOU,
 };
@@ -64,11 +64,45 @@ pub struct Garment<'a> {
     pub jpeg: &'a [u8],
 }
 
-/// An attempt's scores, and the filmstrip when one was asked for.
+/// An attempt's scores, the filmstrip when one was asked for, what went wrong streaming its
+/// recording to a live viewer, if anything (not part of the scores: the file is the record), and
+/// whether it ran its plan as given (`sim::folding::Execution::followed_plan`; also when nothing
+/// was executed).
 #[derive(Debug)]
 pub struct AttemptOutcome {
     pub run: FoldRun,
     pub filmstrip: Option<RgbImage>,
+    pub live_error: Option<String>,
+    pub followed_plan: bool,
+}
+
+impl AttemptOutcome {
+    /// The open-loop attempt on the same garment, when this closed-loop one stands for it: it ran
+    /// its plan as given, and the simulation is deterministic and untouched by looking, so the
+    /// open loop would have carried out the same steps to the same cloth. Its run is this one's
+    /// without the looks, marked [`FoldRun::same_as_closed_loop`], with this recording.
+    pub fn open_loop_twin(&self) -> Option<AttemptOutcome> {
+        (self.run.closed_loop && self.followed_plan).then(|| {
+            let mut run = self.run.clone();
+            run.closed_loop = false;
+            run.looks.clear();
+            run.same_as_closed_loop = true;
+            AttemptOutcome {
+                run,
+                filmstrip: None,
+                live_error: None,
+                followed_plan: true,
+            }
+        })
+    }
+}
+
+/// Where an attempt's recording goes: a file in `folder`, named after the attempt, and the live
+/// viewer when there is one.
+#[derive(Debug, Clone, Copy)]
+pub struct RecordingTarget<'a> {
+    pub folder: &'a Path,
+    pub live: Option<&'a LiveViewer>,
 }
 
 /// The landmarks an attempt folds by, on the table (X, Z) cm, with what the recognizer saw.
@@ -165,7 +199,7 @@ impl AttemptKind {
     }
 }
 
-/// One fold attempt on `garment` of `kind`: recognise, simulate, score, record (into
+/// One fold attempt on `garment` of `kind`: recognise, simulate, score, record (to
 /// `recordings` when given); with a filmstrip when asked. `spread` holds the sample's spread once
 /// simulated again, for its other attempts.
 pub fn attempt(
@@ -174,7 +208,7 @@ pub fn attempt(
     garment: &Garment<'_>,
     spread: &mut Option<Sample>,
     kind: AttemptKind,
-    recordings: Option<&Path>,
+    recordings: Option<RecordingTarget<'_>>,
     want_filmstrip: bool,
 ) -> Result<AttemptOutcome> {
     let source = kind.source;
@@ -186,6 +220,8 @@ pub fn attempt(
     let unfolded = |run: FoldRun| AttemptOutcome {
         run,
         filmstrip: None,
+        live_error: None,
+        followed_plan: true,
     };
     let landmarks = match source {
         LandmarkSource::GroundTruth => Landmarks {
@@ -266,8 +302,8 @@ pub fn attempt(
     let mut view = landmarks.view;
     view.jpeg = garment.jpeg.to_vec();
     let mut recorder = match recordings {
-        Some(folder) => Some(Recorder::create(
-            &folder.join(&name),
+        Some(target) => Some(Recorder::create(
+            &target.folder.join(&name),
             &name,
             &RecordingScene {
                 mesh: &spread.mesh,
@@ -277,6 +313,7 @@ pub fn attempt(
                 view: Some(&view),
                 record_rate_hz: settings.record_rate_hz,
             },
+            target.live,
         )?),
         None => None,
     };
@@ -381,12 +418,20 @@ pub fn attempt(
             ),
         },
     );
+    let mut live_error = None;
     if let Some(recorder) = recorder {
-        run.frames = recorder.finish()?;
+        let finished = recorder.finish()?;
+        run.frames = finished.frames;
         run.recording = Some(format!("folds/{name}"));
+        live_error = finished.live_error;
     }
     let filmstrip = want_filmstrip.then(|| filmstrip(spread, &execution, &run));
-    Ok(AttemptOutcome { run, filmstrip })
+    Ok(AttemptOutcome {
+        run,
+        filmstrip,
+        live_error,
+        followed_plan: execution.followed_plan,
+    })
 }
 
 /// The sample's cloth simulated again from its seed, checked against the stored annotation.

@@ -4,7 +4,9 @@
 //! its recognised landmarks and (with `[folding] reference = true`) from its true ones, one
 //! [`fold_attempt::attempt`] each, in parallel (each attempt on one thread, so the scores are the
 //! same with any thread count); the folding part of the report, the filmstrips and the folder of
-//! recordings.
+//! recordings. An open-loop attempt beside the closed loop is simulated only when its closed-loop
+//! twin departed from the plan; otherwise it is the twin's simulation
+//! ([`AttemptOutcome::open_loop_twin`]).
 
 use std::collections::BTreeMap;
 use std::fmt;
@@ -20,9 +22,10 @@ use sim::scenario::{FoldingSettings, Scenario};
 use crate::dataset::{StoredSample, list_samples};
 use crate::error::{Error, Result};
 use crate::files;
-use crate::fold_attempt::{self, AttemptKind, AttemptOutcome, Garment};
+use crate::fold_attempt::{self, AttemptKind, AttemptOutcome, Garment, RecordingTarget};
 use crate::model_file::ModelFile;
 use crate::progress::Progress;
+use crate::recording::LiveViewer;
 use crate::report::Filmstrip;
 use crate::report::model::{
     CategoryFolding, FoldRun, FoldingReport, FoldingSummary, GraspTally, LandmarkSource, LookTally,
@@ -135,13 +138,14 @@ pub struct Folded {
 
 /// Folds `set` of the split folder `split` (the scenario's `[folding] split`) on the current
 /// rayon pool; recordings (with the `recording` feature) go to a temporary folder beside the
-/// report folder `out`.
+/// report folder `out`, and are streamed to `live` as they are written when it is given.
 pub fn fold_split(
     scenario: &Scenario,
     split: &Path,
     set: &FoldingSet,
     model: &ModelFile,
     out: &Path,
+    live: Option<&LiveViewer>,
     progress: &dyn Progress,
 ) -> Result<Folded> {
     let samples = list_samples(split)?;
@@ -187,23 +191,34 @@ pub fn fold_split(
                 jpeg: &jpeg,
             };
             let mut spread = None;
-            kinds
-                .iter()
-                .map(|&kind| {
-                    let outcome = fold_attempt::attempt(
+            let mut outcomes: Vec<AttemptOutcome> = Vec::with_capacity(kinds.len());
+            for &kind in &kinds {
+                // An open-loop attempt whose closed-loop twin ran the plan as given is that
+                // twin's simulation (`AttemptOutcome::open_loop_twin`).
+                let twin = outcomes
+                    .iter()
+                    .filter(|o| !kind.closed_loop && o.run.landmarks == kind.source)
+                    .find_map(AttemptOutcome::open_loop_twin);
+                let outcome = match twin {
+                    Some(twin) => twin,
+                    None => fold_attempt::attempt(
                         scenario,
                         &model.recognizer,
                         &garment,
                         &mut spread,
                         kind,
-                        recordings.as_ref().map(tempfile::TempDir::path),
+                        recordings.as_ref().map(|folder| RecordingTarget {
+                            folder: folder.path(),
+                            live,
+                        }),
                         filmstrip_of(sample, kind),
                     )
-                    .map_err(|e| e.in_sample("folding sample", sample.index));
-                    progress.advance();
-                    outcome
-                })
-                .collect()
+                    .map_err(|e| e.in_sample("folding sample", sample.index))?,
+                };
+                progress.advance();
+                outcomes.push(outcome);
+            }
+            Ok(outcomes)
         })
         .collect::<Result<_>>()?;
     progress.finish();
@@ -211,6 +226,12 @@ pub fn fold_split(
     let mut filmstrips = Vec::new();
     let mut runs = Vec::new();
     for outcome in outcomes.into_iter().flatten() {
+        if let Some(e) = outcome.live_error {
+            progress.note(&format!(
+                "the live viewer missed part of {}'s recording ({e}); the file is whole",
+                outcome.run.recording.as_deref().unwrap_or("an attempt")
+            ));
+        }
         if let Some(image) = outcome.filmstrip {
             filmstrips.push(Filmstrip {
                 category: outcome.run.category,

@@ -17,6 +17,7 @@ use crate::fold_set::{self, Folded, FoldingSet};
 use crate::generation;
 use crate::model_file::ModelFile;
 use crate::progress::Progress;
+use crate::recording::LiveViewer;
 use crate::report::{self, Artifacts, NamedFile, Report};
 use crate::sample_set::SampleSet;
 use crate::training::{self, Trained};
@@ -98,13 +99,15 @@ pub fn evaluate(
 }
 
 /// Evaluates `model` on the test split of the data set `data` and folds `set` of the
-/// scenario's folding split; writes the report folder `out`.
+/// scenario's folding split, streaming each attempt's recording to `live` when given; writes the
+/// report folder `out`.
 pub fn fold(
     scenario: &Scenario,
     data: &Path,
     set: &FoldingSet,
     model: &ModelFile,
     out: &Path,
+    live: Option<&LiveViewer>,
     progress: &dyn Progress,
 ) -> Result<Report> {
     let (test, folding) = (
@@ -120,7 +123,7 @@ pub fn fold(
         }
     }
     let evaluation = evaluation::evaluate(&test, model, progress)?;
-    let folded = fold_set::fold_split(scenario, &folding, set, model, out, progress)?;
+    let folded = fold_set::fold_split(scenario, &folding, set, model, out, live, progress)?;
     let (report, artifacts) = artifacts(evaluation, Some(folded), Vec::new());
     report::write_folder(out, &report, &artifacts)?;
     Ok(report)
@@ -169,6 +172,7 @@ pub fn run(
             &FoldingSet::Scenario,
             &model,
             out,
+            None,
             progress,
         )?)
     } else {

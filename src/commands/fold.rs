@@ -1,11 +1,13 @@
 //! `foldbench fold [SCENARIO.toml] --model MODEL.json`: evaluation and folding of a generated
-//! data set's test split (`harness::job::fold`).
+//! data set's test split (`harness::job::fold`), each attempt's recording streamed to a running
+//! rerun viewer too with `--connect` or `--spawn`.
 
 use std::path::PathBuf;
 
 use anyhow::Result;
 use harness::fold_set::{FoldingSet, GarmentId};
 use harness::model_file::ModelFile;
+use harness::recording::{DEFAULT_VIEWER_URL, LiveViewer};
 
 use crate::args::{Job, JobArgs};
 use crate::progress_bars::{ProgressBars, print_summary};
@@ -21,6 +23,15 @@ pub struct Args {
     /// category and index in the split), whatever `[folding] count` says; repeat for more.
     #[arg(long, value_name = "GARMENT")]
     pub only: Vec<GarmentId>,
+    /// Stream every attempt's recording, as it is simulated, to the rerun viewer at URL (default:
+    /// a viewer started with `rerun` on this machine), besides writing it to `folds/`. The viewer
+    /// must be running when the job starts.
+    #[arg(long, value_name = "URL", num_args = 0..=1, default_missing_value = DEFAULT_VIEWER_URL)]
+    pub connect: Option<String>,
+    /// Start rerun's viewer (the `rerun` executable on `PATH`) and stream to it as `--connect`
+    /// does; a viewer already listening on rerun's default port is used instead.
+    #[arg(long, conflicts_with = "connect")]
+    pub spawn: bool,
 }
 
 pub fn run(args: &Args) -> Result<()> {
@@ -31,6 +42,14 @@ pub fn run(args: &Args) -> Result<()> {
         pool,
     } = args.job.resolve()?;
     let model = ModelFile::read(&args.model)?;
+    let live = match (&args.connect, args.spawn) {
+        (Some(url), _) => Some(LiveViewer::connect(url)?),
+        (None, true) => Some(LiveViewer::spawn()?),
+        (None, false) => None,
+    };
+    if let Some(viewer) = &live {
+        eprintln!("streaming the recordings to {}", viewer.url());
+    }
     let set = if args.only.is_empty() {
         FoldingSet::Scenario
     } else {
@@ -43,6 +62,7 @@ pub fn run(args: &Args) -> Result<()> {
             &set,
             &model,
             &out,
+            live.as_ref(),
             &ProgressBars::default(),
         )
     })?;

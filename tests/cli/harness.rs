@@ -149,12 +149,39 @@ fn fold_scores_every_attempt_with_its_recording_and_filmstrip() {
             assert!(looks.is_empty(), "{run}");
         }
         if let Some(recording) = run["recording"].as_str() {
-            let suffix = if run["closed_loop"] == true {
+            let suffix = if run["closed_loop"] == true || run["same_as_closed_loop"] == true {
                 "-recognized.rrd"
             } else {
                 "-recognized-open_loop.rrd"
             };
             assert!(recording.ends_with(suffix), "{recording}");
+        }
+    }
+    // An open-loop attempt is its closed-loop twin's simulation exactly when the twin kept to
+    // the plan: then it is the twin without the looks; else the twin retried or revised.
+    for open in runs.iter().filter(|r| r["closed_loop"] == false) {
+        let twin = closed
+            .iter()
+            .find(|c| c["category"] == open["category"] && c["index"] == open["index"])
+            .unwrap();
+        let departed = twin["folds"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|f| f["tries"].as_u64().unwrap() > 1)
+            || twin["looks"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .any(|l| l["revised"] == true);
+        if open["same_as_closed_loop"] == true {
+            let mut expected = (*twin).clone();
+            expected["closed_loop"] = false.into();
+            expected["looks"] = serde_json::json!([]);
+            expected["same_as_closed_loop"] = true.into();
+            assert_eq!(open, &expected);
+        } else {
+            assert!(departed, "{twin}");
         }
     }
     let looks: usize = closed
@@ -291,6 +318,35 @@ fn fold_only_folds_the_named_garments_and_rejects_names_the_split_lacks() {
         assert!(!o.status.success(), "{only}");
         assert!(stderr(&o).contains(says), "{only}: {}", stderr(&o));
     }
+}
+
+#[test]
+fn fold_connect_without_a_viewer_stops_before_folding_and_writes_nothing() {
+    let t = tiny();
+    let out = t.root.join("connect").join("report");
+    let closed_port = std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port();
+    let url = format!("rerun+http://127.0.0.1:{closed_port}/proxy");
+    let o = fold(
+        &t.scenario,
+        &out,
+        &["--only", "towel-0000", "--connect", &url],
+    );
+    assert!(!o.status.success());
+    let says = stderr(&o);
+    assert!(
+        says.starts_with("error: cannot stream to a rerun viewer at")
+            && says.contains(&url)
+            && says.contains("nothing is listening"),
+        "{says}"
+    );
+    assert!(!out.exists(), "no report folder without a viewer");
+    let o = fold(&t.scenario, &out, &["--connect", &url, "--spawn"]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("cannot be used with"), "{}", stderr(&o));
 }
 
 #[test]

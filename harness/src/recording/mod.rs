@@ -1,6 +1,9 @@
 //! Fold recordings: one rerun `.rrd` per attempt ([`Recorder`], behind the `recording` cargo
-//! feature, on by default, which brings in the rerun SDK), and what an attempt gives it to show.
+//! feature, on by default, which brings in the rerun SDK), streamed to a running viewer too when
+//! one is given ([`LiveViewer`]), and what an attempt gives it to show.
 
+#[cfg(feature = "recording")]
+mod live_viewer;
 #[cfg(feature = "recording")]
 mod rerun_file;
 
@@ -8,7 +11,13 @@ use sim::cloth_mesh::ClothMesh;
 use sim::cloth_world::Table;
 
 #[cfg(feature = "recording")]
-pub use rerun_file::FoldRecorder as Recorder;
+pub use live_viewer::{ANSWER_TIMEOUT, LiveViewer};
+#[cfg(feature = "recording")]
+pub use rerun_file::{FinishedRecording, FoldRecorder as Recorder};
+
+/// The address of a rerun viewer started with its defaults (`rerun`): rerun's
+/// `DEFAULT_CONNECT_URL`, spelled out so that it is known without the `recording` feature.
+pub const DEFAULT_VIEWER_URL: &str = "rerun+http://127.0.0.1:9876/proxy";
 
 /// What the camera saw and what the recognizer found there, in pixels.
 #[derive(Debug, Clone, Default)]
@@ -50,6 +59,7 @@ impl Recorder {
         path: &std::path::Path,
         _recording_id: &str,
         _scene: &RecordingScene<'_>,
+        _live: Option<&LiveViewer>,
     ) -> crate::error::Result<Self> {
         Err(crate::error::Error::Invalid(format!(
             "cannot write {}: foldbench's harness was built without the `recording` feature",
@@ -65,8 +75,45 @@ impl Recorder {
         match *self {}
     }
 
-    pub fn finish(self) -> crate::error::Result<usize> {
+    pub fn finish(self) -> crate::error::Result<FinishedRecording> {
         match self {}
+    }
+}
+
+/// Without the `recording` feature there is no finished recording.
+#[cfg(not(feature = "recording"))]
+#[derive(Debug)]
+pub struct FinishedRecording {
+    pub frames: usize,
+    pub live_error: Option<String>,
+}
+
+/// Without the `recording` feature there is nothing to stream to a viewer: a value of this type
+/// cannot exist, and asking for one is an error.
+#[cfg(not(feature = "recording"))]
+#[derive(Debug, Clone)]
+pub enum LiveViewer {}
+
+#[cfg(not(feature = "recording"))]
+impl LiveViewer {
+    fn unavailable() -> crate::error::Error {
+        crate::error::Error::Invalid(
+            "cannot stream to a viewer: foldbench's harness was built without the `recording` \
+             feature"
+                .to_owned(),
+        )
+    }
+
+    pub fn connect(_url: &str) -> crate::error::Result<Self> {
+        Err(Self::unavailable())
+    }
+
+    pub fn spawn() -> crate::error::Result<Self> {
+        Err(Self::unavailable())
+    }
+
+    pub fn url(&self) -> &str {
+        match *self {}
     }
 }
 

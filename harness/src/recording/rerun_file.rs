@@ -27,14 +27,15 @@ use sim::arm::ARM_NAMES;
 use sim::folding::{FoldFrame, FoldObserver, GraspOutcome, GraspRecord};
 use sim::g_fold::GFold;
 
-use super::{CameraView, RecordingScene};
+use super::{CameraView, LiveViewer, RecordingScene};
 use crate::error::{Error, Result};
 
 type BoxedError = Box<dyn std::error::Error + Send + Sync>;
 
-/// Writes one attempt's recording.
+/// Writes one attempt's recording, and streams it to a live viewer when one is given.
 pub struct FoldRecorder {
     stream: RecordingStream,
+    live: Option<LiveStream>,
     temporary: PathBuf,
     path: PathBuf,
     frame_period_secs: f64,
@@ -43,6 +44,35 @@ pub struct FoldRecorder {
     extent_cm: f64,
     centre_cm: [f64; 2],
     error: Option<BoxedError>,
+}
+
+/// The recording streamed to a viewer as it is written. The file is the record: what goes wrong
+/// here is kept apart and does not fail the recording.
+struct LiveStream {
+    stream: RecordingStream,
+    url: String,
+    error: Option<String>,
+}
+
+impl LiveStream {
+    /// Waits up to [`LIVE_FLUSH_TIMEOUT`] for the viewer to take what is left; what went wrong
+    /// on the way, if anything.
+    fn finish(self) -> Option<String> {
+        let flushed = self.stream.flush_with_timeout(LIVE_FLUSH_TIMEOUT);
+        let error = self.error.or(flushed.err().map(|e| e.to_string()));
+        error.map(|e| format!("{}: {e}", self.url))
+    }
+}
+
+/// How long a finished attempt waits for a live viewer to take the rest of its recording.
+const LIVE_FLUSH_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(30);
+
+/// A finished recording: its frames on `sim_time`, and what went wrong streaming it to the
+/// live viewer, if anything.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct FinishedRecording {
+    pub frames: usize,
+    pub live_error: Option<String>,
 }
 
 impl std::fmt::Debug for FoldRecorder {
@@ -63,9 +93,14 @@ fn f32x2(p: [f64; 2]) -> [f32; 2] {
 }
 
 impl FoldRecorder {
-    /// Starts the recording `path` (named `recording_id` in the viewer) with the static scene and
-    /// the cloth at its start as the frame at time 0.
-    pub fn create(path: &Path, recording_id: &str, scene: &RecordingScene<'_>) -> Result<Self> {
+    /// Starts the recording `path` (named `recording_id` in the viewer), streamed to `live` too
+    /// when given, with the static scene and the cloth at its start as the frame at time 0.
+    pub fn create(
+        path: &Path,
+        recording_id: &str,
+        scene: &RecordingScene<'_>,
+        live: Option<&LiveViewer>,
+    ) -> Result<Self> {
         let failed = |source: BoxedError| Error::Recording {
             path: path.to_path_buf(),
             source,
@@ -89,8 +124,18 @@ impl FoldRecorder {
             .iter()
             .map(|p| (p[0] - centre_cm[0]).hypot(p[2] - centre_cm[1]))
             .fold(0.0, f64::max);
+        let live = live
+            .map(|viewer| -> Result<LiveStream> {
+                Ok(LiveStream {
+                    stream: viewer.stream(recording_id)?,
+                    url: viewer.url().to_owned(),
+                    error: None,
+                })
+            })
+            .transpose()?;
         let mut recorder = Self {
             stream,
+            live,
             temporary,
             path: path.to_path_buf(),
             frame_period_secs: 1.0 / scene.record_rate_hz,
@@ -100,11 +145,63 @@ impl FoldRecorder {
             centre_cm,
             error: None,
         };
-        recorder.log_scene(scene).map_err(|e| failed(e.into()))?;
+        recorder.log_scene(scene);
+        if let Some(e) = recorder.error.take() {
+            let _ = std::fs::remove_file(&recorder.temporary);
+            return Err(failed(e));
+        }
         Ok(recorder)
     }
 
-    fn log_scene(&mut self, scene: &RecordingScene<'_>) -> Result<(), rerun::RecordingStreamError> {
+    /// Sets the `sim_time` of what is logged next.
+    fn set_time_secs(&self, time_secs: f64) {
+        self.stream.set_duration_secs("sim_time", time_secs);
+        if let Some(live) = &self.live {
+            live.stream.set_duration_secs("sim_time", time_secs);
+        }
+    }
+
+    /// Logs `what` at `path`, in the file (static: with no time) and to the live viewer.
+    fn log_to_each<AS: ?Sized + rerun::AsComponents>(
+        &mut self,
+        path: impl Into<rerun::EntityPath>,
+        what: &AS,
+        is_static: bool,
+    ) {
+        let path = path.into();
+        let log = |stream: &RecordingStream, path: rerun::EntityPath| {
+            if is_static {
+                stream.log_static(path, what)
+            } else {
+                stream.log(path, what)
+            }
+        };
+        if let Some(live) = &mut self.live
+            && let Err(e) = log(&live.stream, path.clone())
+        {
+            live.error.get_or_insert_with(|| e.to_string());
+        }
+        let result = log(&self.stream, path);
+        self.keep_error(result);
+    }
+
+    fn log<AS: ?Sized + rerun::AsComponents>(
+        &mut self,
+        path: impl Into<rerun::EntityPath>,
+        what: &AS,
+    ) {
+        self.log_to_each(path, what, false);
+    }
+
+    fn log_static<AS: ?Sized + rerun::AsComponents>(
+        &mut self,
+        path: impl Into<rerun::EntityPath>,
+        what: &AS,
+    ) {
+        self.log_to_each(path, what, true);
+    }
+
+    fn log_scene(&mut self, scene: &RecordingScene<'_>) {
         let RecordingScene {
             mesh,
             vertex_colours,
@@ -113,17 +210,16 @@ impl FoldRecorder {
             view,
             ..
         } = *scene;
-        let s = &self.stream;
-        s.log_static("world", &rerun::ViewCoordinates::RIGHT_HAND_Y_UP())?;
-        s.log_static(
+        self.log_static("world", &rerun::ViewCoordinates::RIGHT_HAND_Y_UP());
+        self.log_static(
             "world/description",
             &rerun::TextDocument::new(
                 "World frame of the simulator: right-handed, Y up, centimetres; the table top is \
                  Y = 0. Time: `sim_time`, simulated seconds.",
             ),
-        )?;
+        );
         const SLAB_CM: f32 = 2.0;
-        s.log_static(
+        self.log_static(
             "world/table",
             &rerun::Boxes3D::from_centers_and_half_sizes(
                 [[0.0, -SLAB_CM / 2.0, 0.0]],
@@ -135,8 +231,8 @@ impl FoldRecorder {
             )
             .with_colors([rerun::Color::from_rgb(150, 110, 70)])
             .with_fill_mode(rerun::FillMode::Solid),
-        )?;
-        s.log_static(
+        );
+        self.log_static(
             "world/cloth",
             &rerun::Mesh3D::new(start_cm.iter().map(|p| f32x3(*p)))
                 .with_triangle_indices(mesh.triangles.iter().copied())
@@ -145,35 +241,30 @@ impl FoldRecorder {
                         .iter()
                         .map(|c| rerun::Color::from_rgb(c[0], c[1], c[2])),
                 ),
-        )?;
+        );
         if let Some(view) = view {
-            self.log_camera_view(0.0, view)?;
+            self.log_view(0.0, view);
         }
-        s.set_duration_secs("sim_time", 0.0);
-        s.log(
+        self.set_time_secs(0.0);
+        self.log(
             "world/cloth",
             &rerun::Mesh3D::update_fields()
                 .with_vertex_positions(start_cm.iter().map(|p| f32x3(*p))),
-        )?;
+        );
         self.frames = 1;
         self.next_frame_secs = self.frame_period_secs;
-        Ok(())
     }
 
     /// What the camera saw at `time_secs` and what was found there: the image on `camera/image`,
-    /// the contour, the matched polygon and the landmarks (or folded-state corners) on it.
-    fn log_camera_view(
-        &self,
-        time_secs: f64,
-        view: &CameraView,
-    ) -> Result<(), rerun::RecordingStreamError> {
-        let s = &self.stream;
-        s.set_duration_secs("sim_time", time_secs);
-        s.log(
+    /// the contour, the matched polygon and the landmarks (or folded-state corners) on it; at 0,
+    /// the view the plan came from, later the closed loop's looks after a fold.
+    pub fn log_view(&mut self, time_secs: f64, view: &CameraView) {
+        self.set_time_secs(time_secs);
+        self.log(
             "camera/image",
             &rerun::EncodedImage::from_file_contents(view.jpeg.clone())
                 .with_media_type(rerun::MediaType::JPEG),
-        )?;
+        );
         let closed = |points: &[[f64; 2]]| -> Vec<[f32; 2]> {
             points
                 .iter()
@@ -181,39 +272,29 @@ impl FoldRecorder {
                 .map(|p| f32x2(*p))
                 .collect()
         };
-        s.log(
+        self.log(
             "camera/image/contour",
             &rerun::LineStrips2D::new([closed(&view.contour_px)])
                 .with_colors([rerun::Color::from_rgb(0, 200, 255)]),
-        )?;
-        s.log(
+        );
+        self.log(
             "camera/image/polygon",
             &rerun::LineStrips2D::new([closed(&view.polygon_px)])
                 .with_colors([rerun::Color::from_rgb(255, 220, 0)]),
-        )?;
-        s.log(
+        );
+        self.log(
             "camera/image/landmarks",
             &rerun::Points2D::new(view.landmarks.iter().map(|l| f32x2(l.px)))
                 .with_labels(view.landmarks.iter().map(|l| l.name.clone()))
                 .with_radii([6.0])
                 .with_colors([rerun::Color::from_rgb(255, 40, 40)]),
-        )?;
-        Ok(())
-    }
-
-    /// A later look of the camera (the closed loop's view after a fold) at `time_secs`.
-    pub fn log_view(&mut self, time_secs: f64, view: &CameraView) {
-        let result = self.log_camera_view(time_secs, view);
-        self.keep_error(result);
+        );
     }
 
     /// A line in the text log at simulated time `time_secs`.
     pub fn log_text(&mut self, time_secs: f64, text: &str) {
-        self.stream.set_duration_secs("sim_time", time_secs);
-        let result = self
-            .stream
-            .log("log", &rerun::TextLog::new(text.to_string()));
-        self.keep_error(result);
+        self.set_time_secs(time_secs);
+        self.log("log", &rerun::TextLog::new(text.to_string()));
     }
 
     fn keep_error<E: std::error::Error + Send + Sync + 'static>(&mut self, result: Result<(), E>) {
@@ -222,8 +303,8 @@ impl FoldRecorder {
         }
     }
 
-    /// Flushes the recording and renames it into place; the number of frames on `sim_time`.
-    pub fn finish(mut self) -> Result<usize> {
+    /// Flushes the recording and renames it into place; then waits for the live viewer, if any.
+    pub fn finish(mut self) -> Result<FinishedRecording> {
         let failed = |path: &Path, source: BoxedError| Error::Recording {
             path: path.to_path_buf(),
             source,
@@ -238,7 +319,10 @@ impl FoldRecorder {
         drop(self.stream);
         std::fs::rename(&self.temporary, &self.path)
             .map_err(Error::io("renaming the finished recording to", &self.path))?;
-        Ok(self.frames)
+        Ok(FinishedRecording {
+            frames: self.frames,
+            live_error: self.live.and_then(LiveStream::finish),
+        })
     }
 
     /// The temporary file being written (removed by `finish` on error).
@@ -250,7 +334,7 @@ impl FoldRecorder {
 
 impl FoldObserver for FoldRecorder {
     fn fold_started(&mut self, time_secs: f64, fold: usize, motion: &GFold, arms: &[usize]) {
-        self.stream.set_duration_secs("sim_time", time_secs);
+        self.set_time_secs(time_secs);
         let n = motion.line.normal;
         let direction = [-n[1], n[0]];
         let centre = motion.line.foot(self.centre_cm);
@@ -262,11 +346,10 @@ impl FoldObserver for FoldRecorder {
                 (centre[1] + t * direction[1]) as f32,
             ]
         });
-        let result = self.stream.log(
+        self.log(
             format!("world/plan/fold_{}/line", fold + 1),
             &rerun::LineStrips3D::new([line]).with_colors([rerun::Color::from_rgb(255, 60, 60)]),
         );
-        self.keep_error(result);
         const SAMPLES: usize = 48;
         let paths: Vec<Vec<[f32; 3]>> = (0..motion.starts_cm.len())
             .map(|g| {
@@ -283,13 +366,12 @@ impl FoldObserver for FoldRecorder {
             .iter()
             .map(|&a| format!("{} arm", ARM_NAMES[a]))
             .collect();
-        let result = self.stream.log(
+        self.log(
             format!("world/plan/fold_{}/trajectory", fold + 1),
             &rerun::LineStrips3D::new(paths)
                 .with_labels(labels)
                 .with_colors([rerun::Color::from_rgb(255, 170, 0)]),
         );
-        self.keep_error(result);
     }
 
     fn frame(&mut self, frame: &FoldFrame<'_>) {
@@ -301,42 +383,32 @@ impl FoldObserver for FoldRecorder {
             self.next_frame_secs += self.frame_period_secs;
         }
         self.frames += 1;
-        let s = &self.stream;
-        s.set_duration_secs("sim_time", frame.time_secs);
-        let mut results = vec![
-            s.log(
-                "world/cloth",
-                &rerun::Mesh3D::update_fields()
-                    .with_vertex_positions(frame.positions_cm.iter().map(|p| f32x3(*p))),
-            ),
-        ];
+        self.set_time_secs(frame.time_secs);
+        self.log(
+            "world/cloth",
+            &rerun::Mesh3D::update_fields()
+                .with_vertex_positions(frame.positions_cm.iter().map(|p| f32x3(*p))),
+        );
         let grasped: Vec<[f32; 3]> = frame
             .grasped
             .iter()
             .flat_map(|g| g.iter())
             .map(|&i| f32x3(frame.positions_cm[i as usize]))
             .collect();
-        results.push(
-            s.log(
-                "world/grasped",
-                &rerun::Points3D::new(grasped)
-                    .with_radii([0.5])
-                    .with_colors([rerun::Color::from_rgb(255, 0, 200)]),
-            ),
+        self.log(
+            "world/grasped",
+            &rerun::Points3D::new(grasped)
+                .with_radii([0.5])
+                .with_colors([rerun::Color::from_rgb(255, 0, 200)]),
         );
         for (arm, pose) in frame.arms.iter().enumerate() {
             let strip = pose.joints().map(f32x3);
-            results.push(
-                s.log(
-                    format!("world/arms/{}", ARM_NAMES[arm]),
-                    &rerun::LineStrips3D::new([strip])
-                        .with_radii([1.5])
-                        .with_colors([rerun::Color::from_rgb(90, 90, 110)]),
-                ),
+            self.log(
+                format!("world/arms/{}", ARM_NAMES[arm]),
+                &rerun::LineStrips3D::new([strip])
+                    .with_radii([1.5])
+                    .with_colors([rerun::Color::from_rgb(90, 90, 110)]),
             );
-        }
-        for result in results {
-            self.keep_error(result);
         }
     }
 
@@ -369,30 +441,25 @@ impl FoldObserver for FoldRecorder {
             GraspOutcome::PassedOver { particles } => format!("passed over ({particles} taken)"),
         };
         let at = [0, 1].map(|c| grasp.planned_cm[c] + grasp.error_cm[c]);
-        self.stream.set_duration_secs("sim_time", time_secs);
+        self.set_time_secs(time_secs);
         let taken: Vec<[f32; 3]> = grasp
             .particles
             .iter()
             .map(|&i| f32x3(positions_cm[i as usize]))
             .collect();
-        let results = [
-            self.stream.log(
-                path.as_str(),
-                &rerun::Points3D::new(taken)
-                    .with_radii([0.4])
-                    .with_colors([colour]),
-            ),
-            self.stream.log(
-                format!("{path}/point"),
-                &rerun::Points3D::new([[at[0] as f32, 0.0, at[1] as f32]])
-                    .with_radii([0.6])
-                    .with_colors([colour])
-                    .with_labels([outcome.clone()]),
-            ),
-        ];
-        for result in results {
-            self.keep_error(result);
-        }
+        self.log(
+            path.as_str(),
+            &rerun::Points3D::new(taken)
+                .with_radii([0.4])
+                .with_colors([colour]),
+        );
+        self.log(
+            format!("{path}/point"),
+            &rerun::Points3D::new([[at[0] as f32, 0.0, at[1] as f32]])
+                .with_radii([0.6])
+                .with_colors([colour])
+                .with_labels([outcome.clone()]),
+        );
         self.log_text(
             time_secs,
             &format!(
@@ -419,84 +486,138 @@ mod tests {
     use rerun::log::Chunk;
     use sim::cloth_mesh::ClothMesh;
     use sim::cloth_world::Table;
-    use sim::fabric::FabricPreset;
-    use sim::fold_plan::plan_folds;
-    use sim::folding::{FoldingParams, OpenLoop, execute};
+    use sim::fabric::{FabricPhysics, FabricPreset};
+    use sim::fold_plan::{FoldPlan, plan_folds};
+    use sim::folding::{Execution, FoldingParams, OpenLoop, execute};
     use sim::template::{Placement, towel};
     use std::collections::{BTreeMap, BTreeSet};
 
+    const RATE_HZ: f64 = 20.0;
+
+    /// A small coarse towel folded once: fast, and every entity gets logged.
+    struct TowelFold {
+        mesh: ClothMesh,
+        fabric: FabricPhysics,
+        start_cm: Vec<[f64; 3]>,
+        colours: Vec<[u8; 3]>,
+        plan: FoldPlan,
+        params: FoldingParams,
+        view: CameraView,
+    }
+
+    impl TowelFold {
+        fn new() -> Self {
+            let template = towel(16.0, 24.0);
+            let mesh = ClothMesh::from_template(&template, 2.0).unwrap();
+            let fabric = FabricPreset::Cotton.physics();
+            let unmoved = Placement {
+                rotation_rad: 0.0,
+                offset_cm: [0.0, 0.0],
+            };
+            let start_cm = mesh.flat_positions_cm(&unmoved, fabric.thickness_cm / 2.0);
+            let params = FoldingParams::default();
+            let mut plan = plan_folds(
+                Category::Towel,
+                &template.landmarks_cm(),
+                params.grasp_inset_cm,
+            )
+            .unwrap();
+            plan.folds.truncate(1);
+            let colours = vec![[200, 40, 40]; mesh.particle_count()];
+            let mut jpeg = Vec::new();
+            image::RgbImage::from_pixel(8, 8, image::Rgb([10, 20, 30]))
+                .write_to(
+                    &mut std::io::Cursor::new(&mut jpeg),
+                    image::ImageFormat::Jpeg,
+                )
+                .unwrap();
+            let view = CameraView {
+                jpeg,
+                contour_px: vec![[1.0, 1.0], [6.0, 1.0], [6.0, 6.0]],
+                polygon_px: vec![[1.0, 1.0], [6.0, 6.0], [1.0, 6.0]],
+                landmarks: vec![ViewLandmark {
+                    name: "top_left".into(),
+                    px: [1.0, 1.0],
+                }],
+            };
+            Self {
+                mesh,
+                fabric,
+                start_cm,
+                colours,
+                plan,
+                params,
+                view,
+            }
+        }
+
+        /// A recorder at `path`, streaming to `live` when given.
+        fn recorder(&self, path: &Path, live: Option<&LiveViewer>) -> FoldRecorder {
+            let scene = RecordingScene {
+                mesh: &self.mesh,
+                vertex_colours: &self.colours,
+                start_cm: &self.start_cm,
+                table: Table::default(),
+                view: Some(&self.view),
+                record_rate_hz: RATE_HZ,
+            };
+            FoldRecorder::create(path, "test", &scene, live).unwrap()
+        }
+
+        /// The fold, observed by `recorder`, and a later look of the camera (the closed loop's,
+        /// after the fold).
+        fn fold(&self, recorder: &mut FoldRecorder) -> Execution {
+            let run = execute(
+                &self.mesh,
+                &self.fabric,
+                Table::default(),
+                &self.start_cm,
+                &self.plan,
+                &self.params,
+                0,
+                recorder,
+                &mut OpenLoop,
+            );
+            assert_eq!(run.failure, None);
+            recorder.log_view(run.sim_secs, &self.view);
+            run
+        }
+    }
+
+    /// The rows logged per entity path in `messages`.
+    fn rows_by_entity(messages: impl IntoIterator<Item = LogMsg>) -> BTreeMap<String, usize> {
+        let mut rows = BTreeMap::new();
+        for msg in messages {
+            if let LogMsg::ArrowMsg(_, arrow) = msg {
+                let chunk = Chunk::from_arrow_msg(&arrow).unwrap();
+                *rows.entry(chunk.entity_path().to_string()).or_default() += chunk.num_rows();
+            }
+        }
+        rows
+    }
+
+    fn read_back(path: &Path) -> Vec<LogMsg> {
+        let file = std::io::BufReader::new(std::fs::File::open(path).unwrap());
+        DecoderApp::decode_lazy(file).map(|m| m.unwrap()).collect()
+    }
+
     #[test]
     fn a_recording_is_renamed_into_place_whole_and_reads_back_with_its_entities_and_frames() {
-        // A small coarse towel folded once: fast, and every entity gets logged.
-        let template = towel(16.0, 24.0);
-        let mesh = ClothMesh::from_template(&template, 2.0).unwrap();
-        let fabric = FabricPreset::Cotton.physics();
-        let unmoved = Placement {
-            rotation_rad: 0.0,
-            offset_cm: [0.0, 0.0],
-        };
-        let start = mesh.flat_positions_cm(&unmoved, fabric.thickness_cm / 2.0);
-        let params = FoldingParams::default();
-        let mut plan = plan_folds(
-            Category::Towel,
-            &template.landmarks_cm(),
-            params.grasp_inset_cm,
-        )
-        .unwrap();
-        plan.folds.truncate(1);
+        let towel = TowelFold::new();
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("towel.rrd");
-        let colours = vec![[200, 40, 40]; mesh.particle_count()];
-        let view = CameraView {
-            jpeg: {
-                let mut bytes = Vec::new();
-                image::RgbImage::from_pixel(8, 8, image::Rgb([10, 20, 30]))
-                    .write_to(
-                        &mut std::io::Cursor::new(&mut bytes),
-                        image::ImageFormat::Jpeg,
-                    )
-                    .unwrap();
-                bytes
-            },
-            contour_px: vec![[1.0, 1.0], [6.0, 1.0], [6.0, 6.0]],
-            polygon_px: vec![[1.0, 1.0], [6.0, 6.0], [1.0, 6.0]],
-            landmarks: vec![ViewLandmark {
-                name: "top_left".into(),
-                px: [1.0, 1.0],
-            }],
-        };
-        const RATE_HZ: f64 = 20.0;
-        let scene = RecordingScene {
-            mesh: &mesh,
-            vertex_colours: &colours,
-            start_cm: &start,
-            table: Table::default(),
-            view: Some(&view),
-            record_rate_hz: RATE_HZ,
-        };
-        let mut recorder = FoldRecorder::create(&path, "test", &scene).unwrap();
+        let mut recorder = towel.recorder(&path, None);
         let temporary = recorder.temporary_path().to_path_buf();
-        let run = execute(
-            &mesh,
-            &fabric,
-            Table::default(),
-            &start,
-            &plan,
-            &params,
-            0,
-            &mut recorder,
-            &mut OpenLoop,
-        );
-        assert_eq!(run.failure, None);
-        // A later look of the camera (the closed loop's, after the fold).
-        recorder.log_view(run.sim_secs, &view);
+        let run = towel.fold(&mut recorder);
         assert!(!path.exists(), "nothing at the destination before finish");
         assert!(temporary.exists());
-        let frames = recorder.finish().unwrap();
+        let finished = recorder.finish().unwrap();
+        assert_eq!(finished.live_error, None);
+        let frames = finished.frames;
         assert!(path.exists() && !temporary.exists());
         // Frames: time 0 and then one per 1/20 s of the run's steps (the step times t_k = k·dt
         // with the first at or after each multiple of 0.05 s).
-        let dt = 1.0 / params.step_rate_hz;
+        let dt = 1.0 / towel.params.step_rate_hz;
         let mut expected_frames = 1;
         let mut next = 1.0 / RATE_HZ;
         for k in 1..=run.steps {
@@ -512,15 +633,14 @@ mod tests {
         assert_eq!(frames, expected_frames);
 
         // Read it back with rerun's own decoder.
-        let file = std::io::BufReader::new(std::fs::File::open(&path).unwrap());
+        let messages = read_back(&path);
+        let entities = rows_by_entity(messages.iter().cloned());
         let mut cloth_times: BTreeSet<i64> = BTreeSet::new();
         let mut image_times: BTreeSet<i64> = BTreeSet::new();
-        let mut entities: BTreeMap<String, usize> = BTreeMap::new();
-        for msg in DecoderApp::decode_lazy(file) {
-            if let LogMsg::ArrowMsg(_, arrow) = msg.unwrap() {
-                let chunk = Chunk::from_arrow_msg(&arrow).unwrap();
+        for msg in &messages {
+            if let LogMsg::ArrowMsg(_, arrow) = msg {
+                let chunk = Chunk::from_arrow_msg(arrow).unwrap();
                 let entity = chunk.entity_path().to_string();
-                *entities.entry(entity.clone()).or_default() += chunk.num_rows();
                 if entity == "/world/cloth"
                     && let Some(times) = chunk.timelines().get(&"sim_time".into())
                 {
@@ -566,5 +686,59 @@ mod tests {
             image_times.into_iter().collect::<Vec<_>>(),
             vec![0, last_ns]
         );
+    }
+
+    #[test]
+    fn a_live_viewer_receives_every_row_the_file_holds() {
+        use rerun::external::re_grpc_server::{self, ServerOptions, shutdown};
+        use std::time::{Duration, Instant};
+
+        // rerun's own gRPC proxy, in process: the server a viewer runs, with the receiving end
+        // of what it is sent (the viewer's side).
+        let runtime = tokio::runtime::Builder::new_multi_thread()
+            .worker_threads(1)
+            .enable_all()
+            .build()
+            .unwrap();
+        let _entered = runtime.enter();
+        let port = std::net::TcpListener::bind("127.0.0.1:0")
+            .unwrap()
+            .local_addr()
+            .unwrap()
+            .port();
+        let (received, _proxy) = re_grpc_server::spawn_with_recv(
+            std::net::SocketAddr::from(([127, 0, 0, 1], port)),
+            ServerOptions::default(),
+            shutdown::never(),
+        );
+        // The server binds in the background: the check is tried until it answers.
+        let url = format!("rerun+http://127.0.0.1:{port}/proxy");
+        let started = Instant::now();
+        let viewer = loop {
+            match LiveViewer::connect(&url) {
+                Ok(viewer) => break viewer,
+                Err(e) if started.elapsed() > Duration::from_secs(10) => panic!("{e}"),
+                Err(_) => std::thread::sleep(Duration::from_millis(20)),
+            }
+        };
+
+        let towel = TowelFold::new();
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("towel.rrd");
+        let mut recorder = towel.recorder(&path, Some(&viewer));
+        towel.fold(&mut recorder);
+        let finished = recorder.finish().unwrap();
+        assert_eq!(finished.live_error, None);
+
+        // The viewer's side, until nothing more comes.
+        let mut streamed = Vec::new();
+        while let Ok(message) = received.recv_timeout(Duration::from_secs(3)) {
+            if let Some(re_log_channel::DataSourceMessage::LogMsg(msg)) = message.data() {
+                streamed.push(msg.clone());
+            }
+        }
+        let in_file = rows_by_entity(read_back(&path));
+        assert!(in_file.len() > 10 && in_file["/world/cloth"] > 10);
+        assert_eq!(rows_by_entity(streamed), in_file);
     }
 }

@@ -543,12 +543,18 @@ fn folding_blocks(b: &mut Vec<Block>, folding: &FoldingReport, filmstrips: &[Nam
     b.extend(filmstrips.iter().map(|f| Block::Image(f.clone())));
 }
 
-/// An attempt's landmarks and loop, in words: "recognized, closed loop".
+/// An attempt's landmarks and loop, in words: "recognized, closed loop"; "recognized, open
+/// loop, as the closed loop" for an open-loop attempt that is its closed-loop twin's simulation.
 fn attempt_kind(r: &FoldRun) -> String {
     format!(
-        "{}, {} loop",
+        "{}, {} loop{}",
         r.landmarks.as_str().replace('_', " "),
-        if r.closed_loop { "closed" } else { "open" }
+        if r.closed_loop { "closed" } else { "open" },
+        if r.same_as_closed_loop {
+            ", as the closed loop"
+        } else {
+            ""
+        }
     )
 }
 

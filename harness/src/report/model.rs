@@ -603,7 +603,8 @@ pub struct FoldRun {
     pub sequence_fault: Option<FoldFault>,
     pub sim_secs: f64,
     pub steps: usize,
-    /// The recording, relative to the report folder.
+    /// The recording, relative to the report folder (an attempt [`Self::same_as_closed_loop`]
+    /// shares its closed-loop twin's).
     pub recording: Option<String>,
     pub frames: usize,
     /// The attempt's grasps by outcome.
@@ -615,6 +616,11 @@ pub struct FoldRun {
     /// What it saw, look by look (closed loop).
     #[serde(default)]
     pub looks: Vec<Look>,
+    /// An open-loop attempt that is its closed-loop twin's simulation: the closed loop on the
+    /// same garment ran its plan as given (no retry, no revision taken), so it folded exactly as
+    /// the open loop does (`sim::folding::Execution::followed_plan`) and was not simulated again.
+    #[serde(default)]
+    pub same_as_closed_loop: bool,
 }
 
 impl FoldRun {
@@ -641,6 +647,7 @@ impl FoldRun {
             grasps: GraspTally::default(),
             closed_loop: false,
             looks: Vec::new(),
+            same_as_closed_loop: false,
         }
     }
 

@@ -72,6 +72,10 @@ pub struct Execution {
     pub final_cm: Vec<[f64; 3]>,
     /// Every grasp, in order, with its outcome (also those of a failed fold).
     pub grasps: Vec<GraspRecord>,
+    /// Whether the plan ran as it was given: no retry carried out and no revision taken. A
+    /// supervisor that only watched leaves the execution the same as [`super::OpenLoop`]'s, step
+    /// for step (the simulation is deterministic, and looking does not touch it).
+    pub followed_plan: bool,
 }
 
 /// Executes `plan` on the cloth of `mesh` lying at `start_cm`; `seed` draws the grippers'
@@ -95,6 +99,7 @@ pub fn execute(
         sim_secs: 0.0,
         final_cm: start_cm.to_vec(),
         grasps: Vec::new(),
+        followed_plan: true,
     };
     let assignments = match assign_arms(plan, params) {
         Ok(a) => a,
@@ -132,6 +137,7 @@ pub fn execute(
         held: [Vec::new(), Vec::new()],
         grasps: Vec::new(),
         active: [None, None],
+        followed_plan: true,
     };
     let mut folds = plan.folds.clone();
     let mut assignments = assignments;
@@ -151,6 +157,7 @@ pub fn execute(
     execution.sim_secs = sim.time_secs();
     execution.final_cm = sim.world.positions_cm();
     execution.grasps = sim.grasps;
+    execution.followed_plan = sim.followed_plan;
     execution
 }
 
@@ -173,6 +180,8 @@ struct Simulation<'p> {
     grasps: Vec<GraspRecord>,
     /// The record of each arm's current grasp, while it holds.
     active: [Option<usize>; 2],
+    /// No retry carried out and no revision taken so far.
+    followed_plan: bool,
 }
 
 /// The two-finger gripper with the cloth's springs and masses, for its friction-bounded hold.
@@ -370,6 +379,7 @@ impl Simulation<'_> {
                             Ok(arms) => {
                                 folds[index] = fold;
                                 assignments[index] = arms;
+                                self.followed_plan = false;
                             }
                             Err(e) => observer
                                 .event(now, &format!("revised {e}; the fold stays as planned")),
@@ -378,7 +388,10 @@ impl Simulation<'_> {
                     break;
                 }
                 Supervision::Retry(retry) => match assign_fold(k, &retry, self.params) {
-                    Ok(arms) => current = (retry, arms),
+                    Ok(arms) => {
+                        current = (retry, arms);
+                        self.followed_plan = false;
+                    }
                     Err(e) => {
                         observer.event(now, &format!("retry of {e}; not retried"));
                         break;
@@ -1037,6 +1050,29 @@ mod tests {
         assert_eq!((revised.name.as_str(), revised.line), ("again", again.line));
         // The retry's grasps are recorded as the fold's second pass.
         assert!(run.grasps.iter().any(|g| g.fold == 0 && g.pass == 1));
+        assert!(!run.followed_plan);
+        // A revision alone leaves the plan too.
+        let mut revising = Scripted {
+            script: vec![Supervision::Revise(vec![again])],
+            seen: Vec::new(),
+        };
+        let revised = supervised(&mesh, &start, &plan, &params, &mut revising);
+        assert_eq!(revised.folds[0].tries, 1);
+        assert!(!revised.followed_plan);
+    }
+
+    #[test]
+    fn a_supervisor_that_only_watches_leaves_the_open_loops_execution() {
+        let (mesh, start, plan, params) = small_towel();
+        let open = supervised(&mesh, &start, &plan, &params, &mut OpenLoop);
+        let mut watching = Scripted {
+            script: Vec::new(),
+            seen: Vec::new(),
+        };
+        let watched = supervised(&mesh, &start, &plan, &params, &mut watching);
+        assert_eq!(watching.seen.len(), 2, "it looked after each fold");
+        assert!(open.followed_plan && watched.followed_plan);
+        assert_eq!(watched, open);
     }
 
     #[test]
@@ -1076,5 +1112,11 @@ mod tests {
         assert_eq!(kept.failure, None);
         assert_eq!(kept.folds[1].name, plan.folds[1].name);
         assert_eq!(kept.folds[1].line, plan.folds[1].line);
+        // A revision refused is no departure from the plan.
+        assert!(kept.followed_plan);
+        assert_eq!(
+            kept,
+            supervised(&mesh, &start, &plan, &params, &mut OpenLoop)
+        );
     }
 }
