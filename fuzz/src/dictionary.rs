@@ -10,13 +10,15 @@ const JSON_SYNTAX: [&str; 14] = [
 ];
 
 /// The keys of a model file and its values' names.
-pub const MODEL: &[&str] = &concat_tokens::<{ JSON_SYNTAX.len() + 36 }>(&[
+pub const MODEL: &[&str] = &concat_tokens::<{ JSON_SYNTAX.len() + 38 }>(&[
     &JSON_SYNTAX,
     &[
         "\"version\"",
         "\"background\"",
         "\"segmentation\"",
         "\"min_polygon_edge_px\"",
+        "\"auto_min_angle_std_deg\"",
+        "\"auto_checks_shirt_proportions\"",
         "\"garments\"",
         "\"towel\"",
         "\"pants\"",

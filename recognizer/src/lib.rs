@@ -15,6 +15,7 @@ pub mod polygonal_model;
 pub mod recognition;
 pub mod region_of_interest;
 pub mod segmentation;
+pub mod shirt_proportions;
 #[cfg(test)]
 mod test_scene;
 pub mod training;

@@ -16,6 +16,9 @@
 //! The floor is a prior on how far real garments vary; the landmarks still come from the
 //! learned distributions.
 //!
+//! A shirt fit whose landmarks no shirt could have passes to the next category by energy
+//! ([`crate::shirt_proportions`], beyond the paper).
+//!
 //! Coordinates: continuous pixel coordinates of the input image, origin at the top-left corner
 //! of the top-left pixel, so pixel (i, j) has its centre at (i + 0.5, j + 0.5). Contour points
 //! are pixel centres.
@@ -33,6 +36,7 @@ use crate::polygon_approximation::{Point, approximate_closed_curve, merge_close_
 use crate::polygonal_model::{inner_angles, satisfies_condition, vertex_classes};
 use crate::region_of_interest::RegionOfInterest;
 use crate::segmentation::{GarmentMask, GarmentMaskError, segment_garment, segment_garment_in};
+use crate::shirt_proportions::has_shirt_proportions;
 
 /// The smallest image side the pipeline accepts.
 pub const MIN_IMAGE_SIDE_PX: u32 = 16;
@@ -287,8 +291,12 @@ impl Recognizer {
         } else {
             categories.clone()
         };
-        // Landmarks from the best candidate's own polygon (the next one if its own fails).
+        // Landmarks from the best candidate's own polygon (the next one if its own fails). With
+        // `auto`, a shirt fit without a shirt's proportions passes to the next candidate; the
+        // first fit stands when no candidate has them.
+        let check_proportions = categories.len() > 1 && self.model.auto_checks_shirt_proportions;
         let mut chosen = None;
+        let mut first_fit = None;
         for category in candidates {
             let k = categories
                 .iter()
@@ -296,14 +304,19 @@ impl Recognizer {
                 .expect("a candidate");
             match self.fit(category, contour, &approximations[k]) {
                 Ok((landmarks, energy)) => {
-                    chosen = Some((category, polygon_of(k), landmarks, energy));
-                    break;
+                    let fit = (category, polygon_of(k), landmarks, energy);
+                    if !check_proportions || has_shirt_proportions(&fit.2) {
+                        chosen = Some(fit);
+                        break;
+                    }
+                    first_fit.get_or_insert(fit);
                 }
                 Err(e) => {
                     first_error.get_or_insert(e);
                 }
             }
         }
+        let chosen = chosen.or(first_fit);
         if let (1, Some((category, polygon, _, energy))) = (categories.len(), &chosen) {
             scores.push(CategoryScore {
                 category: *category,

@@ -1,7 +1,7 @@
-//! The segmentation's fallbacks on the two real photographs of `../shared/real-photos/` that
-//! need them (development images: the fallbacks were made while looking at them), against the
-//! categories in that folder's `labels.json`: with the fallback off each photo fails as the
-//! paper's path does, with it on `auto` names the labelled category.
+//! The segmentation's fallbacks and `auto`'s shirt proportions check on real photographs of
+//! `../shared/real-photos/` that need them (development images: each was made while looking at
+//! them), against the categories in that folder's `labels.json`: with the departure off each
+//! photo fails as the paper's path does, with it on `auto` names the labelled category.
 
 use recognizer::segmentation::GarmentMaskError;
 use recognizer::{Category, CategoryChoice, Model, RecognizeError, Recognizer};
@@ -70,4 +70,15 @@ fn a_white_tee_whose_surely_garment_regions_split_is_one_garment() {
         |e| matches!(e, GarmentMaskError::MultipleGarments { .. }),
         Category::ShortSleeved,
     );
+}
+
+#[test]
+fn a_jacket_with_its_sleeves_bent_down_is_long_sleeved_once_shirt_proportions_are_checked() {
+    // labels.json: "navy zip jacket (collar) on light carpet", its sleeves bent down along the
+    // body. The short-sleeved model matches at the lowest energy, with a chest three times as
+    // wide as its hem.
+    let image = photo("122281c8");
+    let unchecked = recognise(&image, |m| m.auto_checks_shirt_proportions = false);
+    assert_eq!(unchecked, Ok(Category::ShortSleeved));
+    assert_eq!(recognise(&image, |_| {}), Ok(Category::LongSleeved));
 }
