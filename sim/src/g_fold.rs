@@ -12,7 +12,9 @@
 //! angle θ about the line, on the triangle), so two grippers keep the flap's shape. θ follows a
 //! smooth-step in time (zero speed at both ends); the duration is set by the farthest grasp's
 //! path length 2√2·d and the mean gripper speed. Heights are added to the grasp height, blended
-//! to the release height.
+//! to the release height. On the way down the path can be drawn in towards the line, so that the
+//! grippers let go a fraction `short` of `d` before the mirror image: a flap laid from a release
+//! height slides on beyond where it was let go.
 //!
 //! Cost: O(1) per evaluated point.
 
@@ -29,6 +31,8 @@ pub struct GFold {
     /// How far inside the triangle the path runs at its apex, as a fraction of `d` (slack for a
     /// flap too stiff to bend sharply at the table).
     pub slack: f64,
+    /// How far short of the mirror image the grippers let go, as a fraction of `d`.
+    pub short: f64,
     pub duration_secs: f64,
 }
 
@@ -40,6 +44,7 @@ impl GFold {
         starts_cm: Vec<[f64; 3]>,
         release_height_cm: f64,
         slack: f64,
+        short: f64,
         speed_cm_per_s: f64,
     ) -> Self {
         let farthest_cm = starts_cm
@@ -53,6 +58,7 @@ impl GFold {
             starts_cm,
             release_height_cm,
             slack,
+            short,
             duration_secs,
         }
     }
@@ -71,8 +77,14 @@ impl GFold {
         let radial = [start[0] - foot[0], start[2] - foot[1]];
         let d = radial[0].hypot(radial[1]);
         let (s, c) = theta.sin_cos();
-        // The triangle |x| + y = d in polar form about the line: r(θ) = d / (|cos θ| + sin θ).
-        let r = (1.0 - self.slack * s) / (c.abs() + s);
+        // The triangle |x| + y = d in polar form about the line: r(θ) = d / (|cos θ| + sin θ),
+        // drawn in by the slack at the apex and, past it, by `short` towards the release.
+        let drawn_in = if c < 0.0 {
+            1.0 - self.short * c * c
+        } else {
+            1.0
+        };
+        let r = (1.0 - self.slack * s) / (c.abs() + s) * drawn_in;
         let frac = theta / std::f64::consts::PI;
         let height = start[1] * (1.0 - frac) + self.release_height_cm * frac + r * d * s;
         [
@@ -91,7 +103,7 @@ mod tests {
     fn grippers_rise_and_fall_at_45_degrees_over_the_line_and_end_at_the_mirror_image() {
         let line = FoldLine::through([0.0, 0.0], [1.0, 1.0], [1.0, 0.0]).unwrap();
         let starts = vec![[10.0, 0.4, 0.0], [3.0, 0.4, -1.0]];
-        let fold = GFold::new(line, starts.clone(), 1.5, 0.0, 20.0);
+        let fold = GFold::new(line, starts.clone(), 1.5, 0.0, 0.0, 20.0);
         // The farthest grasp is 10/√2 from the line; its path is 2√2 · 7.07 = 20 cm long: 1 s.
         assert!((fold.duration_secs - 1.0).abs() < 1e-12);
         for (k, start) in starts.iter().enumerate() {
@@ -121,9 +133,35 @@ mod tests {
     }
 
     #[test]
+    fn a_short_release_ends_that_fraction_of_the_distance_before_the_mirror_image() {
+        let line = FoldLine::through([0.0, 0.0], [0.0, 1.0], [1.0, 0.0]).unwrap();
+        let start = [20.0, 0.3, 5.0];
+        let full = GFold::new(line, vec![start], 1.0, 0.1, 0.0, 30.0);
+        let short = GFold::new(line, vec![start], 1.0, 0.1, 0.15, 30.0);
+        assert_eq!(full.duration_secs, short.duration_secs);
+        // 20 cm from the line: let go 17 cm beyond it, on the same perpendicular.
+        let end = short.position_cm(0, short.duration_secs);
+        assert!(
+            (end[0] + 17.0).abs() < 1e-9 && (end[2] - 5.0).abs() < 1e-9,
+            "{end:?}"
+        );
+        assert!((end[1] - 1.0).abs() < 1e-9);
+        // The way up, to the apex, is the same; the way down is never farther out.
+        for i in 0..=40 {
+            let t = short.duration_secs * f64::from(i) / 40.0;
+            let (a, b) = (full.position_cm(0, t), short.position_cm(0, t));
+            if short.angle_rad(t) <= std::f64::consts::FRAC_PI_2 {
+                assert!((0..3).all(|k| (a[k] - b[k]).abs() < 1e-12));
+            } else {
+                assert!(b[0] >= a[0] - 1e-12 && b[1] <= a[1] + 1e-12);
+            }
+        }
+    }
+
+    #[test]
     fn the_angle_rises_smoothly_from_zero_to_pi() {
         let line = FoldLine::through([0.0, 0.0], [0.0, 1.0], [1.0, 0.0]).unwrap();
-        let fold = GFold::new(line, vec![[20.0, 0.3, 0.0]], 1.0, 0.2, 30.0);
+        let fold = GFold::new(line, vec![[20.0, 0.3, 0.0]], 1.0, 0.2, 0.0, 30.0);
         let dt = fold.duration_secs / 1000.0;
         let mut last = 0.0;
         for i in 1..=1000 {

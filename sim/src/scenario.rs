@@ -658,6 +658,7 @@ impl ScenarioFile {
             20.0,
         )?;
         check_value("folding.robot.g_fold_slack", r.g_fold_slack, 0.0, 0.5)?;
+        check_value("folding.robot.release_short", r.release_short, 0.0, 0.3)?;
         check_value("folding.robot.slip_cm", r.slip_cm, 0.01, 20.0)?;
         check_value(
             "folding.robot.settle_speed_cm_per_s",
@@ -950,6 +951,12 @@ mod tests {
                 "pad_friction",
                 "-0.1",
                 "folding.robot.pad_friction",
+            ),
+            (
+                "folding.robot",
+                "release_short",
+                "0.5",
+                "folding.robot.release_short",
             ),
             (
                 "folding.robot",

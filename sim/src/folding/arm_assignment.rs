@@ -105,6 +105,7 @@ fn assign_option(
         starts,
         params.release_height_cm,
         params.g_fold_slack,
+        params.release_short,
         params.gripper_speed_cm_per_s,
     );
     let candidates: Vec<Vec<usize>> = match grasps_cm.len() {

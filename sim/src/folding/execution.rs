@@ -601,6 +601,7 @@ impl Simulation<'_> {
             starts.clone(),
             self.params.release_height_cm,
             self.params.g_fold_slack,
+            self.params.release_short,
             self.params.gripper_speed_cm_per_s,
         );
         // The grippers reach their grasp points, off by their positioning errors (the cloth

@@ -50,6 +50,11 @@ pub struct FoldingParams {
     ///
     /// [`GFold::slack`]: crate::g_fold::GFold::slack
     pub g_fold_slack: f64,
+    /// How far short of the mirror image the grippers let go, a fraction of each grasp's
+    /// distance from the fold line ([`GFold::short`]).
+    ///
+    /// [`GFold::short`]: crate::g_fold::GFold::short
+    pub release_short: f64,
     /// A grasped particle farther than this from its place in the gripper has slipped.
     pub slip_cm: f64,
     /// After a release: settled when no particle is faster than this.
@@ -88,6 +93,7 @@ impl Default for FoldingParams {
             gripper_speed_cm_per_s: 45.0,
             release_height_cm: 2.0,
             g_fold_slack: 0.1,
+            release_short: 0.0,
             slip_cm: 1.5,
             settle_speed_cm_per_s: 2.0,
             min_settle_secs: 0.3,
