@@ -18,7 +18,7 @@ pub const MODEL: &[&str] = &concat_tokens::<{ JSON_SYNTAX.len() + 38 }>(&[
         "\"segmentation\"",
         "\"min_polygon_edge_px\"",
         "\"auto_min_angle_std_deg\"",
-        "\"auto_checks_shirt_proportions\"",
+        "\"auto_checks_proportions\"",
         "\"garments\"",
         "\"towel\"",
         "\"pants\"",

@@ -4,6 +4,7 @@ pub mod color_gmm;
 pub mod color_image;
 pub mod connected_components;
 pub mod corner_refinement;
+pub mod garment_proportions;
 pub mod grabcut;
 pub mod max_flow;
 pub mod model;
@@ -15,7 +16,6 @@ pub mod polygonal_model;
 pub mod recognition;
 pub mod region_of_interest;
 pub mod segmentation;
-pub mod shirt_proportions;
 #[cfg(test)]
 mod test_scene;
 pub mod training;

@@ -128,10 +128,10 @@ pub struct Model {
     /// [`crate::recognition`]); 0 compares the learned distributions as they are.
     #[serde(default = "default_auto_min_angle_std_deg")]
     pub auto_min_angle_std_deg: f64,
-    /// `auto` passes over a shirt model whose landmarks no shirt could have (beyond the paper;
-    /// see [`crate::shirt_proportions`]); `false` lets the energies alone choose.
+    /// `auto` passes over a model whose landmarks no garment of its category could have (beyond the paper;
+    /// see [`crate::garment_proportions`]); `false` lets the energies alone choose.
     #[serde(default = "default_true")]
-    pub auto_checks_shirt_proportions: bool,
+    pub auto_checks_proportions: bool,
     pub garments: BTreeMap<Category, GarmentParams>,
 }
 
@@ -155,7 +155,7 @@ impl Default for Model {
             segmentation: SegmentationParams::default(),
             min_polygon_edge_px: 16.0,
             auto_min_angle_std_deg: DEFAULT_AUTO_MIN_ANGLE_STD_DEG,
-            auto_checks_shirt_proportions: true,
+            auto_checks_proportions: true,
             garments: Category::ALL
                 .iter()
                 .map(|&c| {

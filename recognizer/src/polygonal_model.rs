@@ -173,11 +173,13 @@ pub fn default_distributions(category: Category) -> Vec<AngleDistribution> {
     }
 }
 
-fn distance(a: Point, b: Point) -> f64 {
+/// The distance between two points.
+pub(crate) fn distance(a: Point, b: Point) -> f64 {
     (a[0] - b[0]).hypot(a[1] - b[1])
 }
 
-fn midpoint(a: Point, b: Point) -> Point {
+/// The point halfway between two points.
+pub(crate) fn midpoint(a: Point, b: Point) -> Point {
     [(a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0]
 }
 

@@ -16,8 +16,8 @@
 //! The floor is a prior on how far real garments vary; the landmarks still come from the
 //! learned distributions.
 //!
-//! A shirt fit whose landmarks no shirt could have passes to the next category by energy
-//! ([`crate::shirt_proportions`], beyond the paper).
+//! A fit whose landmarks no garment of its category could have passes to the next category by energy
+//! ([`crate::garment_proportions`], beyond the paper).
 //!
 //! Coordinates: continuous pixel coordinates of the input image, origin at the top-left corner
 //! of the top-left pixel, so pixel (i, j) has its centre at (i + 0.5, j + 0.5). Contour points
@@ -29,6 +29,7 @@ use garment::Category;
 use image::RgbImage;
 
 use crate::corner_refinement::refine_landmark;
+use crate::garment_proportions::has_plausible_proportions;
 use crate::model::Model;
 use crate::model_matching::{MatchError, Matching, match_model};
 use crate::moore_tracing::trace_outer_contour;
@@ -36,7 +37,6 @@ use crate::polygon_approximation::{Point, approximate_closed_curve, merge_close_
 use crate::polygonal_model::{inner_angles, satisfies_condition, vertex_classes};
 use crate::region_of_interest::RegionOfInterest;
 use crate::segmentation::{GarmentMask, GarmentMaskError, segment_garment, segment_garment_in};
-use crate::shirt_proportions::has_shirt_proportions;
 
 /// The smallest image side the pipeline accepts.
 pub const MIN_IMAGE_SIDE_PX: u32 = 16;
@@ -292,9 +292,9 @@ impl Recognizer {
             categories.clone()
         };
         // Landmarks from the best candidate's own polygon (the next one if its own fails). With
-        // `auto`, a shirt fit without a shirt's proportions passes to the next candidate; the
+        // `auto`, a fit without its category's proportions passes to the next candidate; the
         // first fit stands when no candidate has them.
-        let check_proportions = categories.len() > 1 && self.model.auto_checks_shirt_proportions;
+        let check_proportions = categories.len() > 1 && self.model.auto_checks_proportions;
         let mut chosen = None;
         let mut first_fit = None;
         for category in candidates {
@@ -305,7 +305,7 @@ impl Recognizer {
             match self.fit(category, contour, &approximations[k]) {
                 Ok((landmarks, energy)) => {
                     let fit = (category, polygon_of(k), landmarks, energy);
-                    if !check_proportions || has_shirt_proportions(&fit.2) {
+                    if !check_proportions || has_plausible_proportions(category, &fit.2) {
                         chosen = Some(fit);
                         break;
                     }

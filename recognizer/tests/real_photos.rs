@@ -1,4 +1,4 @@
-//! The segmentation's fallbacks and `auto`'s shirt proportions check on real photographs of
+//! The segmentation's fallbacks and `auto`'s proportions check on real photographs of
 //! `../shared/real-photos/` that need them (development images: each was made while looking at
 //! them), against the categories in that folder's `labels.json`: with the departure off each
 //! photo fails as the paper's path does, with it on `auto` names the labelled category.
@@ -73,12 +73,22 @@ fn a_white_tee_whose_surely_garment_regions_split_is_one_garment() {
 }
 
 #[test]
-fn a_jacket_with_its_sleeves_bent_down_is_long_sleeved_once_shirt_proportions_are_checked() {
+fn a_jacket_with_its_sleeves_bent_down_is_long_sleeved_once_proportions_are_checked() {
     // labels.json: "navy zip jacket (collar) on light carpet", its sleeves bent down along the
     // body. The short-sleeved model matches at the lowest energy, with a chest three times as
     // wide as its hem.
     let image = photo("122281c8");
-    let unchecked = recognise(&image, |m| m.auto_checks_shirt_proportions = false);
+    let unchecked = recognise(&image, |m| m.auto_checks_proportions = false);
     assert_eq!(unchecked, Ok(Category::ShortSleeved));
+    assert_eq!(recognise(&image, |_| {}), Ok(Category::LongSleeved));
+}
+
+#[test]
+fn a_sweater_matched_by_pants_ten_waists_long_is_long_sleeved_once_proportions_are_checked() {
+    // labels.json: "cream cable sweater on red, cuffs near borders". The pants model matches at
+    // the lowest energy, with a waist a tenth of the pants' length.
+    let image = photo("e6abee3d");
+    let unchecked = recognise(&image, |m| m.auto_checks_proportions = false);
+    assert_eq!(unchecked, Ok(Category::Pants));
     assert_eq!(recognise(&image, |_| {}), Ok(Category::LongSleeved));
 }
