@@ -41,27 +41,33 @@ pub const MAX_CHEST_TO_HEM: f64 = 2.0;
 /// Pants may be at most this many waist widths long.
 pub const MAX_PANTS_LENGTH_TO_WAIST: f64 = 5.0;
 
+/// The pants landmarks the pants test uses.
+const PANTS_POINTS: [&str; 6] = [
+    "left_waist",
+    "right_waist",
+    "right_hem_outer",
+    "right_hem_inner",
+    "left_hem_inner",
+    "left_hem_outer",
+];
+/// The shirt landmarks the shirt tests use.
+const SHIRT_POINTS: [&str; 6] = [
+    "left_shoulder",
+    "right_shoulder",
+    "left_armpit",
+    "right_armpit",
+    "left_bottom",
+    "right_bottom",
+];
+
 /// Whether `category`'s landmarks (named as [`Category::landmark_names`] names them) can be a
 /// garment's of that category. A set missing one of the landmarks the tests use is not judged:
 /// `true`.
 pub fn has_plausible_proportions(category: Category, landmarks: &[Landmark]) -> bool {
-    let at = |name: &str| {
-        landmarks
-            .iter()
-            .find(|l| l.name == name)
-            .map(|l| [l.x, l.y])
-    };
     match category {
         Category::Towel => true,
         Category::Pants => {
-            let (Some(lw), Some(rw), Some(rho), Some(rhi), Some(lhi), Some(lho)) = (
-                at("left_waist"),
-                at("right_waist"),
-                at("right_hem_outer"),
-                at("right_hem_inner"),
-                at("left_hem_inner"),
-                at("left_hem_outer"),
-            ) else {
+            let Some([lw, rw, rho, rhi, lhi, lho]) = positions(landmarks, PANTS_POINTS) else {
                 return true;
             };
             let waist = mid(lw, rw);
@@ -69,14 +75,7 @@ pub fn has_plausible_proportions(category: Category, landmarks: &[Landmark]) -> 
             dist(waist, hems) <= MAX_PANTS_LENGTH_TO_WAIST * dist(lw, rw)
         }
         Category::ShortSleeved | Category::LongSleeved => {
-            let (Some(ls), Some(rs), Some(la), Some(ra), Some(lb), Some(rb)) = (
-                at("left_shoulder"),
-                at("right_shoulder"),
-                at("left_armpit"),
-                at("right_armpit"),
-                at("left_bottom"),
-                at("right_bottom"),
-            ) else {
+            let Some([ls, rs, la, ra, lb, rb]) = positions(landmarks, SHIRT_POINTS) else {
                 return true;
             };
             let (shoulders, armpits, hem) = (mid(ls, rs), mid(la, ra), mid(lb, rb));
@@ -95,32 +94,69 @@ pub fn has_plausible_proportions(category: Category, landmarks: &[Landmark]) -> 
     }
 }
 
+/// The positions of the landmarks `names`, in that order; none when one is missing.
+fn positions<const N: usize>(landmarks: &[Landmark], names: [&str; N]) -> Option<[[f64; 2]; N]> {
+    let mut found = [[0.0; 2]; N];
+    for (place, name) in found.iter_mut().zip(names) {
+        let l = landmarks.iter().find(|l| l.name == name)?;
+        *place = [l.x, l.y];
+    }
+    Some(found)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use garment::Category;
+
+    fn named(category: Category, points: &[[f64; 2]]) -> Vec<Landmark> {
+        category
+            .landmark_names()
+            .iter()
+            .zip(points)
+            .map(|(&name, &[x, y])| Landmark { name, x, y })
+            .collect()
+    }
+
+    fn is_shirt(landmarks: &[Landmark]) -> bool {
+        has_plausible_proportions(Category::ShortSleeved, landmarks)
+    }
 
     /// A T-shape shirt, y down: shoulders at y = 0, armpits at y = 20, hem at y = 60; body 40
     /// wide at the chest, `hem` wide at the bottom; sleeves out to x = ±40.
     fn shirt(hem: f64) -> Vec<Landmark> {
-        let points = [
-            [-20.0, 0.0],       // left_shoulder
-            [20.0, 0.0],        // right_shoulder
-            [40.0, 5.0],        // right_sleeve_outer
-            [40.0, 20.0],       // right_sleeve_inner
-            [20.0, 20.0],       // right_armpit
-            [hem / 2.0, 60.0],  // right_bottom
-            [-hem / 2.0, 60.0], // left_bottom
-            [-20.0, 20.0],      // left_armpit
-            [-40.0, 20.0],      // left_sleeve_inner
-            [-40.0, 5.0],       // left_sleeve_outer
-        ];
-        Category::ShortSleeved
-            .landmark_names()
-            .iter()
-            .zip(points)
-            .map(|(&name, [x, y])| Landmark { name, x, y })
-            .collect()
+        let h = hem / 2.0;
+        named(
+            Category::ShortSleeved,
+            &[
+                [-20.0, 0.0],  // left_shoulder
+                [20.0, 0.0],   // right_shoulder
+                [40.0, 5.0],   // right_sleeve_outer
+                [40.0, 20.0],  // right_sleeve_inner
+                [20.0, 20.0],  // right_armpit
+                [h, 60.0],     // right_bottom
+                [-h, 60.0],    // left_bottom
+                [-20.0, 20.0], // left_armpit
+                [-40.0, 20.0], // left_sleeve_inner
+                [-40.0, 5.0],  // left_sleeve_outer
+            ],
+        )
+    }
+
+    /// Pants `waist` wide at y = 0, their hems 100 down, legs spread by 10 each side.
+    fn pants(waist: f64) -> Vec<Landmark> {
+        let w = waist / 2.0;
+        named(
+            Category::Pants,
+            &[
+                [-w, 0.0],          // left_waist
+                [w, 0.0],           // right_waist
+                [w + 10.0, 100.0],  // right_hem_outer
+                [w - 12.0, 100.0],  // right_hem_inner
+                [0.0, 30.0],        // crotch
+                [-w + 12.0, 100.0], // left_hem_inner
+                [-w - 10.0, 100.0], // left_hem_outer
+            ],
+        )
     }
 
     fn moved(mut landmarks: Vec<Landmark>, name: &str, to: [f64; 2]) -> Vec<Landmark> {
@@ -143,10 +179,7 @@ mod tests {
                         ..l
                     })
                     .collect();
-                assert!(
-                    has_plausible_proportions(Category::ShortSleeved, &turned),
-                    "{turn_deg}° ×{scale}"
-                );
+                assert!(is_shirt(&turned), "{turn_deg}° ×{scale}");
             }
         }
     }
@@ -162,68 +195,21 @@ mod tests {
                 [20.0, y],
             )
         };
-        assert!(!has_plausible_proportions(
-            Category::ShortSleeved,
-            &at_height(0.1)
-        ));
-        assert!(has_plausible_proportions(
-            Category::ShortSleeved,
-            &at_height(0.25)
-        ));
-        assert!(has_plausible_proportions(
-            Category::ShortSleeved,
-            &at_height(0.9)
-        ));
-        assert!(!has_plausible_proportions(
-            Category::ShortSleeved,
-            &at_height(1.05)
-        ));
+        assert!(!is_shirt(&at_height(0.1)));
+        assert!(is_shirt(&at_height(0.25)));
+        assert!(is_shirt(&at_height(0.9)));
+        assert!(!is_shirt(&at_height(1.05)));
         // Armpits on the hem's side of it: below the hem.
-        assert!(!has_plausible_proportions(
-            Category::ShortSleeved,
-            &at_height(-0.3)
-        ));
+        assert!(!is_shirt(&at_height(-0.3)));
     }
 
     #[test]
     fn a_chest_more_than_twice_the_hem_or_less_than_half_is_no_shirt() {
         // Chest 40 wide: the hem may be 20 to 80 wide.
-        assert!(!has_plausible_proportions(
-            Category::ShortSleeved,
-            &shirt(19.0)
-        ));
-        assert!(has_plausible_proportions(
-            Category::ShortSleeved,
-            &shirt(21.0)
-        ));
-        assert!(has_plausible_proportions(
-            Category::ShortSleeved,
-            &shirt(79.0)
-        ));
-        assert!(!has_plausible_proportions(
-            Category::ShortSleeved,
-            &shirt(81.0)
-        ));
-    }
-
-    /// Pants `waist` wide at y = 0, their hems 100 down, legs spread by 10 each side.
-    fn pants(waist: f64) -> Vec<Landmark> {
-        let w = waist / 2.0;
-        let points = [
-            [-w, 0.0],          // left_waist
-            [w, 0.0],           // right_waist
-            [w + 10.0, 100.0],  // right_hem_outer
-            [w - 12.0, 100.0],  // right_hem_inner
-            [0.0, 30.0],        // crotch
-            [-w + 12.0, 100.0], // left_hem_inner
-            [-w - 10.0, 100.0], // left_hem_outer
-        ];
-        Category::Pants
-            .landmark_names()
-            .iter()
-            .zip(points)
-            .map(|(&name, [x, y])| Landmark { name, x, y })
-            .collect()
+        assert!(!is_shirt(&shirt(19.0)));
+        assert!(is_shirt(&shirt(21.0)));
+        assert!(is_shirt(&shirt(79.0)));
+        assert!(!is_shirt(&shirt(81.0)));
     }
 
     #[test]
@@ -234,10 +220,7 @@ mod tests {
         assert!(!has_plausible_proportions(Category::Pants, &pants(19.5)));
         // The shirt tests do not apply to pants, nor the pants test to shirts.
         assert!(has_plausible_proportions(Category::Pants, &shirt(81.0)));
-        assert!(has_plausible_proportions(
-            Category::ShortSleeved,
-            &pants(5.0)
-        ));
+        assert!(is_shirt(&pants(5.0)));
     }
 
     #[test]
@@ -247,22 +230,11 @@ mod tests {
             "right_bottom",
             [0.0, 60.0],
         );
-        assert!(!has_plausible_proportions(
-            Category::ShortSleeved,
-            &collapsed
-        ));
-        let towel: Vec<Landmark> = Category::Towel
-            .landmark_names()
-            .iter()
-            .map(|&name| Landmark {
-                name,
-                x: 0.0,
-                y: 0.0,
-            })
-            .collect();
+        assert!(!is_shirt(&collapsed));
         // Every corner on one point is still a towel; a shirt's landmarks are missing.
+        let towel = named(Category::Towel, &[[0.0, 0.0]; 4]);
         assert!(has_plausible_proportions(Category::Towel, &towel));
-        assert!(has_plausible_proportions(Category::ShortSleeved, &towel));
+        assert!(is_shirt(&towel));
         assert!(has_plausible_proportions(Category::Pants, &towel));
     }
 }

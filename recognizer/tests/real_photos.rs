@@ -72,23 +72,33 @@ fn a_white_tee_whose_surely_garment_regions_split_is_one_garment() {
     );
 }
 
+/// Without `auto`'s proportions check the photo is named `unchecked`; with it, `category`.
+fn named_right_only_with_the_proportions_check(
+    prefix: &str,
+    unchecked: Category,
+    category: Category,
+) {
+    let image = photo(prefix);
+    let without = recognise(&image, |m| m.auto_checks_proportions = false);
+    assert_eq!(without, Ok(unchecked), "{prefix} without the check");
+    assert_eq!(recognise(&image, |_| {}), Ok(category), "{prefix}");
+}
+
 #[test]
 fn a_jacket_with_its_sleeves_bent_down_is_long_sleeved_once_proportions_are_checked() {
     // labels.json: "navy zip jacket (collar) on light carpet", its sleeves bent down along the
     // body. The short-sleeved model matches at the lowest energy, with a chest three times as
     // wide as its hem.
-    let image = photo("122281c8");
-    let unchecked = recognise(&image, |m| m.auto_checks_proportions = false);
-    assert_eq!(unchecked, Ok(Category::ShortSleeved));
-    assert_eq!(recognise(&image, |_| {}), Ok(Category::LongSleeved));
+    named_right_only_with_the_proportions_check(
+        "122281c8",
+        Category::ShortSleeved,
+        Category::LongSleeved,
+    );
 }
 
 #[test]
 fn a_sweater_matched_by_pants_ten_waists_long_is_long_sleeved_once_proportions_are_checked() {
     // labels.json: "cream cable sweater on red, cuffs near borders". The pants model matches at
     // the lowest energy, with a waist a tenth of the pants' length.
-    let image = photo("e6abee3d");
-    let unchecked = recognise(&image, |m| m.auto_checks_proportions = false);
-    assert_eq!(unchecked, Ok(Category::Pants));
-    assert_eq!(recognise(&image, |_| {}), Ok(Category::LongSleeved));
+    named_right_only_with_the_proportions_check("e6abee3d", Category::Pants, Category::LongSleeved);
 }
