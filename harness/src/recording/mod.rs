@@ -13,11 +13,19 @@ use sim::cloth_world::Table;
 #[cfg(feature = "recording")]
 pub use live_viewer::{ANSWER_TIMEOUT, LiveViewer};
 #[cfg(feature = "recording")]
-pub use rerun_file::{FinishedRecording, FoldRecorder as Recorder};
+pub use rerun_file::FoldRecorder as Recorder;
 
 /// The address of a rerun viewer started with its defaults (`rerun`): rerun's
 /// `DEFAULT_CONNECT_URL`, spelled out so that it is known without the `recording` feature.
 pub const DEFAULT_VIEWER_URL: &str = "rerun+http://127.0.0.1:9876/proxy";
+
+/// A finished recording ([`Recorder::finish`]): its frames on `sim_time`, and what went wrong
+/// streaming it to the live viewer, if anything.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct FinishedRecording {
+    pub frames: usize,
+    pub live_error: Option<String>,
+}
 
 /// What the camera saw and what the recognizer found there, in pixels.
 #[derive(Debug, Clone, Default)]
@@ -78,14 +86,6 @@ impl Recorder {
     pub fn finish(self) -> crate::error::Result<FinishedRecording> {
         match self {}
     }
-}
-
-/// Without the `recording` feature there is no finished recording.
-#[cfg(not(feature = "recording"))]
-#[derive(Debug)]
-pub struct FinishedRecording {
-    pub frames: usize,
-    pub live_error: Option<String>,
 }
 
 /// Without the `recording` feature there is nothing to stream to a viewer: a value of this type

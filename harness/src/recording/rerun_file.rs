@@ -27,7 +27,7 @@ use sim::arm::ARM_NAMES;
 use sim::folding::{FoldFrame, FoldObserver, GraspOutcome, GraspRecord};
 use sim::g_fold::GFold;
 
-use super::{CameraView, LiveViewer, RecordingScene};
+use super::{CameraView, FinishedRecording, LiveViewer, RecordingScene};
 use crate::error::{Error, Result};
 
 type BoxedError = Box<dyn std::error::Error + Send + Sync>;
@@ -66,14 +66,6 @@ impl LiveStream {
 
 /// How long a finished attempt waits for a live viewer to take the rest of its recording.
 const LIVE_FLUSH_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(30);
-
-/// A finished recording: its frames on `sim_time`, and what went wrong streaming it to the
-/// live viewer, if anything.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct FinishedRecording {
-    pub frames: usize,
-    pub live_error: Option<String>,
-}
 
 impl std::fmt::Debug for FoldRecorder {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
