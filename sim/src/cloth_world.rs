@@ -233,14 +233,29 @@ impl ClothWorld {
         )
     }
 
-    /// Puts `body` at `position_cm` at once (and wakes it).
+    /// Puts `body` at `position_cm`, unturned, at once (and wakes it).
     pub fn set_body_translation(&mut self, body: RigidBodyHandle, position_cm: [f64; 3]) {
-        self.world.bodies[body].set_translation(vec_from_cm(position_cm), true);
+        self.world.bodies[body]
+            .set_position(Pose::from_translation(vec_from_cm(position_cm)), true);
     }
 
-    /// Where the kinematic `body` is to be after the next step.
-    pub fn set_next_kinematic_translation(&mut self, body: RigidBodyHandle, position_cm: [f64; 3]) {
-        self.world.bodies[body].set_next_kinematic_translation(vec_from_cm(position_cm));
+    /// Where the kinematic `body` is to be after the next step: at `position_cm`, turned by
+    /// `turn` from where it was put ([`Self::set_body_translation`]).
+    pub fn set_next_kinematic_pose(
+        &mut self,
+        body: RigidBodyHandle,
+        position_cm: [f64; 3],
+        turn: Turn,
+    ) {
+        let axis = Vec3::new(
+            turn.axis[0] as f32,
+            turn.axis[1] as f32,
+            turn.axis[2] as f32,
+        );
+        self.world.bodies[body].set_next_kinematic_position(Pose::from_parts(
+            vec_from_cm(position_cm),
+            Rotation::from_axis_angle(axis, turn.angle_rad as f32),
+        ));
     }
 
     /// Attaches cloth particle `particle` to `body` (rapier's soft-body attachment): it follows
@@ -325,6 +340,34 @@ impl std::fmt::Debug for ClothWorld {
             .field("table", &self.table)
             .field("steps", &self.steps)
             .finish_non_exhaustive()
+    }
+}
+
+/// A rotation by `angle_rad` about the unit `axis` (right-handed), world frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Turn {
+    pub axis: [f64; 3],
+    pub angle_rad: f64,
+}
+
+impl Turn {
+    /// No rotation.
+    pub const NONE: Turn = Turn {
+        axis: [0.0, 1.0, 0.0],
+        angle_rad: 0.0,
+    };
+
+    /// `v` turned (Rodrigues' rotation formula).
+    pub fn apply(&self, v: [f64; 3]) -> [f64; 3] {
+        let [a, b, c] = self.axis;
+        let (s, co) = self.angle_rad.sin_cos();
+        let dot = a * v[0] + b * v[1] + c * v[2];
+        let cross = [
+            b * v[2] - c * v[1],
+            c * v[0] - a * v[2],
+            a * v[1] - b * v[0],
+        ];
+        std::array::from_fn(|i| v[i] * co + cross[i] * s + [a, b, c][i] * dot * (1.0 - co))
     }
 }
 

@@ -16,8 +16,14 @@
 //! grippers let go a fraction `short` of `d` before the mirror image: a flap laid from a release
 //! height slides on beyond where it was let go.
 //!
+//! The grippers turn with the flap: about the line's direction by θ ([`GFold::turn`]), so the
+//! cloth they hold turns over as the flap does and lands mirrored, its layers upside down. A
+//! pinch is a hinge about which cloth turns freely; a grip held unturned would lay the cloth
+//! beyond the grasp point back over the flap and drag the crease after it.
+//!
 //! Cost: O(1) per evaluated point.
 
+use crate::cloth_world::Turn;
 use crate::geometry::{FoldLine, top_view};
 
 /// The motion of one fold's grippers.
@@ -67,6 +73,16 @@ impl GFold {
     pub fn angle_rad(&self, t_secs: f64) -> f64 {
         let s = (t_secs / self.duration_secs).clamp(0.0, 1.0);
         std::f64::consts::PI * s * s * (3.0 - 2.0 * s)
+    }
+
+    /// The grippers' turn at `t_secs` from their grasp: the turning angle about the line's
+    /// direction, so that the cloth they hold turns over with the flap and lands mirrored.
+    pub fn turn(&self, t_secs: f64) -> Turn {
+        let n = self.line.normal;
+        Turn {
+            axis: [-n[1], 0.0, n[0]],
+            angle_rad: self.angle_rad(t_secs),
+        }
     }
 
     /// Gripper `k`'s position at `t_secs` after the grasp.
@@ -156,6 +172,28 @@ mod tests {
                 assert!(b[0] >= a[0] - 1e-12 && b[1] <= a[1] + 1e-12);
             }
         }
+    }
+
+    #[test]
+    fn the_grippers_turn_over_with_the_flap_so_what_they_hold_lands_mirrored() {
+        let line = FoldLine::through([2.0, -1.0], [5.0, 3.0], [10.0, 0.0]).unwrap();
+        let fold = GFold::new(line, vec![[12.0, 0.3, 1.0]], 1.0, 0.1, 0.0, 30.0);
+        let offsets = [[1.5, 0.2, -0.7], [-0.4, -0.3, 2.0], [0.0, 1.0, 0.0]];
+        let n = line.normal;
+        for o in offsets {
+            assert_eq!(fold.turn(0.0).apply(o), o);
+            // At the end: the top view of the offset mirrored across the line (the mirror of
+            // a point near the grasp, less the grasp's mirror), its height upside down.
+            let end = fold.turn(fold.duration_secs).apply(o);
+            let (p, g) = ([12.0 + o[0], 1.0 + o[2]], [12.0, 1.0]);
+            let (mp, mg) = (line.mirror(p), line.mirror(g));
+            assert!((end[0] - (mp[0] - mg[0])).abs() < 1e-9, "{end:?}");
+            assert!((end[2] - (mp[1] - mg[1])).abs() < 1e-9, "{end:?}");
+            assert!((end[1] + o[1]).abs() < 1e-9, "{end:?}");
+        }
+        // Half way, over the line: cloth that lay farther out on the flap stands straight up.
+        let up = fold.turn(fold.duration_secs / 2.0).apply([n[0], 0.0, n[1]]);
+        assert!(up[0].abs() < 1e-9 && (up[1] - 1.0).abs() < 1e-9 && up[2].abs() < 1e-9);
     }
 
     #[test]

@@ -33,7 +33,8 @@
 //!    the cloth beneath), the step down is a ridge only when it is `ridge_height_cm` high.
 //!
 //! **Hold** ([`TwoFinger::slipping`]): the taken particles are attached rigidly to the gripper
-//! (rapier's soft-body attachment, which is stable), and each step every held particle's pull
+//! (rapier's soft-body attachment, which is stable; the gripper turns over with the flap, see
+//! [`crate::g_fold`]), and each step every held particle's pull
 //! is estimated from its stretched structural edges to cloth outside the grip: an edge with a
 //! free particle of mass m at its other end acts as a spring of stiffness m (2π f)² for the
 //! fabric's stretch frequency f (rapier's soft constraints are specified by natural frequency on

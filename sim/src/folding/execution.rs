@@ -6,7 +6,8 @@
 //! and the arms take the pass's next feasible option, as a robot that feels an empty gripper
 //! does. The grasped particles are attached to their gripper (rapier's soft-body attachments),
 //! the grippers follow the pass's [`GFold`] trajectory (shifted by their positioning errors: the
-//! arm carries out the planned motion in its own, miscalibrated frame), release and park, and
+//! arm carries out the planned motion in its own, miscalibrated frame), turning with the flap
+//! as it prescribes, release and park, and
 //! the cloth settles. The two-finger gripper lets go of a particle pulled harder than its share
 //! of the grip's friction bound, each step. Every step, grasp and event is reported to the
 //! [`FoldObserver`], and every grasp kept as a [`GraspRecord`].
@@ -20,7 +21,7 @@ use rapier3d::prelude::RigidBodyHandle;
 
 use crate::arm::ARM_NAMES;
 use crate::cloth_mesh::ClothMesh;
-use crate::cloth_world::{ClothWorld, StepParams, Table};
+use crate::cloth_world::{ClothWorld, StepParams, Table, Turn};
 use crate::fabric::FabricPhysics;
 use crate::fold_plan::{Fold, FoldLine, FoldPlan};
 use crate::g_fold::GFold;
@@ -219,16 +220,18 @@ impl Simulation<'_> {
         self.world.steps() as f64 * self.world.dt_secs()
     }
 
-    /// Moves the grippers to `targets` over the next step and steps.
+    /// Moves the grippers to `targets`, turned by `turn` from their grasp, over the next step
+    /// and steps.
     fn step(
         &mut self,
         k: usize,
         targets: [[f64; 3]; 2],
+        turn: Turn,
         observer: &mut dyn FoldObserver,
     ) -> Result<(), FoldFailure> {
         for arm in 0..2 {
             self.world
-                .set_next_kinematic_translation(self.grippers[arm], targets[arm]);
+                .set_next_kinematic_pose(self.grippers[arm], targets[arm], turn);
         }
         if self.held.iter().any(|h| !h.is_empty()) {
             self.world.wake_cloth();
@@ -640,12 +643,14 @@ impl Simulation<'_> {
         );
         let dt = self.world.dt_secs();
         let steps = (motion.duration_secs / dt).ceil() as usize;
+        let mut turn = Turn::NONE;
         for s in 1..=steps {
             let t = s as f64 * dt;
             for (g, gripper) in grippers.iter().enumerate() {
                 targets[gripper.arm] = shifted(motion.position_cm(g, t), errors[g]);
             }
-            self.step(k, targets, observer)?;
+            turn = motion.turn(t);
+            self.step(k, targets, turn, observer)?;
         }
         // Slip: a grasped particle away from its place in the gripper (a solver failure: the
         // attachment is rigid), or a gripper that lost all it took to its friction bound.
@@ -664,8 +669,9 @@ impl Simulation<'_> {
             let mut worst: f64 = 0.0;
             for held in &self.held[gripper.arm] {
                 let p = positions[held.particle as usize];
+                let offset = turn.apply(held.offset_cm);
                 let d = (0..3)
-                    .map(|c| (p[c] - at[c] - held.offset_cm[c]).powi(2))
+                    .map(|c| (p[c] - at[c] - offset[c]).powi(2))
                     .sum::<f64>()
                     .sqrt();
                 worst = worst.max(d);
@@ -702,7 +708,7 @@ impl Simulation<'_> {
                 let from = release[arm];
                 std::array::from_fn(|c| from[c] + lift * (parked[c] - from[c]))
             });
-            self.step(k, targets, observer)?;
+            self.step(k, targets, Turn::NONE, observer)?;
             if s >= min_steps
                 && (self.world.is_sleeping()
                     || self.world.max_speed_cm_per_s() < self.params.settle_speed_cm_per_s)
@@ -783,6 +789,16 @@ mod tests {
                     particles: gripper.grasped.len()
                 }
             );
+            // The cloth in the gripper turns over with the flap and lands mirrored, near its
+            // ideal places but for the positioning error (held unturned, the outer half of the
+            // grip lands inwards: the first gripper's particles lie 2.3 cm off on average).
+            let mean_error_cm = gripper
+                .grasped
+                .iter()
+                .map(|&i| dist(top_view(fold.after_cm[i as usize]), ideal[i as usize]))
+                .sum::<f64>()
+                / gripper.grasped.len() as f64;
+            assert!(mean_error_cm <= 1.75, "{mean_error_cm}");
         }
     }
 
