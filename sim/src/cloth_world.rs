@@ -357,17 +357,11 @@ impl Turn {
         angle_rad: 0.0,
     };
 
-    /// `v` turned (Rodrigues' rotation formula).
+    /// `v` turned.
     pub fn apply(&self, v: [f64; 3]) -> [f64; 3] {
-        let [a, b, c] = self.axis;
-        let (s, co) = self.angle_rad.sin_cos();
-        let dot = a * v[0] + b * v[1] + c * v[2];
-        let cross = [
-            b * v[2] - c * v[1],
-            c * v[0] - a * v[2],
-            a * v[1] - b * v[0],
-        ];
-        std::array::from_fn(|i| v[i] * co + cross[i] * s + [a, b, c][i] * dot * (1.0 - co))
+        glam::DQuat::from_axis_angle(glam::DVec3::from_array(self.axis), self.angle_rad)
+            .mul_vec3(glam::DVec3::from_array(v))
+            .to_array()
     }
 }
 

@@ -7,8 +7,7 @@
 //! does. The grasped particles are attached to their gripper (rapier's soft-body attachments),
 //! the grippers follow the pass's [`GFold`] trajectory (shifted by their positioning errors: the
 //! arm carries out the planned motion in its own, miscalibrated frame), turning with the flap
-//! as it prescribes, release and park, and
-//! the cloth settles. The two-finger gripper lets go of a particle pulled harder than its share
+//! as it prescribes, release and park, and the cloth settles. The two-finger gripper lets go of a particle pulled harder than its share
 //! of the grip's friction bound, each step. Every step, grasp and event is reported to the
 //! [`FoldObserver`], and every grasp kept as a [`GraspRecord`].
 //!
@@ -643,15 +642,14 @@ impl Simulation<'_> {
         );
         let dt = self.world.dt_secs();
         let steps = (motion.duration_secs / dt).ceil() as usize;
-        let mut turn = Turn::NONE;
         for s in 1..=steps {
             let t = s as f64 * dt;
             for (g, gripper) in grippers.iter().enumerate() {
                 targets[gripper.arm] = shifted(motion.position_cm(g, t), errors[g]);
             }
-            turn = motion.turn(t);
-            self.step(k, targets, turn, observer)?;
+            self.step(k, targets, motion.turn(t), observer)?;
         }
+        let turn = motion.turn(steps as f64 * dt);
         // Slip: a grasped particle away from its place in the gripper (a solver failure: the
         // attachment is rigid), or a gripper that lost all it took to its friction bound.
         let positions = self.world.positions_cm();
