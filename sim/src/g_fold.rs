@@ -12,9 +12,12 @@
 //! angle θ about the line, on the triangle), so two grippers keep the flap's shape. θ follows a
 //! smooth-step in time (zero speed at both ends); the duration is set by the farthest grasp's
 //! path length 2√2·d and the mean gripper speed. Heights are added to the grasp height, blended
-//! to the release height. On the way down the path can be drawn in towards the line, so that the
-//! grippers let go a fraction `short` of `d` before the mirror image: a flap laid from a release
-//! height slides on beyond where it was let go.
+//! to the release height. On the way down the path is stretched out by a fraction `overshoot` of
+//! `d`, so that the grippers let go beyond the mirror image (or, negative, short of it). Cloth is
+//! longer than its top view: the wrinkles of a spread garment straighten as the flap hangs, and
+//! the crease bends with a radius, so grippers that let go at the mirror image leave the crease
+//! a little onto the moving side, and the whole flap lands short of its place by about twice the
+//! crease's offset.
 //!
 //! The grippers turn with the flap: about the line's direction by θ ([`GFold::turn`]), so the
 //! cloth they hold turns over as the flap does and lands mirrored, its layers upside down. A
@@ -37,8 +40,9 @@ pub struct GFold {
     /// How far inside the triangle the path runs at its apex, as a fraction of `d` (slack for a
     /// flap too stiff to bend sharply at the table).
     pub slack: f64,
-    /// How far short of the mirror image the grippers let go, as a fraction of `d`.
-    pub short: f64,
+    /// How far beyond the mirror image the grippers let go, as a fraction of `d` (negative:
+    /// short of it).
+    pub overshoot: f64,
     pub duration_secs: f64,
 }
 
@@ -50,7 +54,7 @@ impl GFold {
         starts_cm: Vec<[f64; 3]>,
         release_height_cm: f64,
         slack: f64,
-        short: f64,
+        overshoot: f64,
         speed_cm_per_s: f64,
     ) -> Self {
         let farthest_cm = starts_cm
@@ -64,7 +68,7 @@ impl GFold {
             starts_cm,
             release_height_cm,
             slack,
-            short,
+            overshoot,
             duration_secs,
         }
     }
@@ -94,13 +98,14 @@ impl GFold {
         let d = radial[0].hypot(radial[1]);
         let (s, c) = theta.sin_cos();
         // The triangle |x| + y = d in polar form about the line: r(θ) = d / (|cos θ| + sin θ),
-        // drawn in by the slack at the apex and, past it, by `short` towards the release.
-        let drawn_in = if c < 0.0 {
-            1.0 - self.short * c * c
+        // drawn in by the slack at the apex and, past it, stretched by `overshoot` towards the
+        // release.
+        let stretched = if c < 0.0 {
+            1.0 + self.overshoot * c * c
         } else {
             1.0
         };
-        let r = (1.0 - self.slack * s) / (c.abs() + s) * drawn_in;
+        let r = (1.0 - self.slack * s) / (c.abs() + s) * stretched;
         let frac = theta / std::f64::consts::PI;
         let height = start[1] * (1.0 - frac) + self.release_height_cm * frac + r * d * s;
         [
@@ -149,27 +154,32 @@ mod tests {
     }
 
     #[test]
-    fn a_short_release_ends_that_fraction_of_the_distance_before_the_mirror_image() {
+    fn an_overshoot_ends_that_fraction_of_the_distance_beyond_the_mirror_image() {
         let line = FoldLine::through([0.0, 0.0], [0.0, 1.0], [1.0, 0.0]).unwrap();
         let start = [20.0, 0.3, 5.0];
-        let full = GFold::new(line, vec![start], 1.0, 0.1, 0.0, 30.0);
-        let short = GFold::new(line, vec![start], 1.0, 0.1, 0.15, 30.0);
-        assert_eq!(full.duration_secs, short.duration_secs);
-        // 20 cm from the line: let go 17 cm beyond it, on the same perpendicular.
-        let end = short.position_cm(0, short.duration_secs);
-        assert!(
-            (end[0] + 17.0).abs() < 1e-9 && (end[2] - 5.0).abs() < 1e-9,
-            "{end:?}"
-        );
-        assert!((end[1] - 1.0).abs() < 1e-9);
-        // The way up, to the apex, is the same; the way down is never farther out.
-        for i in 0..=40 {
-            let t = short.duration_secs * f64::from(i) / 40.0;
-            let (a, b) = (full.position_cm(0, t), short.position_cm(0, t));
-            if short.angle_rad(t) <= std::f64::consts::FRAC_PI_2 {
-                assert!((0..3).all(|k| (a[k] - b[k]).abs() < 1e-12));
-            } else {
-                assert!(b[0] >= a[0] - 1e-12 && b[1] <= a[1] + 1e-12);
+        let at_mirror = GFold::new(line, vec![start], 1.0, 0.1, 0.0, 30.0);
+        // 20 cm from the line: let go 23 cm beyond it, or 17 cm when short, on the same
+        // perpendicular.
+        for (overshoot, end_x) in [(0.15, -23.0), (-0.15, -17.0)] {
+            let fold = GFold::new(line, vec![start], 1.0, 0.1, overshoot, 30.0);
+            assert_eq!(fold.duration_secs, at_mirror.duration_secs);
+            let end = fold.position_cm(0, fold.duration_secs);
+            assert!(
+                (end[0] - end_x).abs() < 1e-9 && (end[2] - 5.0).abs() < 1e-9,
+                "{end:?}"
+            );
+            assert!((end[1] - 1.0).abs() < 1e-9);
+            // The way up, to the apex, is the same; the way down is farther out (higher and
+            // farther across) with an overshoot, nearer in with a short release.
+            for i in 0..=40 {
+                let t = fold.duration_secs * f64::from(i) / 40.0;
+                let (a, b) = (at_mirror.position_cm(0, t), fold.position_cm(0, t));
+                if fold.angle_rad(t) <= std::f64::consts::FRAC_PI_2 {
+                    assert!((0..3).all(|k| (a[k] - b[k]).abs() < 1e-12));
+                } else {
+                    let out = overshoot.signum();
+                    assert!(out * (a[0] - b[0]) >= -1e-12 && out * (b[1] - a[1]) >= -1e-12);
+                }
             }
         }
     }

@@ -658,7 +658,12 @@ impl ScenarioFile {
             20.0,
         )?;
         check_value("folding.robot.g_fold_slack", r.g_fold_slack, 0.0, 0.5)?;
-        check_value("folding.robot.release_short", r.release_short, 0.0, 0.3)?;
+        check_value(
+            "folding.robot.release_overshoot",
+            r.release_overshoot,
+            -0.3,
+            0.3,
+        )?;
         check_value("folding.robot.slip_cm", r.slip_cm, 0.01, 20.0)?;
         check_value(
             "folding.robot.settle_speed_cm_per_s",
@@ -954,9 +959,9 @@ mod tests {
             ),
             (
                 "folding.robot",
-                "release_short",
-                "0.5",
-                "folding.robot.release_short",
+                "release_overshoot",
+                "-0.5",
+                "folding.robot.release_overshoot",
             ),
             (
                 "folding.robot",

@@ -8,7 +8,6 @@
 
 use crate::arm::{ARM_NAMES, arms_cross};
 use crate::fold_plan::{Fold, FoldLine, FoldPlan, Pass};
-use crate::g_fold::GFold;
 
 use super::failure::FoldFailure;
 use super::params::FoldingParams;
@@ -100,14 +99,7 @@ fn assign_option(
     const SAMPLES: usize = 48;
     let arms = params.arms();
     let starts: Vec<[f64; 3]> = grasps_cm.iter().map(|g| [g[0], 0.0, g[1]]).collect();
-    let motion = GFold::new(
-        line,
-        starts,
-        params.release_height_cm,
-        params.g_fold_slack,
-        params.release_short,
-        params.gripper_speed_cm_per_s,
-    );
+    let motion = params.g_fold(line, starts);
     let candidates: Vec<Vec<usize>> = match grasps_cm.len() {
         1 => vec![vec![0], vec![1]],
         2 => vec![vec![0, 1], vec![1, 0]],

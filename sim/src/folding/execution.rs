@@ -2,13 +2,14 @@
 //! fold by fold and pass by pass, each gripper closes on the cloth at its grasp point as its
 //! model decides ([`crate::gripper`]: the ideal gripper takes every particle within
 //! `grasp_radius_cm`, every layer; the two-finger gripper lands off by its positioning error and
-//! takes every layer at an edge and the top at a ridge), and when one closes on nothing the grippers open
-//! and the arms take the pass's next feasible option, as a robot that feels an empty gripper
-//! does. The grasped particles are attached to their gripper (rapier's soft-body attachments),
-//! the grippers follow the pass's [`GFold`] trajectory (shifted by their positioning errors: the
-//! arm carries out the planned motion in its own, miscalibrated frame), turning with the flap
-//! as it prescribes, release and park, and the cloth settles. The two-finger gripper lets go of a particle pulled harder than its share
-//! of the grip's friction bound, each step. Every step, grasp and event is reported to the
+//! takes every layer at an edge and the top at a ridge), and when one closes on nothing the
+//! grippers open and the arms take the pass's next feasible option, as a robot that feels an
+//! empty gripper does. The grasped particles are attached to their gripper (rapier's soft-body
+//! attachments), the grippers follow the pass's [`GFold`](crate::g_fold::GFold) trajectory
+//! (shifted by their positioning errors: the arm carries out the planned motion in its own,
+//! miscalibrated frame), turning with the flap as it prescribes, release and park, and the cloth
+//! settles. The two-finger gripper lets go of a particle pulled harder than its share of the
+//! grip's friction bound, each step. Every step, grasp and event is reported to the
 //! [`FoldObserver`], and every grasp kept as a [`GraspRecord`].
 //!
 //! Self-contacts stay on: without them the moved layer passes through the one below.
@@ -23,7 +24,6 @@ use crate::cloth_mesh::ClothMesh;
 use crate::cloth_world::{ClothWorld, StepParams, Table, Turn};
 use crate::fabric::FabricPhysics;
 use crate::fold_plan::{Fold, FoldLine, FoldPlan};
-use crate::g_fold::GFold;
 use crate::geometry::{dist, top_view};
 use crate::gripper::{ClothSpring, GraspIndex, TwoFinger, positioning_error_cm};
 
@@ -598,14 +598,7 @@ impl Simulation<'_> {
                 [point[0], top, point[1]]
             })
             .collect();
-        let motion = GFold::new(
-            line,
-            starts.clone(),
-            self.params.release_height_cm,
-            self.params.g_fold_slack,
-            self.params.release_short,
-            self.params.gripper_speed_cm_per_s,
-        );
+        let motion = self.params.g_fold(line, starts.clone());
         // The grippers reach their grasp points, off by their positioning errors (the cloth
         // does not move meanwhile).
         let mut targets = self.gripper_cm;
@@ -788,8 +781,9 @@ mod tests {
                 }
             );
             // The cloth in the gripper turns over with the flap and lands mirrored, near its
-            // ideal places but for the positioning error (held unturned, the outer half of the
-            // grip lands inwards: the first gripper's particles lie 2.3 cm off on average).
+            // ideal places but for the positioning error and the overshoot (let go at the
+            // mirror image and held unturned, the outer half of the grip lands inwards: the
+            // first gripper's particles lie 2.3 cm off on average).
             let mean_error_cm = gripper
                 .grasped
                 .iter()

@@ -3,6 +3,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::arm::ArmParams;
+use crate::g_fold::GFold;
+use crate::geometry::FoldLine;
 use crate::gripper::{GripperKind, TwoFinger};
 
 /// The robot and the folding motion.
@@ -50,11 +52,11 @@ pub struct FoldingParams {
     ///
     /// [`GFold::slack`]: crate::g_fold::GFold::slack
     pub g_fold_slack: f64,
-    /// How far short of the mirror image the grippers let go, a fraction of each grasp's
-    /// distance from the fold line ([`GFold::short`]).
+    /// How far beyond the mirror image the grippers let go, a fraction of each grasp's
+    /// distance from the fold line; negative lets go short of it ([`GFold::overshoot`]).
     ///
-    /// [`GFold::short`]: crate::g_fold::GFold::short
-    pub release_short: f64,
+    /// [`GFold::overshoot`]: crate::g_fold::GFold::overshoot
+    pub release_overshoot: f64,
     /// A grasped particle farther than this from its place in the gripper has slipped.
     pub slip_cm: f64,
     /// After a release: settled when no particle is faster than this.
@@ -93,7 +95,7 @@ impl Default for FoldingParams {
             gripper_speed_cm_per_s: 45.0,
             release_height_cm: 2.0,
             g_fold_slack: 0.1,
-            release_short: 0.0,
+            release_overshoot: 0.05,
             slip_cm: 1.5,
             settle_speed_cm_per_s: 2.0,
             min_settle_secs: 0.3,
@@ -113,6 +115,18 @@ impl FoldingParams {
             reach_cm: self.reach_cm,
             tool_length_cm: self.tool_length_cm,
         })
+    }
+
+    /// The grippers' g-fold motion from `starts_cm` over `line`.
+    pub fn g_fold(&self, line: FoldLine, starts_cm: Vec<[f64; 3]>) -> GFold {
+        GFold::new(
+            line,
+            starts_cm,
+            self.release_height_cm,
+            self.g_fold_slack,
+            self.release_overshoot,
+            self.gripper_speed_cm_per_s,
+        )
     }
 
     /// The two-finger gripper, when it is the model.
