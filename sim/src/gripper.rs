@@ -34,10 +34,11 @@
 //!
 //! **Hold** ([`TwoFinger::slipping`]): the taken particles are attached rigidly to the gripper
 //! (rapier's soft-body attachment, which is stable; the gripper turns over with the flap, see
-//! [`crate::g_fold`]), and each step every held particle's pull is estimated from its stretched structural edges to cloth outside the grip: an edge with a
-//! free particle of mass m at its other end acts as a spring of stiffness m (2π f)² for the
-//! fabric's stretch frequency f (rapier's soft constraints are specified by natural frequency on
-//! the constraint's effective mass, which is the free particle's when the other end is driven).
+//! [`crate::g_fold`]), and each step every held particle's pull is estimated from its stretched
+//! structural edges to cloth outside the grip: an edge with a free particle of mass m at its
+//! other end acts as a spring of stiffness m (2π f)² for the fabric's stretch frequency f
+//! (rapier's soft constraints are specified by natural frequency on the constraint's effective
+//! mass, which is the free particle's when the other end is driven).
 //! Coulomb friction on both pads bounds the hold at 2 μ F for grip force F and pad friction μ
 //! (`pad_friction`, rubber on woven cotton about 0.5); it is shared evenly over the particles still
 //! held, and a particle pulled harder than its share is let go (slipped). Compression and bending
