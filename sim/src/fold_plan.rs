@@ -54,15 +54,17 @@
 //! 2. *Right side onto the back*: the same, mirrored.
 //! 3. *Bottom up to the shoulders*: the line joins the middles of the two side lines (halfway
 //!    between the bottom and the shoulders), and the bottom moves. The folded bottom corners are
-//!    where the side lines meet the bottom edge. When both folded sleeves reach onto the flap
-//!    (the points 6 cm back from their folded cuffs' middles along their folded axes lie farther
-//!    onto it than the inset), the first option holds each sleeve there, with every layer
-//!    beneath; then the pair options of the folded bottom corners. A side fold lays a long
-//!    sleeve's cuff a little short of its ideal place and aside, so a gripper at the ideal cuff
-//!    closes on the flap beside it; 6 cm back it closes on the sleeve. When both sleeves' tails
-//!    (the points the inset back from their folded cuffs' middles) lie beyond the bottom edge by
-//!    more than the inset, the bottom folds in two passes instead: the tails alone (one option,
-//!    both tails), then the flap by the pair options of its corners.
+//!    where the side lines meet the bottom edge. The options are the pair options of the folded
+//!    bottom corners, in one pass, unless both sleeves' *tails* (the points the inset back from
+//!    their folded cuffs' middles along their folded axes) lie on the flap, farther onto it than
+//!    the inset. Then the bottom folds in two passes: the flap by the pair options of its
+//!    corners, then the tails (options: both; the first alone; the second alone). Lifted by its
+//!    corners, the flap takes along a cuff that lies near a corner, in the grip; a cuff farther
+//!    in lies on flat cloth, where a two-finger gripper finds no edge, and stays on the table as
+//!    the flap slides out from under it, alone, its edges free for the second pass (a later pass
+//!    whose every option closes on no cloth is left out, `crate::folding`). When both tails lie
+//!    beyond the bottom edge by more than the inset, the tails go first (held where they cross
+//!    the edge, they would double back under the flap), then the flap by its corners.
 //!
 //! Cost: O(landmarks) per plan.
 
@@ -246,12 +248,6 @@ fn pants_folds(l: &[[f64; 2]], inset_cm: f64) -> Result<Vec<Fold>, PlanError> {
     Ok(vec![first, second])
 }
 
-/// How far back from a folded sleeve's ideal cuff, along its axis, the bottom fold grasps it.
-/// A side fold lays the cuff a few centimetres short of its ideal place and a little aside, so a
-/// gripper at the ideal cuff closes on the flap beside the sleeve; this far back it closes on the
-/// sleeve.
-const SLEEVE_GRASP_BACK_CM: f64 = 6.0;
-
 fn shirt_folds(l: &[[f64; 2]], inset_cm: f64) -> Result<Vec<Fold>, PlanError> {
     let [ls, rs, rso, rsi, ra, rb, lb, la, lsi, lso] =
         [l[0], l[1], l[2], l[3], l[4], l[5], l[6], l[7], l[8], l[9]];
@@ -342,45 +338,41 @@ fn shirt_folds(l: &[[f64; 2]], inset_cm: f64) -> Result<Vec<Fold>, PlanError> {
         [rs, ra, rso, rsi, rb],
         ls,
     );
-    // A long sleeve laid onto the back reaches below the bottom's fold line; held only at its
-    // shoulder, it would stay behind when the bottom is lifted from under it. So when both
-    // sleeves reach onto the flap, the bottom is held first by each sleeve with every layer
-    // beneath, `SLEEVE_GRASP_BACK_CM` back from its cuff along its folded axis. When both
-    // sleeves hang beyond the bottom edge by more than the inset, the bottom folds in two
-    // passes: the sleeves' tails alone, held near their cuffs (held where they cross the edge,
-    // the tails double back under the flap), then the flap by its corners.
+    // A long sleeve laid onto the back reaches onto the bottom's flap, with its cuff a few
+    // centimetres inside the flap's border, where a two-finger gripper finds no edge to pinch.
+    // When the flap is lifted by its corners, a cuff near a corner comes along in the grip; one
+    // farther in stays on the table as the flap slides out from under it, and lies there alone,
+    // its edges free. So when both sleeves' tails (the points the inset back from their folded
+    // cuffs' middles along their folded axes) lie on the flap, the bottom folds in two passes:
+    // the flap by its corners, then the tails, both or either alone (a pass whose every option
+    // closes on no cloth is left out: what it would carry has come along). When both tails hang
+    // beyond the bottom edge by more than the inset, the tails go first instead (held where they
+    // cross the edge, they would double back under the flap), then the flap by its corners.
     let folded = |p: [f64; 2]| right_line.fold(left_line.fold(p));
-    // Each sleeve's folded axis, root to cuff, and the point `back_cm` back from its cuff.
-    let sleeves = [(mid(ls, la), mid(lso, lsi)), (mid(rs, ra), mid(rso, rsi))]
-        .map(|(root, cuff)| (folded(root), folded(cuff)));
-    let along = |back_cm: f64| sleeves.map(|(root, cuff)| inset(cuff, root, back_cm));
+    let tails = [(mid(ls, la), mid(lso, lsi)), (mid(rs, ra), mid(rso, rsi))]
+        .map(|(root, cuff)| inset(folded(cuff), folded(root), inset_cm));
     let corner_options = pair_options(
         inset(left_bottom, centre, inset_cm),
         inset(right_bottom, centre, inset_cm),
     );
     let name = "bottom up to the shoulders";
     let edge_cm = bottom_line.signed_distance_cm(mid(lb, rb));
-    let tails = along(inset_cm);
-    let bottom = if tails
-        .iter()
-        .all(|&g| bottom_line.signed_distance_cm(g) > edge_cm + inset_cm)
-    {
+    let beyond_cm = |depth_cm: f64| {
+        tails
+            .iter()
+            .all(|&g| bottom_line.signed_distance_cm(g) > depth_cm)
+    };
+    let tail_options = vec![tails.to_vec(), vec![tails[0]], vec![tails[1]]];
+    let bottom = if beyond_cm(edge_cm + inset_cm) {
         Fold::new(
             name,
             bottom_line,
             vec![vec![tails.to_vec()], corner_options],
         )
+    } else if beyond_cm(inset_cm) {
+        Fold::new(name, bottom_line, vec![corner_options, tail_options])
     } else {
-        let grasps = along(SLEEVE_GRASP_BACK_CM);
-        let mut options = Vec::new();
-        if grasps
-            .iter()
-            .all(|&g| bottom_line.signed_distance_cm(g) > inset_cm)
-        {
-            options.push(grasps.to_vec());
-        }
-        options.extend(corner_options);
-        Fold::single(name, bottom_line, options)
+        Fold::single(name, bottom_line, corner_options)
     };
     Ok(vec![left, right, bottom])
 }
@@ -583,23 +575,27 @@ mod tests {
             assert!(same(&rest[1], &[root, l[6]]));
             assert!(same(&rest[2], &[lerp(l[0], l[1], d / 40.0 / 2.0), l[6]]));
             assert!(same(&rest[rest.len() - 1], &[l[6]]));
-            // The bottom is first held by both sleeves, 6 cm back from their folded cuffs'
-            // middles along their folded axes (inside the bottom edge, Z = 28).
+            // Both folded cuffs lie on the bottom's flap, inside its bottom edge: the bottom
+            // folds in two passes. First the flap by its folded bottom corners (Z = 28)...
             let bottom = &plan.folds[2];
-            assert_eq!(bottom.passes.len(), 1);
-            assert!(bottom.line.signed_distance_cm(cuff) > 0.0);
-            let g = &bottom.passes[0].grasp_options_cm[0];
-            for (grasp, side, root, cuff) in [
-                (g[0], left, root, cuff_middle),
-                (g[1], right, mid(l[1], l[4]), mid(l[2], l[3])),
-            ] {
-                let (root, cuff) = (side.mirror(root), side.mirror(cuff));
-                assert!((dist(grasp, cuff) - SLEEVE_GRASP_BACK_CM).abs() < 1e-9);
-                assert!((dist(grasp, root) + dist(grasp, cuff) - dist(root, cuff)).abs() < 1e-9);
+            assert_eq!(bottom.passes.len(), 2);
+            let corners = &bottom.passes[0].grasp_options_cm;
+            assert!(close(corners[0][0], placement.apply([-20.0 + d, 28.0])));
+            assert!(close(corners[0][1], placement.apply([20.0 - d, 28.0])));
+            assert_eq!(corners.len(), 3);
+            // ... then the tails (with no inset, the folded cuffs' middles): both, then each
+            // alone.
+            let tails = [left.mirror(cuff_middle), right.mirror(mid(l[2], l[3]))];
+            let edge_cm = bottom.line.signed_distance_cm(l[5]);
+            for t in tails {
+                let depth_cm = bottom.line.signed_distance_cm(t);
+                assert!(depth_cm > 0.0 && depth_cm < edge_cm, "{depth_cm} {edge_cm}");
             }
-            // Then by the folded bottom corners.
-            let corners = &bottom.passes[0].grasp_options_cm[1];
-            assert!(close(corners[0], placement.apply([-20.0 + d, 28.0])));
+            let options = &bottom.passes[1].grasp_options_cm;
+            assert_eq!(options.len(), 3);
+            assert!(same(&options[0], &tails));
+            assert!(same(&options[1], &tails[..1]));
+            assert!(same(&options[2], &tails[1..]));
         }
         // 70 cm sleeves at 1.3 rad hang past the bottom (the outer cuff corner at
         // Z = −25.2 + 70 sin 1.3 = 42.2): the bottom folds in two passes, the tails first, held at

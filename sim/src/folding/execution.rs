@@ -4,7 +4,9 @@
 //! `grasp_radius_cm`, every layer; the two-finger gripper lands off by its positioning error and
 //! takes every layer at an edge and the top at a ridge), and when one closes on nothing the
 //! grippers open and the arms take the pass's next feasible option, as a robot that feels an
-//! empty gripper does. The grasped particles are attached to their gripper (rapier's soft-body
+//! empty gripper does. When every option of a pass after a fold's first closes on nothing,
+//! the pass is left out: what it would carry has come along with an earlier pass (the fold is
+//! scored as it lies); in a fold's first pass that is the attempt's failure. The grasped particles are attached to their gripper (rapier's soft-body
 //! attachments), the grippers follow the pass's [`GFold`](crate::g_fold::GFold) trajectory
 //! (shifted by their positioning errors: the arm carries out the planned motion in its own,
 //! miscalibrated frame), turning with the flap as it prescribes, release and park, and the cloth
@@ -408,7 +410,8 @@ impl Simulation<'_> {
 
     /// The passes of `fold` (try `done.tries + 1` of the plan's fold `k`; `first_pass` passes of
     /// it done before), each carried out with the first of its feasible graspings whose grippers
-    /// all close on cloth; what they grasped and slipped added to `done`.
+    /// all close on cloth, or, after the first pass, left out when none does; what they grasped
+    /// and slipped added to `done`.
     fn passes(
         &mut self,
         k: usize,
@@ -430,7 +433,15 @@ impl Simulation<'_> {
             }
             let positions = self.world.positions_cm();
             let (grasping, closed) =
-                self.close_grippers(k, first_pass + p, &positions, options, observer)?;
+                match self.close_grippers(k, first_pass + p, &positions, options, observer) {
+                    Ok(closed) => closed,
+                    Err(FoldFailure::GraspMissed { .. }) if p > 0 => {
+                        let what = "every grasp option closed on no cloth; the pass is left out";
+                        observer.event(self.time_secs(), &format!("{name}: {what}"));
+                        continue;
+                    }
+                    Err(e) => return Err(e),
+                };
             let slip_cm =
                 self.pass(k, fold.line, &name, &positions, grasping, &closed, observer)?;
             done.grasps_cm.extend(&grasping.grasps_cm);
@@ -902,6 +913,20 @@ mod tests {
             })
         );
         assert!(failed.folds.is_empty() && failed.steps == 0);
+        // After the fold's first pass, a pass whose every option closes on no cloth (here its
+        // one option, at the point beyond the corner, which the first pass has carried away) is
+        // left out: no failure, and the same fold, bit for bit, with that grasp recorded empty.
+        let mut second = plan.clone();
+        second.folds[0].passes.push(Pass {
+            grasp_options_cm: vec![vec![off]],
+        });
+        let left_out = run(&second);
+        assert_eq!(left_out.failure, None);
+        assert_eq!(left_out.steps, plain.steps);
+        assert_eq!(left_out.final_cm, plain.final_cm);
+        let extra: Vec<&GraspRecord> = left_out.grasps.iter().filter(|g| g.pass == 1).collect();
+        assert_eq!(extra.len(), 1);
+        assert_eq!((extra[0].fold, extra[0].outcome), (0, GraspOutcome::Empty));
     }
 
     #[test]

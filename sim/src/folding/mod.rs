@@ -9,7 +9,8 @@
 //!   each as a [`Grasping`], in the plan's order ([`FeasiblePasses`], [`PassOptions`]).
 //! - `execution`: [`execute`], the simulation: grippers as kinematic bodies holding the grasped
 //!   particles by soft-body attachments; the next feasible option of a pass is taken when a
-//!   gripper closes on no cloth; the result is an [`Execution`] of [`ExecutedFold`]s.
+//!   gripper closes on no cloth, and a later pass of a fold none of whose options does is left
+//!   out; the result is an [`Execution`] of [`ExecutedFold`]s.
 //! - `observer`: [`FoldObserver`], which sees every step as a [`FoldFrame`] and every event
 //!   (recordings, progress bars); [`NoObserver`] sees nothing.
 //! - `grasp_record`: [`GraspRecord`], every grasp with its positioning error, taken particles
