@@ -338,16 +338,9 @@ fn shirt_folds(l: &[[f64; 2]], inset_cm: f64) -> Result<Vec<Fold>, PlanError> {
         [rs, ra, rso, rsi, rb],
         ls,
     );
-    // A long sleeve laid onto the back reaches onto the bottom's flap, with its cuff a few
-    // centimetres inside the flap's border, where a two-finger gripper finds no edge to pinch.
-    // When the flap is lifted by its corners, a cuff near a corner comes along in the grip; one
-    // farther in stays on the table as the flap slides out from under it, and lies there alone,
-    // its edges free. So when both sleeves' tails (the points the inset back from their folded
-    // cuffs' middles along their folded axes) lie on the flap, the bottom folds in two passes:
-    // the flap by its corners, then the tails, both or either alone (a pass whose every option
-    // closes on no cloth is left out: what it would carry has come along). When both tails hang
-    // beyond the bottom edge by more than the inset, the tails go first instead (held where they
-    // cross the edge, they would double back under the flap), then the flap by its corners.
+    // The bottom's passes by where the sleeves' tails lie (module doc, fold 3): beyond the
+    // bottom edge, tails first; on the flap, the flap by its corners first, then the tails left
+    // behind; else the corners alone.
     let folded = |p: [f64; 2]| right_line.fold(left_line.fold(p));
     let tails = [(mid(ls, la), mid(lso, lsi)), (mid(rs, ra), mid(rso, rsi))]
         .map(|(root, cuff)| inset(folded(cuff), folded(root), inset_cm));
@@ -357,19 +350,19 @@ fn shirt_folds(l: &[[f64; 2]], inset_cm: f64) -> Result<Vec<Fold>, PlanError> {
     );
     let name = "bottom up to the shoulders";
     let edge_cm = bottom_line.signed_distance_cm(mid(lb, rb));
-    let beyond_cm = |depth_cm: f64| {
+    let tails_beyond = |depth_cm: f64| {
         tails
             .iter()
             .all(|&g| bottom_line.signed_distance_cm(g) > depth_cm)
     };
-    let tail_options = vec![tails.to_vec(), vec![tails[0]], vec![tails[1]]];
-    let bottom = if beyond_cm(edge_cm + inset_cm) {
+    let bottom = if tails_beyond(edge_cm + inset_cm) {
         Fold::new(
             name,
             bottom_line,
             vec![vec![tails.to_vec()], corner_options],
         )
-    } else if beyond_cm(inset_cm) {
+    } else if tails_beyond(inset_cm) {
+        let tail_options = vec![tails.to_vec(), vec![tails[0]], vec![tails[1]]];
         Fold::new(name, bottom_line, vec![corner_options, tail_options])
     } else {
         Fold::single(name, bottom_line, corner_options)

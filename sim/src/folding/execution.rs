@@ -6,8 +6,8 @@
 //! grippers open and the arms take the pass's next feasible option, as a robot that feels an
 //! empty gripper does. When every option of a pass after a fold's first closes on nothing,
 //! the pass is left out: what it would carry has come along with an earlier pass (the fold is
-//! scored as it lies); in a fold's first pass that is the attempt's failure. The grasped particles are attached to their gripper (rapier's soft-body
-//! attachments), the grippers follow the pass's [`GFold`](crate::g_fold::GFold) trajectory
+//! scored as it lies); in a fold's first pass that is the attempt's failure. The grasped
+//! particles are attached to their gripper (rapier's soft-body attachments), the grippers follow the pass's [`GFold`](crate::g_fold::GFold) trajectory
 //! (shifted by their positioning errors: the arm carries out the planned motion in its own,
 //! miscalibrated frame), turning with the flap as it prescribes, release and park, and the cloth
 //! settles. The two-finger gripper lets go of a particle pulled harder than its share of the
