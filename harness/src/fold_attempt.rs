@@ -13,8 +13,8 @@
 //! the sequence at a silhouette IoU of [`SUCCESS_IOU`]) is kept beside it as `iou_success`. A
 //! failed attempt's cause is the first that applies: `recognition` (no
 //! usable recognition, a wrong category, or a landmark more than [`RECOGNITION_ERROR_CM`] from
-//! its truth), `unreachable`, `arms_cross`, `grasp_slip` (a gripper closed on no cloth, held
-//! particles left it, or all slipped out of its grip), `physics` (the simulation became unhealthy), else `inaccurate`, whose
+//! its truth), `unreachable`, `arms_cross`, `grasp_empty` (a gripper closed on no cloth),
+//! `grasp_slip` (held particles left a gripper, or all slipped out of its grip), `physics` (the simulation became unhealthy), else `inaccurate`, whose
 //! message names the first fold (or the sequence) that failed and its criterion.
 
 use std::path::Path;
@@ -47,9 +47,10 @@ impl FailureCause {
         match failure {
             FoldFailure::Unreachable { .. } => FailureCause::Unreachable,
             FoldFailure::ArmsCross { .. } => FailureCause::ArmsCross,
-            FoldFailure::GraspMissed { .. }
-            | FoldFailure::GraspSlip { .. }
-            | FoldFailure::GraspLost { .. } => FailureCause::GraspSlip,
+            FoldFailure::GraspMissed { .. } => FailureCause::GraspEmpty,
+            FoldFailure::GraspSlip { .. } | FoldFailure::GraspLost { .. } => {
+                FailureCause::GraspSlip
+            }
             FoldFailure::Physics { .. } => FailureCause::Physics,
         }
     }
@@ -844,7 +845,7 @@ mod tests {
                     gripper: 1,
                     radius_cm: 2.0,
                 },
-                FailureCause::GraspSlip,
+                FailureCause::GraspEmpty,
             ),
             (
                 FoldFailure::GraspLost {

@@ -201,6 +201,7 @@ fn fold_scores_every_attempt_with_its_recording_and_filmstrip() {
                     "recognition",
                     "unreachable",
                     "arms_cross",
+                    "grasp_empty",
                     "grasp_slip",
                     "physics",
                     "inaccurate"

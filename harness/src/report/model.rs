@@ -397,6 +397,9 @@ pub enum FailureCause {
     Recognition,
     Unreachable,
     ArmsCross,
+    /// Every option of a pass closed a gripper on no cloth.
+    GraspEmpty,
+    /// Grasped cloth left a gripper: held particles pulled away, or all slipped out of its grip.
     GraspSlip,
     Physics,
     Inaccurate,
@@ -408,6 +411,7 @@ impl FailureCause {
             FailureCause::Recognition => "recognition",
             FailureCause::Unreachable => "unreachable",
             FailureCause::ArmsCross => "arms_cross",
+            FailureCause::GraspEmpty => "grasp_empty",
             FailureCause::GraspSlip => "grasp_slip",
             FailureCause::Physics => "physics",
             FailureCause::Inaccurate => "inaccurate",
