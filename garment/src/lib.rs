@@ -27,6 +27,61 @@ pub enum Category {
     LongSleeved,
 }
 
+/// One value per garment category, named by category (a scenario's `{ towel = …, pants = …,
+/// short_sleeved = …, long_sleeved = … }`; a category left out takes `T::default()` when parsed).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PerCategory<T> {
+    pub towel: T,
+    pub pants: T,
+    pub short_sleeved: T,
+    pub long_sleeved: T,
+}
+
+impl<T: Copy> PerCategory<T> {
+    /// The same value for every category.
+    pub fn all(value: T) -> Self {
+        Self {
+            towel: value,
+            pants: value,
+            short_sleeved: value,
+            long_sleeved: value,
+        }
+    }
+
+    pub fn get(&self, category: Category) -> T {
+        match category {
+            Category::Towel => self.towel,
+            Category::Pants => self.pants,
+            Category::ShortSleeved => self.short_sleeved,
+            Category::LongSleeved => self.long_sleeved,
+        }
+    }
+}
+
+/// Sample counts.
+impl PerCategory<usize> {
+    /// The total count; `usize::MAX` when it does not fit (validation refuses it).
+    pub fn total(&self) -> usize {
+        Category::ALL
+            .iter()
+            .fold(0usize, |sum, &c| sum.saturating_add(self.get(c)))
+    }
+
+    /// The category of sample `index` of a split with these counts: towels first, then pants, short- and
+    /// long-sleeved shirts.
+    pub fn category_of(&self, index: usize) -> Option<Category> {
+        let mut start = 0;
+        for c in Category::ALL {
+            start += self.get(c);
+            if index < start {
+                return Some(c);
+            }
+        }
+        None
+    }
+}
+
 const TOWEL_LANDMARKS: [&str; 4] = ["top_left", "top_right", "bottom_right", "bottom_left"];
 
 const PANTS_LANDMARKS: [&str; 7] = [

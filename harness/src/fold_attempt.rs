@@ -340,7 +340,10 @@ pub fn attempt(
         Some(r) => r,
         None => &mut no_observer,
     };
-    let particles: Vec<u32> = labeling.iter().map(|&j| a.landmarks[j].particle).collect();
+    let particles: Vec<u32> = labeling
+        .iter()
+        .map(|&j| spread.annotation.landmarks[j].particle)
+        .collect();
     let mut closed_loop = kind.closed_loop.then(|| {
         ClosedLoop::new(
             recognizer,
@@ -435,12 +438,14 @@ pub fn attempt(
     })
 }
 
-/// The sample's cloth simulated again from its seed, checked against the stored annotation.
+/// The sample's cloth simulated again from its seed, checked against the stored annotation,
+/// on the folding mesh (`folding.robot.particle_spacing_cm`).
 fn respread(scenario: &Scenario, sample: &StoredSample) -> Result<Sample> {
     let a = &sample.annotation;
+    let what = || format!("test sample {} again", sample.index);
     let spread = generate_sample(a.category, a.seed, &scenario.sample).map_err(|source| {
         Error::Simulation {
-            what: format!("test sample {} again", sample.index),
+            what: what(),
             source,
         }
     })?;
@@ -462,7 +467,12 @@ fn respread(scenario: &Scenario, sample: &StoredSample) -> Result<Sample> {
             sample.index, scenario.name
         )));
     }
-    Ok(spread)
+    spread
+        .with_particle_spacing(scenario.folding.robot.particle_spacing_cm.get(a.category))
+        .map_err(|source| Error::Simulation {
+            what: what(),
+            source: source.into(),
+        })
 }
 
 /// Fills `run`'s scores and outcome from the execution, against `ideal_plan`'s fold lines,

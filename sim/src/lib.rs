@@ -18,6 +18,7 @@ pub mod g_fold;
 pub mod gaussian_blur;
 pub mod geometry;
 pub mod gripper;
+pub mod mesh_transfer;
 pub mod photo;
 pub mod render;
 pub mod sample;

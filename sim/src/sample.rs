@@ -191,6 +191,38 @@ pub struct Sample {
     pub stage: Stage,
 }
 
+impl Sample {
+    /// The same sample with its cloth on a mesh of its template with particles `spacing_cm`
+    /// apart: the settled positions carried over (`crate::mesh_transfer`) and each landmark's
+    /// particle renumbered; the image, mask and the landmarks' positions stay as they are (a
+    /// landmark is a particle of both meshes, at the same place). A coarser mesh folds faster
+    /// (`crate::folding`).
+    pub fn with_particle_spacing(&self, spacing_cm: f64) -> Result<Sample, MeshError> {
+        if spacing_cm == self.mesh.spacing_cm {
+            return Ok(self.clone());
+        }
+        let mesh = ClothMesh::from_template(&self.annotation.template, spacing_cm)?;
+        let positions_cm =
+            crate::mesh_transfer::transfer_positions_cm(&self.mesh, &self.positions_cm, &mesh);
+        let mut annotation = self.annotation.clone();
+        for (landmark, &particle) in annotation
+            .landmarks
+            .iter_mut()
+            .zip(&mesh.landmark_particles)
+        {
+            landmark.particle = particle;
+        }
+        Ok(Sample {
+            image: self.image.clone(),
+            mask: self.mask.clone(),
+            annotation,
+            positions_cm,
+            mesh,
+            stage: self.stage.clone(),
+        })
+    }
+}
+
 /// Why no sample could be made.
 #[derive(Debug, thiserror::Error)]
 pub enum SampleError {
@@ -613,6 +645,24 @@ mod tests {
                 }
             }
             assert!(s.annotation.area_px > 10_000);
+            // On a coarser folding mesh each landmark is still its particle, at the same place.
+            let coarse = s.with_particle_spacing(2.0).unwrap();
+            assert!(coarse.mesh.particle_count() < s.mesh.particle_count() / 2);
+            assert_eq!(coarse.positions_cm.len(), coarse.mesh.particle_count());
+            for (l, c) in s
+                .annotation
+                .landmarks
+                .iter()
+                .zip(&coarse.annotation.landmarks)
+            {
+                let p = coarse.positions_cm[c.particle as usize];
+                assert!(
+                    (0..3).all(|k| (p[k] - l.position_cm[k]).abs() < 1e-9),
+                    "{category} {}: {p:?} against {:?}",
+                    l.name,
+                    l.position_cm
+                );
+            }
         }
     }
 }

@@ -9,7 +9,7 @@
 //!
 //! Cost: O(file length).
 
-use garment::Category;
+use garment::{Category, PerCategory};
 use serde::{Deserialize, Serialize};
 
 use crate::cloth_world::Table;
@@ -51,45 +51,7 @@ impl std::fmt::Display for Split {
 pub const MAX_SPLIT_SAMPLES: usize = 100_000;
 
 /// Samples per category in one split.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct CategoryCounts {
-    pub towel: usize,
-    pub pants: usize,
-    pub short_sleeved: usize,
-    pub long_sleeved: usize,
-}
-
-impl CategoryCounts {
-    pub fn get(&self, category: Category) -> usize {
-        match category {
-            Category::Towel => self.towel,
-            Category::Pants => self.pants,
-            Category::ShortSleeved => self.short_sleeved,
-            Category::LongSleeved => self.long_sleeved,
-        }
-    }
-
-    /// The split's sample count; `usize::MAX` when it does not fit (validation refuses it).
-    pub fn total(&self) -> usize {
-        Category::ALL
-            .iter()
-            .fold(0usize, |sum, &c| sum.saturating_add(self.get(c)))
-    }
-
-    /// The category of sample `index` of the split: towels first, then pants, short- and
-    /// long-sleeved shirts.
-    pub fn category_of(&self, index: usize) -> Option<Category> {
-        let mut start = 0;
-        for c in Category::ALL {
-            start += self.get(c);
-            if index < start {
-                return Some(c);
-            }
-        }
-        None
-    }
-}
+pub type CategoryCounts = PerCategory<usize>;
 
 /// Counts of both splits.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -690,6 +652,21 @@ impl ScenarioFile {
             1.0,
         )?;
         check_value("folding.robot.step_rate_hz", r.step_rate_hz, 30.0, 1000.0)?;
+        let spacing = &r.particle_spacing_cm;
+        for (field, v) in [
+            ("folding.robot.particle_spacing_cm.towel", spacing.towel),
+            ("folding.robot.particle_spacing_cm.pants", spacing.pants),
+            (
+                "folding.robot.particle_spacing_cm.short_sleeved",
+                spacing.short_sleeved,
+            ),
+            (
+                "folding.robot.particle_spacing_cm.long_sleeved",
+                spacing.long_sleeved,
+            ),
+        ] {
+            check_value(field, v, 0.5, 5.0)?;
+        }
         check_value(
             "folding.robot.solver_iterations",
             r.solver_iterations as f64,
@@ -802,6 +779,26 @@ mod tests {
         assert_eq!(s.sample.photo.sheen, None);
         let e = error_of(&format!("{MINIMAL}[photo]\nbright_spot = [0.2, 0.6]\n"));
         assert!(e.contains("bright_spot"), "{e}");
+    }
+
+    #[test]
+    fn the_folding_mesh_spacing_is_given_per_category_and_checked() {
+        let s = Scenario::from_toml(&format!(
+            "{MINIMAL}[folding.robot.particle_spacing_cm]\ntowel = 2.5\npants = 1.5\n\
+             short_sleeved = 1.0\nlong_sleeved = 0.75\n"
+        ))
+        .unwrap();
+        let spacing = s.folding.robot.particle_spacing_cm;
+        assert_eq!(Category::ALL.map(|c| spacing.get(c)), [2.5, 1.5, 1.0, 0.75]);
+        // A category left out is 0 cm, which no mesh can have: an error naming it.
+        let e = error_of(&format!(
+            "{MINIMAL}[folding.robot.particle_spacing_cm]\ntowel = 2.0\npants = 2.0\n\
+             long_sleeved = 1.25\n"
+        ));
+        assert!(
+            e.contains("folding.robot.particle_spacing_cm.short_sleeved") && e.contains("is 0"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -1,5 +1,6 @@
 //! The robot's parameters: the arms, the grippers, the motion and the simulation of a fold.
 
+use garment::PerCategory;
 use serde::{Deserialize, Serialize};
 
 use crate::arm::ArmParams;
@@ -73,6 +74,14 @@ pub struct FoldingParams {
     pub step_rate_hz: f64,
     /// Rapier's solver iterations per step.
     pub solver_iterations: usize,
+    /// The folded cloth's particle spacing per category, cm: the garment's spread, simulated on
+    /// the data set's mesh (`physics.particle_spacing_cm`), is carried onto a mesh of this
+    /// spacing before the fold (`crate::sample::Sample::with_particle_spacing`). A step's cost
+    /// grows with the particles, about as the inverse square of the spacing. Towels and
+    /// short-sleeved shirts fold on a 2 cm mesh; pants and long-sleeved shirts keep the data
+    /// set's 1.25 cm, on which their plans' grasps were made (README, "Folding", says how each
+    /// was chosen).
+    pub particle_spacing_cm: PerCategory<f64>,
 }
 
 impl Default for FoldingParams {
@@ -103,6 +112,12 @@ impl Default for FoldingParams {
             max_rest_strain: 1.0,
             step_rate_hz: 60.0,
             solver_iterations: 8,
+            particle_spacing_cm: PerCategory {
+                towel: 2.0,
+                pants: 1.25,
+                short_sleeved: 2.0,
+                long_sleeved: 1.25,
+            },
         }
     }
 }
