@@ -139,6 +139,19 @@ pub fn run(
     out: &Path,
     progress: &dyn Progress,
 ) -> Result<Report> {
+    // Checked before anything is generated: a job that would train or evaluate on nothing.
+    for (split, counts) in [
+        (Split::Train, &scenario.counts.train),
+        (Split::Test, &scenario.counts.test),
+    ] {
+        if counts.total() == 0 {
+            return Err(Error::Invalid(format!(
+                "scenario {}: counts.{split} are all 0, but `run` trains on the train split and \
+                 evaluates on the test split (`generate` makes a data set of one split alone)",
+                scenario.name
+            )));
+        }
+    }
     let steps = if scenario.folding.count > 0 { 4 } else { 3 };
     progress.note(&format!(
         "[1/{steps}] generating {} into {}",

@@ -289,6 +289,17 @@ fn bad_scenarios_and_arguments_are_clear_errors() {
         "{}",
         stderr(&o)
     );
+    // `run` on a scenario with an empty split: refused before anything is generated.
+    let data = dir.path().join("data");
+    let data = data.to_str().unwrap();
+    for (counts, split) in [
+        ("[counts.train]\ntowel = 1\n", "counts.test"),
+        ("[counts.test]\ntowel = 1\n", "counts.train"),
+    ] {
+        let one_split = write_scenario(dir.path(), &format!("name = \"x\"\nseed = 1\n{counts}"));
+        fails_with(&["run", &one_split, "--out", out, "--data", data], split);
+    }
+    assert!(!Path::new(data).exists());
     // Nothing was written by the failed runs.
     assert!(!Path::new(out).exists());
 }
