@@ -32,6 +32,7 @@ fn bench(c: &mut Criterion) {
     ] {
         let plan = plan_folds(Category::Towel, &truth, robot.grasp_inset_cm).expect("a plan");
         let cloth = sample
+            .clone()
             .with_particle_spacing(robot.particle_spacing_cm.get(Category::Towel))
             .expect("the towel meshes");
         let run = || {

@@ -192,34 +192,28 @@ pub struct Sample {
 }
 
 impl Sample {
-    /// The same sample with its cloth on a mesh of its template with particles `spacing_cm`
+    /// This sample with its cloth on a mesh of its template with particles `spacing_cm`
     /// apart: the settled positions carried over (`crate::mesh_transfer`) and each landmark's
     /// particle renumbered; the image, mask and the landmarks' positions stay as they are (a
     /// landmark is a particle of both meshes, at the same place). A coarser mesh folds faster
     /// (`crate::folding`).
-    pub fn with_particle_spacing(&self, spacing_cm: f64) -> Result<Sample, MeshError> {
+    pub fn with_particle_spacing(mut self, spacing_cm: f64) -> Result<Sample, MeshError> {
         if spacing_cm == self.mesh.spacing_cm {
-            return Ok(self.clone());
+            return Ok(self);
         }
         let mesh = ClothMesh::from_template(&self.annotation.template, spacing_cm)?;
-        let positions_cm =
+        self.positions_cm =
             crate::mesh_transfer::transfer_positions_cm(&self.mesh, &self.positions_cm, &mesh);
-        let mut annotation = self.annotation.clone();
-        for (landmark, &particle) in annotation
+        for (landmark, &particle) in self
+            .annotation
             .landmarks
             .iter_mut()
             .zip(&mesh.landmark_particles)
         {
             landmark.particle = particle;
         }
-        Ok(Sample {
-            image: self.image.clone(),
-            mask: self.mask.clone(),
-            annotation,
-            positions_cm,
-            mesh,
-            stage: self.stage.clone(),
-        })
+        self.mesh = mesh;
+        Ok(self)
     }
 }
 
@@ -646,7 +640,7 @@ mod tests {
             }
             assert!(s.annotation.area_px > 10_000);
             // On a coarser folding mesh each landmark is still its particle, at the same place.
-            let coarse = s.with_particle_spacing(2.0).unwrap();
+            let coarse = s.clone().with_particle_spacing(2.0).unwrap();
             assert!(coarse.mesh.particle_count() < s.mesh.particle_count() / 2);
             assert_eq!(coarse.positions_cm.len(), coarse.mesh.particle_count());
             for (l, c) in s
