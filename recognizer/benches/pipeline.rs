@@ -6,7 +6,9 @@
 //! segmentation's work (see the work bounds of `recognizer::segmentation`): uniform noise, the
 //! garment filling the frame, the shirt on a table of two very different colours, and on a
 //! table of strong per-pixel texture. The issue asks each to stay within 2× of the clean
-//! shirt's time, which the same run measures beside them.
+//! shirt's time, which the same run measures beside them. Two more cost the table search
+//! (`recognizer::table_region`) against the first cut alone: the shirt's table seen whole in a
+//! room, where the search finds it, and a towel, where it looks and finds nothing.
 //!
 //! The photographs are three of `../shared/real-photos/` (jeans on a wood floor, a tee on a
 //! sheet, a sweater on tiles), read from beside the checkout; the group is left out, with a
@@ -17,6 +19,7 @@ use garment::Category;
 use image::{Rgb, RgbImage};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use recognizer::model::SegmentationParams;
 use recognizer::model_matching::match_model;
 use recognizer::moore_tracing::trace_outer_contour;
 use recognizer::polygon_approximation::{Point, approximate_closed_curve};
@@ -122,8 +125,28 @@ fn adversarial_images() -> Vec<(&'static str, RgbImage)> {
             p
         }
     });
+    // The shirt's table seen whole in a room: the render at 3/4 size, framed by a dark floor.
+    let smaller = image::imageops::resize(
+        &shirt.image,
+        width * 3 / 4,
+        height * 3 / 4,
+        image::imageops::FilterType::Triangle,
+    );
+    let (mx, my) = (width / 8, height / 8);
+    let table_in_a_room = RgbImage::from_fn(width, height, |x, y| {
+        let (ix, iy) = (x.wrapping_sub(mx), y.wrapping_sub(my));
+        if ix < smaller.width() && iy < smaller.height() {
+            *smaller.get_pixel(ix, iy)
+        } else {
+            Rgb([40 + ((x * 7 + y * 13) % 9) as u8, 52, 70])
+        }
+    });
+    // A towel: convex and large, so the table search looks inside it and finds nothing.
+    let towel = FlatScene::sample(Category::Towel, 3, &ShapeRanges::default()).render();
     vec![
         ("clean_shirt", shirt.image),
+        ("table_in_a_room", table_in_a_room),
+        ("towel", towel.image),
         ("uniform_noise", noise),
         ("garment_fills_frame", fills_frame),
         ("two_colour_table", two_colours),
@@ -135,10 +158,19 @@ fn adversarial(c: &mut Criterion) {
     let params = Model::default().segmentation;
     let mut group = c.benchmark_group("adversarial_1280x1024");
     group.sample_size(20);
+    let first_cut_only = SegmentationParams {
+        find_table_region: false,
+        ..params
+    };
     for (name, image) in adversarial_images() {
         group.bench_function(format!("{name}/segmentation"), |b| {
             b.iter(|| segment_garment(&image, None, &params))
         });
+        if matches!(name, "table_in_a_room" | "towel") {
+            group.bench_function(format!("{name}/segmentation_without_table_search"), |b| {
+                b.iter(|| segment_garment(&image, None, &first_cut_only))
+            });
+        }
     }
     group.finish();
 }

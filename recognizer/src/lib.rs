@@ -16,6 +16,7 @@ pub mod polygonal_model;
 pub mod recognition;
 pub mod region_of_interest;
 pub mod segmentation;
+pub mod table_region;
 #[cfg(test)]
 mod test_scene;
 pub mod training;

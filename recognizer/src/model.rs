@@ -67,6 +67,11 @@ pub struct SegmentationParams {
     /// [`crate::segmentation`]); `false` reports two garments at once.
     #[serde(default = "default_true")]
     pub join_split_garment: bool,
+    /// When the `auto` cut's garment looks like a whole table seen in a room (large, nearly
+    /// convex, away from the border), cut again inside it (beyond the paper, see
+    /// [`crate::table_region`]); `false` keeps the first cut.
+    #[serde(default = "default_true")]
+    pub find_table_region: bool,
     /// Hard foreground is kept only inside a full square of this radius (beyond the paper, see
     /// [`crate::background_model::Trimap::with_eroded_foreground`]); 0 is the paper's trimap.
     pub trimap_erosion_px: usize,
@@ -93,6 +98,7 @@ impl Default for SegmentationParams {
             relearn_table_under_other_light: true,
             trim_border_without_garment: true,
             join_split_garment: true,
+            find_table_region: true,
             trimap_erosion_px: 2,
             refine_full_resolution: true,
             refinement_band_cells: 3,

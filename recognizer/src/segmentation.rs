@@ -40,6 +40,7 @@ use crate::grabcut::{SegmentationError, grabcut_within};
 use crate::model::SegmentationParams;
 use crate::morphology::erode_square;
 use crate::region_of_interest::RegionOfInterest;
+use crate::table_region;
 use crate::trimmed_border::learn_from_trimmed_border;
 
 /// Why no garment mask could be produced.
@@ -258,14 +259,48 @@ fn check_garment_count(
     Ok(())
 }
 
-/// Segments the garment in a full-resolution image.
+/// Segments the garment in a full-resolution image. With the `auto` background, a first cut
+/// that looks like a whole table seen in a room is cut again inside that table
+/// ([`crate::table_region`]).
 pub fn segment_garment(
     full: &impl RgbSource,
     background: Option<&BackgroundModel>,
     params: &SegmentationParams,
 ) -> Result<GarmentMask, GarmentMaskError> {
-    segment_region(full, None, background, params)
+    let first = segment_region(full, None, background, params)?;
+    if background.is_some() || !params.find_table_region {
+        return Ok(first);
+    }
+    Ok(garment_on_the_table(full, &first, params).unwrap_or(first))
 }
+
+/// The garment cut inside the table that `first` may be: `None` when `first` is no table
+/// candidate, or the cut inside it finds no garment that keeps off the table's edge and covers
+/// [`table_region::MIN_GARMENT_SHARE_OF_TABLE`] of it.
+fn garment_on_the_table(
+    full: &impl RgbSource,
+    first: &GarmentMask,
+    params: &SegmentationParams,
+) -> Option<GarmentMask> {
+    let (w, _) = segmentation_size(full.width(), full.height(), params);
+    let cell_px = full.width() as f64 / w as f64;
+    let table = table_region::table_candidate(
+        &first.mask,
+        first.width,
+        first.height,
+        TABLE_EDGE_MARGIN_CELLS * cell_px,
+    )?;
+    let roi = RegionOfInterest::polygon(table.polygon, full.width(), full.height()).ok()?;
+    let garment = segment_garment_in(full, &roi, None, params).ok()?;
+    let area_px = garment.mask.iter().filter(|&&m| m).count();
+    (!garment.touches_border
+        && area_px as f64 >= table_region::MIN_GARMENT_SHARE_OF_TABLE * table.area_px as f64)
+        .then_some(garment)
+}
+
+/// How far inside a found table's edge, in segmentation cells, its region of interest begins
+/// (the edge's blur with the room stays out of the table's border strip).
+pub const TABLE_EDGE_MARGIN_CELLS: f64 = 2.0;
 
 /// Segments the garment inside a region of interest of a full-resolution image: on the
 /// region's bounding box, with the pixels outside the region hard table that no colour model
@@ -713,13 +748,26 @@ mod tests {
         let (image, truth) = in_a_room(5, |_, _| true);
         let params = SegmentationParams::default();
         // The border strip sees the room: the whole table is unlike it.
-        match segment_garment(&image, None, &params) {
+        let paper = SegmentationParams {
+            find_table_region: false,
+            ..params
+        };
+        match segment_garment(&image, None, &paper) {
             Ok(g) => assert!(iou(&g.mask, &truth) < 0.5, "{}", iou(&g.mask, &truth)),
             Err(e) => assert!(
                 !matches!(e, GarmentMaskError::RegionOutsideImage { .. }),
                 "{e}"
             ),
         }
+        // Found, the table is cut again inside: the garment, and nothing of the room.
+        let found = segment_garment(&image, None, &params).unwrap();
+        let score = iou(&found.mask, &truth);
+        assert!(score > 0.97, "IoU {score}");
+        assert!(found.mask.iter().enumerate().all(|(i, &m)| {
+            let (x, y) = (i % 640, i / 640);
+            !m || ((120..520).contains(&x) && (96..416).contains(&y))
+        }));
+        assert!(!found.touches_border);
         let roi = RegionOfInterest::rectangle(120.0, 96.0, 520.0, 416.0, 640, 512).unwrap();
         let garment = segment_garment_in(&image, &roi, None, &params).unwrap();
         let score = iou(&garment.mask, &truth);
@@ -757,16 +805,20 @@ mod tests {
         let (image, truth) = in_a_room(6, on_table);
         let roi = RegionOfInterest::polygon(octagon.clone(), 640, 512).unwrap();
         let params = SegmentationParams::default();
-        let garment = segment_garment_in(&image, &roi, None, &params).unwrap();
-        let score = iou(&garment.mask, &truth);
-        assert!(score > 0.98, "IoU {score}");
-        assert!(
-            garment
-                .mask
-                .iter()
-                .enumerate()
-                .all(|(i, &m)| !m || on_table(i % 640, i / 640))
-        );
+        let given = segment_garment_in(&image, &roi, None, &params).unwrap();
+        // The same table found by the `auto` background, with no region given.
+        let found = segment_garment(&image, None, &params).unwrap();
+        for garment in [given, found] {
+            let score = iou(&garment.mask, &truth);
+            assert!(score > 0.98, "IoU {score}");
+            assert!(
+                garment
+                    .mask
+                    .iter()
+                    .enumerate()
+                    .all(|(i, &m)| !m || on_table(i % 640, i / 640))
+            );
+        }
         // The same ROI on a smaller image does not fit it.
         let small = ColorImage::from_region(&image, 0, 0, 500, 400);
         assert_eq!(
@@ -775,6 +827,31 @@ mod tests {
                 width: 500,
                 height: 400
             }
+        );
+    }
+
+    #[test]
+    fn a_towel_with_a_print_is_cut_as_the_towel_not_as_a_table() {
+        // A convex towel (large, away from the border: a table candidate) with a small print:
+        // the cut inside it finds the print, too small a share to be a garment on a table.
+        let towel = vec![[90.0, 70.0], [550.0, 70.0], [550.0, 440.0], [90.0, 440.0]];
+        let scene = Scene::draw(3, 3, 640, 512, towel, [0.2, 0.45, 0.75]);
+        let mut pixels = scene.image.pixels().to_vec();
+        for y in 230..270 {
+            pixels[y * 640 + 290..y * 640 + 350].fill([0.9, 0.85, 0.2]);
+        }
+        let image = ColorImage::new(640, 512, pixels).unwrap();
+        let params = SegmentationParams::default();
+        let garment = segment_garment(&image, None, &params).unwrap();
+        let score = iou(&garment.mask, &scene.mask);
+        assert!(score > 0.98, "IoU {score}");
+        let paper = SegmentationParams {
+            find_table_region: false,
+            ..params
+        };
+        assert_eq!(
+            segment_garment(&image, None, &paper).unwrap().mask,
+            garment.mask
         );
     }
 }

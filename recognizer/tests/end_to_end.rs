@@ -178,3 +178,25 @@ fn a_rectangular_region_gives_the_landmarks_of_the_cropped_image_plus_its_offset
         }
     }
 }
+
+#[test]
+fn a_table_in_a_room_is_found_and_its_garment_recognised_with_no_region_given() {
+    let recognizer = Recognizer::new(Model::default()).unwrap();
+    for (k, template) in garments().into_iter().enumerate() {
+        let category = template.category;
+        let drawn = scene(template, 0.3 + 0.5 * k as f64, 60 + k as u64).render();
+        let margin = [120 + 16 * k as u32, 90 + 12 * k as u32];
+        let room = in_a_room(&drawn.image, margin);
+        let framed = recognizer
+            .recognize(&room, CategoryChoice::Auto)
+            .unwrap_or_else(|e| panic!("{category}: {e}"));
+        assert_eq!(framed.category, category, "scores {:?}", framed.scores);
+        let truth: Vec<[f64; 2]> = drawn
+            .landmarks_px
+            .iter()
+            .map(|p| [p[0] + f64::from(margin[0]), p[1] + f64::from(margin[1])])
+            .collect();
+        let worst = worst_error_px(category, &framed.landmarks, &truth);
+        assert!(worst <= 3.0, "{category}: a landmark is {worst:.2} px off");
+    }
+}
