@@ -12,9 +12,12 @@
 //! - short-sleeved shirt: armpit→inner sleeve corner ≤ 50 % of armpit→bottom corner, and
 //!   long-sleeved ≥ 50 %, both sides summed: (|a_l s_l| + |a_r s_r|) / (|a_l b_l| + |a_r b_r|);
 //! - both shirts, beyond the paper (its future work: "a shoulder cannot sit at the neckline"):
-//!   the shoulders are at least [`MIN_SHOULDER_TO_HEM_RATIO`] of the hem's width apart. A
-//!   shoulder mapped to a corner of the neckline brings them closer than that; shoulders and hem
-//!   of a spread shirt are about as wide as its body.
+//!   the shoulders are at least [`MIN_SHOULDER_TO_HEM_RATIO`] of the hem's width apart, and each
+//!   lies at least [`MIN_SHOULDER_OFFSET_SHARE`] of its armpit's way out from the armpits'
+//!   midpoint, along the line through the armpits. A shoulder mapped to a corner of the
+//!   neckline brings them closer than the first, unless the hem is narrow, and sits nearer the
+//!   middle than the second allows; shoulders and hem of a spread shirt are about as wide as its
+//!   body, and a shoulder seam ends about above its armpit.
 //!
 //! Cost: an inner angle O(1); a condition O(M).
 
@@ -220,6 +223,35 @@ pub fn shoulder_to_hem_ratio(landmarks: &[Point]) -> f64 {
         / distance(at("left_bottom"), at("right_bottom"))
 }
 
+/// The least share of its armpit's offset that a shirt's shoulder keeps from the armpits'
+/// midpoint along the line through the armpits (see the module doc). A spread shirt's shoulder
+/// seam ends about above its armpit (1; a dropped shoulder beyond it); the corner of a neckline n
+/// of the body wide lies at n of the way (0.3–0.45 for crew, scoop and V necks).
+pub const MIN_SHOULDER_OFFSET_SHARE: f64 = 0.7;
+
+/// Each shoulder's offset from the armpits' midpoint along the line through the armpits, as a
+/// share of its own armpit's offset (half the armpits' distance): left, then right.
+pub fn shoulder_offset_shares(landmarks: &[Point]) -> [f64; 2] {
+    let at = |n| {
+        landmarks[Category::ShortSleeved
+            .landmark_index(n)
+            .expect("shirt landmark")]
+    };
+    let (la, ra) = (at("left_armpit"), at("right_armpit"));
+    let middle = midpoint(la, ra);
+    let half = distance(la, ra) / 2.0;
+    if half <= 0.0 {
+        return [0.0, 0.0];
+    }
+    // The unit vector from the middle towards the right armpit.
+    let u = [(ra[0] - middle[0]) / half, (ra[1] - middle[1]) / half];
+    let offset = |p: Point| (p[0] - middle[0]) * u[0] + (p[1] - middle[1]) * u[1];
+    [
+        -offset(at("left_shoulder")) / half,
+        offset(at("right_shoulder")) / half,
+    ]
+}
+
 /// Whether the landmarks (in landmark order) satisfy the category's global condition.
 pub fn satisfies_condition(category: Category, landmarks: &[Point]) -> bool {
     match category {
@@ -230,15 +262,18 @@ pub fn satisfies_condition(category: Category, landmarks: &[Point]) -> bool {
             height >= width
         }
         Category::Pants => true,
-        Category::ShortSleeved => {
-            sleeve_ratio(landmarks) <= 0.5
-                && shoulder_to_hem_ratio(landmarks) >= MIN_SHOULDER_TO_HEM_RATIO
-        }
-        Category::LongSleeved => {
-            sleeve_ratio(landmarks) >= 0.5
-                && shoulder_to_hem_ratio(landmarks) >= MIN_SHOULDER_TO_HEM_RATIO
-        }
+        Category::ShortSleeved => sleeve_ratio(landmarks) <= 0.5 && shoulders_fit(landmarks),
+        Category::LongSleeved => sleeve_ratio(landmarks) >= 0.5 && shoulders_fit(landmarks),
     }
+}
+
+/// The shirts' shoulder conditions: their span against the hem's, and each one's offset against
+/// its armpit's.
+fn shoulders_fit(landmarks: &[Point]) -> bool {
+    shoulder_to_hem_ratio(landmarks) >= MIN_SHOULDER_TO_HEM_RATIO
+        && shoulder_offset_shares(landmarks)
+            .iter()
+            .all(|&share| share >= MIN_SHOULDER_OFFSET_SHARE)
 }
 
 #[cfg(test)]
@@ -343,6 +378,31 @@ mod tests {
         set(&mut shirt, "left_shoulder", [4.0, 0.0]);
         assert!((shoulder_to_hem_ratio(&shirt) - 0.3).abs() < 1e-12);
         assert!(!satisfies_condition(Category::ShortSleeved, &shirt));
+        // On the near corner, with a wider hem, the span passes (14 of 16) but the offset does
+        // not: 4 of the armpit's 10.
+        set(&mut shirt, "left_shoulder", [-4.0, 0.0]);
+        set(&mut shirt, "left_bottom", [-8.0, 40.0]);
+        set(&mut shirt, "right_bottom", [8.0, 40.0]);
+        assert!(shoulder_to_hem_ratio(&shirt) >= MIN_SHOULDER_TO_HEM_RATIO);
+        let shares = shoulder_offset_shares(&shirt);
+        assert!((shares[0] - 0.4).abs() < 1e-12 && (shares[1] - 1.0).abs() < 1e-12);
+        assert!(!satisfies_condition(Category::ShortSleeved, &shirt));
+    }
+
+    #[test]
+    fn shoulder_offsets_are_measured_along_the_armpit_line_whatever_the_turn() {
+        // Armpits at (±10, 10) turned by 0.7 rad about (3, −2); the left shoulder above its
+        // armpit, the right one 2 beyond its own; then the whole turned.
+        let (s, c) = 0.7f64.sin_cos();
+        let turn = |p: Point| [3.0 + c * p[0] - s * p[1], -2.0 + s * p[0] + c * p[1]];
+        let mut shirt = [[0.0, 0.0]; 10];
+        set(&mut shirt, "left_armpit", turn([-10.0, 10.0]));
+        set(&mut shirt, "right_armpit", turn([10.0, 10.0]));
+        set(&mut shirt, "left_shoulder", turn([-10.0, -5.0]));
+        set(&mut shirt, "right_shoulder", turn([12.0, -4.0]));
+        let shares = shoulder_offset_shares(&shirt);
+        assert!((shares[0] - 1.0).abs() < 1e-12, "{shares:?}");
+        assert!((shares[1] - 1.2).abs() < 1e-12, "{shares:?}");
     }
 
     #[test]
