@@ -186,13 +186,15 @@ pub(crate) fn midpoint(a: Point, b: Point) -> Point {
     [(a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0]
 }
 
+/// The named landmark of a shirt's landmarks (both shirts share their landmarks).
+fn shirt_landmark(landmarks: &[Point], name: &str) -> Point {
+    landmarks[Category::ShortSleeved
+        .landmark_index(name)
+        .expect("shirt landmark")]
+}
+
 /// The armpit→inner sleeve corner over armpit→bottom corner ratio of a shirt's landmarks.
 pub fn sleeve_ratio(landmarks: &[Point]) -> f64 {
-    let idx = |n| {
-        Category::ShortSleeved
-            .landmark_index(n)
-            .expect("shirt landmark")
-    };
     let [la, ls, lb, ra, rs, rb] = [
         "left_armpit",
         "left_sleeve_inner",
@@ -201,7 +203,7 @@ pub fn sleeve_ratio(landmarks: &[Point]) -> f64 {
         "right_sleeve_inner",
         "right_bottom",
     ]
-    .map(|n| landmarks[idx(n)]);
+    .map(|n| shirt_landmark(landmarks, n));
     (distance(la, ls) + distance(ra, rs)) / (distance(la, lb) + distance(ra, rb))
 }
 
@@ -214,11 +216,7 @@ pub const MIN_SHOULDER_TO_HEM_RATIO: f64 = 0.75;
 
 /// The shoulder-to-shoulder over bottom-corner-to-bottom-corner distance of a shirt's landmarks.
 pub fn shoulder_to_hem_ratio(landmarks: &[Point]) -> f64 {
-    let at = |n| {
-        landmarks[Category::ShortSleeved
-            .landmark_index(n)
-            .expect("shirt landmark")]
-    };
+    let at = |n| shirt_landmark(landmarks, n);
     distance(at("left_shoulder"), at("right_shoulder"))
         / distance(at("left_bottom"), at("right_bottom"))
 }
@@ -232,11 +230,7 @@ pub const MIN_SHOULDER_OFFSET_SHARE: f64 = 0.7;
 /// Each shoulder's offset from the armpits' midpoint along the line through the armpits, as a
 /// share of its own armpit's offset (half the armpits' distance): left, then right.
 pub fn shoulder_offset_shares(landmarks: &[Point]) -> [f64; 2] {
-    let at = |n| {
-        landmarks[Category::ShortSleeved
-            .landmark_index(n)
-            .expect("shirt landmark")]
-    };
+    let at = |n| shirt_landmark(landmarks, n);
     let (la, ra) = (at("left_armpit"), at("right_armpit"));
     let middle = midpoint(la, ra);
     let half = distance(la, ra) / 2.0;

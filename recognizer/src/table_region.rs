@@ -84,23 +84,25 @@ fn convex_hull(mut points: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
     let cross = |o: [f64; 2], a: [f64; 2], b: [f64; 2]| {
         (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
     };
-    let mut hull: Vec<[f64; 2]> = Vec::with_capacity(2 * points.len());
-    for pass in [
-        &points[..],
-        &points.iter().rev().copied().collect::<Vec<_>>()[..],
-    ] {
-        let floor = hull.len();
-        for &p in pass {
-            while hull.len() >= floor + 2
-                && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 0.0
-            {
-                hull.pop();
-            }
-            hull.push(p);
+    // The lower chain left to right, then the upper chain back, each point popping the ones
+    // it leaves inside; the upper chain rests on the lower chain's last point.
+    let mut hull: Vec<[f64; 2]> = Vec::with_capacity(points.len() + 1);
+    let push = |hull: &mut Vec<[f64; 2]>, floor: usize, p: [f64; 2]| {
+        while hull.len() >= floor + 2 && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 0.0
+        {
+            hull.pop();
         }
-        // The last point of each chain is the first of the next.
-        hull.pop();
+        hull.push(p);
+    };
+    for &p in &points {
+        push(&mut hull, 0, p);
     }
+    let lower = hull.len();
+    for &p in points.iter().rev().skip(1) {
+        push(&mut hull, lower - 1, p);
+    }
+    // The upper chain ends on the first point again.
+    hull.pop();
     hull
 }
 
