@@ -163,17 +163,72 @@ pub fn class_names(category: Category) -> &'static [&'static str] {
 /// Default angle distributions (mean, standard deviation in degrees) per class, for the embedded
 /// model: measured on the simulator's garment templates lying flat (500 samples of its default
 /// size and pose ranges per category), each deviation raised to at least 8° for the deformation
-/// of real cloth. `train` replaces them with ML estimates from data.
+/// of real cloth. The short-sleeved shirt's shoulder and armpit follow its sleeves over
+/// [`SHORT_SLEEVE_SPREAD_DEG`] ([`over_sleeve_range`]). `train` replaces them with ML estimates
+/// from data.
 pub fn default_distributions(category: Category) -> Vec<AngleDistribution> {
-    let d = |mean, std: f64| {
+    let d = |(mean, std): (f64, f64)| {
         AngleDistribution::from_degrees(mean, std.max(8.0)).expect("valid default")
     };
+    let spread = |template, angle_per_sleeve_deg| {
+        over_sleeve_range(
+            template,
+            angle_per_sleeve_deg,
+            SHORT_SLEEVE_TEMPLATE_DEG,
+            SHORT_SLEEVE_SPREAD_DEG,
+        )
+    };
     match category {
-        Category::Towel => vec![d(90.0, 0.0)],
-        Category::Pants => vec![d(94.5, 2.5), d(92.3, 1.5), d(342.0, 7.0)],
-        Category::ShortSleeved => vec![d(167.2, 5.8), d(106.1, 17.7), d(263.4, 14.5), d(90.0, 0.0)],
-        Category::LongSleeved => vec![d(127.5, 5.6), d(90.3, 2.2), d(334.6, 8.7), d(90.0, 0.0)],
+        Category::Towel => vec![d((90.0, 0.0))],
+        Category::Pants => vec![d((94.5, 2.5)), d((92.3, 1.5)), d((342.0, 7.0))],
+        Category::ShortSleeved => vec![
+            d(spread((167.2, 5.8), -1.0)),
+            d((106.1, 17.7)),
+            d(spread((263.4, 14.5), 1.0)),
+            d((90.0, 0.0)),
+        ],
+        Category::LongSleeved => vec![
+            d((127.5, 5.6)),
+            d((90.3, 2.2)),
+            d((334.6, 8.7)),
+            d((90.0, 0.0)),
+        ],
     }
+}
+
+/// The sleeve angles below the horizontal, in degrees, of the short-sleeved templates behind
+/// [`default_distributions`] (`sim`'s default `shapes.short_sleeve_angle_deg`).
+const SHORT_SLEEVE_TEMPLATE_DEG: [f64; 2] = [15.0, 35.0];
+
+/// The sleeve angles below the horizontal, in degrees, that the embedded model expects of a
+/// short-sleeved shirt: from nearly level to hanging down beside the body, as short sleeves fall
+/// when a tee is laid out. The long-sleeved templates' 55–75° stays: it names all of the
+/// development photos' long-sleeved shirts, and the wider 10–70° two fewer of the 35 (chosen on
+/// `../shared/real-photos/` and the independent drawings' development seeds).
+pub const SHORT_SLEEVE_SPREAD_DEG: [f64; 2] = [10.0, 60.0];
+
+/// A template's angle distribution `(mean, std)` in degrees, moved from the sleeve angles
+/// `from` to the sleeve angles `to` (each a uniform range in degrees below the horizontal), for
+/// a vertex whose inner angle changes by `angle_per_sleeve_deg` with the sleeve's angle: the
+/// shoulder's inner angle is 180° + the shoulder seam's slope − the sleeve's angle (−1), the
+/// armpit's 270° + the sleeve's angle − the slant of its lower edge (+1); the cuff's corners do
+/// not move with the sleeve. The mean moves with the ranges' midpoints; the sleeve's share of
+/// the variance, a uniform range's width² / 12, is replaced by the new range's.
+///
+/// The templates bear the geometry out: the shoulders measure 167.2° with sleeves at 15–35° and
+/// 127.5° at 55–75°, a seam slope of 12.2° and 12.5°; the short sleeves' 5.8° deviation is
+/// nearly all their range's (20 / √12 = 5.77°).
+pub fn over_sleeve_range(
+    (mean_deg, std_deg): (f64, f64),
+    angle_per_sleeve_deg: f64,
+    from: [f64; 2],
+    to: [f64; 2],
+) -> (f64, f64) {
+    let middle = |r: [f64; 2]| (r[0] + r[1]) / 2.0;
+    let sleeve_variance = |r: [f64; 2]| (angle_per_sleeve_deg * (r[1] - r[0])).powi(2) / 12.0;
+    let mean = mean_deg + angle_per_sleeve_deg * (middle(to) - middle(from));
+    let variance = (std_deg * std_deg - sleeve_variance(from)).max(0.0) + sleeve_variance(to);
+    (mean, variance.sqrt())
 }
 
 /// The distance between two points.
@@ -397,6 +452,35 @@ mod tests {
         let shares = shoulder_offset_shares(&shirt);
         assert!((shares[0] - 1.0).abs() < 1e-12, "{shares:?}");
         assert!((shares[1] - 1.2).abs() < 1e-12, "{shares:?}");
+    }
+
+    #[test]
+    fn over_the_same_sleeve_range_a_distribution_stays() {
+        let (mean, std) = over_sleeve_range((167.2, 5.8), -1.0, [15.0, 35.0], [15.0, 35.0]);
+        assert!((mean - 167.2).abs() < 1e-12 && (std - 5.8).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_shoulder_follows_its_sleeves_to_a_wider_range() {
+        // By hand: the midpoints move 25° → 35°, so the shoulder's mean falls by 10°; its
+        // variance 5.8² − 20²/12 + 50²/12 = 33.64 − 33.33 + 208.33 = 208.64.
+        let (mean, std) = over_sleeve_range((167.2, 5.8), -1.0, [15.0, 35.0], [10.0, 60.0]);
+        assert!((mean - 157.2).abs() < 1e-9, "{mean}");
+        assert!((std * std - 208.64).abs() < 1e-2, "{std}");
+        // A sleeve-led angle of a pose uniform over the new range, by brute force: the angle
+        // 180 + 12.2 − θ over θ on a fine grid of [10, 60] has that mean and the range's variance.
+        let angles: Vec<f64> = (0..=50_000)
+            .map(|k| 192.2 - (10.0 + 50.0 * f64::from(k) / 50_000.0))
+            .collect();
+        let n = angles.len() as f64;
+        let grid_mean = angles.iter().sum::<f64>() / n;
+        let grid_variance = angles.iter().map(|a| (a - grid_mean).powi(2)).sum::<f64>() / n;
+        let (mean, std) = over_sleeve_range((167.2, 0.0), -1.0, [25.0, 25.0], [10.0, 60.0]);
+        assert!((mean - grid_mean).abs() < 1e-6, "{mean} {grid_mean}");
+        assert!(
+            (std * std - grid_variance).abs() < 1e-2,
+            "{std} {grid_variance}"
+        );
     }
 
     #[test]

@@ -24,6 +24,20 @@ const HEIGHT_PX: u32 = 1024;
 /// body), then turned, scaled and placed.
 fn draw_shirt(category: Category, seed: u64) -> DrawnShirt {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let (outline, landmark_indices, depth_fraction) = loop {
+        let drawn = draw_outline(category, &mut rng);
+        if is_simple(&drawn.0) {
+            break drawn;
+        }
+    };
+    place_and_fill(outline, &landmark_indices, depth_fraction, &mut rng)
+}
+
+/// A shirt outline in its own frame (cm, y down, centred on the body), the indices of its ten
+/// landmarks, and the neckline's depth as a fraction of the body's width. A steep sleeve can
+/// cross the side seam: such an outline is not a spread shirt (the sleeve lies on the body and
+/// hides its armpit), and [`draw_shirt`] draws again.
+fn draw_outline(category: Category, rng: &mut ChaCha8Rng) -> (Vec<[f64; 2]>, Vec<usize>, f64) {
     let body_cm: f64 = rng.random_range(42.0..56.0);
     let length_cm = rng.random_range(62.0..76.0);
     let hem_cm = body_cm * rng.random_range(0.92..1.06);
@@ -72,7 +86,39 @@ fn draw_shirt(category: Category, seed: u64) -> DrawnShirt {
     let landmark_indices: Vec<usize> = std::iter::once(0)
         .chain(right_shoulder..right_shoulder + 9)
         .collect();
+    (outline, landmark_indices, depth_fraction)
+}
 
+/// Whether no two edges of the closed polygon meet except adjacent ones at their common vertex.
+fn is_simple(polygon: &[[f64; 2]]) -> bool {
+    let n = polygon.len();
+    let cross = |o: [f64; 2], a: [f64; 2], b: [f64; 2]| {
+        (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+    };
+    // Segments ab and cd cross when each one's end points lie strictly on opposite sides of the
+    // other's line. Touching counts as not crossing: the outlines' only collinear edges are a V
+    // neckline's, which meet end to end.
+    let crosses =
+        |a, b, c, d| cross(a, b, c) * cross(a, b, d) < 0.0 && cross(c, d, a) * cross(c, d, b) < 0.0;
+    (0..n).all(|i| {
+        (i + 2..n).filter(|&j| (j + 1) % n != i).all(|j| {
+            !crosses(
+                polygon[i],
+                polygon[(i + 1) % n],
+                polygon[j],
+                polygon[(j + 1) % n],
+            )
+        })
+    })
+}
+
+/// The outline turned, scaled, placed on a 1280×1024 image and filled over a noisy table.
+fn place_and_fill(
+    outline: Vec<[f64; 2]>,
+    landmark_indices: &[usize],
+    depth_fraction: f64,
+    rng: &mut ChaCha8Rng,
+) -> DrawnShirt {
     // Turned by any angle, scaled to 0.09–0.12 cm a pixel (the paper's photos: 0.09), centred.
     let angle = rng.random_range(0.0..std::f64::consts::TAU);
     let (sa, ca) = angle.sin_cos();
@@ -191,9 +237,8 @@ fn within_6_px(recognizer: &Recognizer, seeds: std::ops::Range<u64>) -> (usize, 
 /// Issue 13's target: with the embedded model, every landmark within 6 px on at least 90 % of
 /// the drawings. Seeds 0–19 are for development (looking at failures); 100–119 are held out,
 /// and the target is asserted on them. `cargo test --release -p recognizer --test
-/// independent_shirts -- --ignored --nocapture` prints both.
+/// independent_shirts -- --nocapture` prints both.
 #[test]
-#[ignore = "a target not met yet (README, \"Real photographs\"): it measures rather than guards"]
 fn every_landmark_within_6_px_on_nine_in_ten_independent_deep_neckline_drawings() {
     let recognizer = Recognizer::new(Model::default()).unwrap();
     let (dev_within, dev_total) = within_6_px(&recognizer, 0..20);
@@ -201,4 +246,39 @@ fn every_landmark_within_6_px_on_nine_in_ten_independent_deep_neckline_drawings(
     eprintln!("development seeds: {dev_within} of {dev_total} within 6 px");
     eprintln!("held-out seeds: {within} of {total} within 6 px");
     assert!(10 * within >= 9 * total, "{within} of {total} within 6 px");
+}
+
+#[test]
+fn a_crossing_outline_is_not_simple_and_a_notched_one_is() {
+    let square = [[0.0, 0.0], [4.0, 0.0], [4.0, 4.0], [0.0, 4.0]];
+    let bow_tie = [[0.0, 0.0], [4.0, 4.0], [4.0, 0.0], [0.0, 4.0]];
+    // A V notch cut into the top edge, each arm in three collinear pieces (the first and the
+    // third of them touch nowhere, though on one line).
+    let notched = [
+        [0.0, 0.0],
+        [1.0, 0.0],
+        [1.25, 1.0],
+        [1.5, 2.0],
+        [1.75, 3.0],
+        [2.0, 2.0],
+        [2.25, 1.0],
+        [2.5, 0.0],
+        [4.0, 0.0],
+        [4.0, 4.0],
+        [0.0, 4.0],
+    ];
+    // A spike from the right edge back across the left one.
+    let crossing = [
+        [0.0, 0.0],
+        [4.0, 0.0],
+        [4.0, 2.0],
+        [-1.0, 2.5],
+        [4.0, 3.0],
+        [4.0, 4.0],
+        [0.0, 4.0],
+    ];
+    assert!(is_simple(&square));
+    assert!(!is_simple(&bow_tie));
+    assert!(is_simple(&notched));
+    assert!(!is_simple(&crossing));
 }
