@@ -167,9 +167,10 @@ pub fn class_names(category: Category) -> &'static [&'static str] {
 /// [`SHORT_SLEEVE_SPREAD_DEG`] ([`over_sleeve_range`]). `train` replaces them with ML estimates
 /// from data.
 pub fn default_distributions(category: Category) -> Vec<AngleDistribution> {
-    let d = |(mean, std): (f64, f64)| {
-        AngleDistribution::from_degrees(mean, std.max(8.0)).expect("valid default")
+    let d = |a: AngleDeg| {
+        AngleDistribution::from_degrees(a.mean_deg, a.std_deg.max(8.0)).expect("valid default")
     };
+    let a = |mean_deg, std_deg| AngleDeg { mean_deg, std_deg };
     let spread = |template, angle_per_sleeve_deg| {
         over_sleeve_range(
             template,
@@ -179,19 +180,19 @@ pub fn default_distributions(category: Category) -> Vec<AngleDistribution> {
         )
     };
     match category {
-        Category::Towel => vec![d((90.0, 0.0))],
-        Category::Pants => vec![d((94.5, 2.5)), d((92.3, 1.5)), d((342.0, 7.0))],
+        Category::Towel => vec![d(a(90.0, 0.0))],
+        Category::Pants => vec![d(a(94.5, 2.5)), d(a(92.3, 1.5)), d(a(342.0, 7.0))],
         Category::ShortSleeved => vec![
-            d(spread((167.2, 5.8), -1.0)),
-            d((106.1, 17.7)),
-            d(spread((263.4, 14.5), 1.0)),
-            d((90.0, 0.0)),
+            d(spread(a(167.2, 5.8), -1.0)),
+            d(a(106.1, 17.7)),
+            d(spread(a(263.4, 14.5), 1.0)),
+            d(a(90.0, 0.0)),
         ],
         Category::LongSleeved => vec![
-            d((127.5, 5.6)),
-            d((90.3, 2.2)),
-            d((334.6, 8.7)),
-            d((90.0, 0.0)),
+            d(a(127.5, 5.6)),
+            d(a(90.3, 2.2)),
+            d(a(334.6, 8.7)),
+            d(a(90.0, 0.0)),
         ],
     }
 }
@@ -207,7 +208,14 @@ const SHORT_SLEEVE_TEMPLATE_DEG: [f64; 2] = [15.0, 35.0];
 /// `../shared/real-photos/` and the independent drawings' development seeds).
 pub const SHORT_SLEEVE_SPREAD_DEG: [f64; 2] = [10.0, 60.0];
 
-/// A template's angle distribution `(mean, std)` in degrees, moved from the sleeve angles
+/// A normal distribution of an inner angle by its mean and standard deviation in degrees.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AngleDeg {
+    pub mean_deg: f64,
+    pub std_deg: f64,
+}
+
+/// A template's angle distribution, moved from the sleeve angles
 /// `from` to the sleeve angles `to` (each a uniform range in degrees below the horizontal), for
 /// a vertex whose inner angle changes by `angle_per_sleeve_deg` with the sleeve's angle: the
 /// shoulder's inner angle is 180° + the shoulder seam's slope − the sleeve's angle (−1), the
@@ -219,16 +227,19 @@ pub const SHORT_SLEEVE_SPREAD_DEG: [f64; 2] = [10.0, 60.0];
 /// 127.5° at 55–75°, a seam slope of 12.2° and 12.5°; the short sleeves' 5.8° deviation is
 /// nearly all their range's (20 / √12 = 5.77°).
 pub fn over_sleeve_range(
-    (mean_deg, std_deg): (f64, f64),
+    template: AngleDeg,
     angle_per_sleeve_deg: f64,
     from: [f64; 2],
     to: [f64; 2],
-) -> (f64, f64) {
+) -> AngleDeg {
     let middle = |r: [f64; 2]| (r[0] + r[1]) / 2.0;
     let sleeve_variance = |r: [f64; 2]| (angle_per_sleeve_deg * (r[1] - r[0])).powi(2) / 12.0;
-    let mean = mean_deg + angle_per_sleeve_deg * (middle(to) - middle(from));
-    let variance = (std_deg * std_deg - sleeve_variance(from)).max(0.0) + sleeve_variance(to);
-    (mean, variance.sqrt())
+    let variance =
+        (template.std_deg.powi(2) - sleeve_variance(from)).max(0.0) + sleeve_variance(to);
+    AngleDeg {
+        mean_deg: template.mean_deg + angle_per_sleeve_deg * (middle(to) - middle(from)),
+        std_deg: variance.sqrt(),
+    }
 }
 
 /// The distance between two points.
@@ -456,17 +467,26 @@ mod tests {
 
     #[test]
     fn over_the_same_sleeve_range_a_distribution_stays() {
-        let (mean, std) = over_sleeve_range((167.2, 5.8), -1.0, [15.0, 35.0], [15.0, 35.0]);
-        assert!((mean - 167.2).abs() < 1e-12 && (std - 5.8).abs() < 1e-12);
+        let template = AngleDeg {
+            mean_deg: 167.2,
+            std_deg: 5.8,
+        };
+        let moved = over_sleeve_range(template, -1.0, [15.0, 35.0], [15.0, 35.0]);
+        assert!((moved.mean_deg - 167.2).abs() < 1e-12, "{moved:?}");
+        assert!((moved.std_deg - 5.8).abs() < 1e-12, "{moved:?}");
     }
 
     #[test]
     fn the_shoulder_follows_its_sleeves_to_a_wider_range() {
         // By hand: the midpoints move 25° → 35°, so the shoulder's mean falls by 10°; its
         // variance 5.8² − 20²/12 + 50²/12 = 33.64 − 33.33 + 208.33 = 208.64.
-        let (mean, std) = over_sleeve_range((167.2, 5.8), -1.0, [15.0, 35.0], [10.0, 60.0]);
-        assert!((mean - 157.2).abs() < 1e-9, "{mean}");
-        assert!((std * std - 208.64).abs() < 1e-2, "{std}");
+        let template = AngleDeg {
+            mean_deg: 167.2,
+            std_deg: 5.8,
+        };
+        let moved = over_sleeve_range(template, -1.0, [15.0, 35.0], [10.0, 60.0]);
+        assert!((moved.mean_deg - 157.2).abs() < 1e-9, "{moved:?}");
+        assert!((moved.std_deg.powi(2) - 208.64).abs() < 1e-2, "{moved:?}");
         // A sleeve-led angle of a pose uniform over the new range, by brute force: the angle
         // 180 + 12.2 − θ over θ on a fine grid of [10, 60] has that mean and the range's variance.
         let angles: Vec<f64> = (0..=50_000)
@@ -475,11 +495,18 @@ mod tests {
         let n = angles.len() as f64;
         let grid_mean = angles.iter().sum::<f64>() / n;
         let grid_variance = angles.iter().map(|a| (a - grid_mean).powi(2)).sum::<f64>() / n;
-        let (mean, std) = over_sleeve_range((167.2, 0.0), -1.0, [25.0, 25.0], [10.0, 60.0]);
-        assert!((mean - grid_mean).abs() < 1e-6, "{mean} {grid_mean}");
+        let exact = AngleDeg {
+            mean_deg: 167.2,
+            std_deg: 0.0,
+        };
+        let moved = over_sleeve_range(exact, -1.0, [25.0, 25.0], [10.0, 60.0]);
         assert!(
-            (std * std - grid_variance).abs() < 1e-2,
-            "{std} {grid_variance}"
+            (moved.mean_deg - grid_mean).abs() < 1e-6,
+            "{moved:?} {grid_mean}"
+        );
+        assert!(
+            (moved.std_deg.powi(2) - grid_variance).abs() < 1e-2,
+            "{moved:?} {grid_variance}"
         );
     }
 
