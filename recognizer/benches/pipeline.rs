@@ -141,6 +141,18 @@ fn adversarial_images() -> Vec<(&'static str, RgbImage)> {
             Rgb([40 + ((x * 7 + y * 13) % 9) as u8, 52, 70])
         }
     });
+    // The shirt under a lamp: light rising 0.7 to 1.0 across the view and a spot (+0.4, σ a
+    // tenth of the width) beside the shirt's right side, clipped as a camera clips.
+    let under_a_lamp = RgbImage::from_fn(width, height, |x, y| {
+        let (u, v) = (
+            f64::from(x) / f64::from(width),
+            f64::from(y) / f64::from(height),
+        );
+        let spot = ((u - 0.72).powi(2) + (v - 0.55).powi(2)) / (2.0 * 0.1 * 0.1);
+        let light = 0.7 + 0.3 * u + 0.4 * (-spot).exp();
+        let p = *shirt.image.get_pixel(x, y);
+        Rgb(p.0.map(|c| (f64::from(c) * light).min(255.0) as u8))
+    });
     // A towel: convex and large, so the table search looks inside it and finds nothing.
     let towel = FlatScene::sample(Category::Towel, 3, &ShapeRanges::default()).render();
     vec![
@@ -150,6 +162,7 @@ fn adversarial_images() -> Vec<(&'static str, RgbImage)> {
         ("uniform_noise", noise),
         ("garment_fills_frame", fills_frame),
         ("two_colour_table", two_colours),
+        ("under_a_lamp", under_a_lamp),
         ("textured_table", textured),
     ]
 }
@@ -162,10 +175,19 @@ fn adversarial(c: &mut Criterion) {
         find_table_region: false,
         ..params
     };
+    let strip_only = SegmentationParams {
+        recut_under_uneven_light: false,
+        ..params
+    };
     for (name, image) in adversarial_images() {
         group.bench_function(format!("{name}/segmentation"), |b| {
             b.iter(|| segment_garment(&image, None, &params))
         });
+        if matches!(name, "under_a_lamp" | "clean_shirt") {
+            group.bench_function(format!("{name}/segmentation_without_recut"), |b| {
+                b.iter(|| segment_garment(&image, None, &strip_only))
+            });
+        }
         if matches!(name, "table_in_a_room" | "towel") {
             group.bench_function(format!("{name}/segmentation_without_table_search"), |b| {
                 b.iter(|| segment_garment(&image, None, &first_cut_only))

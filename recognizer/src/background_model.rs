@@ -225,6 +225,33 @@ impl BackgroundModel {
                 .collect(),
         }
     }
+
+    /// Eq. 3 for every pixel, with surely garment only where no change of brightness explains
+    /// the colour as the table's: a pixel is foreground when its colour times every one of
+    /// `gains` has p < P_F, background when its colour itself has p > P_B, unknown otherwise.
+    /// For an image whose light may be uneven by up to the gains: a lit or shaded part of the
+    /// table is left to the graph cut instead of forced into the garment. O(K·W·H·|gains|).
+    pub fn trimap_under_any_gain(&self, image: &ColorImage, gains: &[f64]) -> Trimap {
+        let mut labels = self.trimap(image).labels;
+        for &gain in gains {
+            let scaled: Vec<Rgb> = image
+                .pixels()
+                .iter()
+                .map(|p| p.map(|c| (f64::from(c) * gain) as f32))
+                .collect();
+            let densities = self.gmm.log_densities(&scaled);
+            for (label, l) in labels.iter_mut().zip(densities) {
+                if *label == TrimapLabel::Foreground && f64::from(l) >= self.log_p_f {
+                    *label = TrimapLabel::Unknown;
+                }
+            }
+        }
+        Trimap {
+            width: image.width(),
+            height: image.height(),
+            labels,
+        }
+    }
 }
 
 /// The value below which `fraction` of the sorted values lie (nearest rank).
@@ -295,6 +322,7 @@ mod tests {
     use super::*;
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
+    use rand_distr::{Distribution, Normal};
 
     fn noisy_table(rng: &mut ChaCha8Rng, n: usize) -> Vec<Rgb> {
         (0..n)
@@ -391,5 +419,37 @@ mod tests {
             BackgroundModel::learn_from_border(&tiny, 0.1, 3),
             Err(BackgroundError::TooSmall { .. })
         ));
+    }
+
+    #[test]
+    fn under_any_gain_a_lit_table_colour_is_not_surely_garment() {
+        // A table of one colour with noise; by hand: 1.4 × the table is 1.4 / 1.6^(k/4) × the
+        // table for the gains 1.6^(−k/4), and k = 3 brings it to 1.4 / 1.42 = 0.99 × the table.
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let noise = Normal::new(0.0, 0.01).unwrap();
+        let table = [0.5f32, 0.4, 0.3];
+        let samples: Vec<Rgb> = (0..4000)
+            .map(|_| table.map(|c| c + noise.sample(&mut rng) as f32))
+            .collect();
+        let model = BackgroundModel::learn(&samples, 1).unwrap();
+        let lit = table.map(|c| c * 1.4);
+        let blue = [0.1f32, 0.2, 0.7];
+        let image = ColorImage::new(3, 1, vec![table, lit, blue]).unwrap();
+        let plain = model.trimap(&image);
+        assert_eq!(
+            plain.labels(),
+            [
+                TrimapLabel::Background,
+                TrimapLabel::Foreground,
+                TrimapLabel::Foreground
+            ]
+        );
+        let gains: Vec<f64> = (-4..=4).map(|k| 1.6f64.powf(f64::from(k) / 4.0)).collect();
+        let any = model.trimap_under_any_gain(&image, &gains);
+        assert_eq!(any.labels()[0], TrimapLabel::Background);
+        assert_ne!(any.labels()[1], TrimapLabel::Foreground);
+        assert_eq!(any.labels()[2], TrimapLabel::Foreground);
+        // With the one gain 1 it is Eq. 3.
+        assert_eq!(model.trimap_under_any_gain(&image, &[1.0]), plain);
     }
 }

@@ -72,6 +72,12 @@ pub struct SegmentationParams {
     /// [`crate::table_region`]); `false` keeps the first cut.
     #[serde(default = "default_true")]
     pub find_table_region: bool,
+    /// When a change of the light explains part of the `auto` cut's surely garment (a lamp's
+    /// spot on the table), learn the table from all of that cut's table and cut again with
+    /// surely garment only where no light explains the colour (beyond the paper, see
+    /// [`crate::segmentation`]); `false` keeps the border strip's cut.
+    #[serde(default = "default_true")]
+    pub recut_under_uneven_light: bool,
     /// Hard foreground is kept only inside a full square of this radius (beyond the paper, see
     /// [`crate::background_model::Trimap::with_eroded_foreground`]); 0 is the paper's trimap.
     pub trimap_erosion_px: usize,
@@ -99,6 +105,7 @@ impl Default for SegmentationParams {
             trim_border_without_garment: true,
             join_split_garment: true,
             find_table_region: true,
+            recut_under_uneven_light: true,
             trimap_erosion_px: 2,
             refine_full_resolution: true,
             refinement_band_cells: 3,

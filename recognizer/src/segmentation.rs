@@ -20,14 +20,20 @@
 //! garment split by a print or a shadow: the cut is tried with the largest region alone, and
 //! stands if it joins the others into one garment ([`SegmentationParams::join_split_garment`]).
 //!
+//! When a change of brightness explains part of the `auto` cut's surely garment (a lamp's spot
+//! or a window's light on the table, brighter than anything in the border strip), the table is
+//! learned again from all of that cut's table and the image is cut again with surely garment
+//! only where no such change explains the colour ([`SegmentationParams::recut_under_uneven_light`]).
+//!
 //! It decides the failure cases of a real table: no garment (nothing unlike the table, or only
 //! specks), two garments (a second large component), and flags a garment touching the border.
 //!
 //! Cost, bounded whatever the photo shows: O(W·H) for the area downsampling and the
 //! full-resolution mask; at the segmentation size w·h (at most `width_px`·`height_px`, 320×256,
-//! whatever the input size), the trimap (once per background model), and at most three
-//! GrabCuts (the `auto` cut, its fallback when it finds no garment or two, and the cut of a
-//! learned table learned again), each of `grabcut.iterations` GMM fits on at most w·h
+//! whatever the input size), the trimap (once per background model, nine times for the cut
+//! under uneven light), and at most four GrabCuts (the `auto` cut, its fallback when it finds no
+//! garment or two, its cut again under uneven light, and the cut of a learned table learned
+//! again), each of `grabcut.iterations` GMM fits on at most w·h
 //! samples and max-flows over at most w·h nodes; then the band cut at full resolution, whose
 //! band and graph are capped by [`crate::boundary_refinement`] at fixed shares of W·H.
 
@@ -155,7 +161,11 @@ fn trimap_within(
     small: &ColorImage,
     inside: Option<&[bool]>,
 ) -> Trimap {
-    let trimap = background.trimap(small);
+    restricted(background.trimap(small), inside)
+}
+
+/// The trimap, hard background outside `inside`.
+fn restricted(trimap: Trimap, inside: Option<&[bool]>) -> Trimap {
     let Some(inside) = inside else {
         return trimap;
     };
@@ -165,7 +175,7 @@ fn trimap_within(
         .zip(inside)
         .map(|(&l, &i)| if i { l } else { TrimapLabel::Background })
         .collect();
-    Trimap::new(small.width(), small.height(), labels).expect("same size")
+    Trimap::new(trimap.width(), trimap.height(), labels).expect("same size")
 }
 
 /// The trimap of Eq. 3 (`eq3`) with eroded hard foreground, and the 8-connected regions of
@@ -367,7 +377,8 @@ fn segment_region(
     };
     let cut =
         |background: &BackgroundModel| cut_trimap(trimap_within(background, &small, small_inside));
-    let auto_cut = || {
+    // The border strip's cut, with the background model it cut with.
+    let border_cut = || -> Result<(BackgroundModel, (Trimap, Vec<bool>)), GarmentMaskError> {
         let strip = BackgroundModel::learn_from_border_within(
             &small,
             small_inside,
@@ -376,7 +387,8 @@ fn segment_region(
         )?;
         match cut(&strip) {
             Err(two @ GarmentMaskError::MultipleGarments { .. }) if params.join_split_garment => {
-                one_garment_split_in_the_trimap(&strip, &small, small_inside, params).ok_or(two)
+                let joined = one_garment_split_in_the_trimap(&strip, &small, small_inside, params);
+                Ok((strip, joined.ok_or(two)?))
             }
             // The strip's colours may explain the garment: it reaches the border. The strip
             // without its pieces that stand out, if any do and that cuts; else the first answer.
@@ -389,12 +401,23 @@ fn segment_region(
                     params.border_strip_fraction,
                     params.background_components,
                 )? {
-                    Some(trimmed) => cut(&trimmed).map_err(|_| no_garment),
+                    Some(trimmed) => {
+                        let cut = cut(&trimmed).map_err(|_| no_garment)?;
+                        Ok((trimmed, cut))
+                    }
                     None => Err(no_garment),
                 }
             }
-            first => first,
+            first => Ok((strip, first?)),
         }
+    };
+    let auto_cut = || -> Result<(Trimap, Vec<bool>), GarmentMaskError> {
+        let (background, first) = border_cut()?;
+        Ok(if params.recut_under_uneven_light {
+            under_uneven_light(&small, small_inside, &background, first, params, cut_trimap)
+        } else {
+            first
+        })
     };
     let (trimap, low_mask) = match background {
         Some(table) => {
@@ -511,21 +534,95 @@ fn fits_the_light(labels: &Trimap, inside: Option<&[bool]>) -> bool {
 /// the photo surely garment has met other light than it was learned in.
 pub const MAX_SURELY_GARMENT_SHARE: f64 = 0.75;
 
-/// The colours of the pixels a cut left to the table (inside the region), farther than
-/// [`TABLE_MARGIN_CELLS`] from its garment.
+/// The colours of the pixels a cut left to the table ([`table_cells`]).
 fn table_pixels(small: &ColorImage, garment: &[bool], inside: Option<&[bool]>) -> Vec<Rgb> {
-    let (w, h) = (small.width(), small.height());
-    let outside: Vec<bool> = garment.iter().map(|&g| !g).collect();
-    let table = erode_square(&outside, w, h, TABLE_MARGIN_CELLS);
+    let table = table_cells(small.width(), small.height(), garment, inside);
     small
         .pixels()
         .iter()
         .zip(&table)
-        .enumerate()
-        .filter(|&(i, (_, &t))| t && inside.is_none_or(|inside| inside[i]))
-        .map(|(_, (&p, _))| p)
+        .filter(|(_, t)| **t)
+        .map(|(&p, _)| p)
         .collect()
 }
+
+/// The cells a cut left to the table (inside the region), farther than [`TABLE_MARGIN_CELLS`]
+/// from its garment.
+fn table_cells(w: usize, h: usize, garment: &[bool], inside: Option<&[bool]>) -> Vec<bool> {
+    let outside: Vec<bool> = garment.iter().map(|&g| !g).collect();
+    let mut table = erode_square(&outside, w, h, TABLE_MARGIN_CELLS);
+    if let Some(inside) = inside {
+        table.iter_mut().zip(inside).for_each(|(t, &i)| *t &= i);
+    }
+    table
+}
+
+/// The `auto` cut `first` again when a change of the light explains part of its surely
+/// garment (beyond the paper; switch: [`SegmentationParams::recut_under_uneven_light`]). A lamp's
+/// spot or a window's gradient makes part of the table brighter than anything in the border
+/// strip, and Eq. 3 calls that part surely garment: a hard constraint that no colour model
+/// undoes. Such a part is the table's colour times a gain, so it is no longer surely garment
+/// under [`BackgroundModel::trimap_under_any_gain`] with gains within [`LIGHT_RANGE`]. When at
+/// least [`MIN_LIT_SHARE`] of the first cut's surely garment is of that kind, the table model is
+/// learned again from all of the table the first cut found (its colours under every light the
+/// table is in, not the border's alone), and the image is cut again with surely garment only
+/// where no gain explains the colour; the graph cut then gives the lit table back to the table
+/// by its colour models and the garment's edges. A second cut that finds no garment, or two,
+/// leaves the first standing.
+fn under_uneven_light(
+    small: &ColorImage,
+    inside: Option<&[bool]>,
+    background: &BackgroundModel,
+    first: (Trimap, Vec<bool>),
+    params: &SegmentationParams,
+    cut_trimap: impl Fn(Trimap) -> Result<(Trimap, Vec<bool>), GarmentMaskError>,
+) -> (Trimap, Vec<bool>) {
+    let gains = light_gains(LIGHT_RANGE);
+    let under_any_light = background.trimap_under_any_gain(small, &gains);
+    let surely = first.0.count(TrimapLabel::Foreground);
+    let lit = first
+        .0
+        .labels()
+        .iter()
+        .zip(under_any_light.labels())
+        .filter(|&(&l, &u)| l == TrimapLabel::Foreground && u != TrimapLabel::Foreground)
+        .count();
+    if (lit as f64) < MIN_LIT_SHARE * surely as f64 {
+        return first;
+    }
+    let Ok(table) = BackgroundModel::learn(
+        &table_pixels(small, &first.1, inside),
+        params.background_components,
+    ) else {
+        return first;
+    };
+    cut_trimap(restricted(
+        table.trimap_under_any_gain(small, &gains),
+        inside,
+    ))
+    .unwrap_or(first)
+}
+
+/// Gains from 1/`range` to `range`, evenly spaced in their logarithm, 1 among them.
+fn light_gains(range: f64) -> Vec<f64> {
+    let steps = LIGHT_GAIN_STEPS as i32;
+    (-steps..=steps)
+        .map(|k| range.powf(f64::from(k) / f64::from(steps)))
+        .collect()
+}
+
+/// How much brighter or darker than the border strip part of the table may be lit: a lamp's
+/// spot or a window's fall-off across a room's floor, short of a change of tone between a
+/// garment and the table it lies on.
+pub const LIGHT_RANGE: f64 = 1.6;
+
+/// The gains on each side of 1 that [`light_gains`] tries.
+const LIGHT_GAIN_STEPS: usize = 4;
+
+/// The share of the `auto` cut's surely garment that a change of light must explain for the
+/// cut under uneven light ([`SegmentationParams::recut_under_uneven_light`]) to run (chosen on the photographed paper scenario's train split
+/// and the development photographs of `../shared/real-photos/`).
+pub const MIN_LIT_SHARE: f64 = 0.02;
 
 /// How far from the first cut's garment, in segmentation cells, the pixels lie that the table
 /// model is learned again from (the boundary's blur and the cut's own error stay out).
@@ -853,5 +950,54 @@ mod tests {
             segment_garment(&image, None, &paper).unwrap().mask,
             garment.mask
         );
+    }
+
+    #[test]
+    fn a_garment_under_a_light_gradient_and_a_bright_spot_is_cut_again_without_the_lit_table() {
+        // Light rising from 0.6 to 1.0 across the table and a lamp's spot (+0.45, σ 70 px)
+        // over the garment's right edge: the border strip sees the gradient but not the spot,
+        // so Eq. 3 calls the spot's table surely garment, joined to the garment.
+        let scene = Scene::random_polygon(5, 640, 512);
+        let light = |x: f64, y: f64| {
+            let spot = ((x - 470.0).powi(2) + (y - 300.0).powi(2)) / (2.0 * 70.0 * 70.0);
+            0.6 + 0.4 * x / 640.0 + 0.45 * (-spot).exp()
+        };
+        let image = scene.lit(light);
+        let params = SegmentationParams::default();
+        let strip_only = SegmentationParams {
+            recut_under_uneven_light: false,
+            ..params
+        };
+        let paper = segment_garment(&image, None, &strip_only)
+            .map(|g| iou(&g.mask, &scene.mask))
+            .unwrap_or(0.0);
+        assert!(paper < 0.97, "the border strip alone: IoU {paper}");
+        let garment = segment_garment(&image, None, &params).unwrap();
+        let score = iou(&garment.mask, &scene.mask);
+        assert!(
+            score >= 0.97,
+            "cut again: IoU {score} (strip alone {paper})"
+        );
+    }
+
+    #[test]
+    fn a_garment_no_light_explains_keeps_the_border_strips_cut() {
+        // Blue garments on the brown two-tone table under even light: no gain turns a blue
+        // into the table's brown, so the first cut stands, bit for bit.
+        let params = SegmentationParams::default();
+        let strip_only = SegmentationParams {
+            recut_under_uneven_light: false,
+            ..params
+        };
+        for seed in [6, 7, 8] {
+            let scene = Scene::random_polygon(seed, 640, 512);
+            assert_eq!(
+                segment_garment(&scene.image, None, &params).unwrap().mask,
+                segment_garment(&scene.image, None, &strip_only)
+                    .unwrap()
+                    .mask,
+                "seed {seed}"
+            );
+        }
     }
 }

@@ -110,6 +110,23 @@ impl Scene {
         }
     }
 
+    /// The scene's image under uneven light: every channel of a pixel times `light` at its
+    /// centre, clipped to 1 as a camera does.
+    pub fn lit(&self, light: impl Fn(f64, f64) -> f64) -> ColorImage {
+        let w = self.image.width();
+        let pixels = self
+            .image
+            .pixels()
+            .iter()
+            .enumerate()
+            .map(|(i, rgb)| {
+                let l = light((i % w) as f64 + 0.5, (i / w) as f64 + 0.5);
+                rgb.map(|c| (f64::from(c) * l).min(1.0) as f32)
+            })
+            .collect();
+        ColorImage::new(w, self.image.height(), pixels).unwrap()
+    }
+
     /// The same table with no polygon and fresh noise.
     pub fn empty_table(&self) -> ColorImage {
         let outside = vec![[-5.0, -5.0], [-4.0, -5.0], [-4.0, -4.0]];
