@@ -228,22 +228,22 @@ impl BackgroundModel {
 
     /// Eq. 3 for every pixel, with surely garment only where no change of brightness explains
     /// the colour as the table's: a pixel is foreground when its colour times every one of
-    /// `gains` has p < P_F, background when its colour itself has p > P_B, unknown otherwise.
-    /// For an image whose light may be uneven by up to the gains: a lit or shaded part of the
-    /// table is left to the graph cut instead of forced into the garment. O(K·W·H·|gains|).
+    /// `gains` has p < P_F ([`Self::unlike_under_every_gain`]), background when its colour
+    /// itself has p > P_B, unknown otherwise. For an image whose light may be uneven by up to
+    /// the gains: a lit or shaded part of the table is left to the graph cut instead of forced
+    /// into the garment. O(K·W·H + K·|F|·|gains|) for the |F| pixels Eq. 3 calls foreground.
     pub fn trimap_under_any_gain(&self, image: &ColorImage, gains: &[f64]) -> Trimap {
         let mut labels = self.trimap(image).labels;
-        for &gain in gains {
-            let scaled: Vec<Rgb> = image
-                .pixels()
-                .iter()
-                .map(|p| p.map(|c| (f64::from(c) * gain) as f32))
-                .collect();
-            let densities = self.gmm.log_densities(&scaled);
-            for (label, l) in labels.iter_mut().zip(densities) {
-                if *label == TrimapLabel::Foreground && f64::from(l) >= self.log_p_f {
-                    *label = TrimapLabel::Unknown;
-                }
+        let surely: Vec<usize> = (0..labels.len())
+            .filter(|&i| labels[i] == TrimapLabel::Foreground)
+            .collect();
+        let colours: Vec<Rgb> = surely.iter().map(|&i| image.pixels()[i]).collect();
+        for (&i, unlike) in surely
+            .iter()
+            .zip(self.unlike_under_every_gain(&colours, gains))
+        {
+            if !unlike {
+                labels[i] = TrimapLabel::Unknown;
             }
         }
         Trimap {
@@ -251,6 +251,31 @@ impl BackgroundModel {
             height: image.height(),
             labels,
         }
+    }
+
+    /// Whether each colour times every one of `gains` has p < P_F: no change of brightness
+    /// among them makes it a table colour. Each gain tests only the colours no earlier gain
+    /// explained. O(K·|colours|·|gains|).
+    pub fn unlike_under_every_gain(&self, colours: &[Rgb], gains: &[f64]) -> Vec<bool> {
+        let mut unlike = vec![true; colours.len()];
+        let mut left: Vec<usize> = (0..colours.len()).collect();
+        for &gain in gains {
+            let scaled: Vec<Rgb> = left
+                .iter()
+                .map(|&k| colours[k].map(|c| (f64::from(c) * gain) as f32))
+                .collect();
+            let densities = self.gmm.log_densities(&scaled);
+            left = left
+                .into_iter()
+                .zip(densities)
+                .filter_map(|(k, l)| {
+                    let explained = f64::from(l) >= self.log_p_f;
+                    unlike[k] = !explained;
+                    (!explained).then_some(k)
+                })
+                .collect();
+        }
+        unlike
     }
 }
 

@@ -30,8 +30,8 @@
 //!
 //! Cost, bounded whatever the photo shows: O(W·H) for the area downsampling and the
 //! full-resolution mask; at the segmentation size w·h (at most `width_px`·`height_px`, 320×256,
-//! whatever the input size), the trimap (once per background model, nine times for the cut
-//! under uneven light), and at most four GrabCuts (the `auto` cut, its fallback when it finds no
+//! whatever the input size), the trimap (once per background model; the cut under uneven light
+//! tests its surely-garment pixels under eight gains more), and at most four GrabCuts (the `auto` cut, its fallback when it finds no
 //! garment or two, its cut again under uneven light, and the cut of a learned table learned
 //! again), each of `grabcut.iterations` GMM fits on at most w·h
 //! samples and max-flows over at most w·h nodes; then the band cut at full resolution, whose
@@ -578,16 +578,16 @@ fn under_uneven_light(
     cut_trimap: impl Fn(Trimap) -> Result<(Trimap, Vec<bool>), GarmentMaskError>,
 ) -> (Trimap, Vec<bool>) {
     let gains = light_gains(LIGHT_RANGE);
-    let under_any_light = background.trimap_under_any_gain(small, &gains);
-    let surely = first.0.count(TrimapLabel::Foreground);
-    let lit = first
-        .0
-        .labels()
-        .iter()
-        .zip(under_any_light.labels())
-        .filter(|&(&l, &u)| l == TrimapLabel::Foreground && u != TrimapLabel::Foreground)
+    let surely: Vec<Rgb> = (first.0.labels().iter().zip(small.pixels()))
+        .filter(|&(&l, _)| l == TrimapLabel::Foreground)
+        .map(|(_, &p)| p)
+        .collect();
+    let lit = background
+        .unlike_under_every_gain(&surely, &gains)
+        .into_iter()
+        .filter(|&unlike| !unlike)
         .count();
-    if (lit as f64) < MIN_LIT_SHARE * surely as f64 {
+    if (lit as f64) < MIN_LIT_SHARE * surely.len() as f64 {
         return first;
     }
     let Ok(table) = BackgroundModel::learn(
@@ -603,10 +603,12 @@ fn under_uneven_light(
     .unwrap_or(first)
 }
 
-/// Gains from 1/`range` to `range`, evenly spaced in their logarithm, 1 among them.
+/// Gains from 1/`range` to `range`, evenly spaced in their logarithm, without 1 itself: the
+/// colours they are tried on are surely garment at gain 1 already.
 fn light_gains(range: f64) -> Vec<f64> {
     let steps = LIGHT_GAIN_STEPS as i32;
     (-steps..=steps)
+        .filter(|&k| k != 0)
         .map(|k| range.powf(f64::from(k) / f64::from(steps)))
         .collect()
 }
