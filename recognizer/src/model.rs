@@ -74,7 +74,8 @@ pub struct SegmentationParams {
     pub find_table_region: bool,
     /// When a change of the light explains part of the `auto` cut's surely garment (a lamp's
     /// spot on the table), learn the table from all of that cut's table and cut again with
-    /// surely garment only where no light explains the colour (beyond the paper, see
+    /// surely garment only where no light explains the colour; when the strip's trimap looks
+    /// like two garments, cut it with that surely garment (beyond the paper, see
     /// [`crate::segmentation`]); `false` keeps the border strip's cut.
     #[serde(default = "default_true")]
     pub recut_under_uneven_light: bool,

@@ -24,16 +24,20 @@
 //! or a window's light on the table, brighter than anything in the border strip), the table is
 //! learned again from all of that cut's table and the image is cut again with surely garment
 //! only where no such change explains the colour ([`SegmentationParams::recut_under_uneven_light`]).
+//! A lit part of the table apart from the garment makes the strip's trimap look like two
+//! garments; then, if the cut that joins them does not stand, the strip's trimap with surely
+//! garment only where no change of light explains the colour is cut instead.
 //!
 //! It decides the failure cases of a real table: no garment (nothing unlike the table, or only
 //! specks), two garments (a second large component), and flags a garment touching the border.
 //!
 //! Cost, bounded whatever the photo shows: O(W·H) for the area downsampling and the
 //! full-resolution mask; at the segmentation size w·h (at most `width_px`·`height_px`, 320×256,
-//! whatever the input size), the trimap (once per background model; the cut under uneven light
-//! tests its surely-garment pixels under eight gains more), and at most four GrabCuts (the `auto` cut, its fallback when it finds no
-//! garment or two, its cut again under uneven light, and the cut of a learned table learned
-//! again), each of `grabcut.iterations` GMM fits on at most w·h
+//! whatever the input size), the trimap (once per background model; light's test takes eight
+//! more density passes over the surely-garment pixels), and at most four GrabCuts: the `auto`
+//! cut, at most two more after it (a fallback when it finds no garment or two, a cut under
+//! uneven light), and the cut of a learned table learned again; each of `grabcut.iterations`
+//! GMM fits on at most w·h
 //! samples and max-flows over at most w·h nodes; then the band cut at full resolution, whose
 //! band and graph are capped by [`crate::boundary_refinement`] at fixed shares of W·H.
 
@@ -386,9 +390,25 @@ fn segment_region(
             params.background_components,
         )?;
         match cut(&strip) {
-            Err(two @ GarmentMaskError::MultipleGarments { .. }) if params.join_split_garment => {
-                let joined = one_garment_split_in_the_trimap(&strip, &small, small_inside, params);
-                Ok((strip, joined.ok_or(two)?))
+            Err(two @ GarmentMaskError::MultipleGarments { .. })
+                if params.join_split_garment || params.recut_under_uneven_light =>
+            {
+                let joined = params
+                    .join_split_garment
+                    .then(|| one_garment_split_in_the_trimap(&strip, &small, small_inside, params))
+                    .flatten();
+                // A lit part of the table may be the second garment: surely garment only where
+                // no light explains the colour.
+                let unlit = || {
+                    let gains = light_gains(LIGHT_RANGE);
+                    cut_trimap(restricted(
+                        strip.trimap_under_any_gain(&small, &gains),
+                        small_inside,
+                    ))
+                    .ok()
+                };
+                let one = joined.or_else(|| params.recut_under_uneven_light.then(unlit).flatten());
+                Ok((strip, one.ok_or(two)?))
             }
             // The strip's colours may explain the garment: it reaches the border. The strip
             // without its pieces that stand out, if any do and that cuts; else the first answer.
@@ -1001,5 +1021,38 @@ mod tests {
                 "seed {seed}"
             );
         }
+    }
+
+    #[test]
+    fn a_bright_spot_apart_from_the_garment_is_not_a_second_garment() {
+        // A lamp's spot (+0.6, σ 65 px) on the table to the right of the garment: Eq. 3 calls
+        // it surely garment, a second region as large as a garment; no gain explains the
+        // garment's blue, and one does the spot's brown.
+        let garment = vec![
+            [60.0, 140.0],
+            [200.0, 110.0],
+            [320.0, 150.0],
+            [300.0, 400.0],
+            [150.0, 420.0],
+            [70.0, 330.0],
+        ];
+        let scene = Scene::draw(2, 2, 640, 512, garment, [0.15, 0.3, 0.75]);
+        let light = |x: f64, y: f64| {
+            let spot = ((x - 480.0).powi(2) + (y - 260.0).powi(2)) / (2.0 * 65.0 * 65.0);
+            0.75 + 0.6 * (-spot).exp()
+        };
+        let image = scene.lit(light);
+        let params = SegmentationParams::default();
+        let strip_only = SegmentationParams {
+            recut_under_uneven_light: false,
+            ..params
+        };
+        assert!(matches!(
+            segment_garment(&image, None, &strip_only),
+            Err(GarmentMaskError::MultipleGarments { .. })
+        ));
+        let garment = segment_garment(&image, None, &params).unwrap();
+        let score = iou(&garment.mask, &scene.mask);
+        assert!(score >= 0.97, "IoU {score}");
     }
 }
