@@ -10,7 +10,7 @@ const JSON_SYNTAX: [&str; 14] = [
 ];
 
 /// The keys of a model file and its values' names.
-pub const MODEL: &[&str] = &concat_tokens::<{ JSON_SYNTAX.len() + 38 }>(&[
+pub const MODEL: &[&str] = &concat_tokens::<{ JSON_SYNTAX.len() + 43 }>(&[
     &JSON_SYNTAX,
     &[
         "\"version\"",
@@ -45,6 +45,11 @@ pub const MODEL: &[&str] = &concat_tokens::<{ JSON_SYNTAX.len() + 38 }>(&[
         "\"gamma\"",
         "\"background_components\"",
         "\"border_strip_fraction\"",
+        "\"relearn_table_under_other_light\"",
+        "\"trim_border_without_garment\"",
+        "\"join_split_garment\"",
+        "\"find_table_region\"",
+        "\"recut_under_uneven_light\"",
         "\"min_garment_fraction\"",
         "\"second_garment_fraction\"",
         "64",
