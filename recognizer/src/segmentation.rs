@@ -23,7 +23,8 @@
 //! When a change of brightness explains part of the `auto` cut's surely garment (a lamp's spot
 //! or a window's light on the table, brighter than anything in the border strip), the table is
 //! learned again from all of that cut's table and the image is cut again with surely garment
-//! only where no such change explains the colour ([`SegmentationParams::recut_under_uneven_light`]).
+//! only where no such change explains the colour
+//! ([`SegmentationParams::recut_under_uneven_light`]).
 //! A lit part of the table apart from the garment makes the strip's trimap look like two
 //! garments; then, if the cut that joins them does not stand, the strip's trimap with surely
 //! garment only where no change of light explains the colour is cut instead.
@@ -37,9 +38,9 @@
 //! more density passes over the surely-garment pixels), and at most four GrabCuts: the `auto`
 //! cut, at most two more after it (a fallback when it finds no garment or two, a cut under
 //! uneven light), and the cut of a learned table learned again; each of `grabcut.iterations`
-//! GMM fits on at most w·h
-//! samples and max-flows over at most w·h nodes; then the band cut at full resolution, whose
-//! band and graph are capped by [`crate::boundary_refinement`] at fixed shares of W·H.
+//! GMM fits on at most w·h samples and max-flows over at most w·h nodes; then the band cut at
+//! full resolution, whose band and graph are capped by [`crate::boundary_refinement`] at fixed
+//! shares of W·H.
 
 use crate::background_model::{BackgroundError, BackgroundModel, Trimap, TrimapLabel};
 use crate::boundary_refinement::{PixelBox, Refinement, refine_boundary};
@@ -400,7 +401,7 @@ fn segment_region(
                 // A lit part of the table may be the second garment: surely garment only where
                 // no light explains the colour.
                 let unlit = || {
-                    let gains = light_gains(LIGHT_RANGE);
+                    let gains = light_gains();
                     cut_trimap(restricted(
                         strip.trimap_under_any_gain(&small, &gains),
                         small_inside,
@@ -597,7 +598,7 @@ fn under_uneven_light(
     params: &SegmentationParams,
     cut_trimap: impl Fn(Trimap) -> Result<(Trimap, Vec<bool>), GarmentMaskError>,
 ) -> (Trimap, Vec<bool>) {
-    let gains = light_gains(LIGHT_RANGE);
+    let gains = light_gains();
     let surely: Vec<Rgb> = (first.0.labels().iter().zip(small.pixels()))
         .filter(|&(&l, _)| l == TrimapLabel::Foreground)
         .map(|(_, &p)| p)
@@ -623,13 +624,14 @@ fn under_uneven_light(
     .unwrap_or(first)
 }
 
-/// Gains from 1/`range` to `range`, evenly spaced in their logarithm, without 1 itself: the
-/// colours they are tried on are surely garment at gain 1 already.
-fn light_gains(range: f64) -> Vec<f64> {
+/// The gains other than 1 from 1/[`LIGHT_RANGE`] to [`LIGHT_RANGE`], evenly spaced in their
+/// logarithm. Gain 1 is not among them because the colours they test are those Eq. 3 calls
+/// surely garment, which gain 1 does not explain.
+fn light_gains() -> Vec<f64> {
     let steps = LIGHT_GAIN_STEPS as i32;
     (-steps..=steps)
         .filter(|&k| k != 0)
-        .map(|k| range.powf(f64::from(k) / f64::from(steps)))
+        .map(|k| LIGHT_RANGE.powf(f64::from(k) / f64::from(steps)))
         .collect()
 }
 
@@ -642,8 +644,9 @@ pub const LIGHT_RANGE: f64 = 1.6;
 const LIGHT_GAIN_STEPS: usize = 4;
 
 /// The share of the `auto` cut's surely garment that a change of light must explain for the
-/// cut under uneven light ([`SegmentationParams::recut_under_uneven_light`]) to run (chosen on the photographed paper scenario's train split
-/// and the development photographs of `../shared/real-photos/`).
+/// cut under uneven light ([`SegmentationParams::recut_under_uneven_light`]) to run (chosen on
+/// the photographed paper scenario's train split and the development photographs of
+/// `../shared/real-photos/`).
 pub const MIN_LIT_SHARE: f64 = 0.02;
 
 /// How far from the first cut's garment, in segmentation cells, the pixels lie that the table
