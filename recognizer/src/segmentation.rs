@@ -26,8 +26,11 @@
 //! only where no such change explains the colour
 //! ([`SegmentationParams::recut_under_uneven_light`]).
 //! A lit part of the table apart from the garment makes the strip's trimap look like two
-//! garments; then, if the cut that joins them does not stand, the strip's trimap with surely
-//! garment only where no change of light explains the colour is cut instead.
+//! garments. Then the strip's trimap with surely garment only where no change of light explains
+//! the colour is cut, before the cut that would join the regions: that cut fits the garment's
+//! colour model to the lit table too, and its max-flow over the lit table's weak data terms
+//! costs several times a whole segmentation. Where no light explains the regions, the join is
+//! tried first.
 //!
 //! It decides the failure cases of a real table: no garment (nothing unlike the table, or only
 //! specks), two garments (a second large component), and flags a garment touching the border.
@@ -390,25 +393,47 @@ fn segment_region(
             params.border_strip_fraction,
             params.background_components,
         )?;
-        match cut(&strip) {
+        let eq3 = trimap_within(&strip, &small, small_inside);
+        match cut_trimap(eq3.clone()) {
             Err(two @ GarmentMaskError::MultipleGarments { .. })
                 if params.join_split_garment || params.recut_under_uneven_light =>
             {
-                let joined = params
-                    .join_split_garment
-                    .then(|| one_garment_split_in_the_trimap(&strip, &small, small_inside, params))
-                    .flatten();
+                let joined = || {
+                    params
+                        .join_split_garment
+                        .then(|| {
+                            one_garment_split_in_the_trimap(&strip, &small, small_inside, params)
+                        })
+                        .flatten()
+                };
                 // A lit part of the table may be the second garment: surely garment only where
                 // no light explains the colour.
                 let unlit = || {
-                    let gains = light_gains();
-                    cut_trimap(restricted(
-                        strip.trimap_under_any_gain(&small, &gains),
-                        small_inside,
-                    ))
-                    .ok()
+                    params
+                        .recut_under_uneven_light
+                        .then(|| {
+                            cut_trimap(restricted(
+                                strip.trimap_under_any_gain(&small, &light_gains()),
+                                small_inside,
+                            ))
+                            .ok()
+                        })
+                        .flatten()
                 };
-                let one = joined.or_else(|| params.recut_under_uneven_light.then(unlit).flatten());
+                // Where light explains the surely garment, the lit table is the likelier second
+                // garment, and the unlit cut is tried first (the cut that joins the regions
+                // would spread the garment's colour model over the lit table: a slow cut).
+                let lit = params.recut_under_uneven_light
+                    && explained_by_light(
+                        &strip,
+                        &surely_garment_regions(eq3, params).0,
+                        small.pixels(),
+                    );
+                let one = if lit {
+                    unlit().or_else(joined)
+                } else {
+                    joined().or_else(unlit)
+                };
                 Ok((strip, one.ok_or(two)?))
             }
             // The strip's colours may explain the garment: it reaches the border. The strip
@@ -434,11 +459,15 @@ fn segment_region(
     };
     let auto_cut = || -> Result<(Trimap, Vec<bool>), GarmentMaskError> {
         let (background, first) = border_cut()?;
-        Ok(if params.recut_under_uneven_light {
-            under_uneven_light(&small, small_inside, &background, first, params, cut_trimap)
-        } else {
-            first
-        })
+        Ok(
+            if params.recut_under_uneven_light
+                && explained_by_light(&background, &first.0, small.pixels())
+            {
+                cut_under_uneven_light(&small, small_inside, first, params, cut_trimap)
+            } else {
+                first
+            },
+        )
     };
     let (trimap, low_mask) = match background {
         Some(table) => {
@@ -578,39 +607,40 @@ fn table_cells(w: usize, h: usize, garment: &[bool], inside: Option<&[bool]>) ->
     table
 }
 
-/// The `auto` cut `first` again when a change of the light explains part of its surely
-/// garment (beyond the paper; switch: [`SegmentationParams::recut_under_uneven_light`]). A lamp's
-/// spot or a window's gradient makes part of the table brighter than anything in the border
-/// strip, and Eq. 3 calls that part surely garment: a hard constraint that no colour model
-/// undoes. Such a part is the table's colour times a gain, so it is no longer surely garment
-/// under [`BackgroundModel::trimap_under_any_gain`] with gains within [`LIGHT_RANGE`]. When at
-/// least [`MIN_LIT_SHARE`] of the first cut's surely garment is of that kind, the table model is
-/// learned again from all of the table the first cut found (its colours under every light the
-/// table is in, not the border's alone), and the image is cut again with surely garment only
-/// where no gain explains the colour; the graph cut then gives the lit table back to the table
-/// by its colour models and the garment's edges. A second cut that finds no garment, or two,
-/// leaves the first standing.
-fn under_uneven_light(
-    small: &ColorImage,
-    inside: Option<&[bool]>,
-    background: &BackgroundModel,
-    first: (Trimap, Vec<bool>),
-    params: &SegmentationParams,
-    cut_trimap: impl Fn(Trimap) -> Result<(Trimap, Vec<bool>), GarmentMaskError>,
-) -> (Trimap, Vec<bool>) {
-    let gains = light_gains();
-    let surely: Vec<Rgb> = (first.0.labels().iter().zip(small.pixels()))
+/// Whether a change of the light explains part of a trimap's surely garment (beyond the
+/// paper; switch: [`SegmentationParams::recut_under_uneven_light`]). A lamp's spot or a
+/// window's gradient makes part of the table brighter than anything in the border strip, and
+/// Eq. 3 calls that part surely garment: a hard constraint that no colour model undoes. Such a
+/// part is the table's colour times a gain, so it is no longer surely garment under
+/// [`BackgroundModel::trimap_under_any_gain`] with gains within [`LIGHT_RANGE`]. True when at
+/// least [`MIN_LIT_SHARE`] of the surely garment of `trimap` (over the cells `pixels`) is of
+/// that kind under `background`.
+fn explained_by_light(background: &BackgroundModel, trimap: &Trimap, pixels: &[Rgb]) -> bool {
+    let surely: Vec<Rgb> = (trimap.labels().iter().zip(pixels))
         .filter(|&(&l, _)| l == TrimapLabel::Foreground)
         .map(|(_, &p)| p)
         .collect();
     let lit = background
-        .unlike_under_every_gain(&surely, &gains)
+        .unlike_under_every_gain(&surely, &light_gains())
         .into_iter()
         .filter(|&unlike| !unlike)
         .count();
-    if (lit as f64) < MIN_LIT_SHARE * surely.len() as f64 {
-        return first;
-    }
+    lit as f64 >= MIN_LIT_SHARE * surely.len() as f64
+}
+
+/// The `auto` cut `first` made again under uneven light ([`explained_by_light`]): the table
+/// model is learned again from all of the table `first` found (its colours under every light
+/// the table is in, not the border's alone), and the image is cut again with surely garment
+/// only where no gain explains the colour; the graph cut then gives the lit table back to the
+/// table by its colour models and the garment's edges. A second cut that finds no garment, or
+/// two, leaves the first standing.
+fn cut_under_uneven_light(
+    small: &ColorImage,
+    inside: Option<&[bool]>,
+    first: (Trimap, Vec<bool>),
+    params: &SegmentationParams,
+    cut_trimap: impl Fn(Trimap) -> Result<(Trimap, Vec<bool>), GarmentMaskError>,
+) -> (Trimap, Vec<bool>) {
     let Ok(table) = BackgroundModel::learn(
         &table_pixels(small, &first.1, inside),
         params.background_components,
@@ -618,7 +648,7 @@ fn under_uneven_light(
         return first;
     };
     cut_trimap(restricted(
-        table.trimap_under_any_gain(small, &gains),
+        table.trimap_under_any_gain(small, &light_gains()),
         inside,
     ))
     .unwrap_or(first)
