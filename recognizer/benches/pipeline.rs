@@ -217,7 +217,9 @@ fn photographed(c: &mut Criterion) {
     let mut group = c.benchmark_group("photographed_1280x1024");
     group.sample_size(20);
     for category in Category::ALL {
-        let samples = scenario.samples(Split::Test).filter(|&(_, c)| c == category);
+        let samples = scenario
+            .samples(Split::Test)
+            .filter(|&(_, c)| c == category);
         for (index, _) in samples.take(PHOTOGRAPHED_PER_CATEGORY) {
             let seed = scenario.sample_seed(Split::Test, index);
             let image = generate_sample(category, seed, &scenario.sample)

@@ -1,5 +1,6 @@
 pub mod background_model;
 pub mod boundary_refinement;
+pub mod category_ranking;
 pub mod color_gmm;
 pub mod color_image;
 pub mod connected_components;

@@ -18,6 +18,9 @@
 //! satisfies the condition is the lowest-energy valid mapping, exactly. Unconstrained, it is the
 //! DP optimum after M pops.
 //!
+//! The search can stop at an energy bound and go on later ([`MappingSearch`]), so that `auto`
+//! ([`crate::category_ranking`]) searches each model only as far as its comparison needs.
+//!
 //! Cost: O(N²·M) for the tables, O(k·N·log) for the k mappings examined before a valid one.
 //! The search is bounded by [`SearchLimits`]: at most [`SearchLimits::DEFAULT`]'s complete
 //! mappings examined and 2²² search nodes created (32 bytes each in the heap, 8 in the arena:
@@ -102,6 +105,7 @@ impl CostTables {
 }
 
 /// One shift's tables: point of each position, prefix sums of S, cost-to-go.
+#[derive(Debug)]
 struct Shift {
     start: usize,
     /// prefix[k] = Σ_{t < k} S at position t.
@@ -193,82 +197,150 @@ pub fn match_model(
 pub fn match_model_within(
     angles_rad: &[f64],
     vertices: &[AngleDistribution],
-    mut accept: impl FnMut(&[usize]) -> bool,
+    accept: impl FnMut(&[usize]) -> bool,
     limits: SearchLimits,
 ) -> Result<Matching, MatchError> {
-    let (n, m_count) = (angles_rad.len(), vertices.len());
-    if n < m_count || m_count == 0 {
-        return Err(MatchError::TooFewPoints {
-            points: n,
-            vertices: m_count,
-        });
-    }
-    let tables = CostTables::new(angles_rad, vertices);
-    let shifts: Vec<Shift> = (0..n).map(|d| Shift::new(&tables, d)).collect();
-    // Arena of expanded nodes: (parent, polygon point).
-    let mut arena: Vec<(u32, u32)> = Vec::new();
-    let mut heap = BinaryHeap::new();
-    for (d, shift) in shifts.iter().enumerate() {
-        let cost = tables.vertex[d][0];
-        heap.push(Partial {
-            priority: cost + shift.to_go[0],
-            cost,
-            shift: d as u32,
-            t: 0,
-            m: 0,
-            parent: u32::MAX,
-        });
-    }
-    let mut examined = 0;
-    let mut nodes = heap.len();
-    while let Some(node) = heap.pop() {
-        let shift = &shifts[node.shift as usize];
-        let point = (shift.start + node.t as usize) % n;
-        let id = arena.len() as u32;
-        arena.push((node.parent, point as u32));
-        let m = node.m as usize;
-        if m + 1 == m_count {
-            let mut points = vec![0; m_count];
-            let mut at = id;
-            for slot in points.iter_mut().rev() {
-                let (parent, p) = arena[at as usize];
-                *slot = p as usize;
-                at = parent;
-            }
-            examined += 1;
-            if accept(&points) {
-                return Ok(Matching {
-                    points,
-                    energy: node.priority,
-                });
-            }
-            if examined >= limits.max_mappings {
-                break;
-            }
-            continue;
-        }
-        // Vertex m + 1 at position u; the M − 2 − m vertices after it need positions too.
-        let t = node.t as usize;
-        let last = n - (m_count - 1 - m);
-        if nodes + (last - t) > limits.max_nodes {
-            break;
-        }
-        nodes += last - t;
-        for u in t + 1..=last {
-            let p = (shift.start + u) % n;
-            let cost =
-                node.cost + (shift.prefix[u] - shift.prefix[t + 1]) + tables.vertex[p][m + 1];
-            heap.push(Partial {
-                priority: cost + shift.to_go[u * m_count + m + 1],
-                cost,
-                shift: node.shift,
-                t: u as u32,
-                m: (m + 1) as u32,
-                parent: id,
+    let found =
+        MappingSearch::new(angles_rad, vertices, limits)?.next_accepted(accept, f64::INFINITY)?;
+    Ok(found.expect("no energy exceeds infinity"))
+}
+
+/// The best-first search of the module doc, resumable: it yields the mappings `accept` takes
+/// in increasing energy, each call stopping at an energy bound, so that a caller comparing
+/// several models (`auto`) searches each only as far as the comparison needs.
+#[derive(Debug)]
+pub struct MappingSearch {
+    tables: CostTables,
+    shifts: Vec<Shift>,
+    /// Expanded nodes: (parent, polygon point).
+    arena: Vec<(u32, u32)>,
+    heap: BinaryHeap<Partial>,
+    examined: usize,
+    nodes: usize,
+    limits: SearchLimits,
+    /// Set when a limit stopped the search.
+    stopped: bool,
+}
+
+impl MappingSearch {
+    /// The search over the mappings of the polygon's points (their inner angles, clockwise)
+    /// to the model's vertices (their angle distributions, clockwise), within `limits`.
+    pub fn new(
+        angles_rad: &[f64],
+        vertices: &[AngleDistribution],
+        limits: SearchLimits,
+    ) -> Result<Self, MatchError> {
+        let (n, m_count) = (angles_rad.len(), vertices.len());
+        if n < m_count || m_count == 0 {
+            return Err(MatchError::TooFewPoints {
+                points: n,
+                vertices: m_count,
             });
         }
+        let tables = CostTables::new(angles_rad, vertices);
+        let shifts: Vec<Shift> = (0..n).map(|d| Shift::new(&tables, d)).collect();
+        let heap: BinaryHeap<Partial> = shifts
+            .iter()
+            .enumerate()
+            .map(|(d, shift)| {
+                let cost = tables.vertex[d][0];
+                Partial {
+                    priority: cost + shift.to_go[0],
+                    cost,
+                    shift: d as u32,
+                    t: 0,
+                    m: 0,
+                    parent: u32::MAX,
+                }
+            })
+            .collect();
+        Ok(Self {
+            nodes: heap.len(),
+            tables,
+            shifts,
+            arena: Vec::new(),
+            heap,
+            examined: 0,
+            limits,
+            stopped: false,
+        })
     }
-    Err(MatchError::NoValidMapping { examined, nodes })
+
+    /// The lowest energy of the mappings not yet yielded (exact: the cost-to-go is), `None`
+    /// when none is left or a limit stopped the search.
+    pub fn lower_bound(&self) -> Option<f64> {
+        (!self.stopped)
+            .then(|| self.heap.peek().map(|node| node.priority))
+            .flatten()
+    }
+
+    /// The next lowest-energy mapping that `accept` takes, if its energy is at most
+    /// `max_energy`: `Ok(None)` when every mapping left has more (the search can go on with a
+    /// higher bound), an error when the mappings run out or a limit stops the search.
+    pub fn next_accepted(
+        &mut self,
+        mut accept: impl FnMut(&[usize]) -> bool,
+        max_energy: f64,
+    ) -> Result<Option<Matching>, MatchError> {
+        let n = self.tables.segment.len();
+        let m_count = self.tables.vertex[0].len();
+        while !self.stopped {
+            let Some(top) = self.heap.peek() else { break };
+            if top.priority > max_energy {
+                return Ok(None);
+            }
+            let node = self.heap.pop().expect("peeked");
+            let shift = &self.shifts[node.shift as usize];
+            let point = (shift.start + node.t as usize) % n;
+            let id = self.arena.len() as u32;
+            self.arena.push((node.parent, point as u32));
+            let m = node.m as usize;
+            if m + 1 == m_count {
+                let mut points = vec![0; m_count];
+                let mut at = id;
+                for slot in points.iter_mut().rev() {
+                    let (parent, p) = self.arena[at as usize];
+                    *slot = p as usize;
+                    at = parent;
+                }
+                self.examined += 1;
+                if accept(&points) {
+                    return Ok(Some(Matching {
+                        points,
+                        energy: node.priority,
+                    }));
+                }
+                self.stopped = self.examined >= self.limits.max_mappings;
+                continue;
+            }
+            // Vertex m + 1 at position u; the M − 2 − m vertices after it need positions too.
+            let t = node.t as usize;
+            let last = n - (m_count - 1 - m);
+            if self.nodes + (last - t) > self.limits.max_nodes {
+                self.stopped = true;
+                break;
+            }
+            self.nodes += last - t;
+            for u in t + 1..=last {
+                let p = (shift.start + u) % n;
+                let cost = node.cost
+                    + (shift.prefix[u] - shift.prefix[t + 1])
+                    + self.tables.vertex[p][m + 1];
+                self.heap.push(Partial {
+                    priority: cost + shift.to_go[u * m_count + m + 1],
+                    cost,
+                    shift: node.shift,
+                    t: u as u32,
+                    m: (m + 1) as u32,
+                    parent: id,
+                });
+            }
+        }
+        Err(MatchError::NoValidMapping {
+            examined: self.examined,
+            nodes: self.nodes,
+        })
+    }
 }
 
 #[cfg(test)]
@@ -388,6 +460,51 @@ mod tests {
                 let ours = ours.unwrap();
                 assert!(condition(&ours.points));
                 assert!((ours.energy - brute).abs() < 1e-9);
+            }
+        }
+    }
+
+    #[test]
+    fn a_resumed_search_yields_the_valid_mappings_in_increasing_energy() {
+        let mut rng = ChaCha8Rng::seed_from_u64(12);
+        for trial in 0..100 {
+            let n = rng.random_range(4..=8);
+            let m = rng.random_range(2..=n.min(4));
+            let (angles, vertices) = random_problem(&mut rng, n, m);
+            let tables = CostTables::new(&angles, &vertices);
+            let condition = |p: &[usize]| !(p[0] + p[1]).is_multiple_of(3);
+            let mut brute: Vec<f64> = all_mappings(n, m)
+                .iter()
+                .filter(|p| condition(p))
+                .map(|p| tables.energy(p))
+                .collect();
+            brute.sort_by(f64::total_cmp);
+            // Bounds at random, each call resuming where the last stopped.
+            let mut search = MappingSearch::new(&angles, &vertices, SearchLimits::DEFAULT).unwrap();
+            let mut found = Vec::new();
+            let mut bound = 0.0;
+            loop {
+                match search.next_accepted(condition, bound) {
+                    Ok(Some(mapping)) => {
+                        assert!(mapping.energy <= bound);
+                        assert!(condition(&mapping.points));
+                        found.push(mapping.energy);
+                    }
+                    Ok(None) => {
+                        let left = search.lower_bound().expect("a mapping is left");
+                        assert!(left > bound, "trial {trial}: {left} <= {bound}");
+                        bound += rng.random_range(0.0..3.0);
+                    }
+                    Err(MatchError::NoValidMapping { .. }) => break,
+                    Err(e) => panic!("{e}"),
+                }
+            }
+            assert_eq!(found.len(), brute.len(), "trial {trial}");
+            for (ours, theirs) in found.iter().zip(&brute) {
+                assert!(
+                    (ours - theirs).abs() < 1e-9,
+                    "trial {trial}: {ours} vs {theirs}"
+                );
             }
         }
     }

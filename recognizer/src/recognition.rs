@@ -28,13 +28,16 @@ use std::time::Instant;
 use garment::Category;
 use image::RgbImage;
 
+use crate::category_ranking::CategoryRanking;
 use crate::corner_refinement::refine_landmark;
 use crate::garment_proportions::has_plausible_proportions;
 use crate::model::Model;
 use crate::model_matching::{MatchError, Matching, match_model};
 use crate::moore_tracing::trace_outer_contour;
 use crate::polygon_approximation::{Point, approximate_closed_curve, merge_close_vertices};
-use crate::polygonal_model::{inner_angles, satisfies_condition, vertex_classes};
+use crate::polygonal_model::{
+    AngleDistribution, inner_angles, satisfies_condition, vertex_classes,
+};
 use crate::region_of_interest::RegionOfInterest;
 use crate::segmentation::{GarmentMask, GarmentMaskError, segment_garment, segment_garment_in};
 
@@ -112,8 +115,10 @@ pub struct Recognition {
     pub category: Category,
     pub landmarks: Vec<Landmark>,
     pub energy: f64,
-    /// Every matched category's score, lowest energy first (one entry when the category was
-    /// given).
+    /// The scores of the categories `auto` compared, lowest energy first: the answer's, every
+    /// category that ranked before it, and any other whose energy the ranking came to know (a
+    /// category whose every valid mapping has a higher energy than the answer's may be left
+    /// out, see [`crate::category_ranking`]). One entry when the category was given.
     pub scores: Vec<CategoryScore>,
     pub flags: Vec<Flag>,
     pub mask: GarmentMask,
@@ -265,39 +270,27 @@ impl Recognizer {
         let t = Instant::now();
         let polygon_of =
             |k: usize| -> Vec<Point> { approximations[k].iter().map(|&i| contour[i]).collect() };
-        // With `auto`, scores of every model on one polygon, so that energies compare as
-        // likelihoods of the same angles; the candidates in increasing energy.
-        let mut scores = Vec::new();
-        let mut first_error = None;
-        if categories.len() > 1 {
-            let common_polygon = polygon_of(categories.len());
-            for &category in &categories {
-                let min_std_rad = self.model.auto_min_angle_std_deg.to_radians();
-                match self.match_polygon(category, &common_polygon, min_std_rad) {
-                    Ok(m) => scores.push(CategoryScore {
-                        category,
-                        energy: m.energy,
-                        score: m.energy / common_polygon.len() as f64,
-                    }),
-                    Err(e) => {
-                        first_error.get_or_insert(e);
-                    }
-                }
-            }
-            scores.sort_by(|a, b| a.energy.total_cmp(&b.energy));
-        }
-        let candidates: Vec<Category> = if categories.len() > 1 {
-            scores.iter().map(|s| s.category).collect()
-        } else {
-            categories.clone()
-        };
+        // With `auto`, every model is matched to one polygon, so that energies compare as
+        // likelihoods of the same angles, and the candidates come in increasing energy.
+        let common_polygon = polygon_of(categories.len());
+        let min_std_rad = self.model.auto_min_angle_std_deg.to_radians();
+        let mut ranking = (categories.len() > 1).then(|| {
+            CategoryRanking::new(&categories, &common_polygon, |c| {
+                self.vertex_distributions(c, min_std_rad)
+            })
+        });
+        let mut given = (categories.len() == 1).then_some(categories[0]);
         // Landmarks from the best candidate's own polygon (the next one if its own fails). With
         // `auto`, a fit without its category's proportions passes to the next candidate; the
         // first fit stands when no candidate has them.
         let check_proportions = categories.len() > 1 && self.model.auto_checks_proportions;
         let mut chosen = None;
         let mut first_fit = None;
-        for category in candidates {
+        let mut first_fit_error = None;
+        while let Some(category) = match ranking.as_mut() {
+            Some(ranking) => ranking.next_category().map(|r| r.category),
+            None => given.take(),
+        } {
             let k = categories
                 .iter()
                 .position(|&c| c == category)
@@ -312,10 +305,27 @@ impl Recognizer {
                     first_fit.get_or_insert(fit);
                 }
                 Err(e) => {
-                    first_error.get_or_insert(e);
+                    first_fit_error.get_or_insert(e);
                 }
             }
         }
+        let mut scores: Vec<CategoryScore> = ranking
+            .as_ref()
+            .map(|r| r.ranked())
+            .unwrap_or_default()
+            .into_iter()
+            .map(|r| CategoryScore {
+                category: r.category,
+                energy: r.energy,
+                score: r.energy / common_polygon.len() as f64,
+            })
+            .collect();
+        // A model no mapping of the common polygon satisfies explains a failure before any fit.
+        let first_error = ranking
+            .as_ref()
+            .and_then(|r| r.first_failure())
+            .map(|(category, source)| RecognizeError::Match { category, source })
+            .or(first_fit_error);
         let chosen = chosen.or(first_fit);
         if let (1, Some((category, polygon, _, energy))) = (categories.len(), &chosen) {
             scores.push(CategoryScore {
@@ -347,6 +357,16 @@ impl Recognizer {
         })
     }
 
+    /// The vertex distributions of a category's model, each standard deviation at least
+    /// `min_std_rad`.
+    fn vertex_distributions(&self, category: Category, min_std_rad: f64) -> Vec<AngleDistribution> {
+        let params = self.model.garment(category);
+        vertex_classes(category)
+            .iter()
+            .map(|&k| params.angles[k].widened_to(min_std_rad))
+            .collect()
+    }
+
     /// The best valid mapping of a category's model onto a polygon (Sec. 3.2–3.3), with every
     /// vertex distribution's standard deviation at least `min_std_rad`.
     fn match_polygon(
@@ -355,11 +375,7 @@ impl Recognizer {
         polygon: &[Point],
         min_std_rad: f64,
     ) -> Result<Matching, RecognizeError> {
-        let params = self.model.garment(category);
-        let vertices: Vec<_> = vertex_classes(category)
-            .iter()
-            .map(|&k| params.angles[k].widened_to(min_std_rad))
-            .collect();
+        let vertices = self.vertex_distributions(category, min_std_rad);
         match_model(&inner_angles(polygon), &vertices, |points| {
             let landmarks: Vec<Point> = points.iter().map(|&i| polygon[i]).collect();
             satisfies_condition(category, &landmarks)
