@@ -24,7 +24,9 @@
 //! or a window's light on the table, brighter than anything in the border strip), the table is
 //! learned again from all of that cut's table and the image is cut again with surely garment
 //! only where no such change explains the colour
-//! ([`SegmentationParams::recut_under_uneven_light`]).
+//! ([`SegmentationParams::recut_under_uneven_light`]). That first cut is made with one GrabCut
+//! iteration when the border strip's trimap already shows the light (it only gives the table);
+//! should the second cut find no garment, or two, the first is made in full and stands.
 //! A lit part of the table apart from the garment makes the strip's trimap look like two
 //! garments. Then the strip's trimap with surely garment only where no change of light explains
 //! the colour is cut, before the cut that would join the regions: that cut fits the garment's
@@ -38,10 +40,12 @@
 //! Cost, bounded whatever the photo shows: O(W·H) for the area downsampling and the
 //! full-resolution mask; at the segmentation size w·h (at most `width_px`·`height_px`, 320×256,
 //! whatever the input size), the trimap (once per background model; light's test takes eight
-//! more density passes over the surely-garment pixels), and at most four GrabCuts: the `auto`
-//! cut, at most two more after it (a fallback when it finds no garment or two, a cut under
-//! uneven light), and the cut of a learned table learned again; each of `grabcut.iterations`
-//! GMM fits on at most w·h samples and max-flows over at most w·h nodes; then the band cut at
+//! more density passes over the surely-garment pixels), and at most five GrabCuts: the `auto`
+//! cut, at most three more after it (two fallbacks when it finds two garments, the unlit cut and
+//! the join, or one, the trimmed strip, when it finds none; then the cut under uneven light, and
+//! the first cut again in full if that fails after a one-iteration first cut), and the cut of a
+//! learned table learned again; each of `grabcut.iterations` GMM fits on at most w·h samples
+//! and max-flows over at most w·h nodes; then the band cut at
 //! full resolution, whose band and graph are capped by [`crate::boundary_refinement`] at fixed
 //! shares of W·H.
 
@@ -50,7 +54,7 @@ use crate::boundary_refinement::{PixelBox, Refinement, refine_boundary};
 use crate::color_gmm::GmmError;
 use crate::color_image::{ColorImage, Crop, Rgb, RgbSource, area_downsample};
 use crate::connected_components::{Components, fill_holes};
-use crate::grabcut::{SegmentationError, grabcut_within};
+use crate::grabcut::{GrabCutParams, SegmentationError, grabcut_within};
 use crate::model::SegmentationParams;
 use crate::morphology::erode_square;
 use crate::region_of_interest::RegionOfInterest;
@@ -378,15 +382,21 @@ fn segment_region(
             .collect()
     });
     let small_inside = small_inside.as_deref();
-    let cut_trimap = |eq3: Trimap| -> Result<(Trimap, Vec<bool>), GarmentMaskError> {
-        let trimap = garment_trimap_from(eq3, params)?;
-        let labelling = grabcut_within(&small, &trimap, &params.grabcut, small_inside)?;
-        Ok((trimap, garment_component(&labelling, w, h, params)?))
-    };
+    let cut_trimap_in =
+        |eq3: Trimap, iterations: usize| -> Result<(Trimap, Vec<bool>), GarmentMaskError> {
+            let trimap = garment_trimap_from(eq3, params)?;
+            let grabcut = GrabCutParams {
+                iterations,
+                ..params.grabcut
+            };
+            let labelling = grabcut_within(&small, &trimap, &grabcut, small_inside)?;
+            Ok((trimap, garment_component(&labelling, w, h, params)?))
+        };
+    let cut_trimap = |eq3: Trimap| cut_trimap_in(eq3, params.grabcut.iterations);
     let cut =
         |background: &BackgroundModel| cut_trimap(trimap_within(background, &small, small_inside));
     // The border strip's cut, with the background model it cut with.
-    let border_cut = || -> Result<(BackgroundModel, (Trimap, Vec<bool>)), GarmentMaskError> {
+    let border_cut = || -> Result<BorderCut, GarmentMaskError> {
         let strip = BackgroundModel::learn_from_border_within(
             &small,
             small_inside,
@@ -394,7 +404,18 @@ fn segment_region(
             params.background_components,
         )?;
         let eq3 = trimap_within(&strip, &small, small_inside);
-        match cut_trimap(eq3.clone()) {
+        // Where light explains the strip's surely garment, the cut under uneven light follows
+        // and this one only gives it the table: one GrabCut iteration does (its max-flow over
+        // the lit table's weak data terms is the slow part of such a photo).
+        let provisional = params.recut_under_uneven_light
+            && garment_trimap_from(eq3.clone(), params)
+                .is_ok_and(|hard| explained_by_light(&strip, &hard, small.pixels()));
+        let first = if provisional {
+            cut_trimap_in(eq3.clone(), 1)
+        } else {
+            cut_trimap(eq3.clone())
+        };
+        match first {
             Err(two @ GarmentMaskError::MultipleGarments { .. })
                 if params.join_split_garment || params.recut_under_uneven_light =>
             {
@@ -434,7 +455,11 @@ fn segment_region(
                 } else {
                     joined().or_else(unlit)
                 };
-                Ok((strip, one.ok_or(two)?))
+                Ok(BorderCut {
+                    background: strip,
+                    first: one.ok_or(two)?,
+                    provisional: false,
+                })
             }
             // The strip's colours may explain the garment: it reaches the border. The strip
             // without its pieces that stand out, if any do and that cuts; else the first answer.
@@ -449,21 +474,40 @@ fn segment_region(
                 )? {
                     Some(trimmed) => {
                         let cut = cut(&trimmed).map_err(|_| no_garment)?;
-                        Ok((trimmed, cut))
+                        Ok(BorderCut {
+                            background: trimmed,
+                            first: cut,
+                            provisional: false,
+                        })
                     }
                     None => Err(no_garment),
                 }
             }
-            first => Ok((strip, first?)),
+            first => Ok(BorderCut {
+                background: strip,
+                first: first?,
+                provisional,
+            }),
         }
     };
     let auto_cut = || -> Result<(Trimap, Vec<bool>), GarmentMaskError> {
-        let (background, first) = border_cut()?;
+        let BorderCut {
+            background,
+            first,
+            provisional,
+        } = border_cut()?;
+        if provisional {
+            return match cut_under_uneven_light(&small, small_inside, &first, params, cut_trimap) {
+                Some(recut) => Ok(recut),
+                None => cut(&background),
+            };
+        }
         Ok(
             if params.recut_under_uneven_light
                 && explained_by_light(&background, &first.0, small.pixels())
             {
-                cut_under_uneven_light(&small, small_inside, first, params, cut_trimap)
+                cut_under_uneven_light(&small, small_inside, &first, params, cut_trimap)
+                    .unwrap_or(first)
             } else {
                 first
             },
@@ -568,6 +612,18 @@ fn segment_region(
     })
 }
 
+/// The `auto` background's first cut at the segmentation size.
+struct BorderCut {
+    /// The table model it cut with: the border strip's, or the trimmed strip's.
+    background: BackgroundModel,
+    /// Its trimap and garment.
+    first: (Trimap, Vec<bool>),
+    /// Whether light explains part of its surely garment, so that it is made with one GrabCut
+    /// iteration: it only gives the table its model is learned again from, for the cut under
+    /// uneven light.
+    provisional: bool,
+}
+
 /// Whether a learned table model fits the photo's light: its trimap of Eq. 3 (`labels`, from
 /// [`trimap_within`]) calls at most [`MAX_SURELY_GARMENT_SHARE`] of the image (of the region
 /// `inside`) surely garment.
@@ -637,21 +693,20 @@ fn explained_by_light(background: &BackgroundModel, trimap: &Trimap, pixels: &[R
 fn cut_under_uneven_light(
     small: &ColorImage,
     inside: Option<&[bool]>,
-    first: (Trimap, Vec<bool>),
+    first: &(Trimap, Vec<bool>),
     params: &SegmentationParams,
     cut_trimap: impl Fn(Trimap) -> Result<(Trimap, Vec<bool>), GarmentMaskError>,
-) -> (Trimap, Vec<bool>) {
-    let Ok(table) = BackgroundModel::learn(
+) -> Option<(Trimap, Vec<bool>)> {
+    let table = BackgroundModel::learn(
         &table_pixels(small, &first.1, inside),
         params.background_components,
-    ) else {
-        return first;
-    };
+    )
+    .ok()?;
     cut_trimap(restricted(
         table.trimap_under_any_gain(small, &light_gains()),
         inside,
     ))
-    .unwrap_or(first)
+    .ok()
 }
 
 /// The gains other than 1 from 1/[`LIGHT_RANGE`] to [`LIGHT_RANGE`], evenly spaced in their
