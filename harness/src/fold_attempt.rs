@@ -680,6 +680,8 @@ mod tests {
             flap_moved_fraction: 1.0,
             flap_error_cm: 0.5,
             flap_error_fraction: 0.5 / 12.0,
+            flap_overshoot_cm: 0.0,
+            flap_sideways_cm: 0.0,
             fixed_displacement_cm: 0.2,
             fixed_displacement_fraction: 0.2 / 12.0,
             moved_on_top: Some(1.0),
@@ -751,6 +753,7 @@ mod tests {
             flap_moved_fraction: 0.0,
             flap_error_cm: 12.0,
             flap_error_fraction: 1.0,
+            flap_overshoot_cm: -12.0,
             ..scores(0.85)
         };
         let v = judge(

@@ -247,6 +247,16 @@ pub struct FoldScores {
     pub flap_error_cm: f64,
     /// `flap_error_cm` over `flap_travel_cm` (0 for an empty flap).
     pub flap_error_fraction: f64,
+    /// The flap's mean offset from its ideal places along its mean travel, cm: positive when it
+    /// lies beyond them, negative when short of them (0 for an empty flap). With
+    /// `flap_sideways_cm` it says which way a misplaced flap is off; a flap's scatter about its
+    /// places (wrinkles, a crease's radius) has no mean offset and shows only in
+    /// `flap_error_cm`.
+    #[serde(default)]
+    pub flap_overshoot_cm: f64,
+    /// The length of the flap's mean offset across its mean travel, cm (along a fold's line).
+    #[serde(default)]
+    pub flap_sideways_cm: f64,
     /// Mean distance the fixed part's particles moved, cm.
     pub fixed_displacement_cm: f64,
     /// `fixed_displacement_cm` over `flap_travel_cm` (0 for an empty flap).
@@ -295,6 +305,24 @@ pub fn fold_scores(
         .collect();
     let flap_travel_cm = mean(&travel, true);
     let flap_error_cm = mean(&error, true);
+    // The flap's mean offset from its ideal places, split along and across its mean travel.
+    let mean_vector = |from: &[[f64; 2]], to: &[[f64; 2]]| -> [f64; 2] {
+        let d: [Vec<f64>; 2] =
+            [0, 1].map(|c| from.iter().zip(to).map(|(a, b)| b[c] - a[c]).collect());
+        [mean(&d[0], true), mean(&d[1], true)]
+    };
+    let offset = mean_vector(ideal_cm, &after);
+    let heading = mean_vector(&before, ideal_cm);
+    let heading_cm = heading[0].hypot(heading[1]);
+    let (flap_overshoot_cm, flap_sideways_cm) = if heading_cm > 0.0 {
+        let u = [heading[0] / heading_cm, heading[1] / heading_cm];
+        (
+            offset[0] * u[0] + offset[1] * u[1],
+            (offset[0] * u[1] - offset[1] * u[0]).abs(),
+        )
+    } else {
+        (0.0, offset[0].hypot(offset[1]))
+    };
     let fixed_displacement_cm = mean(&moved, false);
     let per_travel = |v: f64, empty: f64| {
         if flap_travel_cm > 0.0 {
@@ -315,6 +343,8 @@ pub fn fold_scores(
         flap_moved_fraction: per_travel(mean(&moved, true), 1.0),
         flap_error_cm,
         flap_error_fraction: per_travel(flap_error_cm, 0.0),
+        flap_overshoot_cm,
+        flap_sideways_cm,
         fixed_displacement_cm,
         fixed_displacement_fraction: per_travel(fixed_displacement_cm, 0.0),
         moved_on_top: layer_radius_cm.and_then(|r| moved_on_top_fraction(after_cm, &flap, r)),
@@ -604,6 +634,7 @@ mod tests {
         assert!((s.flap_travel_cm - 21.0).abs() < 1e-12);
         assert!((s.flap_moved_fraction - 1.0).abs() < 1e-12);
         assert_eq!((s.flap_error_cm, s.fixed_displacement_cm), (0.0, 0.0));
+        assert_eq!((s.flap_overshoot_cm, s.flap_sideways_cm), (0.0, 0.0));
         assert_eq!(s.moved_on_top, Some(1.0));
         assert!((s.iou - 1.0).abs() < 1e-12);
         assert!((s.unfolded_iou - 0.5).abs() < 0.01, "{}", s.unfolded_iou);
@@ -618,6 +649,12 @@ mod tests {
         assert_eq!(fault, Some(FoldFault::FlapNotMoved));
         assert_eq!(s.flap_moved_fraction, 0.0);
         assert!((s.flap_error_fraction - 1.0).abs() < 1e-12);
+        // Left where it was, the flap lies its whole travel short of its places, straight back.
+        assert!(
+            (s.flap_overshoot_cm + s.flap_travel_cm).abs() < 1e-9,
+            "{s:?}"
+        );
+        assert!(s.flap_sideways_cm < 1e-9, "{s:?}");
         assert_eq!(s.iou_gain, Some(0.0));
         // Ideal: the body from −12 to 6 and the left sleeve, 18·30 + 36 cm²; the shirt as it
         // lies covers it and 216 cm² more.
@@ -679,6 +716,16 @@ mod tests {
             };
             assert!((s.flap_error_cm - flap_error).abs() < 1e-9, "{s:?}");
             assert!((s.fixed_displacement_cm - fixed).abs() < 1e-9, "{s:?}");
+            // Folded across a line 3 cm further out, the flap lands short of its places, all
+            // of its error along its travel; across one 3 cm in, beyond them. Every offset
+            // points the same way, so the overshoot's size is the error.
+            let overshoot = if offset_cm > 0.0 {
+                -flap_error
+            } else {
+                flap_error
+            };
+            assert!((s.flap_overshoot_cm - overshoot).abs() < 1e-9, "{s:?}");
+            assert!(s.flap_sideways_cm < 1e-9, "{s:?}");
         }
     }
 
@@ -701,6 +748,9 @@ mod tests {
             let after = folded(&points, &line, place, 0.5, 0.0);
             let (s, fault) = judged(&t, &flat(&points), &after, &line);
             assert!((s.flap_error_cm - shift_cm).abs() < 1e-9);
+            // Shifted along the line: sideways, neither short nor beyond.
+            assert!(s.flap_overshoot_cm.abs() < 1e-9, "{s:?}");
+            assert!((s.flap_sideways_cm - shift_cm).abs() < 1e-9, "{s:?}");
             assert_eq!(fault, expected, "{s:?}");
         }
     }
