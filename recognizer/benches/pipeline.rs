@@ -29,7 +29,7 @@ use recognizer::model::SegmentationParams;
 use recognizer::model_matching::match_model;
 use recognizer::moore_tracing::trace_outer_contour;
 use recognizer::polygon_approximation::{Point, approximate_closed_curve};
-use recognizer::polygonal_model::{inner_angles, satisfies_condition, vertex_classes};
+use recognizer::polygonal_model::{inner_angles, mapping_satisfies_condition, vertex_classes};
 use recognizer::segmentation::segment_garment;
 use recognizer::{CategoryChoice, Model, Recognizer};
 use sim::flat_scene::FlatScene;
@@ -78,8 +78,7 @@ fn stages(c: &mut Criterion) {
     group.bench_function("matching", |b| {
         b.iter(|| {
             match_model(&angles, &vertices, |points| {
-                let landmarks: Vec<Point> = points.iter().map(|&i| polygon[i]).collect();
-                satisfies_condition(category, &landmarks)
+                mapping_satisfies_condition(category, &polygon, points)
             })
         })
     });

@@ -18,7 +18,7 @@ use garment::Category;
 
 use crate::model_matching::{MappingSearch, MatchError, SearchLimits};
 use crate::polygon_approximation::Point;
-use crate::polygonal_model::{AngleDistribution, inner_angles, satisfies_condition};
+use crate::polygonal_model::{AngleDistribution, inner_angles, mapping_satisfies_condition};
 
 /// A category's place in the ranking: its energy on the common polygon.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -49,7 +49,7 @@ pub struct CategoryRanking<'a> {
 
 impl<'a> CategoryRanking<'a> {
     /// The ranking of `categories` on `polygon`, each matched with the vertex distributions
-    /// `vertices_of` gives it and its model's condition ([`satisfies_condition`]).
+    /// `vertices_of` gives it and its model's condition ([`mapping_satisfies_condition`]).
     pub fn new(
         categories: &[Category],
         polygon: &'a [Point],
@@ -106,10 +106,7 @@ impl<'a> CategoryRanking<'a> {
             let Standing::Searching(search) = &mut self.standings[k] else {
                 unreachable!("a bound comes from a search under way");
             };
-            let accept = |points: &[usize]| {
-                let landmarks: Vec<Point> = points.iter().map(|&i| polygon[i]).collect();
-                satisfies_condition(category, &landmarks)
-            };
+            let accept = |points: &[usize]| mapping_satisfies_condition(category, polygon, points);
             match search.next_accepted(accept, second.min(found)) {
                 Ok(Some(m)) => {
                     self.standings[k] = Standing::Found {
@@ -209,8 +206,7 @@ mod tests {
             .iter()
             .filter_map(|&c| {
                 match_model(&angles, &vertices_of(model)(c), |points| {
-                    let landmarks: Vec<Point> = points.iter().map(|&i| polygon[i]).collect();
-                    satisfies_condition(c, &landmarks)
+                    mapping_satisfies_condition(c, polygon, points)
                 })
                 .ok()
                 .map(|m| RankedCategory {

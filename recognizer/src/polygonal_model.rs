@@ -312,6 +312,17 @@ pub fn shoulder_offset_shares(landmarks: &[Point]) -> [f64; 2] {
     ]
 }
 
+/// Whether a mapping (the polygon point of each model vertex, in vertex order) satisfies the
+/// category's global condition: the matcher's test of a complete mapping.
+pub fn mapping_satisfies_condition(
+    category: Category,
+    polygon: &[Point],
+    points: &[usize],
+) -> bool {
+    let landmarks: Vec<Point> = points.iter().map(|&i| polygon[i]).collect();
+    satisfies_condition(category, &landmarks)
+}
+
 /// Whether the landmarks (in landmark order) satisfy the category's global condition.
 pub fn satisfies_condition(category: Category, landmarks: &[Point]) -> bool {
     match category {

@@ -36,7 +36,7 @@ use crate::model_matching::{MatchError, Matching, match_model};
 use crate::moore_tracing::trace_outer_contour;
 use crate::polygon_approximation::{Point, approximate_closed_curve, merge_close_vertices};
 use crate::polygonal_model::{
-    AngleDistribution, inner_angles, satisfies_condition, vertex_classes,
+    AngleDistribution, inner_angles, mapping_satisfies_condition, vertex_classes,
 };
 use crate::region_of_interest::RegionOfInterest;
 use crate::segmentation::{GarmentMask, GarmentMaskError, segment_garment, segment_garment_in};
@@ -377,8 +377,7 @@ impl Recognizer {
     ) -> Result<Matching, RecognizeError> {
         let vertices = self.vertex_distributions(category, min_std_rad);
         match_model(&inner_angles(polygon), &vertices, |points| {
-            let landmarks: Vec<Point> = points.iter().map(|&i| polygon[i]).collect();
-            satisfies_condition(category, &landmarks)
+            mapping_satisfies_condition(category, polygon, points)
         })
         .map_err(|source| RecognizeError::Match { category, source })
     }

@@ -382,9 +382,9 @@ fn segment_region(
             .collect()
     });
     let small_inside = small_inside.as_deref();
-    let cut_trimap_in =
-        |eq3: Trimap, iterations: usize| -> Result<(Trimap, Vec<bool>), GarmentMaskError> {
-            let trimap = garment_trimap_from(eq3, params)?;
+    // GrabCut of a garment trimap (from `garment_trimap_from`) with `iterations` cycles.
+    let cut_garment_trimap =
+        |trimap: Trimap, iterations: usize| -> Result<(Trimap, Vec<bool>), GarmentMaskError> {
             let grabcut = GrabCutParams {
                 iterations,
                 ..params.grabcut
@@ -392,7 +392,9 @@ fn segment_region(
             let labelling = grabcut_within(&small, &trimap, &grabcut, small_inside)?;
             Ok((trimap, garment_component(&labelling, w, h, params)?))
         };
-    let cut_trimap = |eq3: Trimap| cut_trimap_in(eq3, params.grabcut.iterations);
+    let cut_trimap = |eq3: Trimap| {
+        cut_garment_trimap(garment_trimap_from(eq3, params)?, params.grabcut.iterations)
+    };
     let cut =
         |background: &BackgroundModel| cut_trimap(trimap_within(background, &small, small_inside));
     // The border strip's cut, with the background model it cut with.
@@ -404,18 +406,16 @@ fn segment_region(
             params.background_components,
         )?;
         let eq3 = trimap_within(&strip, &small, small_inside);
+        let hard = garment_trimap_from(eq3.clone(), params);
         // Where light explains the strip's surely garment, the cut under uneven light follows
         // and this one only gives it the table: one GrabCut iteration does (its max-flow over
         // the lit table's weak data terms is the slow part of such a photo).
-        let provisional = params.recut_under_uneven_light
-            && garment_trimap_from(eq3.clone(), params)
-                .is_ok_and(|hard| explained_by_light(&strip, &hard, small.pixels()));
-        let first = if provisional {
-            cut_trimap_in(eq3.clone(), 1)
-        } else {
-            cut_trimap(eq3.clone())
-        };
-        match first {
+        let lit = params.recut_under_uneven_light
+            && hard
+                .as_ref()
+                .is_ok_and(|hard| explained_by_light(&strip, hard, small.pixels()));
+        let iterations = if lit { 1 } else { params.grabcut.iterations };
+        match hard.and_then(|hard| cut_garment_trimap(hard, iterations)) {
             Err(two @ GarmentMaskError::MultipleGarments { .. })
                 if params.join_split_garment || params.recut_under_uneven_light =>
             {
@@ -444,13 +444,13 @@ fn segment_region(
                 // Where light explains the surely garment, the lit table is the likelier second
                 // garment, and the unlit cut is tried first (the cut that joins the regions
                 // would spread the garment's colour model over the lit table: a slow cut).
-                let lit = params.recut_under_uneven_light
+                let regions_lit = params.recut_under_uneven_light
                     && explained_by_light(
                         &strip,
                         &surely_garment_regions(eq3, params).0,
                         small.pixels(),
                     );
-                let one = if lit {
+                let one = if regions_lit {
                     unlit().or_else(joined)
                 } else {
                     joined().or_else(unlit)
@@ -458,7 +458,7 @@ fn segment_region(
                 Ok(BorderCut {
                     background: strip,
                     first: one.ok_or(two)?,
-                    provisional: false,
+                    lit: None,
                 })
             }
             // The strip's colours may explain the garment: it reaches the border. The strip
@@ -477,7 +477,7 @@ fn segment_region(
                         Ok(BorderCut {
                             background: trimmed,
                             first: cut,
-                            provisional: false,
+                            lit: None,
                         })
                     }
                     None => Err(no_garment),
@@ -486,7 +486,7 @@ fn segment_region(
             first => Ok(BorderCut {
                 background: strip,
                 first: first?,
-                provisional,
+                lit: Some(lit),
             }),
         }
     };
@@ -494,24 +494,21 @@ fn segment_region(
         let BorderCut {
             background,
             first,
-            provisional,
+            lit,
         } = border_cut()?;
-        if provisional {
-            return match cut_under_uneven_light(&small, small_inside, &first, params, cut_trimap) {
-                Some(recut) => Ok(recut),
-                None => cut(&background),
-            };
+        if !params.recut_under_uneven_light {
+            return Ok(first);
         }
-        Ok(
-            if params.recut_under_uneven_light
-                && explained_by_light(&background, &first.0, small.pixels())
-            {
-                cut_under_uneven_light(&small, small_inside, &first, params, cut_trimap)
-                    .unwrap_or(first)
-            } else {
-                first
-            },
-        )
+        let recut = || cut_under_uneven_light(&small, small_inside, &first, params, cut_trimap);
+        match lit {
+            // A one-iteration cut: made in full when the cut under uneven light fails.
+            Some(true) => recut().map_or_else(|| cut(&background), Ok),
+            Some(false) => Ok(first),
+            None if explained_by_light(&background, &first.0, small.pixels()) => {
+                Ok(recut().unwrap_or(first))
+            }
+            None => Ok(first),
+        }
     };
     let (trimap, low_mask) = match background {
         Some(table) => {
@@ -618,10 +615,11 @@ struct BorderCut {
     background: BackgroundModel,
     /// Its trimap and garment.
     first: (Trimap, Vec<bool>),
-    /// Whether light explains part of its surely garment, so that it is made with one GrabCut
-    /// iteration: it only gives the table its model is learned again from, for the cut under
-    /// uneven light.
-    provisional: bool,
+    /// Whether light explains part of its surely garment, when the border strip's own trimap
+    /// was tested (`None` for a fallback's cut, not tested yet). When it does, the cut is made
+    /// with one GrabCut iteration: it only gives the table the model is learned again from, for
+    /// the cut under uneven light.
+    lit: Option<bool>,
 }
 
 /// Whether a learned table model fits the photo's light: its trimap of Eq. 3 (`labels`, from
