@@ -10,6 +10,12 @@
 //! band pixels whose colour decides them by more than [`CONFIDENT_NATS`] are labelled by it, and
 //! one GrabCut graph cut (the same energy, [`crate::grabcut::graph_cut`]) labels the rest.
 //! Everything runs inside the garment's bounding box grown by one cell more than the band.
+//! A narrow wedge of table (between a long sleeve and the body, between the legs of pants)
+//! can be closed by the low-resolution cut far beyond the band; such gaps are reopened from the
+//! band's table where colour decides them, and their edges left to the same cut
+//! (`reopen_closed_gaps`). So that the garment's model does not learn a closed gap's colour, it
+//! is fitted again without the few surely-garment pixels whose colour is likelier the table's
+//! (`garment_model`).
 //!
 //! The refinement's work is bounded by construction, whatever the first cut was:
 //! - the band holds at most [`MAX_BAND_SHARE`] of the image's pixels (the bench's clean shirt
@@ -26,10 +32,11 @@
 //!
 //! An unrefined band leaves the low-resolution mask standing ([`Refinement`] says why).
 //!
-//! Cost: O(W·H) over the box (at most the image) for the trimap and the GMM fits (on every
-//! second pixel each way, at most W·H/4 samples); the colour test over at most
-//! [`MAX_BAND_SHARE`]·W·H band pixels; one max-flow over at most [`MAX_CUT_PX`] nodes
-//! with at most four edges each.
+//! Cost: O(W·H) over the box (at most the image) for the trimap and the GMM fits (three, on
+//! every second pixel each way, at most W·H/4 samples); the colour test over at most
+//! [`MAX_BAND_SHARE`]·W·H band pixels and the reopening flood (at most
+//! [`MAX_REOPENED_SHARE`] of the band, and its edge); one max-flow over at most [`MAX_CUT_PX`]
+//! nodes with at most four edges each.
 
 use crate::background_model::{Trimap, TrimapLabel};
 use crate::color_gmm::{ColorGmm, GmmError};
@@ -43,6 +50,16 @@ pub const CONFIDENT_NATS: f64 = 8.0;
 
 /// The largest share of the band left to the cut; see the module doc.
 pub const MAX_UNDECIDED_BAND_SHARE: f64 = 0.25;
+
+/// The largest flood that reopens closed gaps, as a share of the band (`reopen_closed_gaps`).
+pub const MAX_REOPENED_SHARE: f64 = 0.25;
+
+/// The largest share of the surely-garment pixels left out of the garment's colour model for
+/// looking like the table (`garment_model`).
+pub const MAX_TABLE_COLOURED_SHARE: f64 = 0.05;
+
+/// How far from a reopened gap's table the cut decides its edges, in pixels.
+pub const REOPENED_EDGE_PX: usize = 2;
 
 /// The largest band, as a share of the image's pixels; see the module doc.
 pub const MAX_BAND_SHARE: f64 = 0.2;
@@ -170,8 +187,8 @@ pub fn refine_boundary(
             }
         }
     }
-    let foreground = ColorGmm::fit_binary_tree(&fg, components)?;
     let background = ColorGmm::fit_binary_tree(&bg, components)?;
+    let foreground = garment_model(&fg, &background, components)?;
     let beta = smoothness_beta(
         &image,
         Some(&Trimap::new(w, h, labels.clone()).expect("sizes agree")),
@@ -198,6 +215,16 @@ pub fn refine_boundary(
             undecided += 1;
         }
     }
+    let in_region_at = |p: usize| in_region(region.x0 + p % w, region.y0 + p / w);
+    let reopened = reopen_closed_gaps(
+        &image,
+        &mut labels,
+        &unknown,
+        &in_region_at,
+        &foreground,
+        &background,
+    );
+    undecided += reopened.pixels.len();
     let max_cut_px = max_cut_px(band_px);
     if undecided > max_cut_px {
         return Ok(Refinement::Undecided {
@@ -207,20 +234,158 @@ pub fn refine_boundary(
     }
     let trimap = Trimap::new(w, h, labels).expect("sizes agree");
     Ok(Refinement::Refined {
-        // The data terms of an undecided pixel, found by its place among the band's pixels
-        // (raster order): no full-box array of them.
+        // The data terms of an undecided pixel, found by its place among the band's or the
+        // reopened gaps' pixels (raster order each): no full-box array of them.
         mask: graph_cut(
             &image,
             &trimap,
-            |p| {
-                let k = unknown.binary_search(&p).expect("a band pixel");
-                (-f64::from(to_background[k]), -f64::from(to_foreground[k]))
+            |p| match unknown.binary_search(&p) {
+                Ok(k) => (-f64::from(to_background[k]), -f64::from(to_foreground[k])),
+                Err(_) => {
+                    let k = reopened
+                        .pixels
+                        .binary_search(&p)
+                        .expect("an undecided pixel");
+                    reopened.data_terms[k]
+                }
             },
             gamma,
             beta,
         ),
         cut_px: undecided,
     })
+}
+
+/// The garment's colour model from the surely-garment `samples`, without those whose colour is
+/// likelier the table's when they are at most [`MAX_TABLE_COLOURED_SHARE`] of them: a gap the
+/// low resolution closed lies among them, and a model that has learned its colour cannot tell
+/// it from the garment (`reopen_closed_gaps`). A larger share is the garment's own colour.
+fn garment_model(
+    samples: &[Rgb],
+    background: &ColorGmm,
+    components: usize,
+) -> Result<ColorGmm, GmmError> {
+    let first = ColorGmm::fit_binary_tree(samples, components)?;
+    let (garment, table) = (
+        first.log_densities(samples),
+        background.log_densities(samples),
+    );
+    let garment_coloured: Vec<Rgb> = samples
+        .iter()
+        .zip(garment.iter().zip(&table))
+        .filter(|(_, (g, t))| g >= t)
+        .map(|(&z, _)| z)
+        .collect();
+    let table_coloured = samples.len() - garment_coloured.len();
+    if table_coloured == 0
+        || table_coloured as f64 > MAX_TABLE_COLOURED_SHARE * samples.len() as f64
+    {
+        return Ok(first);
+    }
+    ColorGmm::fit_binary_tree(&garment_coloured, components)
+}
+
+/// The pixels a gap's reopening leaves to the cut (raster order) and their data terms (the
+/// table's and the garment's negative log densities).
+struct ReopenedGaps {
+    pixels: Vec<usize>,
+    data_terms: Vec<(f64, f64)>,
+}
+
+/// Reopens the gaps the low resolution closed: a narrow wedge of table between a sleeve and
+/// the body, or between the legs of pants, is a cell or less wide near its tip, and the
+/// low-resolution cut labels it garment for tens of pixels beyond the band. From the band's
+/// table, surely-garment pixels whose colour is table's by more than [`CONFIDENT_NATS`] become
+/// table (a flood, 4-connected, inside the region of interest), and the surely-garment pixels
+/// within [`REOPENED_EDGE_PX`] of them that colour does not decide are left to the cut, as the
+/// band's are, so that the gap's edges are placed at full resolution. A flood of more than
+/// [`MAX_REOPENED_SHARE`] of the band is no gap but table-coloured garment: it is undone.
+///
+/// Cost: O(band) for the seeds, one colour test for each pixel the flood and its edge touch,
+/// and O(W·H) to clear the box's marks.
+fn reopen_closed_gaps(
+    image: &ColorImage,
+    labels: &mut [TrimapLabel],
+    band: &[usize],
+    in_region: &impl Fn(usize) -> bool,
+    foreground: &ColorGmm,
+    background: &ColorGmm,
+) -> ReopenedGaps {
+    let (w, h) = (image.width(), image.height());
+    let mut reopened = ReopenedGaps {
+        pixels: Vec::new(),
+        data_terms: Vec::new(),
+    };
+    let neighbours = |p: usize| {
+        let (x, y) = (p % w, p / w);
+        [
+            (x > 0).then(|| p - 1),
+            (x + 1 < w).then(|| p + 1),
+            (y > 0).then(|| p - w),
+            (y + 1 < h).then(|| p + w),
+        ]
+        .into_iter()
+        .flatten()
+    };
+    let margin_at = |p: usize| {
+        let z = image.pixels()[p];
+        foreground.log_density(z) - background.log_density(z)
+    };
+    // Surely garment beside the band's table (the surely-table pixels lie more than a cell from
+    // any garment): the seeds' neighbours.
+    let mut stack: Vec<usize> = band
+        .iter()
+        .filter(|&&p| labels[p] == TrimapLabel::Background)
+        .flat_map(|&p| neighbours(p).filter(|&q| labels[q] == TrimapLabel::Foreground))
+        .collect();
+    let max_flooded = (MAX_REOPENED_SHARE * band.len() as f64) as usize;
+    let mut flooded = Vec::new();
+    let mut tested = vec![false; labels.len()];
+    while let Some(p) = stack.pop() {
+        if tested[p] || labels[p] != TrimapLabel::Foreground || !in_region(p) {
+            continue;
+        }
+        tested[p] = true;
+        if margin_at(p) < -CONFIDENT_NATS {
+            labels[p] = TrimapLabel::Background;
+            flooded.push(p);
+            if flooded.len() > max_flooded {
+                for &q in &flooded {
+                    labels[q] = TrimapLabel::Foreground;
+                }
+                return reopened;
+            }
+            stack.extend(neighbours(p));
+        }
+    }
+    // The flood's edge: surely-garment pixels within `REOPENED_EDGE_PX` steps that colour does
+    // not decide (those it calls garment by the margin stay surely garment).
+    let mut ring = flooded;
+    for _ in 0..REOPENED_EDGE_PX {
+        let mut next = Vec::new();
+        for &p in &ring {
+            for q in neighbours(p) {
+                if labels[q] != TrimapLabel::Foreground || !in_region(q) {
+                    continue;
+                }
+                let z = image.pixels()[q];
+                let (table, garment) = (background.log_density(z), foreground.log_density(z));
+                if garment - table <= CONFIDENT_NATS {
+                    labels[q] = TrimapLabel::Unknown;
+                    reopened.pixels.push(q);
+                    reopened.data_terms.push((-table, -garment));
+                    next.push(q);
+                }
+            }
+        }
+        ring = next;
+    }
+    let mut order: Vec<usize> = (0..reopened.pixels.len()).collect();
+    order.sort_unstable_by_key(|&k| reopened.pixels[k]);
+    ReopenedGaps {
+        pixels: order.iter().map(|&k| reopened.pixels[k]).collect(),
+        data_terms: order.iter().map(|&k| reopened.data_terms[k]).collect(),
+    }
 }
 
 #[cfg(test)]
@@ -331,6 +496,73 @@ mod tests {
                 other => panic!("seed {seed}: a drawn polygon's band is refined, got {other:?}"),
             }
         }
+    }
+
+    #[test]
+    fn a_gap_the_low_resolution_closed_is_reopened() {
+        // A garment with a narrow wedge of table cut up into it from its lower edge (half-angle
+        // 3.9°, as between a long sleeve and the body), and a first cut that closed the wedge's
+        // upper 120 px, far beyond a band of 3 cells (12 px).
+        let (apex, base_y, half_base) = ([320.0, 200.0], 420.0, 15.0);
+        let garment = vec![
+            [120.0, 100.0],
+            [520.0, 100.0],
+            [520.0, base_y],
+            [apex[0] + half_base, base_y],
+            apex,
+            [apex[0] - half_base, base_y],
+            [120.0, base_y],
+        ];
+        let scene = Scene::draw(7, 7, 640, 512, garment.clone(), [0.1, 0.45, 0.8]);
+        let closed_y = 320.0;
+        let half_closed = half_base * (closed_y - apex[1]) / (base_y - apex[1]);
+        let mut first_cut = garment;
+        first_cut.splice(
+            4..5,
+            [
+                [apex[0] + half_closed, closed_y],
+                [apex[0] - half_closed, closed_y],
+            ],
+        );
+        let low_mask: Vec<bool> = (0..160 * 128)
+            .map(|i| {
+                let p = [
+                    f64::from(i % 160) * 4.0 + 2.0,
+                    f64::from(i / 160) * 4.0 + 2.0,
+                ];
+                crate::test_scene::inside(&first_cut, p)
+            })
+            .collect();
+        let refined =
+            refine_boundary(&scene.image, &low_mask, 160, 128, WHOLE, 3, None, 3, 50.0).unwrap();
+        let Refinement::Refined { mask, .. } = refined else {
+            panic!("the wedge's band is refined: {refined:?}");
+        };
+        // The wedge's table beyond the band (rows 200–307), where the first cut says garment:
+        // pixels whose neighbours across the wedge are table too (not mixed with its edges).
+        let beyond_band = |i: usize| (200..308).contains(&(i / 640));
+        let wedge_table = (0..640 * 512)
+            .filter(|&i| {
+                beyond_band(i)
+                    && (300..340).contains(&(i % 640))
+                    && !(scene.mask[i - 1] || scene.mask[i] || scene.mask[i + 1])
+            })
+            .collect::<Vec<_>>();
+        let reopened = wedge_table.iter().filter(|&&i| !mask[i]).count();
+        assert!(
+            reopened * 10 >= wedge_table.len() * 9,
+            "{reopened} of the closed wedge's {} table pixels reopened",
+            wedge_table.len()
+        );
+        // And no garment is taken for table there: the wedge's edges are placed, not smeared.
+        let garment_lost = (0..640 * 512)
+            .filter(|&i| beyond_band(i) && scene.mask[i] && !mask[i])
+            .count();
+        assert!(
+            garment_lost * 10 <= wedge_table.len(),
+            "{garment_lost} garment pixels called table beside {} reopened",
+            reopened
+        );
     }
 
     #[test]

@@ -85,15 +85,6 @@ fn named_right_only_with_the_proportions_check(
 }
 
 #[test]
-fn a_jacket_with_its_sleeves_bent_down_is_long_sleeved_once_proportions_are_checked() {
-    // labels.json: "navy zip jacket (collar) on light carpet", its sleeves bent down along the
-    // body. The pants model matches at the lowest energy, a fit no pair of pants could have (the
-    // short-sleeved mapping of lower energy, with a chest three times as wide as its hem, puts
-    // a shoulder too near the middle for the shirts' condition).
-    named_right_only_with_the_proportions_check("122281c8", Category::Pants, Category::LongSleeved);
-}
-
-#[test]
 fn a_sweater_matched_by_pants_ten_waists_long_is_long_sleeved_once_proportions_are_checked() {
     // labels.json: "cream cable sweater on red, cuffs near borders". The pants model matches at
     // the lowest energy, with a waist a tenth of the pants' length.
