@@ -620,12 +620,29 @@ impl ScenarioFile {
             20.0,
         )?;
         check_value("folding.robot.g_fold_slack", r.g_fold_slack, 0.0, 0.5)?;
-        check_value(
-            "folding.robot.release_overshoot",
-            r.release_overshoot,
-            -0.3,
-            0.3,
-        )?;
+        let overshoot = &r.release_overshoot;
+        for (field, folds) in [
+            (
+                "folding.robot.release_overshoot.towel",
+                &overshoot.towel[..],
+            ),
+            (
+                "folding.robot.release_overshoot.pants",
+                &overshoot.pants[..],
+            ),
+            (
+                "folding.robot.release_overshoot.short_sleeved",
+                &overshoot.short_sleeved[..],
+            ),
+            (
+                "folding.robot.release_overshoot.long_sleeved",
+                &overshoot.long_sleeved[..],
+            ),
+        ] {
+            for &v in folds {
+                check_value(field, v, -0.3, 0.3)?;
+            }
+        }
         check_value("folding.robot.slip_cm", r.slip_cm, 0.01, 20.0)?;
         check_value(
             "folding.robot.settle_speed_cm_per_s",
@@ -958,7 +975,19 @@ mod tests {
                 "folding.robot",
                 "release_overshoot",
                 "-0.5",
-                "folding.robot.release_overshoot",
+                "folding.robot.release_overshoot.towel",
+            ),
+            (
+                "folding.robot",
+                "release_overshoot",
+                "{ long_sleeved = [0.0, 0.0, 0.9] }",
+                "folding.robot.release_overshoot.long_sleeved",
+            ),
+            (
+                "folding.robot",
+                "release_overshoot",
+                "{ pants = [0.1] }",
+                "release_overshoot.pants has 1 values",
             ),
             (
                 "folding.robot",

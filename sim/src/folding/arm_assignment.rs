@@ -6,6 +6,8 @@
 //! Cost: O(options · assignments · samples) poses and crossing tests per pass (48 samples of the
 //! trajectory, two assignments of arms to grippers).
 
+use garment::Category;
+
 use crate::arm::{ARM_NAMES, arms_cross};
 use crate::fold_plan::{Fold, FoldLine, FoldPlan, Pass};
 
@@ -43,12 +45,14 @@ pub fn assign_arms(
     plan.folds
         .iter()
         .enumerate()
-        .map(|(k, fold)| assign_fold(k, fold, params))
+        .map(|(k, fold)| assign_fold(plan.category, k, fold, params))
         .collect()
 }
 
-/// The feasible options of each pass of `fold`, the plan's fold `k`; or why a pass has none.
+/// The feasible options of each pass of `fold`, fold `k` of a `category` garment's plan; or why
+/// a pass has none.
 pub fn assign_fold(
+    category: Category,
     k: usize,
     fold: &Fold,
     params: &FoldingParams,
@@ -56,12 +60,13 @@ pub fn assign_fold(
     let passes = fold
         .passes
         .iter()
-        .map(|pass| assign_pass(k, fold.line, pass, params))
+        .map(|pass| assign_pass(category, k, fold.line, pass, params))
         .collect::<Result<_, _>>()?;
     Ok(FeasiblePasses { passes })
 }
 
 fn assign_pass(
+    category: Category,
     k: usize,
     line: FoldLine,
     pass: &Pass,
@@ -70,7 +75,7 @@ fn assign_pass(
     let mut first_failure = None;
     let mut options = Vec::new();
     for grasps in &pass.grasp_options_cm {
-        match assign_option(k, line, grasps, params) {
+        match assign_option(category, k, line, grasps, params) {
             Ok(arms) => options.push(Grasping {
                 grasps_cm: grasps.clone(),
                 arms,
@@ -89,8 +94,9 @@ fn assign_pass(
     Ok(PassOptions { options })
 }
 
-/// The arms for one set of grasp points of fold `k`.
+/// The arms for one set of grasp points of fold `k` of a `category` garment.
 fn assign_option(
+    category: Category,
     k: usize,
     line: FoldLine,
     grasps_cm: &[[f64; 2]],
@@ -99,7 +105,7 @@ fn assign_option(
     const SAMPLES: usize = 48;
     let arms = params.arms();
     let starts: Vec<[f64; 3]> = grasps_cm.iter().map(|g| [g[0], 0.0, g[1]]).collect();
-    let motion = params.g_fold(line, starts);
+    let motion = params.g_fold(category, k, line, starts);
     let candidates: Vec<Vec<usize>> = match grasps_cm.len() {
         1 => vec![vec![0], vec![1]],
         2 => vec![vec![0, 1], vec![1, 0]],

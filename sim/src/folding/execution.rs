@@ -19,6 +19,7 @@
 //! Cost: O(steps · (P + C)) for P particles and C contact candidates; a pass takes about
 //! rate · (2√2 d / v + settle) steps for a flap of depth d carried at mean speed v.
 
+use garment::Category;
 use rapier3d::prelude::RigidBodyHandle;
 
 use crate::arm::ARM_NAMES;
@@ -129,6 +130,7 @@ pub fn execute(
         stretch_hz: fabric.stretch_hz,
     });
     let mut sim = Simulation {
+        category: plan.category,
         grippers: [0, 1].map(|arm| world.insert_kinematic_body(params.parked_cm(arm))),
         world,
         params,
@@ -169,6 +171,8 @@ pub const MAX_TRIES: usize = 4;
 
 /// The world with its two gripper bodies.
 struct Simulation<'p> {
+    /// The garment's category, whose plan is carried out.
+    category: Category,
     world: ClothWorld,
     grippers: [RigidBodyHandle; 2],
     params: &'p FoldingParams,
@@ -379,7 +383,7 @@ impl Simulation<'_> {
                         if index >= folds.len() {
                             break;
                         }
-                        match assign_fold(index, &fold, self.params) {
+                        match assign_fold(self.category, index, &fold, self.params) {
                             Ok(arms) => {
                                 folds[index] = fold;
                                 assignments[index] = arms;
@@ -391,16 +395,18 @@ impl Simulation<'_> {
                     }
                     break;
                 }
-                Supervision::Retry(retry) => match assign_fold(k, &retry, self.params) {
-                    Ok(arms) => {
-                        current = (retry, arms);
-                        self.followed_plan = false;
+                Supervision::Retry(retry) => {
+                    match assign_fold(self.category, k, &retry, self.params) {
+                        Ok(arms) => {
+                            current = (retry, arms);
+                            self.followed_plan = false;
+                        }
+                        Err(e) => {
+                            observer.event(now, &format!("retry of {e}; not retried"));
+                            break;
+                        }
                     }
-                    Err(e) => {
-                        observer.event(now, &format!("retry of {e}; not retried"));
-                        break;
-                    }
-                },
+                }
             }
         }
         done.after_cm = self.world.positions_cm();
@@ -609,7 +615,7 @@ impl Simulation<'_> {
                 [point[0], top, point[1]]
             })
             .collect();
-        let motion = self.params.g_fold(line, starts.clone());
+        let motion = self.params.g_fold(self.category, k, line, starts.clone());
         // The grippers reach their grasp points, off by their positioning errors (the cloth
         // does not move meanwhile).
         let mut targets = self.gripper_cm;

@@ -1,6 +1,6 @@
 //! The robot's parameters: the arms, the grippers, the motion and the simulation of a fold.
 
-use garment::PerCategory;
+use garment::{Category, PerCategory};
 use serde::{Deserialize, Serialize};
 
 use crate::arm::ArmParams;
@@ -53,11 +53,9 @@ pub struct FoldingParams {
     ///
     /// [`GFold::slack`]: crate::g_fold::GFold::slack
     pub g_fold_slack: f64,
-    /// How far beyond the mirror image the grippers let go, a fraction of each grasp's
-    /// distance from the fold line; negative lets go short of it ([`GFold::overshoot`]).
-    ///
-    /// [`GFold::overshoot`]: crate::g_fold::GFold::overshoot
-    pub release_overshoot: f64,
+    /// How far beyond the mirror image the grippers let go, for each fold of each category's
+    /// plan ([`ReleaseOvershoot`]).
+    pub release_overshoot: ReleaseOvershoot,
     /// A grasped particle farther than this from its place in the gripper has slipped.
     pub slip_cm: f64,
     /// After a release: settled when no particle is faster than this.
@@ -104,7 +102,7 @@ impl Default for FoldingParams {
             gripper_speed_cm_per_s: 45.0,
             release_height_cm: 2.0,
             g_fold_slack: 0.1,
-            release_overshoot: 0.05,
+            release_overshoot: ReleaseOvershoot::default(),
             slip_cm: 1.5,
             settle_speed_cm_per_s: 2.0,
             min_settle_secs: 0.3,
@@ -132,14 +130,21 @@ impl FoldingParams {
         })
     }
 
-    /// The grippers' g-fold motion from `starts_cm` over `line`.
-    pub fn g_fold(&self, line: FoldLine, starts_cm: Vec<[f64; 3]>) -> GFold {
+    /// The grippers' g-fold motion from `starts_cm` over `line`, fold `fold` (in plan order) of
+    /// a `category` garment.
+    pub fn g_fold(
+        &self,
+        category: Category,
+        fold: usize,
+        line: FoldLine,
+        starts_cm: Vec<[f64; 3]>,
+    ) -> GFold {
         GFold::new(
             line,
             starts_cm,
             self.release_height_cm,
             self.g_fold_slack,
-            self.release_overshoot,
+            self.release_overshoot.of(category, fold),
             self.gripper_speed_cm_per_s,
         )
     }
@@ -170,5 +175,182 @@ impl FoldingParams {
         let len = b[0].hypot(b[1]).max(1e-9);
         let step = 30.0_f64.min(len);
         [b[0] - b[0] / len * step, 30.0, b[1] - b[1] / len * step]
+    }
+}
+
+/// How far beyond the mirror image the grippers let go, a fraction of each grasp's distance from
+/// the fold line (negative: short of it; [`GFold::overshoot`]), for each fold of each category's
+/// plan, in plan order (`crate::fold_plan`: a towel's and a pair of pants' two folds, a shirt's
+/// three). A scenario gives one number for every fold, or a table of lists by category (a
+/// category left out keeps its default).
+///
+/// A flap of one layer lands short when let go at its mirror image (the cloth is longer than
+/// its top view: `crate::g_fold`), and the pants' leg, held at its outer side, lands shorter
+/// than most: its unheld hip is laid down before the grippers arrive. A flap that is itself
+/// folded, the pants' folded leg carried to the waist, lands beyond its place at the release a
+/// single layer needs. README, "Folding", says how each default was chosen.
+///
+/// [`GFold::overshoot`]: crate::g_fold::GFold::overshoot
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "ReleaseOvershootFile")]
+pub struct ReleaseOvershoot {
+    pub towel: [f64; 2],
+    pub pants: [f64; 2],
+    pub short_sleeved: [f64; 3],
+    pub long_sleeved: [f64; 3],
+}
+
+impl Default for ReleaseOvershoot {
+    fn default() -> Self {
+        Self {
+            towel: [0.05; 2],
+            pants: [PANTS_LEG_RELEASE_OVERSHOOT, PANTS_HEMS_RELEASE_OVERSHOOT],
+            short_sleeved: [0.05; 3],
+            long_sleeved: [0.05; 3],
+        }
+    }
+}
+
+/// The pants' first fold, the left leg onto the right: a flap of one layer held at its outer
+/// side, whose unheld hip lags as it is laid down.
+const PANTS_LEG_RELEASE_OVERSHOOT: f64 = 0.10;
+/// The pants' second fold, the hems to the waist: the folded leg, two layers.
+const PANTS_HEMS_RELEASE_OVERSHOOT: f64 = 0.02;
+
+impl ReleaseOvershoot {
+    /// The same fraction for every fold.
+    pub fn every_fold(overshoot: f64) -> Self {
+        Self {
+            towel: [overshoot; 2],
+            pants: [overshoot; 2],
+            short_sleeved: [overshoot; 3],
+            long_sleeved: [overshoot; 3],
+        }
+    }
+
+    /// The folds' fractions of a `category` garment, in plan order.
+    pub fn folds(&self, category: Category) -> &[f64] {
+        match category {
+            Category::Towel => &self.towel,
+            Category::Pants => &self.pants,
+            Category::ShortSleeved => &self.short_sleeved,
+            Category::LongSleeved => &self.long_sleeved,
+        }
+    }
+
+    /// The fraction for fold `fold` of a `category` garment; a fold beyond the plan's (none is
+    /// planned) takes its last fold's.
+    pub fn of(&self, category: Category, fold: usize) -> f64 {
+        let folds = self.folds(category);
+        folds[fold.min(folds.len() - 1)]
+    }
+}
+
+/// `release_overshoot` as a scenario writes it: one number, or lists by category.
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum ReleaseOvershootFile {
+    EveryFold(f64),
+    PerFold(PerFoldFile),
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PerFoldFile {
+    towel: Option<Vec<f64>>,
+    pants: Option<Vec<f64>>,
+    short_sleeved: Option<Vec<f64>>,
+    long_sleeved: Option<Vec<f64>>,
+}
+
+impl TryFrom<ReleaseOvershootFile> for ReleaseOvershoot {
+    type Error = String;
+
+    fn try_from(file: ReleaseOvershootFile) -> Result<Self, String> {
+        let per_fold = match file {
+            ReleaseOvershootFile::EveryFold(overshoot) => return Ok(Self::every_fold(overshoot)),
+            ReleaseOvershootFile::PerFold(per_fold) => per_fold,
+        };
+        fn folds<const N: usize>(
+            category: Category,
+            given: Option<Vec<f64>>,
+            default: [f64; N],
+        ) -> Result<[f64; N], String> {
+            given.map_or(Ok(default), |values| {
+                <[f64; N]>::try_from(values.as_slice()).map_err(|_| {
+                    format!(
+                        "release_overshoot.{category} has {} values, not one for each of the \
+                         plan's {N} folds",
+                        values.len()
+                    )
+                })
+            })
+        }
+        let d = Self::default();
+        Ok(Self {
+            towel: folds(Category::Towel, per_fold.towel, d.towel)?,
+            pants: folds(Category::Pants, per_fold.pants, d.pants)?,
+            short_sleeved: folds(
+                Category::ShortSleeved,
+                per_fold.short_sleeved,
+                d.short_sleeved,
+            )?,
+            long_sleeved: folds(Category::LongSleeved, per_fold.long_sleeved, d.long_sleeved)?,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fold_plan::plan_folds;
+    use crate::template::{pants, shirt, towel};
+
+    #[test]
+    fn the_release_overshoot_has_one_fraction_for_each_fold_of_each_plan() {
+        let garments = [
+            towel(40.0, 60.0),
+            pants(36.0, 70.0, 22.0, 16.0, 0.1),
+            shirt(Category::ShortSleeved, 40.0, 56.0, 8.0, 0.5, 6.0),
+            shirt(Category::LongSleeved, 40.0, 56.0, 50.0, 0.5, 6.0),
+        ];
+        let overshoot = ReleaseOvershoot::default();
+        for t in garments {
+            let plan = plan_folds(t.category, &t.landmarks_cm(), 2.0).unwrap();
+            assert_eq!(
+                overshoot.folds(t.category).len(),
+                plan.folds.len(),
+                "{}",
+                t.category
+            );
+        }
+    }
+
+    #[test]
+    fn a_scenario_gives_one_overshoot_for_every_fold_or_lists_by_category() {
+        #[derive(Deserialize)]
+        struct Robot {
+            release_overshoot: ReleaseOvershoot,
+        }
+        let parse = |text: &str| toml::from_str::<Robot>(text).map(|r| r.release_overshoot);
+        let every = parse("release_overshoot = 0.08").unwrap();
+        assert_eq!(every, ReleaseOvershoot::every_fold(0.08));
+        assert_eq!(every.of(Category::LongSleeved, 2), 0.08);
+        let pants_only = parse("release_overshoot = { pants = [0.12, -0.02] }").unwrap();
+        let default = ReleaseOvershoot::default();
+        assert_eq!(pants_only.pants, [0.12, -0.02]);
+        assert_eq!(
+            (
+                pants_only.towel,
+                pants_only.short_sleeved,
+                pants_only.long_sleeved
+            ),
+            (default.towel, default.short_sleeved, default.long_sleeved)
+        );
+        assert_eq!(pants_only.of(Category::Pants, 0), 0.12);
+        assert_eq!(pants_only.of(Category::Pants, 1), -0.02);
+        // A list that does not match the plan's folds, or an unknown category, is refused.
+        assert!(parse("release_overshoot = { towel = [0.1, 0.1, 0.1] }").is_err());
+        assert!(parse("release_overshoot = { socks = [0.1] }").is_err());
     }
 }
