@@ -2,7 +2,8 @@
 //! out fold by fold and pass by pass in rapier, the grippers following g-fold trajectories.
 //!
 //! - `params`: [`FoldingParams`], the robot (arm bases, reach, tool, clearance), the grippers
-//!   (the model, `sim::gripper`, and its parameters; grasp inset, slip bound), the motion (speed, release height, g-fold slack) and
+//!   (the model, `sim::gripper`, and its parameters; grasp inset, slip bound), the motion (speed, release height, g-fold slack, the release overshoot of each fold:
+//!   [`ReleaseOvershoot`]) and
 //!   the simulation (step rate, solver iterations, settling, the strain bound after a fold).
 //! - `arm_assignment`: [`assign_arms`], for every pass of every fold the grasp options the arms
 //!   can carry out (every gripper point of the trajectory within reach, the arms never crossing),
@@ -44,5 +45,5 @@ pub use execution::{ExecutedFold, Execution, Gripper, MAX_TRIES, execute};
 pub use failure::FoldFailure;
 pub use grasp_record::{GraspOutcome, GraspRecord};
 pub use observer::{FoldFrame, FoldObserver, NoObserver};
-pub use params::FoldingParams;
+pub use params::{FoldingParams, ReleaseOvershoot};
 pub use supervisor::{FoldSupervisor, OpenLoop, SettledFold, Supervision};
