@@ -312,10 +312,6 @@ fn reopen_closed_gaps(
     background: &ColorGmm,
 ) -> ReopenedGaps {
     let (w, h) = (image.width(), image.height());
-    let mut reopened = ReopenedGaps {
-        pixels: Vec::new(),
-        data_terms: Vec::new(),
-    };
     let neighbours = |p: usize| {
         let (x, y) = (p % w, p / w);
         [
@@ -327,9 +323,10 @@ fn reopen_closed_gaps(
         .into_iter()
         .flatten()
     };
-    let margin_at = |p: usize| {
+    // The table's and the garment's log densities of pixel `p`'s colour.
+    let densities_at = |p: usize| {
         let z = image.pixels()[p];
-        foreground.log_density(z) - background.log_density(z)
+        (background.log_density(z), foreground.log_density(z))
     };
     // Surely garment beside the band's table (the surely-table pixels lie more than a cell from
     // any garment): the seeds' neighbours.
@@ -346,20 +343,25 @@ fn reopen_closed_gaps(
             continue;
         }
         tested[p] = true;
-        if margin_at(p) < -CONFIDENT_NATS {
+        let (table, garment) = densities_at(p);
+        if garment - table < -CONFIDENT_NATS {
             labels[p] = TrimapLabel::Background;
             flooded.push(p);
             if flooded.len() > max_flooded {
                 for &q in &flooded {
                     labels[q] = TrimapLabel::Foreground;
                 }
-                return reopened;
+                return ReopenedGaps {
+                    pixels: Vec::new(),
+                    data_terms: Vec::new(),
+                };
             }
             stack.extend(neighbours(p));
         }
     }
     // The flood's edge: surely-garment pixels within `REOPENED_EDGE_PX` steps that colour does
     // not decide (those it calls garment by the margin stay surely garment).
+    let mut edge: Vec<(usize, (f64, f64))> = Vec::new();
     let mut ring = flooded;
     for _ in 0..REOPENED_EDGE_PX {
         let mut next = Vec::new();
@@ -368,24 +370,19 @@ fn reopen_closed_gaps(
                 if labels[q] != TrimapLabel::Foreground || !in_region(q) {
                     continue;
                 }
-                let z = image.pixels()[q];
-                let (table, garment) = (background.log_density(z), foreground.log_density(z));
+                let (table, garment) = densities_at(q);
                 if garment - table <= CONFIDENT_NATS {
                     labels[q] = TrimapLabel::Unknown;
-                    reopened.pixels.push(q);
-                    reopened.data_terms.push((-table, -garment));
+                    edge.push((q, (-table, -garment)));
                     next.push(q);
                 }
             }
         }
         ring = next;
     }
-    let mut order: Vec<usize> = (0..reopened.pixels.len()).collect();
-    order.sort_unstable_by_key(|&k| reopened.pixels[k]);
-    ReopenedGaps {
-        pixels: order.iter().map(|&k| reopened.pixels[k]).collect(),
-        data_terms: order.iter().map(|&k| reopened.data_terms[k]).collect(),
-    }
+    edge.sort_unstable_by_key(|&(p, _)| p);
+    let (pixels, data_terms) = edge.into_iter().unzip();
+    ReopenedGaps { pixels, data_terms }
 }
 
 #[cfg(test)]

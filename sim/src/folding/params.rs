@@ -203,10 +203,8 @@ pub struct ReleaseOvershoot {
 impl Default for ReleaseOvershoot {
     fn default() -> Self {
         Self {
-            towel: [0.05; 2],
             pants: [PANTS_LEG_RELEASE_OVERSHOOT, PANTS_HEMS_RELEASE_OVERSHOOT],
-            short_sleeved: [0.05; 3],
-            long_sleeved: [0.05; 3],
+            ..Self::every_fold(0.05)
         }
     }
 }
