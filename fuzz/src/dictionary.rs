@@ -180,7 +180,7 @@ const TOML_SYNTAX: [&str; 19] = [
 ];
 
 /// The keys and syntax of a scenario file.
-pub const SCENARIO: &[&str] = &concat_tokens::<{ TOML_SYNTAX.len() + 91 }>(&[
+pub const SCENARIO: &[&str] = &concat_tokens::<{ TOML_SYNTAX.len() + 103 }>(&[
     &TOML_SYNTAX,
     &[
         "name",
@@ -272,6 +272,18 @@ pub const SCENARIO: &[&str] = &concat_tokens::<{ TOML_SYNTAX.len() + 91 }>(&[
         "shorts_hem_fraction",
         "square_towel_weight",
         "square_towel_aspect",
+        "short_sleeve_poses",
+        "long_sleeve_poses",
+        "leg_poses",
+        "spread",
+        "down",
+        "bent",
+        "apart",
+        "together",
+        "sleeve_down_gap_cm",
+        "elbow_position_fraction",
+        "elbow_bend_deg",
+        "legs_together_gap_cm",
         "split",
         "\"train\"",
     ],

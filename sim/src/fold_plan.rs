@@ -388,7 +388,7 @@ impl FoldPlan {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::template::{Placement, pants, shirt, towel};
+    use crate::template::{Placement, Sleeve, pants, shirt, towel};
 
     fn placed(landmarks: Vec<[f64; 2]>, placement: Placement) -> Vec<[f64; 2]> {
         landmarks.into_iter().map(|p| placement.apply(p)).collect()
@@ -487,7 +487,7 @@ mod tests {
         // A 40 × 56 cm body with 8 cm sleeves at 0.5 rad: the outer cuff corner is
         // 8 cos 0.5 = 7.0 cm out, less than a quarter of the width, so the lines are the quarters.
         for category in [Category::ShortSleeved, Category::LongSleeved] {
-            let t = shirt(category, 40.0, 56.0, 8.0, 0.5, 6.0);
+            let t = shirt(category, 40.0, 56.0, Sleeve::straight(8.0, 0.5, 6.0));
             for placement in PLACEMENTS {
                 let l = placed(t.landmarks_cm(), placement);
                 let plan = plan_folds(category, &l, 0.0).unwrap();
@@ -519,7 +519,7 @@ mod tests {
         // is e = 50 cos 1.1 = 22.68 cm beyond the side, at Z = −25.2 + 50 sin 1.1 = 19.36.
         let e = 50.0 * 1.1_f64.cos();
         let d = (40.0 - e) / 3.0;
-        let t = shirt(Category::LongSleeved, 40.0, 56.0, 50.0, 1.1, 12.0);
+        let t = shirt(Category::LongSleeved, 40.0, 56.0, Sleeve::straight(50.0, 1.1, 12.0));
         for placement in PLACEMENTS {
             let l = placed(t.landmarks_cm(), placement);
             let plan = plan_folds(Category::LongSleeved, &l, 0.0).unwrap();
@@ -593,7 +593,7 @@ mod tests {
         // 70 cm sleeves at 1.3 rad hang past the bottom (the outer cuff corner at
         // Z = −25.2 + 70 sin 1.3 = 42.2): the bottom folds in two passes, the tails first, held at
         // the folded cuffs' middles (beyond the bottom edge), then the flap by its corners.
-        let l = shirt(Category::LongSleeved, 40.0, 56.0, 70.0, 1.3, 12.0).landmarks_cm();
+        let l = shirt(Category::LongSleeved, 40.0, 56.0, Sleeve::straight(70.0, 1.3, 12.0)).landmarks_cm();
         let plan = plan_folds(Category::LongSleeved, &l, 0.0).unwrap();
         let (left, right, bottom) = (&plan.folds[0].line, &plan.folds[1].line, &plan.folds[2]);
         assert_eq!(bottom.passes.len(), 2);
@@ -608,7 +608,7 @@ mod tests {
             "{corners:?}"
         );
         // A sleeve reaching out more than the body is wide: the lines stop at an eighth.
-        let t = shirt(Category::LongSleeved, 40.0, 56.0, 60.0, 0.2, 12.0);
+        let t = shirt(Category::LongSleeved, 40.0, 56.0, Sleeve::straight(60.0, 0.2, 12.0));
         let plan = plan_folds(Category::LongSleeved, &t.landmarks_cm(), 0.0).unwrap();
         assert!(plan.folds[0].line.signed_distance_cm([-15.0, 0.0]).abs() < 1e-9);
     }
@@ -634,7 +634,7 @@ mod tests {
         }
         // A shirt's side is held by cuff and bottom first, then cuff and shoulder, in one pass
         // when the sleeve is short.
-        let t = shirt(Category::ShortSleeved, 40.0, 56.0, 8.0, 0.5, 6.0);
+        let t = shirt(Category::ShortSleeved, 40.0, 56.0, Sleeve::straight(8.0, 0.5, 6.0));
         let l = t.landmarks_cm();
         let plan = plan_folds(Category::ShortSleeved, &l, 0.0).unwrap();
         assert_eq!(plan.folds[0].passes.len(), 1);

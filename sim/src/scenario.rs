@@ -20,7 +20,9 @@ use crate::render::{FabricColour, SensorParams};
 use crate::sample::{CameraParams, SampleParams};
 use crate::spread::SpreadParams;
 use crate::table_texture::Surface;
-use crate::template::{MAX_SQUARE_TOWEL_ASPECT, Range, ShapeRanges};
+use crate::template::{
+    MAX_SQUARE_TOWEL_ASPECT, MIN_INNER_CUFF_GAP_CM, PoseWeights, Range, ShapeRanges,
+};
 
 /// A data-set split.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
@@ -258,6 +260,21 @@ fn check_range(field: &'static str, range: Range, lo: f64, hi: f64) -> Result<()
     Ok(())
 }
 
+/// Every weight finite and non-negative, and one of them positive.
+fn check_pose_weights(field: &'static str, poses: &impl PoseWeights) -> Result<(), ScenarioError> {
+    let weights = poses.weights();
+    if let Some(w) = weights.iter().find(|w| !(w.is_finite() && **w >= 0.0)) {
+        return Err(invalid(
+            field,
+            format!("has the weight {w}; weights are finite and at least 0"),
+        ));
+    }
+    if weights.iter().all(|&w| w == 0.0) {
+        return Err(invalid(field, "has no positive weight"));
+    }
+    Ok(())
+}
+
 fn check_value(field: &'static str, v: f64, lo: f64, hi: f64) -> Result<(), ScenarioError> {
     if !(v.is_finite() && v >= lo && v <= hi) {
         return Err(invalid(
@@ -458,6 +475,30 @@ impl ScenarioFile {
             s.long_sleeve_angle_deg,
             20.0,
             85.0,
+        )?;
+        check_pose_weights("shapes.short_sleeve_poses", &s.short_sleeve_poses)?;
+        check_pose_weights("shapes.long_sleeve_poses", &s.long_sleeve_poses)?;
+        check_pose_weights("shapes.leg_poses", &s.leg_poses)?;
+        // At least half a particle spacing of table between the cloth's parts, at most what
+        // keeps a sleeve down beside the body.
+        check_range(
+            "shapes.sleeve_down_gap_cm",
+            s.sleeve_down_gap_cm,
+            MIN_INNER_CUFF_GAP_CM,
+            10.0,
+        )?;
+        check_range(
+            "shapes.elbow_position_fraction",
+            s.elbow_position_fraction,
+            0.1,
+            0.9,
+        )?;
+        check_range("shapes.elbow_bend_deg", s.elbow_bend_deg, 0.0, 90.0)?;
+        check_range(
+            "shapes.legs_together_gap_cm",
+            s.legs_together_gap_cm,
+            0.5,
+            10.0,
         )?;
         let p = &self.spread;
         check_range("spread.drop_height_cm", p.drop_height_cm, 0.0, 30.0)?;
@@ -834,6 +875,22 @@ mod tests {
         assert!(e.contains("reach_m"), "{e}");
         let e = error_of("name = \"x\"\nseed = 1\ncolour = 3\n[counts.test]\ntowel = 1\n");
         assert!(e.contains("colour"), "{e}");
+        // A pose family the generator does not draw (crossed legs need two layers).
+        let e = error_of(&format!("{MINIMAL}[shapes]\nleg_poses = {{ crossed = 1.0 }}\n"));
+        assert!(e.contains("crossed"), "{e}");
+    }
+
+    #[test]
+    fn pose_weights_are_read_with_the_families_left_out_at_zero() {
+        let s = Scenario::from_toml(&format!(
+            "{MINIMAL}[shapes]\nlong_sleeve_poses = {{ down = 2.0, bent = 1.0 }}\n"
+        ))
+        .unwrap();
+        let poses = s.sample.shapes.long_sleeve_poses;
+        assert_eq!([poses.spread, poses.down, poses.bent], [0.0, 2.0, 1.0]);
+        // A table left out is the first family alone.
+        let legs = s.sample.shapes.leg_poses;
+        assert_eq!([legs.apart, legs.together], [1.0, 0.0]);
     }
 
     #[test]
@@ -900,6 +957,31 @@ mod tests {
                 "shapes.towel_aspect",
             ),
             ("shapes", "shorts_weight", "-0.1", "shapes.shorts_weight"),
+            (
+                "shapes",
+                "leg_poses",
+                "{ apart = 1.0, together = -0.5 }",
+                "shapes.leg_poses",
+            ),
+            (
+                "shapes",
+                "long_sleeve_poses",
+                "{ spread = 0.0, down = 0.0 }",
+                "shapes.long_sleeve_poses",
+            ),
+            (
+                "shapes",
+                "short_sleeve_poses",
+                "{ down = nan }",
+                "shapes.short_sleeve_poses",
+            ),
+            (
+                "shapes",
+                "sleeve_down_gap_cm",
+                "[0.1, 2.0]",
+                "shapes.sleeve_down_gap_cm",
+            ),
+            ("shapes", "elbow_bend_deg", "[10.0, 120.0]", "shapes.elbow_bend_deg"),
             (
                 "shapes",
                 "square_towel_weight",

@@ -4,7 +4,19 @@
 //! Outlines are in the table plane as (X, Z), which the untilted camera shows as image (x, y):
 //! canonical pose upright (waist or neck towards −Z, the top of the image), clockwise on the
 //! screen, centred near the origin. Sizes span children's to adult garments that fit the paper's
-//! 115×92 cm view (1280×1024 px at 0.09 cm/px); poses vary by sleeve angle and leg spread.
+//! 115×92 cm view (1280×1024 px at 0.09 cm/px); poses vary by sleeve angle and leg spread, and
+//! by pose family ([`SleevePose`], [`LegPose`]), each with a weight in the scenario:
+//! - sleeves spread (at the `*_sleeve_angle_deg` ranges), down (turned about the shoulder until
+//!   the inner cuff corner lies `sleeve_down_gap_cm` beside the body's side: the long sleeve along
+//!   the body, the short one dropped onto its side) or, long sleeves only, bent (the forearm turned
+//!   up at the elbow, the cloth stretched across the outside of the bend);
+//! - pants legs apart (at `pants_leg_spread_deg`) or together (turned in until the hems' inner
+//!   corners are `legs_together_gap_cm` apart).
+//!
+//! A pose family keeps the landmarks' definitions (Fig. 4): a sleeve's landmarks are its
+//! shoulder, its cuff's two corners and its armpit whatever its pose, and an elbow adds outline
+//! vertices but no landmark. Poses that would lay cloth over cloth (a sleeve across the body,
+//! crossed legs) need two layers and are not drawn.
 //!
 //! Cost: building an outline is O(vertices).
 
@@ -102,6 +114,126 @@ pub struct ShapeRanges {
     pub long_sleeve_fraction: Range,
     pub short_sleeve_angle_deg: Range,
     pub long_sleeve_angle_deg: Range,
+    /// The weights of the short sleeves' pose families.
+    pub short_sleeve_poses: ShortSleevePoses,
+    /// The weights of the long sleeves' pose families.
+    pub long_sleeve_poses: LongSleevePoses,
+    /// A sleeve down: the gap between the body's side and the inner cuff corner, cm.
+    pub sleeve_down_gap_cm: Range,
+    /// A bent long sleeve: the elbow's place along the sleeve, from the armpit's level to the
+    /// cuff, as a share of that length.
+    pub elbow_position_fraction: Range,
+    /// A bent long sleeve: the forearm's turn up, away from the body, at the elbow, degrees.
+    pub elbow_bend_deg: Range,
+    /// The weights of the pants legs' pose families.
+    pub leg_poses: LegPoses,
+    /// Legs together: the gap between the two hems' inner corners, cm.
+    pub legs_together_gap_cm: Range,
+}
+
+/// The least gap between the body's side and a sleeve's inner cuff corner, cm: the smallest
+/// `sleeve_down_gap_cm` a scenario may set.
+pub const MIN_INNER_CUFF_GAP_CM: f64 = 0.5;
+
+/// Weights of a garment part's pose families: non-negative, not all zero, used in proportion.
+/// A family left out of a scenario's table weighs 0; a table left out is the first family alone.
+pub trait PoseWeights {
+    /// The weights, in the order of the families' enum.
+    fn weights(&self) -> Vec<f64>;
+}
+
+/// Draws a family's index by its weight; no draw when one family has all the weight, so a
+/// scenario of one family draws as it did before families existed.
+fn draw_family(weights: &[f64], rng: &mut impl Rng) -> usize {
+    let total: f64 = weights.iter().sum();
+    if weights.iter().filter(|&&w| w > 0.0).count() <= 1 {
+        return weights.iter().position(|&w| w > 0.0).unwrap_or(0);
+    }
+    let mut u = rng.random_range(0.0..total);
+    for (k, &w) in weights.iter().enumerate() {
+        if u < w {
+            return k;
+        }
+        u -= w;
+    }
+    weights.iter().rposition(|&w| w > 0.0).unwrap_or(0)
+}
+
+/// The weights of [`SleevePose::Spread`] and [`SleevePose::Down`] for short sleeves.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShortSleevePoses {
+    #[serde(default)]
+    pub spread: f64,
+    #[serde(default)]
+    pub down: f64,
+}
+
+impl PoseWeights for ShortSleevePoses {
+    fn weights(&self) -> Vec<f64> {
+        vec![self.spread, self.down]
+    }
+}
+
+/// The weights of every [`SleevePose`] for long sleeves.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LongSleevePoses {
+    #[serde(default)]
+    pub spread: f64,
+    #[serde(default)]
+    pub down: f64,
+    #[serde(default)]
+    pub bent: f64,
+}
+
+impl PoseWeights for LongSleevePoses {
+    fn weights(&self) -> Vec<f64> {
+        vec![self.spread, self.down, self.bent]
+    }
+}
+
+/// The weights of every [`LegPose`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LegPoses {
+    #[serde(default)]
+    pub apart: f64,
+    #[serde(default)]
+    pub together: f64,
+}
+
+impl PoseWeights for LegPoses {
+    fn weights(&self) -> Vec<f64> {
+        vec![self.apart, self.together]
+    }
+}
+
+/// How a shirt's sleeves lie (both alike: the outline is mirror-symmetric).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SleevePose {
+    Spread,
+    Down,
+    Bent,
+}
+
+impl SleevePose {
+    /// In the order of [`LongSleevePoses::weights`] (short sleeves have the first two).
+    pub const ALL: [Self; 3] = [Self::Spread, Self::Down, Self::Bent];
+}
+
+/// How a pair of pants' legs lie.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LegPose {
+    Apart,
+    Together,
+}
+
+impl LegPose {
+    /// In the order of [`LegPoses::weights`].
+    pub const ALL: [Self; 2] = [Self::Apart, Self::Together];
 }
 
 impl Default for ShapeRanges {
@@ -128,6 +260,23 @@ impl Default for ShapeRanges {
             long_sleeve_fraction: Range::new(0.85, 1.1),
             short_sleeve_angle_deg: Range::new(15.0, 35.0),
             long_sleeve_angle_deg: Range::new(55.0, 75.0),
+            short_sleeve_poses: ShortSleevePoses {
+                spread: 1.0,
+                down: 0.0,
+            },
+            long_sleeve_poses: LongSleevePoses {
+                spread: 1.0,
+                down: 0.0,
+                bent: 0.0,
+            },
+            sleeve_down_gap_cm: Range::new(1.0, 4.0),
+            elbow_position_fraction: Range::new(0.4, 0.6),
+            elbow_bend_deg: Range::new(20.0, 70.0),
+            leg_poses: LegPoses {
+                apart: 1.0,
+                together: 0.0,
+            },
+            legs_together_gap_cm: Range::new(1.0, 4.0),
         }
     }
 }
@@ -236,15 +385,23 @@ impl GarmentTemplate {
                         ranges.pants_hem_fraction.sample(rng) * waist,
                     )
                 };
-                pants(
-                    waist,
-                    length,
-                    crotch_depth,
-                    hem,
-                    ranges.pants_leg_spread_deg.sample(rng).to_radians(),
-                )
+                let spread_rad = match LegPose::ALL[draw_family(&ranges.leg_poses.weights(), rng)] {
+                    LegPose::Apart => ranges.pants_leg_spread_deg.sample(rng).to_radians(),
+                    LegPose::Together => legs_together_spread_rad(
+                        waist,
+                        length - crotch_depth,
+                        hem,
+                        ranges.legs_together_gap_cm.sample(rng),
+                    ),
+                };
+                pants(waist, length, crotch_depth, hem, spread_rad)
             }
             Category::ShortSleeved | Category::LongSleeved => {
+                let pose = if category == Category::LongSleeved {
+                    SleevePose::ALL[draw_family(&ranges.long_sleeve_poses.weights(), rng)]
+                } else {
+                    SleevePose::ALL[draw_family(&ranges.short_sleeve_poses.weights(), rng)]
+                };
                 let body_width = ranges.shirt_body_width_cm.sample(rng);
                 let body_length = ranges.shirt_body_length_fraction.sample(rng) * body_width;
                 let (angle, cuff, sleeve_length) = if category == Category::LongSleeved {
@@ -261,14 +418,28 @@ impl GarmentTemplate {
                     let overhang = ranges.short_sleeve_overhang_fraction.sample(rng) * body_width;
                     (angle, cuff, (overhang + cuff * angle.sin()) / angle.cos())
                 };
-                shirt(
-                    category,
-                    body_width,
-                    body_length,
-                    sleeve_length,
-                    angle,
-                    cuff,
-                )
+                let mut sleeve = Sleeve::straight(sleeve_length, angle, cuff);
+                // However it lies, the inner cuff corner stays outside the body's side: a long
+                // sleeve as short and as steep as a scenario allows would put it inside.
+                sleeve.angle_rad = sleeve
+                    .angle_rad
+                    .min(sleeve.angle_for_inner_cuff_gap(MIN_INNER_CUFF_GAP_CM));
+                match pose {
+                    SleevePose::Spread => {}
+                    SleevePose::Down => {
+                        // Turned down about the shoulder from its spread angle, never up.
+                        let down = sleeve
+                            .angle_for_inner_cuff_gap(ranges.sleeve_down_gap_cm.sample(rng));
+                        sleeve.angle_rad = sleeve.angle_rad.max(down);
+                    }
+                    SleevePose::Bent => {
+                        sleeve.elbow = Some(Elbow {
+                            position_fraction: ranges.elbow_position_fraction.sample(rng),
+                            bend_rad: ranges.elbow_bend_deg.sample(rng).to_radians(),
+                        });
+                    }
+                }
+                shirt(category, body_width, body_length, sleeve)
             }
         }
     }
@@ -316,15 +487,76 @@ pub fn pants(
     }
 }
 
-/// A shirt with a shallow curved neckline. Sleeves point `sleeve_angle_rad` below the horizontal, with a
-/// top edge (shoulder → outer cuff corner) of `sleeve_length_cm` and a cuff perpendicular to it.
+/// The spread that lays pants' hems' inner corners `gap_cm` apart: each leg of length `leg_cm`
+/// (crotch level to hem) turned about its top, a quarter of the waist out, where its hem of
+/// width `hem_cm` has its inner corner at x = waist/4 + leg·sin σ − (hem/2)·cos σ = gap/2.
+pub fn legs_together_spread_rad(waist_cm: f64, leg_cm: f64, hem_cm: f64, gap_cm: f64) -> f64 {
+    let half_hem = hem_cm / 2.0;
+    // leg·sin σ − h·cos σ = r·sin(σ − ψ) with r = |(leg, h)| and ψ = atan2(h, leg).
+    let r = leg_cm.hypot(half_hem);
+    let psi = half_hem.atan2(leg_cm);
+    psi + ((gap_cm / 2.0 - waist_cm / 4.0) / r).clamp(-1.0, 1.0).asin()
+}
+
+/// A shirt's sleeve: its top edge runs `length_cm` from the shoulder at `angle_rad` below the
+/// horizontal, its cuff of `cuff_cm` is perpendicular to it, and its underarm runs from the inner
+/// cuff corner back to the armpit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sleeve {
+    pub length_cm: f64,
+    pub angle_rad: f64,
+    pub cuff_cm: f64,
+    /// A bent sleeve's elbow; `None`: straight.
+    pub elbow: Option<Elbow>,
+}
+
+/// Where a sleeve bends and by how much.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Elbow {
+    /// The elbow's place along the sleeve, from the armpit's level (its projection on the top
+    /// edge) to the cuff, as a share of that length (0 to 1).
+    pub position_fraction: f64,
+    /// The forearm's turn about the elbow's point on the top edge, up (towards the top edge's
+    /// side, away from the body).
+    pub bend_rad: f64,
+}
+
+impl Sleeve {
+    /// A straight sleeve.
+    pub const fn straight(length_cm: f64, angle_rad: f64, cuff_cm: f64) -> Self {
+        Self {
+            length_cm,
+            angle_rad,
+            cuff_cm,
+            elbow: None,
+        }
+    }
+
+    /// The angle below the horizontal at which the straight sleeve's inner cuff corner lies
+    /// `gap_cm` outside the body's side: the shoulder sits on the side, so the corner's offset
+    /// from it is length·cos θ − cuff·sin θ = r·cos(θ + φ) with r = |(length, cuff)| and
+    /// φ = atan2(cuff, length).
+    pub fn angle_for_inner_cuff_gap(&self, gap_cm: f64) -> f64 {
+        let r = self.length_cm.hypot(self.cuff_cm);
+        let phi = self.cuff_cm.atan2(self.length_cm);
+        (gap_cm / r).clamp(-1.0, 1.0).acos() - phi
+    }
+}
+
+/// Turns `p` about `centre` by `angle_rad` (clockwise on the screen for positive angles: image
+/// y points down).
+fn turned_about(p: [f64; 2], centre: [f64; 2], angle_rad: f64) -> [f64; 2] {
+    let (s, c) = angle_rad.sin_cos();
+    let (dx, dy) = (p[0] - centre[0], p[1] - centre[1]);
+    [centre[0] + c * dx - s * dy, centre[1] + s * dx + c * dy]
+}
+
+/// A shirt with a shallow curved neckline and two mirrored sleeves.
 pub fn shirt(
     category: Category,
     body_width_cm: f64,
     body_length_cm: f64,
-    sleeve_length_cm: f64,
-    sleeve_angle_rad: f64,
-    cuff_cm: f64,
+    sleeve: Sleeve,
 ) -> GarmentTemplate {
     let top = -body_length_cm / 2.0;
     let half = body_width_cm / 2.0;
@@ -336,26 +568,61 @@ pub fn shirt(
     let shoulder = [half, top + shoulder_drop];
     let armpit = [half, shoulder[1] + armhole];
     let bottom = [half, top + body_length_cm];
-    let (s, c) = sleeve_angle_rad.sin_cos();
+    let (s, c) = sleeve.angle_rad.sin_cos();
     let outer = [
-        shoulder[0] + sleeve_length_cm * c,
-        shoulder[1] + sleeve_length_cm * s,
+        shoulder[0] + sleeve.length_cm * c,
+        shoulder[1] + sleeve.length_cm * s,
     ];
-    let inner = [outer[0] - cuff_cm * s, outer[1] + cuff_cm * c];
+    let inner = [outer[0] - sleeve.cuff_cm * s, outer[1] + sleeve.cuff_cm * c];
+    // The right half from the shoulder to the bottom corner, landmarks flagged; the left half is
+    // its mirror image, in reverse.
+    let mut right: Vec<([f64; 2], bool)> = vec![(shoulder, true)];
+    match sleeve.elbow {
+        None => right.extend([(outer, true), (inner, true)]),
+        Some(elbow) => {
+            // Between the armpit's level along the sleeve and the cuff, so that the top edge's
+            // normal through the elbow meets the underarm.
+            let armpit_along = ((armpit[0] - shoulder[0]) * c + (armpit[1] - shoulder[1]) * s)
+                .clamp(0.0, sleeve.length_cm);
+            let a = armpit_along + elbow.position_fraction * (sleeve.length_cm - armpit_along);
+            let elbow_top = [shoulder[0] + a * c, shoulder[1] + a * s];
+            // The underarm's point across from the elbow: on the armpit → inner cuff edge,
+            // where the top edge's normal through the elbow meets it.
+            let along = |p: [f64; 2]| (p[0] - elbow_top[0]) * c + (p[1] - elbow_top[1]) * s;
+            let t = along(armpit) / (along(armpit) - along(inner));
+            let elbow_under = [
+                armpit[0] + t * (inner[0] - armpit[0]),
+                armpit[1] + t * (inner[1] - armpit[1]),
+            ];
+            // Up, away from the body: towards the top edge's side, counter-clockwise on the
+            // screen for the right sleeve.
+            let turn = |p| turned_about(p, elbow_top, -elbow.bend_rad);
+            right.extend([
+                (elbow_top, false),
+                (turn(outer), true),
+                (turn(inner), true),
+                (turn(elbow_under), false),
+                (elbow_under, false),
+            ]);
+        }
+    }
+    right.extend([(armpit, true), (bottom, true)]);
     let mirror = |p: [f64; 2]| [-p[0], p[1]];
     let mut outline = vec![mirror(shoulder)];
+    let mut landmark_vertices = vec![0];
     const NECK_POINTS: usize = 9;
     for k in 0..NECK_POINTS {
         // A parabola through both neck corners, `neck_depth` deep in the middle.
         let u = 2.0 * k as f64 / (NECK_POINTS - 1) as f64 - 1.0;
         outline.push([neck_half * u, top + neck_depth * (1.0 - u * u)]);
     }
-    let right_shoulder = outline.len();
-    outline.extend([shoulder, outer, inner, armpit, bottom]);
-    outline.extend([mirror(bottom), mirror(armpit), mirror(inner), mirror(outer)]);
-    let landmark_vertices = std::iter::once(0)
-        .chain(right_shoulder..right_shoulder + 9)
-        .collect();
+    let left = right[1..].iter().rev().map(|&(p, landmark)| (mirror(p), landmark));
+    for (p, landmark) in right.iter().copied().chain(left) {
+        if landmark {
+            landmark_vertices.push(outline.len());
+        }
+        outline.push(p);
+    }
     GarmentTemplate {
         category,
         outline_cm: outline,
@@ -392,9 +659,39 @@ mod tests {
         }
     }
 
+    /// Every pose family in equal shares, at the widest ranges a scenario may set.
+    fn ranges_with_every_pose() -> ShapeRanges {
+        ShapeRanges {
+            short_sleeve_poses: ShortSleevePoses {
+                spread: 1.0,
+                down: 1.0,
+            },
+            long_sleeve_poses: LongSleevePoses {
+                spread: 1.0,
+                down: 1.0,
+                bent: 1.0,
+            },
+            leg_poses: LegPoses {
+                apart: 1.0,
+                together: 1.0,
+            },
+            long_sleeve_angle_deg: Range::new(20.0, 85.0),
+            long_sleeve_fraction: Range::new(0.6, 1.3),
+            sleeve_down_gap_cm: Range::new(0.5, 10.0),
+            elbow_position_fraction: Range::new(0.1, 0.9),
+            elbow_bend_deg: Range::new(0.0, 90.0),
+            legs_together_gap_cm: Range::new(0.5, 10.0),
+            ..ranges_with_shorts()
+        }
+    }
+
     #[test]
     fn sampled_templates_are_simple_clockwise_polygons_with_named_landmarks() {
-        for (seed, ranges) in [(1, ShapeRanges::default()), (7, ranges_with_shorts())] {
+        for (seed, ranges) in [
+            (1, ShapeRanges::default()),
+            (7, ranges_with_shorts()),
+            (11, ranges_with_every_pose()),
+        ] {
             simple_clockwise_polygons_with_named_landmarks(seed, &ranges);
         }
     }
@@ -493,6 +790,158 @@ mod tests {
         // Binomial(2000, 0.3): σ ≈ 0.010; four σ either side.
         let share = f64::from(shorts) / f64::from(n);
         assert!((share - 0.3).abs() < 0.041, "shorts share {share}");
+    }
+
+    /// The named landmark of a template.
+    fn landmark(t: &GarmentTemplate, name: &str) -> [f64; 2] {
+        t.landmarks_cm()[t.category.landmark_index(name).unwrap()]
+    }
+
+    #[test]
+    fn a_sleeve_down_has_its_inner_cuff_corner_at_the_gap_beside_the_body() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        for category in [Category::ShortSleeved, Category::LongSleeved] {
+            for _ in 0..100 {
+                let (width, length) = (rng.random_range(30.0..50.0), rng.random_range(40.0..70.0));
+                let straight = Sleeve::straight(
+                    rng.random_range(12.0..60.0),
+                    0.0,
+                    rng.random_range(6.0..16.0),
+                );
+                let gap = rng.random_range(0.5..10.0);
+                let sleeve = Sleeve {
+                    angle_rad: straight.angle_for_inner_cuff_gap(gap),
+                    ..straight
+                };
+                let t = shirt(category, width, length, sleeve);
+                // The body's right side is the vertical through the shoulder and the armpit.
+                let side = landmark(&t, "right_shoulder")[0];
+                assert!((landmark(&t, "right_armpit")[0] - side).abs() < 1e-9);
+                let inner = landmark(&t, "right_sleeve_inner");
+                assert!((inner[0] - side - gap).abs() < 1e-9, "{category}: gap {gap}");
+                // The sleeve as drawn: its top edge and its cuff keep their lengths.
+                let outer = landmark(&t, "right_sleeve_outer");
+                assert!((dist(landmark(&t, "right_shoulder"), outer) - sleeve.length_cm).abs() < 1e-9);
+                assert!((dist(outer, inner) - sleeve.cuff_cm).abs() < 1e-9);
+            }
+        }
+    }
+
+    #[test]
+    fn a_bent_sleeve_turns_its_forearm_up_at_the_elbow_and_keeps_its_length() {
+        let mut rng = ChaCha8Rng::seed_from_u64(6);
+        for _ in 0..200 {
+            let bend_rad = rng.random_range(0.0..90.0f64).to_radians();
+            let sleeve = Sleeve {
+                elbow: Some(Elbow {
+                    position_fraction: rng.random_range(0.1..0.9),
+                    bend_rad,
+                }),
+                ..Sleeve::straight(
+                    rng.random_range(35.0..70.0),
+                    rng.random_range(20.0..85.0f64).to_radians(),
+                    rng.random_range(6.0..12.0),
+                )
+            };
+            let straight = shirt(Category::LongSleeved, 40.0, 56.0, Sleeve { elbow: None, ..sleeve });
+            let t = shirt(Category::LongSleeved, 40.0, 56.0, sleeve);
+            assert_eq!(t.outline_cm.len(), straight.outline_cm.len() + 6);
+            // The right sleeve: shoulder, elbow, outer and inner cuff corners.
+            let shoulder_vertex = t.landmark_vertices[1];
+            let [shoulder, elbow, outer, inner] =
+                [0, 1, 2, 3].map(|k| t.outline_cm[shoulder_vertex + k]);
+            assert_eq!(outer, landmark(&t, "right_sleeve_outer"));
+            assert_eq!(inner, landmark(&t, "right_sleeve_inner"));
+            // The top edge keeps its length through the bend, the cuff its width.
+            let top_edge = dist(shoulder, elbow) + dist(elbow, outer);
+            assert!((top_edge - sleeve.length_cm).abs() < 1e-9, "top edge {top_edge}");
+            assert!((dist(outer, inner) - sleeve.cuff_cm).abs() < 1e-9);
+            // The forearm's direction is the upper arm's turned counter-clockwise on the screen
+            // (up, away from the body) by the bend.
+            let heading = |a: [f64; 2], b: [f64; 2]| (b[1] - a[1]).atan2(b[0] - a[0]);
+            let turn = heading(shoulder, elbow) - heading(elbow, outer);
+            assert!((turn - bend_rad).abs() < 1e-9, "turn {turn} for {bend_rad}");
+            // The cuff's outer corner rises (the screen's y points down).
+            assert!(outer[1] <= landmark(&straight, "right_sleeve_outer")[1] + 1e-9);
+        }
+    }
+
+    #[test]
+    fn legs_together_have_their_hems_inner_corners_at_the_gap() {
+        let mut rng = ChaCha8Rng::seed_from_u64(8);
+        for _ in 0..200 {
+            let waist = rng.random_range(15.0..60.0);
+            let length = rng.random_range(30.0..90.0);
+            let crotch = rng.random_range(0.15..0.5) * length;
+            let hem = rng.random_range(0.25..0.7) * waist;
+            let gap = rng.random_range(0.5..10.0);
+            let spread = legs_together_spread_rad(waist, length - crotch, hem, gap);
+            let t = pants(waist, length, crotch, hem, spread);
+            let between = landmark(&t, "right_hem_inner")[0] - landmark(&t, "left_hem_inner")[0];
+            assert!((between - gap).abs() < 1e-9, "gap {between} for {gap}");
+            // The hem keeps its width.
+            let width = dist(landmark(&t, "right_hem_inner"), landmark(&t, "right_hem_outer"));
+            assert!((width - hem).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn pose_families_are_drawn_in_their_shares() {
+        // Spread long sleeves at 20-30°; a sleeve down with a gap of at most 4 cm lies at more
+        // than 60° (its top edge at least 34 cm, its cuff at most 10): told apart by the angle,
+        // a bent one by its six more vertices.
+        let ranges = ShapeRanges {
+            long_sleeve_poses: LongSleevePoses {
+                spread: 1.0,
+                down: 1.0,
+                bent: 2.0,
+            },
+            leg_poses: LegPoses {
+                apart: 3.0,
+                together: 1.0,
+            },
+            long_sleeve_angle_deg: Range::new(20.0, 30.0),
+            ..ShapeRanges::default()
+        };
+        let plain_vertices = GarmentTemplate::sample(
+            Category::LongSleeved,
+            &ShapeRanges::default(),
+            &mut ChaCha8Rng::seed_from_u64(0),
+        )
+        .outline_cm
+        .len();
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        let n = 2000u32;
+        let mut counts = [0u32; 3];
+        let mut together = 0u32;
+        for _ in 0..n {
+            let t = GarmentTemplate::sample(Category::LongSleeved, &ranges, &mut rng);
+            let (shoulder, outer) = (landmark(&t, "right_shoulder"), landmark(&t, "right_sleeve_outer"));
+            let angle_deg = (outer[1] - shoulder[1]).atan2(outer[0] - shoulder[0]).to_degrees();
+            let family = if t.outline_cm.len() == plain_vertices + 6 {
+                2
+            } else if angle_deg > 60.0 {
+                1
+            } else {
+                assert!(ranges.long_sleeve_angle_deg.contains(angle_deg));
+                0
+            };
+            counts[family] += 1;
+            let p = GarmentTemplate::sample(Category::Pants, &ranges, &mut rng);
+            let between = landmark(&p, "right_hem_inner")[0] - landmark(&p, "left_hem_inner")[0];
+            // Apart legs spread at least 2°, which opens the hems more than 4 cm.
+            if ranges.legs_together_gap_cm.contains(between) {
+                together += 1;
+            }
+        }
+        // Binomial(2000, p): four σ either side.
+        for (count, p) in counts.into_iter().zip([0.25, 0.25, 0.5]) {
+            let share = f64::from(count) / f64::from(n);
+            let sigma = (p * (1.0 - p) / f64::from(n)).sqrt();
+            assert!((share - p).abs() < 4.0 * sigma, "share {share} for {p}");
+        }
+        let share = f64::from(together) / f64::from(n);
+        assert!((share - 0.25).abs() < 4.0 * 0.0097, "legs together share {share}");
     }
 
     #[test]

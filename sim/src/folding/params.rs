@@ -302,15 +302,15 @@ impl TryFrom<ReleaseOvershootFile> for ReleaseOvershoot {
 mod tests {
     use super::*;
     use crate::fold_plan::plan_folds;
-    use crate::template::{pants, shirt, towel};
+    use crate::template::{Sleeve, pants, shirt, towel};
 
     #[test]
     fn the_release_overshoot_has_one_fraction_for_each_fold_of_each_plan() {
         let garments = [
             towel(40.0, 60.0),
             pants(36.0, 70.0, 22.0, 16.0, 0.1),
-            shirt(Category::ShortSleeved, 40.0, 56.0, 8.0, 0.5, 6.0),
-            shirt(Category::LongSleeved, 40.0, 56.0, 50.0, 0.5, 6.0),
+            shirt(Category::ShortSleeved, 40.0, 56.0, Sleeve::straight(8.0, 0.5, 6.0)),
+            shirt(Category::LongSleeved, 40.0, 56.0, Sleeve::straight(50.0, 0.5, 6.0)),
         ];
         let overshoot = ReleaseOvershoot::default();
         for t in garments {
