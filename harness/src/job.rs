@@ -161,7 +161,10 @@ pub fn run(
     let generation = generation::generate(scenario, data, None, progress)?;
     let (train, test) = (split_dir(data, Split::Train), split_dir(data, Split::Test));
     progress.note(&format!("[2/{steps}] training on {}", train.display()));
-    let trained = training::train(&training::load_training_split(&train, progress)?)?;
+    let trained = training::train(
+        &training::load_training_split(&train, progress)?,
+        training::BackgroundChoice::Learned,
+    )?;
     let model = ModelFile::from_model(&trained.model)?;
     progress.note(&format!("[3/{steps}] evaluating on {}", test.display()));
     let evaluation = evaluation::evaluate(&test, &model, progress)?;

@@ -241,10 +241,10 @@ fn train_on(
         dir.display()
     ));
     generate_splits(scenario, text, dir, &[Split::Train], progress)?;
-    let trained = training::train(&training::load_training_split(
-        &split_dir(dir, Split::Train),
-        progress,
-    )?)?;
+    let trained = training::train(
+        &training::load_training_split(&split_dir(dir, Split::Train), progress)?,
+        training::BackgroundChoice::Learned,
+    )?;
     let model = ModelFile::from_model(&trained.model)?;
     Ok((trained, model))
 }

@@ -29,6 +29,8 @@ use std::path::Path;
 use garment::Category;
 use image::RgbImage;
 use rayon::prelude::*;
+use recognizer::background_model::BackgroundModel;
+use recognizer::model::SegmentationParams;
 use recognizer::polygon_approximation::Point;
 use recognizer::polygonal_model::{class_names, inner_angles, vertex_classes};
 use recognizer::training::{
@@ -194,14 +196,33 @@ pub struct CategorySummary {
     pub polygon_vertices: usize,
 }
 
+/// The background a learned model segments with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum BackgroundChoice {
+    /// The table's colour model learned from the training images outside their garments (the
+    /// paper's Sec. 2.1): for photos of the tables the training set shows.
+    #[default]
+    Learned,
+    /// None: each image's own border strip (`auto`), for photos of other tables; the model
+    /// learns the angle distributions and N alone.
+    Auto,
+}
+
+/// What the learned table's colour model was learned from.
+#[derive(Debug, Clone, Serialize)]
+pub struct BackgroundSummary {
+    pub cells: usize,
+    pub components: usize,
+    pub log_p_f: f64,
+    pub log_p_b: f64,
+}
+
 /// `training.json`: what was learned and chosen.
 #[derive(Debug, Clone, Serialize)]
 pub struct TrainingSummary {
     pub samples: usize,
-    pub background_cells: usize,
-    pub background_components: usize,
-    pub log_p_f: f64,
-    pub log_p_b: f64,
+    /// The learned table; `None` for a model that segments with the `auto` background.
+    pub background: Option<BackgroundSummary>,
     pub angle_floor_candidates: Vec<FloorCandidate>,
     pub min_angle_std_deg: f64,
     pub categories: BTreeMap<Category, CategorySummary>,
@@ -255,8 +276,44 @@ fn invalid_model(e: recognizer::ModelError) -> Error {
     }
 }
 
-/// Learns a model from `samples` on the current rayon pool.
-pub fn train(samples: &[TrainingSample]) -> Result<Trained> {
+/// A learned table and what it was learned from.
+struct LearnedTable {
+    model: BackgroundModel,
+    summary: BackgroundSummary,
+}
+
+/// The table's colour model from the cells of every fit image outside its garment, evenly
+/// thinned to [`MAX_BACKGROUND_SAMPLES`].
+fn learn_table(fit: &[&TrainingSample], params: &SegmentationParams) -> Result<LearnedTable> {
+    let per_image: Vec<Vec<[f32; 3]>> = fit
+        .par_iter()
+        .map(|s| background_cells(&s.image, &s.mask.pixels, params))
+        .collect::<Result<_, _>>()
+        .map_err(|source| Error::Training {
+            what: "the table's colours".to_string(),
+            source,
+        })?;
+    let total: usize = per_image.iter().map(Vec::len).sum();
+    let stride = total.div_ceil(MAX_BACKGROUND_SAMPLES).max(1);
+    let cells: Vec<[f32; 3]> = per_image
+        .iter()
+        .flat_map(|c| c.iter().step_by(stride).copied())
+        .collect();
+    let model = learn_background(&cells, params).map_err(|source| Error::Training {
+        what: "the table's colours".to_string(),
+        source,
+    })?;
+    let summary = BackgroundSummary {
+        cells: cells.len(),
+        components: params.background_components,
+        log_p_f: model.log_p_f(),
+        log_p_b: model.log_p_b(),
+    };
+    Ok(LearnedTable { model, summary })
+}
+
+/// Learns a model from `samples` on the current rayon pool, with the background `background`.
+pub fn train(samples: &[TrainingSample], background: BackgroundChoice) -> Result<Trained> {
     if samples.is_empty() {
         return Err(Error::Invalid("no training samples".to_string()));
     }
@@ -270,27 +327,14 @@ pub fn train(samples: &[TrainingSample]) -> Result<Trained> {
     let mut model = Model::default();
     let params = model.segmentation;
 
-    // Background: cells of every fit image, evenly thinned to the cap.
-    let per_image: Vec<Vec<[f32; 3]>> = fit
-        .par_iter()
-        .map(|s| background_cells(&s.image, &s.mask.pixels, &params))
-        .collect::<Result<_, _>>()
-        .map_err(|source| Error::Training {
-            what: "the table's colours".to_string(),
-            source,
-        })?;
-    let total: usize = per_image.iter().map(Vec::len).sum();
-    let stride = total.div_ceil(MAX_BACKGROUND_SAMPLES).max(1);
-    let cells: Vec<[f32; 3]> = per_image
-        .iter()
-        .flat_map(|c| c.iter().step_by(stride).copied())
-        .collect();
-    let background = learn_background(&cells, &params).map_err(|source| Error::Training {
-        what: "the table's colours".to_string(),
-        source,
-    })?;
-    let (log_p_f, log_p_b) = (background.log_p_f(), background.log_p_b());
-    model.background = Some(background);
+    let background_summary = match background {
+        BackgroundChoice::Learned => {
+            let learned = learn_table(&fit, &params)?;
+            model.background = Some(learned.model);
+            Some(learned.summary)
+        }
+        BackgroundChoice::Auto => None,
+    };
 
     // Angles at the landmarks as the matcher sees them: on each fit image's approximating
     // polygon (default N); the landmark polygon's own where the approximation misses one.
@@ -469,10 +513,7 @@ pub fn train(samples: &[TrainingSample]) -> Result<Trained> {
     Ok(Trained {
         summary: TrainingSummary {
             samples: samples.len(),
-            background_cells: cells.len(),
-            background_components: params.background_components,
-            log_p_f,
-            log_p_b,
+            background: background_summary,
             angle_floor_candidates: floors,
             min_angle_std_deg: floor_deg,
             categories,
@@ -554,6 +595,7 @@ mod tests {
     use super::*;
     use crate::model_file::ModelFile;
     use sim::flat_scene::FlatScene;
+    use sim::table_texture::{Surface, TableTexture};
     use sim::template::ShapeRanges;
 
     /// A flat garment drawn by the renderer, with its exact mask and landmarks.
@@ -610,7 +652,7 @@ mod tests {
             .iter()
             .flat_map(|&c| (0..4).map(move |k| drawn(c, 100 + 10 * c as u64 + k)))
             .collect();
-        let trained = train(&samples).unwrap();
+        let trained = train(&samples, BackgroundChoice::Learned).unwrap();
         let s = &trained.summary;
         assert_eq!(s.samples, 16);
         for c in Category::ALL {
@@ -641,7 +683,8 @@ mod tests {
         }
         // The table is learned (P_F below P_B), and the learned model finds the landmarks of a
         // towel it has not seen within 3 px.
-        assert!(s.log_p_f < s.log_p_b);
+        let table = s.background.as_ref().unwrap();
+        assert!(table.log_p_f < table.log_p_b);
         let model = ModelFile::from_model(&trained.model).unwrap();
         let unseen = drawn(Category::Towel, 999);
         let found = model
@@ -657,11 +700,42 @@ mod tests {
     }
 
     #[test]
+    fn a_model_trained_with_the_auto_background_segments_as_the_border_strip_does() {
+        // Trained on drawn garments on wooden tables; tried on a towel on green felt.
+        let samples: Vec<TrainingSample> = Category::ALL
+            .iter()
+            .flat_map(|&c| (0..4).map(move |k| drawn(c, 100 + 10 * c as u64 + k)))
+            .collect();
+        let trained = train(&samples, BackgroundChoice::Auto).unwrap();
+        assert!(trained.model.background.is_none() && trained.summary.background.is_none());
+        // The angles are learned all the same: a towel's corners are right angles.
+        let corner = trained.summary.categories[&Category::Towel].angles[0].mean_deg;
+        assert!((corner - 90.0).abs() < 3.0, "towel corner {corner}°");
+        let mut unseen = FlatScene::sample(Category::Towel, 999, &ShapeRanges::default());
+        unseen.table = TableTexture::new(Surface::GreenFelt, 7, 0.0);
+        let unseen = unseen.render();
+        let recognizer = Recognizer::new(trained.model).unwrap();
+        // The same mask as the embedded model's border strip gives.
+        let strip = Recognizer::new(Model::default()).unwrap();
+        let mask = |r: &Recognizer| r.segment(&unseen.image).unwrap().mask.mask;
+        assert!(mask(&recognizer) == mask(&strip));
+        let found = recognizer
+            .recognize(&unseen.image, CategoryChoice::Known(Category::Towel))
+            .unwrap();
+        let found_px: Vec<Point> = found.landmarks.iter().map(|l| [l.x, l.y]).collect();
+        let errors =
+            garment::landmark_errors(Category::Towel, &found_px, &unseen.landmarks_px, |a, b| {
+                (a[0] - b[0]).hypot(a[1] - b[1])
+            });
+        assert!(errors.iter().all(|&e| e < 3.0), "{errors:?}");
+    }
+
+    #[test]
     fn no_samples_or_a_mask_of_another_size_are_errors() {
-        assert!(train(&[]).is_err());
+        assert!(train(&[], BackgroundChoice::Learned).is_err());
         let mut bad = drawn(Category::Towel, 1);
         bad.mask.pixels.truncate(10);
-        let e = train(&[bad.clone(), bad.clone(), bad]).unwrap_err();
+        let e = train(&[bad.clone(), bad.clone(), bad], BackgroundChoice::Learned).unwrap_err();
         assert!(
             e.to_string().contains("learning the table's colours"),
             "{e}"
@@ -742,7 +816,7 @@ mod tests {
         let set = sample_set::open(dir.path(), &sample_set::SetOptions::default()).unwrap();
         let loaded = load_training_set(&set, &crate::NoProgress).unwrap();
         assert_eq!((loaded.samples.len(), loaded.left_out.len()), (12, 0));
-        let trained = train(&loaded.samples).unwrap();
+        let trained = train(&loaded.samples, BackgroundChoice::Learned).unwrap();
         // The fit samples are all but every fourth: their crotch angles' mean and deviation.
         let fit: Vec<f64> = crotch_deg
             .iter()

@@ -11,7 +11,7 @@ use sim::camera::Camera;
 use sim::flat_scene::FlatScene;
 use sim::render::{FabricPattern, SensorParams};
 use sim::table_texture::{Surface, TableTexture};
-use sim::template::{GarmentTemplate, pants, shirt, towel};
+use sim::template::{GarmentTemplate, Sleeve, pants, shirt, towel};
 
 /// Mid-range garments of each category, in cm, each within 44 cm of its centre so that it stays
 /// inside the 115×92 cm view at any rotation.
@@ -23,17 +23,13 @@ fn garments() -> Vec<GarmentTemplate> {
             Category::ShortSleeved,
             44.0,
             60.0,
-            17.0,
-            25f64.to_radians(),
-            15.0,
+            Sleeve::straight(17.0, 25f64.to_radians(), 15.0),
         ),
         shirt(
             Category::LongSleeved,
             36.0,
             48.0,
-            40.0,
-            62f64.to_radians(),
-            7.0,
+            Sleeve::straight(40.0, 62f64.to_radians(), 7.0),
         ),
     ]
 }

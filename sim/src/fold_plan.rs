@@ -519,7 +519,12 @@ mod tests {
         // is e = 50 cos 1.1 = 22.68 cm beyond the side, at Z = −25.2 + 50 sin 1.1 = 19.36.
         let e = 50.0 * 1.1_f64.cos();
         let d = (40.0 - e) / 3.0;
-        let t = shirt(Category::LongSleeved, 40.0, 56.0, Sleeve::straight(50.0, 1.1, 12.0));
+        let t = shirt(
+            Category::LongSleeved,
+            40.0,
+            56.0,
+            Sleeve::straight(50.0, 1.1, 12.0),
+        );
         for placement in PLACEMENTS {
             let l = placed(t.landmarks_cm(), placement);
             let plan = plan_folds(Category::LongSleeved, &l, 0.0).unwrap();
@@ -593,7 +598,13 @@ mod tests {
         // 70 cm sleeves at 1.3 rad hang past the bottom (the outer cuff corner at
         // Z = −25.2 + 70 sin 1.3 = 42.2): the bottom folds in two passes, the tails first, held at
         // the folded cuffs' middles (beyond the bottom edge), then the flap by its corners.
-        let l = shirt(Category::LongSleeved, 40.0, 56.0, Sleeve::straight(70.0, 1.3, 12.0)).landmarks_cm();
+        let l = shirt(
+            Category::LongSleeved,
+            40.0,
+            56.0,
+            Sleeve::straight(70.0, 1.3, 12.0),
+        )
+        .landmarks_cm();
         let plan = plan_folds(Category::LongSleeved, &l, 0.0).unwrap();
         let (left, right, bottom) = (&plan.folds[0].line, &plan.folds[1].line, &plan.folds[2]);
         assert_eq!(bottom.passes.len(), 2);
@@ -608,7 +619,12 @@ mod tests {
             "{corners:?}"
         );
         // A sleeve reaching out more than the body is wide: the lines stop at an eighth.
-        let t = shirt(Category::LongSleeved, 40.0, 56.0, Sleeve::straight(60.0, 0.2, 12.0));
+        let t = shirt(
+            Category::LongSleeved,
+            40.0,
+            56.0,
+            Sleeve::straight(60.0, 0.2, 12.0),
+        );
         let plan = plan_folds(Category::LongSleeved, &t.landmarks_cm(), 0.0).unwrap();
         assert!(plan.folds[0].line.signed_distance_cm([-15.0, 0.0]).abs() < 1e-9);
     }
@@ -634,7 +650,12 @@ mod tests {
         }
         // A shirt's side is held by cuff and bottom first, then cuff and shoulder, in one pass
         // when the sleeve is short.
-        let t = shirt(Category::ShortSleeved, 40.0, 56.0, Sleeve::straight(8.0, 0.5, 6.0));
+        let t = shirt(
+            Category::ShortSleeved,
+            40.0,
+            56.0,
+            Sleeve::straight(8.0, 0.5, 6.0),
+        );
         let l = t.landmarks_cm();
         let plan = plan_folds(Category::ShortSleeved, &l, 0.0).unwrap();
         assert_eq!(plan.folds[0].passes.len(), 1);

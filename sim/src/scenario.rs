@@ -876,7 +876,9 @@ mod tests {
         let e = error_of("name = \"x\"\nseed = 1\ncolour = 3\n[counts.test]\ntowel = 1\n");
         assert!(e.contains("colour"), "{e}");
         // A pose family the generator does not draw (crossed legs need two layers).
-        let e = error_of(&format!("{MINIMAL}[shapes]\nleg_poses = {{ crossed = 1.0 }}\n"));
+        let e = error_of(&format!(
+            "{MINIMAL}[shapes]\nleg_poses = {{ crossed = 1.0 }}\n"
+        ));
         assert!(e.contains("crossed"), "{e}");
     }
 
@@ -981,7 +983,12 @@ mod tests {
                 "[0.1, 2.0]",
                 "shapes.sleeve_down_gap_cm",
             ),
-            ("shapes", "elbow_bend_deg", "[10.0, 120.0]", "shapes.elbow_bend_deg"),
+            (
+                "shapes",
+                "elbow_bend_deg",
+                "[10.0, 120.0]",
+                "shapes.elbow_bend_deg",
+            ),
             (
                 "shapes",
                 "square_towel_weight",

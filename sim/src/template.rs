@@ -428,8 +428,8 @@ impl GarmentTemplate {
                     SleevePose::Spread => {}
                     SleevePose::Down => {
                         // Turned down about the shoulder from its spread angle, never up.
-                        let down = sleeve
-                            .angle_for_inner_cuff_gap(ranges.sleeve_down_gap_cm.sample(rng));
+                        let down =
+                            sleeve.angle_for_inner_cuff_gap(ranges.sleeve_down_gap_cm.sample(rng));
                         sleeve.angle_rad = sleeve.angle_rad.max(down);
                     }
                     SleevePose::Bent => {
@@ -495,7 +495,9 @@ pub fn legs_together_spread_rad(waist_cm: f64, leg_cm: f64, hem_cm: f64, gap_cm:
     // leg·sin σ − h·cos σ = r·sin(σ − ψ) with r = |(leg, h)| and ψ = atan2(h, leg).
     let r = leg_cm.hypot(half_hem);
     let psi = half_hem.atan2(leg_cm);
-    psi + ((gap_cm / 2.0 - waist_cm / 4.0) / r).clamp(-1.0, 1.0).asin()
+    psi + ((gap_cm / 2.0 - waist_cm / 4.0) / r)
+        .clamp(-1.0, 1.0)
+        .asin()
 }
 
 /// A shirt's sleeve: its top edge runs `length_cm` from the shoulder at `angle_rad` below the
@@ -616,7 +618,10 @@ pub fn shirt(
         let u = 2.0 * k as f64 / (NECK_POINTS - 1) as f64 - 1.0;
         outline.push([neck_half * u, top + neck_depth * (1.0 - u * u)]);
     }
-    let left = right[1..].iter().rev().map(|&(p, landmark)| (mirror(p), landmark));
+    let left = right[1..]
+        .iter()
+        .rev()
+        .map(|&(p, landmark)| (mirror(p), landmark));
     for (p, landmark) in right.iter().copied().chain(left) {
         if landmark {
             landmark_vertices.push(outline.len());
@@ -818,10 +823,15 @@ mod tests {
                 let side = landmark(&t, "right_shoulder")[0];
                 assert!((landmark(&t, "right_armpit")[0] - side).abs() < 1e-9);
                 let inner = landmark(&t, "right_sleeve_inner");
-                assert!((inner[0] - side - gap).abs() < 1e-9, "{category}: gap {gap}");
+                assert!(
+                    (inner[0] - side - gap).abs() < 1e-9,
+                    "{category}: gap {gap}"
+                );
                 // The sleeve as drawn: its top edge and its cuff keep their lengths.
                 let outer = landmark(&t, "right_sleeve_outer");
-                assert!((dist(landmark(&t, "right_shoulder"), outer) - sleeve.length_cm).abs() < 1e-9);
+                assert!(
+                    (dist(landmark(&t, "right_shoulder"), outer) - sleeve.length_cm).abs() < 1e-9
+                );
                 assert!((dist(outer, inner) - sleeve.cuff_cm).abs() < 1e-9);
             }
         }
@@ -843,7 +853,15 @@ mod tests {
                     rng.random_range(6.0..12.0),
                 )
             };
-            let straight = shirt(Category::LongSleeved, 40.0, 56.0, Sleeve { elbow: None, ..sleeve });
+            let straight = shirt(
+                Category::LongSleeved,
+                40.0,
+                56.0,
+                Sleeve {
+                    elbow: None,
+                    ..sleeve
+                },
+            );
             let t = shirt(Category::LongSleeved, 40.0, 56.0, sleeve);
             assert_eq!(t.outline_cm.len(), straight.outline_cm.len() + 6);
             // The right sleeve: shoulder, elbow, outer and inner cuff corners.
@@ -854,7 +872,10 @@ mod tests {
             assert_eq!(inner, landmark(&t, "right_sleeve_inner"));
             // The top edge keeps its length through the bend, the cuff its width.
             let top_edge = dist(shoulder, elbow) + dist(elbow, outer);
-            assert!((top_edge - sleeve.length_cm).abs() < 1e-9, "top edge {top_edge}");
+            assert!(
+                (top_edge - sleeve.length_cm).abs() < 1e-9,
+                "top edge {top_edge}"
+            );
             assert!((dist(outer, inner) - sleeve.cuff_cm).abs() < 1e-9);
             // The forearm's direction is the upper arm's turned counter-clockwise on the screen
             // (up, away from the body) by the bend.
@@ -880,7 +901,10 @@ mod tests {
             let between = landmark(&t, "right_hem_inner")[0] - landmark(&t, "left_hem_inner")[0];
             assert!((between - gap).abs() < 1e-9, "gap {between} for {gap}");
             // The hem keeps its width.
-            let width = dist(landmark(&t, "right_hem_inner"), landmark(&t, "right_hem_outer"));
+            let width = dist(
+                landmark(&t, "right_hem_inner"),
+                landmark(&t, "right_hem_outer"),
+            );
             assert!((width - hem).abs() < 1e-9);
         }
     }
@@ -916,8 +940,13 @@ mod tests {
         let mut together = 0u32;
         for _ in 0..n {
             let t = GarmentTemplate::sample(Category::LongSleeved, &ranges, &mut rng);
-            let (shoulder, outer) = (landmark(&t, "right_shoulder"), landmark(&t, "right_sleeve_outer"));
-            let angle_deg = (outer[1] - shoulder[1]).atan2(outer[0] - shoulder[0]).to_degrees();
+            let (shoulder, outer) = (
+                landmark(&t, "right_shoulder"),
+                landmark(&t, "right_sleeve_outer"),
+            );
+            let angle_deg = (outer[1] - shoulder[1])
+                .atan2(outer[0] - shoulder[0])
+                .to_degrees();
             let family = if t.outline_cm.len() == plain_vertices + 6 {
                 2
             } else if angle_deg > 60.0 {
@@ -941,7 +970,10 @@ mod tests {
             assert!((share - p).abs() < 4.0 * sigma, "share {share} for {p}");
         }
         let share = f64::from(together) / f64::from(n);
-        assert!((share - 0.25).abs() < 4.0 * 0.0097, "legs together share {share}");
+        assert!(
+            (share - 0.25).abs() < 4.0 * 0.0097,
+            "legs together share {share}"
+        );
     }
 
     #[test]

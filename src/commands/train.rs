@@ -1,7 +1,8 @@
-//! `foldbench train PATH... [--format foldbench|coco|ctu] [--keypoints MAP.toml] --out
-//! MODEL.json`: learns the model from one or more data sets (generated training splits,
-//! COCO or CTU sets, joined in the order given; `harness::training`), writes it with
-//! `angles.svg` beside it, and prints what it learned as JSON.
+//! `foldbench train PATH... [--format foldbench|coco|ctu] [--keypoints MAP.toml]
+//! [--background learned|auto] --out MODEL.json`: learns the model from one or more data sets
+//! (generated training splits, COCO or CTU sets, joined in the order given;
+//! `harness::training`), writes it with `angles.svg` beside it, and prints what it learned as
+//! JSON.
 
 use std::path::PathBuf;
 
@@ -9,7 +10,7 @@ use anyhow::Result;
 use harness::files;
 use harness::model_file::ModelFile;
 use harness::sample_set;
-use harness::training::{load_training_set, train};
+use harness::training::{BackgroundChoice, load_training_set, train};
 
 use crate::args::{SetArgs, ThreadArgs};
 use crate::progress_bars::ProgressBars;
@@ -23,10 +24,31 @@ pub struct Args {
     /// Where to write the model (JSON).
     #[arg(long)]
     pub out: PathBuf,
+    /// The model's background: `learned`, the training images' table (the paper's; for photos
+    /// of the same table), or `auto`, each image's own border strip (for photos of other tables:
+    /// the model learns only the angle distributions and N).
+    #[arg(long, value_enum, default_value_t = Background::Learned)]
+    pub background: Background,
     #[command(flatten)]
     pub set: SetArgs,
     #[command(flatten)]
     pub threads: ThreadArgs,
+}
+
+/// [`BackgroundChoice`] on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Background {
+    Learned,
+    Auto,
+}
+
+impl From<Background> for BackgroundChoice {
+    fn from(b: Background) -> Self {
+        match b {
+            Background::Learned => Self::Learned,
+            Background::Auto => Self::Auto,
+        }
+    }
 }
 
 pub fn run(args: &Args) -> Result<()> {
@@ -47,7 +69,7 @@ pub fn run(args: &Args) -> Result<()> {
         }
         samples.extend(loaded.samples);
     }
-    let trained = pool.install(|| train(&samples))?;
+    let trained = pool.install(|| train(&samples, args.background.into()))?;
     let model = ModelFile::from_model(&trained.model)?;
     let folder = files::folder_of(&args.out);
     for file in harness::job::trained_files(&trained, &model) {

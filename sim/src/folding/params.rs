@@ -309,8 +309,18 @@ mod tests {
         let garments = [
             towel(40.0, 60.0),
             pants(36.0, 70.0, 22.0, 16.0, 0.1),
-            shirt(Category::ShortSleeved, 40.0, 56.0, Sleeve::straight(8.0, 0.5, 6.0)),
-            shirt(Category::LongSleeved, 40.0, 56.0, Sleeve::straight(50.0, 0.5, 6.0)),
+            shirt(
+                Category::ShortSleeved,
+                40.0,
+                56.0,
+                Sleeve::straight(8.0, 0.5, 6.0),
+            ),
+            shirt(
+                Category::LongSleeved,
+                40.0,
+                56.0,
+                Sleeve::straight(50.0, 0.5, 6.0),
+            ),
         ];
         let overshoot = ReleaseOvershoot::default();
         for t in garments {
