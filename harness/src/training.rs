@@ -614,6 +614,25 @@ mod tests {
         }
     }
 
+    /// Four drawn garments of each category: three to learn from, one held out.
+    fn four_of_each_category() -> Vec<TrainingSample> {
+        Category::ALL
+            .iter()
+            .flat_map(|&c| (0..4).map(move |k| drawn(c, 100 + 10 * c as u64 + k)))
+            .collect()
+    }
+
+    /// The pixel errors of the towel's landmarks `recognizer` finds in `image`.
+    fn towel_errors_px(recognizer: &Recognizer, image: &RgbImage, truth_px: &[Point]) -> Vec<f64> {
+        let found = recognizer
+            .recognize(image, CategoryChoice::Known(Category::Towel))
+            .unwrap();
+        let found_px: Vec<Point> = found.landmarks.iter().map(|l| [l.x, l.y]).collect();
+        garment::landmark_errors(Category::Towel, &found_px, truth_px, |a, b| {
+            (a[0] - b[0]).hypot(a[1] - b[1])
+        })
+    }
+
     #[test]
     fn every_fourth_sample_of_a_category_is_held_out_in_order() {
         let categories = [
@@ -647,11 +666,7 @@ mod tests {
 
     #[test]
     fn training_on_drawn_garments_learns_their_angles_and_table_and_recognises_a_new_one() {
-        // Four of each category (three to learn from, one held out), drawn flat on the table.
-        let samples: Vec<TrainingSample> = Category::ALL
-            .iter()
-            .flat_map(|&c| (0..4).map(move |k| drawn(c, 100 + 10 * c as u64 + k)))
-            .collect();
+        let samples = four_of_each_category();
         let trained = train(&samples, BackgroundChoice::Learned).unwrap();
         let s = &trained.summary;
         assert_eq!(s.samples, 16);
@@ -687,25 +702,14 @@ mod tests {
         assert!(table.log_p_f < table.log_p_b);
         let model = ModelFile::from_model(&trained.model).unwrap();
         let unseen = drawn(Category::Towel, 999);
-        let found = model
-            .recognizer
-            .recognize(&unseen.image, CategoryChoice::Known(Category::Towel))
-            .unwrap();
-        let found_px: Vec<Point> = found.landmarks.iter().map(|l| [l.x, l.y]).collect();
-        let errors =
-            garment::landmark_errors(Category::Towel, &found_px, &unseen.landmarks_px, |a, b| {
-                (a[0] - b[0]).hypot(a[1] - b[1])
-            });
+        let errors = towel_errors_px(&model.recognizer, &unseen.image, &unseen.landmarks_px);
         assert!(errors.iter().all(|&e| e < 3.0), "{errors:?}");
     }
 
     #[test]
     fn a_model_trained_with_the_auto_background_segments_as_the_border_strip_does() {
         // Trained on drawn garments on wooden tables; tried on a towel on green felt.
-        let samples: Vec<TrainingSample> = Category::ALL
-            .iter()
-            .flat_map(|&c| (0..4).map(move |k| drawn(c, 100 + 10 * c as u64 + k)))
-            .collect();
+        let samples = four_of_each_category();
         let trained = train(&samples, BackgroundChoice::Auto).unwrap();
         assert!(trained.model.background.is_none() && trained.summary.background.is_none());
         // The angles are learned all the same: a towel's corners are right angles.
@@ -719,14 +723,7 @@ mod tests {
         let strip = Recognizer::new(Model::default()).unwrap();
         let mask = |r: &Recognizer| r.segment(&unseen.image).unwrap().mask.mask;
         assert!(mask(&recognizer) == mask(&strip));
-        let found = recognizer
-            .recognize(&unseen.image, CategoryChoice::Known(Category::Towel))
-            .unwrap();
-        let found_px: Vec<Point> = found.landmarks.iter().map(|l| [l.x, l.y]).collect();
-        let errors =
-            garment::landmark_errors(Category::Towel, &found_px, &unseen.landmarks_px, |a, b| {
-                (a[0] - b[0]).hypot(a[1] - b[1])
-            });
+        let errors = towel_errors_px(&recognizer, &unseen.image, &unseen.landmarks_px);
         assert!(errors.iter().all(|&e| e < 3.0), "{errors:?}");
     }
 
