@@ -180,7 +180,7 @@ const TOML_SYNTAX: [&str; 19] = [
 ];
 
 /// The keys and syntax of a scenario file.
-pub const SCENARIO: &[&str] = &concat_tokens::<{ TOML_SYNTAX.len() + 103 }>(&[
+pub const SCENARIO: &[&str] = &concat_tokens::<{ TOML_SYNTAX.len() + 105 }>(&[
     &TOML_SYNTAX,
     &[
         "name",
@@ -284,6 +284,8 @@ pub const SCENARIO: &[&str] = &concat_tokens::<{ TOML_SYNTAX.len() + 103 }>(&[
         "elbow_position_fraction",
         "elbow_bend_deg",
         "legs_together_gap_cm",
+        "towel_corner_radius_cm",
+        "hem_corner_radius_cm",
         "split",
         "\"train\"",
     ],

@@ -495,6 +495,18 @@ impl ScenarioFile {
         )?;
         check_range("shapes.elbow_bend_deg", s.elbow_bend_deg, 0.0, 90.0)?;
         check_range(
+            "shapes.towel_corner_radius_cm",
+            s.towel_corner_radius_cm,
+            0.0,
+            10.0,
+        )?;
+        check_range(
+            "shapes.hem_corner_radius_cm",
+            s.hem_corner_radius_cm,
+            0.0,
+            10.0,
+        )?;
+        check_range(
             "shapes.legs_together_gap_cm",
             s.legs_together_gap_cm,
             0.5,
@@ -988,6 +1000,12 @@ mod tests {
                 "elbow_bend_deg",
                 "[10.0, 120.0]",
                 "shapes.elbow_bend_deg",
+            ),
+            (
+                "shapes",
+                "towel_corner_radius_cm",
+                "[-1.0, 2.0]",
+                "shapes.towel_corner_radius_cm",
             ),
             (
                 "shapes",

@@ -13,6 +13,11 @@
 //! - pants legs apart (at `pants_leg_spread_deg`) or together (turned in until the hems' inner
 //!   corners are `legs_together_gap_cm` apart).
 //!
+//! Towels' corners and shirts' bottom corners may be rounded (`towel_corner_radius_cm`,
+//! `hem_corner_radius_cm`; [`GarmentTemplate::with_rounded_corners`]): the landmark is then the
+//! arc's middle, the point of the cloth nearest the sharp corner, where a hand or a gripper
+//! takes the corner.
+//!
 //! A pose family keeps the landmarks' definitions (Fig. 4): a sleeve's landmarks are its
 //! shoulder, its cuff's two corners and its armpit whatever its pose, and an elbow adds outline
 //! vertices but no landmark. Poses that would lay cloth over cloth (a sleeve across the body,
@@ -129,6 +134,10 @@ pub struct ShapeRanges {
     pub leg_poses: LegPoses,
     /// Legs together: the gap between the two hems' inner corners, cm.
     pub legs_together_gap_cm: Range,
+    /// The radius of a towel's rounded corners, cm ([0, 0]: square corners).
+    pub towel_corner_radius_cm: Range,
+    /// The radius of a shirt's rounded bottom corners, cm ([0, 0]: square corners).
+    pub hem_corner_radius_cm: Range,
 }
 
 /// The least gap between the body's side and a sleeve's inner cuff corner, cm: the smallest
@@ -277,6 +286,8 @@ impl Default for ShapeRanges {
                 together: 0.0,
             },
             legs_together_gap_cm: Range::new(1.0, 4.0),
+            towel_corner_radius_cm: Range::new(0.0, 0.0),
+            hem_corner_radius_cm: Range::new(0.0, 0.0),
         }
     }
 }
@@ -362,7 +373,8 @@ impl GarmentTemplate {
                 } else {
                     ranges.towel_aspect
                 };
-                towel(short, short * aspect.sample(rng))
+                let towel = towel(short, short * aspect.sample(rng));
+                rounded_at(towel, &[0, 1, 2, 3], ranges.towel_corner_radius_cm, rng)
             }
             Category::Pants => {
                 // Drawn only when shorts can occur, so trousers-only ranges draw as they always have.
@@ -439,10 +451,141 @@ impl GarmentTemplate {
                         });
                     }
                 }
-                shirt(category, body_width, body_length, sleeve)
+                let shirt = shirt(category, body_width, body_length, sleeve);
+                let bottom = ["right_bottom", "left_bottom"]
+                    .map(|n| category.landmark_index(n).expect("shirt landmark"));
+                rounded_at(shirt, &bottom, ranges.hem_corner_radius_cm, rng)
             }
         }
     }
+}
+
+/// `template` with the corners of the landmarks `landmarks` (indices in landmark order) rounded
+/// at a radius drawn from `radius_cm`; drawn only when the range allows a radius above 0, so a
+/// scenario of square corners draws as it did before.
+fn rounded_at(
+    template: GarmentTemplate,
+    landmarks: &[usize],
+    radius_cm: Range,
+    rng: &mut impl Rng,
+) -> GarmentTemplate {
+    if radius_cm.max <= 0.0 {
+        return template;
+    }
+    template.with_rounded_corners(landmarks, radius_cm.sample(rng))
+}
+
+/// Outline points along a rounded corner: at most this far apart, cm (below the finest
+/// particle spacing a scenario uses, so the cloth follows the arc).
+const ARC_STEP_CM: f64 = 1.0;
+
+/// A rounded corner takes at most this share of each edge beside it.
+const MAX_ROUNDED_EDGE_SHARE: f64 = 0.45;
+
+impl GarmentTemplate {
+    /// The template with the corners of the landmarks `landmarks` (indices in landmark order)
+    /// rounded: each corner vertex replaced by a circular arc of radius `radius_cm` tangent to
+    /// both edges beside it (smaller where the edges are too short for it: the arc takes at most
+    /// [`MAX_ROUNDED_EDGE_SHARE`] of each), and the landmark moved to the arc's middle, the
+    /// point of the rounded outline nearest the sharp corner: where the cloth is that a hand or
+    /// a gripper takes for the corner. The landmark then lies r·(1/sin(θ/2) − 1) inside the
+    /// corner of inner angle θ. Reflex corners are left sharp.
+    pub fn with_rounded_corners(&self, landmarks: &[usize], radius_cm: f64) -> Self {
+        let n = self.outline_cm.len();
+        let rounded: Vec<usize> = landmarks
+            .iter()
+            .map(|&l| self.landmark_vertices[l])
+            .collect();
+        let mut outline = Vec::with_capacity(n + 16 * rounded.len());
+        // The outline index each old vertex (or its arc's middle) has in the new outline.
+        let mut new_index = vec![0; n];
+        for (i, &corner) in self.outline_cm.iter().enumerate() {
+            let (prev, next) = (
+                self.outline_cm[(i + n - 1) % n],
+                self.outline_cm[(i + 1) % n],
+            );
+            let arc = rounded
+                .contains(&i)
+                .then(|| corner_arc(prev, corner, next, radius_cm))
+                .flatten();
+            match arc {
+                Some(points) => {
+                    new_index[i] = outline.len() + points.len() / 2;
+                    outline.extend(points);
+                }
+                None => {
+                    new_index[i] = outline.len();
+                    outline.push(corner);
+                }
+            }
+        }
+        Self {
+            category: self.category,
+            outline_cm: outline,
+            landmark_vertices: self
+                .landmark_vertices
+                .iter()
+                .map(|&v| new_index[v])
+                .collect(),
+        }
+    }
+}
+
+/// The arc that rounds the convex corner `corner` between the edges from `prev` and to `next`
+/// at radius `radius_cm`, an odd number of points from tangent point to tangent point (the
+/// middle one on the corner's bisector); `None` for a reflex or straight corner or no radius.
+fn corner_arc(
+    prev: [f64; 2],
+    corner: [f64; 2],
+    next: [f64; 2],
+    radius_cm: f64,
+) -> Option<Vec<[f64; 2]>> {
+    let to = |p: [f64; 2]| {
+        let d = [p[0] - corner[0], p[1] - corner[1]];
+        let length = d[0].hypot(d[1]);
+        ([d[0] / length, d[1] / length], length)
+    };
+    let ((u, to_prev), (v, to_next)) = (to(prev), to(next));
+    // A clockwise outline on the screen (y down) turns right at its convex corners.
+    let turn = (corner[0] - prev[0]) * (next[1] - corner[1])
+        - (corner[1] - prev[1]) * (next[0] - corner[0]);
+    let angle = (u[0] * v[0] + u[1] * v[1]).clamp(-1.0, 1.0).acos();
+    if turn <= 0.0 || radius_cm <= 0.0 || angle < 1e-6 {
+        return None;
+    }
+    let half = angle / 2.0;
+    // The tangent points lie r / tan(θ/2) from the corner along each edge.
+    let reach = (radius_cm / half.tan()).min(MAX_ROUNDED_EDGE_SHARE * to_prev.min(to_next));
+    let radius = reach * half.tan();
+    let bisector = {
+        let b = [u[0] + v[0], u[1] + v[1]];
+        let length = b[0].hypot(b[1]);
+        [b[0] / length, b[1] / length]
+    };
+    let centre_distance = radius / half.sin();
+    let centre = [
+        corner[0] + bisector[0] * centre_distance,
+        corner[1] + bisector[1] * centre_distance,
+    ];
+    // The arc turns by π − θ, through the point on the bisector nearest the corner, from the
+    // tangent point on the edge from `prev`.
+    let sweep = std::f64::consts::PI - angle;
+    let middle = (-bisector[1]).atan2(-bisector[0]);
+    let start = [corner[0] + u[0] * reach, corner[1] + u[1] * reach];
+    let at = |a: f64| [centre[0] + radius * a.cos(), centre[1] + radius * a.sin()];
+    let first = at(middle - sweep / 2.0);
+    let sign = if (first[0] - start[0]).hypot(first[1] - start[1]) < 1e-6 * radius.max(1.0) {
+        1.0
+    } else {
+        -1.0
+    };
+    let steps = ((sweep * radius / ARC_STEP_CM).ceil() as usize).max(2);
+    let steps = steps + steps % 2;
+    Some(
+        (0..=steps)
+            .map(|k| at(middle + sign * sweep * (k as f64 / steps as f64 - 0.5)))
+            .collect(),
+    )
 }
 
 /// A `width`×`height` rectangle, corners as landmarks.
@@ -686,6 +829,8 @@ mod tests {
             elbow_position_fraction: Range::new(0.1, 0.9),
             elbow_bend_deg: Range::new(0.0, 90.0),
             legs_together_gap_cm: Range::new(0.5, 10.0),
+            towel_corner_radius_cm: Range::new(0.0, 10.0),
+            hem_corner_radius_cm: Range::new(0.0, 10.0),
             ..ranges_with_shorts()
         }
     }
@@ -885,6 +1030,55 @@ mod tests {
             // The cuff's outer corner rises (the screen's y points down).
             assert!(outer[1] <= landmark(&straight, "right_sleeve_outer")[1] + 1e-9);
         }
+    }
+
+    #[test]
+    fn a_rounded_corner_is_an_arc_tangent_to_both_edges_with_the_landmark_at_its_middle() {
+        let mut rng = ChaCha8Rng::seed_from_u64(10);
+        for _ in 0..100 {
+            let (w, h) = (rng.random_range(20.0..50.0), rng.random_range(30.0..80.0));
+            let radius = rng.random_range(0.5..8.0);
+            let sharp = towel(w, h);
+            let t = sharp.with_rounded_corners(&[0, 1, 2, 3], radius);
+            assert!(t.doubled_signed_area() > 0.0);
+            for (corner, landmark) in sharp.landmarks_cm().into_iter().zip(t.landmarks_cm()) {
+                // A right angle: the arc's middle lies r·(√2 − 1) inside the corner, on its
+                // bisector, and every arc point r from the centre r·√2 inside it.
+                let inside = [-corner[0].signum(), -corner[1].signum()];
+                let centre = [
+                    corner[0] + inside[0] * radius,
+                    corner[1] + inside[1] * radius,
+                ];
+                assert!((dist(corner, landmark) - radius * (2f64.sqrt() - 1.0)).abs() < 1e-9);
+                assert!((dist(centre, landmark) - radius).abs() < 1e-9);
+                let arc: Vec<[f64; 2]> = t
+                    .outline_cm
+                    .iter()
+                    .copied()
+                    .filter(|p| {
+                        (p[0] - corner[0]).abs() <= radius + 1e-9
+                            && (p[1] - corner[1]).abs() <= radius + 1e-9
+                    })
+                    .collect();
+                assert!(
+                    arc.len() >= 3 && arc.len() % 2 == 1,
+                    "{} arc points",
+                    arc.len()
+                );
+                for p in &arc {
+                    assert!((dist(centre, *p) - radius).abs() < 1e-9);
+                }
+                // Its ends touch the two edges: one on the corner's side x = ±w/2, one on y = ±h/2.
+                let on_side = |p: &[f64; 2]| (p[0].abs() - w / 2.0).abs() < 1e-9;
+                let on_end = |p: &[f64; 2]| (p[1].abs() - h / 2.0).abs() < 1e-9;
+                assert_eq!(arc.iter().filter(|p| on_side(p)).count(), 1);
+                assert_eq!(arc.iter().filter(|p| on_end(p)).count(), 1);
+            }
+        }
+        // A reflex corner stays sharp: the pants' crotch.
+        let p = pants(36.0, 72.0, 23.0, 16.0, 0.1);
+        let crotch = Category::Pants.landmark_index("crotch").unwrap();
+        assert_eq!(p.with_rounded_corners(&[crotch], 3.0), p);
     }
 
     #[test]
