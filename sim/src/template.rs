@@ -480,7 +480,7 @@ fn rounded_at(
 const ARC_STEP_CM: f64 = 1.0;
 
 /// A rounded corner takes at most this share of each edge beside it.
-const MAX_ROUNDED_EDGE_SHARE: f64 = 0.45;
+pub const MAX_ROUNDED_EDGE_SHARE: f64 = 0.45;
 
 impl GarmentTemplate {
     /// The template with the corners of the landmarks `landmarks` (indices in landmark order)
