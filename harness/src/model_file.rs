@@ -43,8 +43,36 @@ impl ModelFile {
         Self::from_text(files::read_text(path)?, &path.display().to_string())
     }
 
+    /// The model file at `path`, or the embedded default model without one.
+    pub fn read_or_embedded(path: Option<&Path>) -> Result<Self> {
+        match path {
+            Some(path) => Self::read(path),
+            None => Self::from_model(&Model::default()),
+        }
+    }
+
     /// FNV-1a 64 of the text: the report's `model_hash`.
     pub fn hash(&self) -> String {
         fnv1a64(self.text.as_bytes())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn without_a_path_the_embedded_model_is_read_and_with_one_the_file() {
+        let embedded = ModelFile::read_or_embedded(None).unwrap();
+        assert_eq!(embedded.recognizer.model(), &Model::default());
+        let mut other = Model::default();
+        other.min_polygon_edge_px = 3.0;
+        let dir = std::env::temp_dir().join(format!("foldbench-model-file-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("model.json");
+        std::fs::write(&path, other.to_json()).unwrap();
+        let read = ModelFile::read_or_embedded(Some(&path)).unwrap();
+        assert_eq!(read.recognizer.model(), &other);
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

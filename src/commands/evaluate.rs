@@ -7,7 +7,6 @@ use std::path::{Path, PathBuf};
 use anyhow::Result;
 use harness::model_file::ModelFile;
 use harness::sample_set;
-use recognizer::Model;
 
 use crate::args::{SetArgs, ThreadArgs};
 use crate::progress_bars::{ProgressBars, print_summary};
@@ -36,10 +35,7 @@ pub struct Args {
 
 pub fn run(args: &Args) -> Result<()> {
     let pool = args.threads.pool()?;
-    let model = match &args.model {
-        Some(path) => ModelFile::read(path)?,
-        None => ModelFile::from_model(&Model::default())?,
-    };
+    let model = ModelFile::read_or_embedded(args.model.as_deref())?;
     let set = sample_set::open(&args.data, &args.set.options(args.cm_per_px))?;
     let out = args
         .out

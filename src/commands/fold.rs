@@ -1,4 +1,4 @@
-//! `foldbench fold [SCENARIO.toml] --model MODEL.json`: evaluation and folding of a generated
+//! `foldbench fold [SCENARIO.toml] [--model MODEL.json]`: evaluation and folding of a generated
 //! data set's test split (`harness::job::fold`), each attempt's recording streamed to a running
 //! rerun viewer too with `--connect` or `--spawn`.
 
@@ -16,9 +16,9 @@ use crate::progress_bars::{ProgressBars, print_summary};
 pub struct Args {
     #[command(flatten)]
     pub job: JobArgs,
-    /// The recognizer's model (from `train`).
+    /// The recognizer's model (from `foldbench train`); the embedded default otherwise.
     #[arg(long)]
-    pub model: PathBuf,
+    pub model: Option<PathBuf>,
     /// Fold only this garment of the folding split, by its recordings' name (`towel-0003`:
     /// category and index in the split), whatever `[folding] count` says; repeat for more.
     #[arg(long, value_name = "GARMENT")]
@@ -41,7 +41,7 @@ pub fn run(args: &Args) -> Result<()> {
         out,
         pool,
     } = args.job.resolve()?;
-    let model = ModelFile::read(&args.model)?;
+    let model = ModelFile::read_or_embedded(args.model.as_deref())?;
     let live = match (&args.connect, args.spawn) {
         (Some(url), _) => Some(LiveViewer::connect(url)?),
         (None, true) => Some(LiveViewer::spawn()?),
