@@ -65,8 +65,10 @@ mod tests {
     fn without_a_path_the_embedded_model_is_read_and_with_one_the_file() {
         let embedded = ModelFile::read_or_embedded(None).unwrap();
         assert_eq!(embedded.recognizer.model(), &Model::default());
-        let mut other = Model::default();
-        other.min_polygon_edge_px = 3.0;
+        let other = Model {
+            min_polygon_edge_px: 3.0,
+            ..Model::default()
+        };
         let dir = std::env::temp_dir().join(format!("foldbench-model-file-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("model.json");
