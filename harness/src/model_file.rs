@@ -69,12 +69,10 @@ mod tests {
             min_polygon_edge_px: 3.0,
             ..Model::default()
         };
-        let dir = std::env::temp_dir().join(format!("foldbench-model-file-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let path = dir.join("model.json");
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("model.json");
         std::fs::write(&path, other.to_json()).unwrap();
         let read = ModelFile::read_or_embedded(Some(&path)).unwrap();
         assert_eq!(read.recognizer.model(), &other);
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -197,11 +197,10 @@ pub struct CategorySummary {
 }
 
 /// The background a learned model segments with.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum BackgroundChoice {
     /// The table's colour model learned from the training images outside their garments (the
     /// paper's Sec. 2.1): for photos of the tables the training set shows.
-    #[default]
     Learned,
     /// None: each image's own border strip (`auto`), for photos of other tables; the model
     /// learns the angle distributions and N alone.
@@ -708,7 +707,7 @@ mod tests {
 
     #[test]
     fn a_model_trained_with_the_auto_background_segments_as_the_border_strip_does() {
-        // Trained on drawn garments on wooden tables; tried on a towel on green felt.
+        // The drawn garments lie on wooden tables; the unseen towel lies on green felt.
         let samples = four_of_each_category();
         let trained = train(&samples, BackgroundChoice::Auto).unwrap();
         assert!(trained.model.background.is_none() && trained.summary.background.is_none());

@@ -25,9 +25,13 @@
 //!
 //! Cost: building an outline is O(vertices).
 
+use std::f64::consts::{PI, TAU};
+
 use garment::Category;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
+
+use crate::geometry::{dist, lerp, mid};
 
 /// A closed interval to sample from; written `[min, max]` in files.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -154,11 +158,10 @@ pub trait PoseWeights {
 /// Draws a family's index by its weight; no draw when one family has all the weight, so a
 /// scenario of one family draws as it did before families existed.
 fn draw_family(weights: &[f64], rng: &mut impl Rng) -> usize {
-    let total: f64 = weights.iter().sum();
     if weights.iter().filter(|&&w| w > 0.0).count() <= 1 {
         return weights.iter().position(|&w| w > 0.0).unwrap_or(0);
     }
-    let mut u = rng.random_range(0.0..total);
+    let mut u = rng.random_range(0.0..weights.iter().sum::<f64>());
     for (k, &w) in weights.iter().enumerate() {
         if u < w {
             return k;
@@ -540,12 +543,15 @@ fn corner_arc(
     next: [f64; 2],
     radius_cm: f64,
 ) -> Option<Vec<[f64; 2]>> {
-    let to = |p: [f64; 2]| {
-        let d = [p[0] - corner[0], p[1] - corner[1]];
-        let length = d[0].hypot(d[1]);
-        ([d[0] / length, d[1] / length], length)
-    };
-    let ((u, to_prev), (v, to_next)) = (to(prev), to(next));
+    let (to_prev, to_next) = (dist(corner, prev), dist(corner, next));
+    let u = [
+        (prev[0] - corner[0]) / to_prev,
+        (prev[1] - corner[1]) / to_prev,
+    ];
+    let v = [
+        (next[0] - corner[0]) / to_next,
+        (next[1] - corner[1]) / to_next,
+    ];
     // A clockwise outline on the screen (y down) turns right at its convex corners.
     let turn = (corner[0] - prev[0]) * (next[1] - corner[1])
         - (corner[1] - prev[1]) * (next[0] - corner[0]);
@@ -557,33 +563,26 @@ fn corner_arc(
     // The tangent points lie r / tan(θ/2) from the corner along each edge.
     let reach = (radius_cm / half.tan()).min(MAX_ROUNDED_EDGE_SHARE * to_prev.min(to_next));
     let radius = reach * half.tan();
-    let bisector = {
-        let b = [u[0] + v[0], u[1] + v[1]];
-        let length = b[0].hypot(b[1]);
-        [b[0] / length, b[1] / length]
-    };
-    let centre_distance = radius / half.sin();
+    let bisector = mid(u, v);
+    let centre_distance = radius / half.sin() / dist(bisector, [0.0, 0.0]);
     let centre = [
         corner[0] + bisector[0] * centre_distance,
         corner[1] + bisector[1] * centre_distance,
     ];
-    // The arc turns by π − θ, through the point on the bisector nearest the corner, from the
-    // tangent point on the edge from `prev`.
-    let sweep = std::f64::consts::PI - angle;
-    let middle = (-bisector[1]).atan2(-bisector[0]);
-    let start = [corner[0] + u[0] * reach, corner[1] + u[1] * reach];
-    let at = |a: f64| [centre[0] + radius * a.cos(), centre[1] + radius * a.sin()];
-    let first = at(middle - sweep / 2.0);
-    let sign = if (first[0] - start[0]).hypot(first[1] - start[1]) < 1e-6 * radius.max(1.0) {
-        1.0
-    } else {
-        -1.0
-    };
-    let steps = ((sweep * radius / ARC_STEP_CM).ceil() as usize).max(2);
+    // From the tangent point on the edge from `prev` to the one on the edge to `next`, the
+    // short way round (the arc turns by π − θ < π).
+    let heading = |p: [f64; 2]| (p[1] - centre[1]).atan2(p[0] - centre[0]);
+    let start = heading(lerp(corner, prev, reach / to_prev));
+    let end = heading(lerp(corner, next, reach / to_next));
+    let sweep = (end - start + PI).rem_euclid(TAU) - PI;
+    let steps = ((sweep.abs() * radius / ARC_STEP_CM).ceil() as usize).max(2);
     let steps = steps + steps % 2;
     Some(
         (0..=steps)
-            .map(|k| at(middle + sign * sweep * (k as f64 / steps as f64 - 0.5)))
+            .map(|k| {
+                let a = start + sweep * k as f64 / steps as f64;
+                [centre[0] + radius * a.cos(), centre[1] + radius * a.sin()]
+            })
             .collect(),
     )
 }
