@@ -180,7 +180,7 @@ const TOML_SYNTAX: [&str; 19] = [
 ];
 
 /// The keys and syntax of a scenario file.
-pub const SCENARIO: &[&str] = &concat_tokens::<{ TOML_SYNTAX.len() + 105 }>(&[
+pub const SCENARIO: &[&str] = &concat_tokens::<{ TOML_SYNTAX.len() + 113 }>(&[
     &TOML_SYNTAX,
     &[
         "name",
@@ -286,6 +286,14 @@ pub const SCENARIO: &[&str] = &concat_tokens::<{ TOML_SYNTAX.len() + 105 }>(&[
         "legs_together_gap_cm",
         "towel_corner_radius_cm",
         "hem_corner_radius_cm",
+        "necklines",
+        "crew",
+        "v",
+        "polo",
+        "hood",
+        "neck_width_fraction",
+        "hood_height_fraction",
+        "hood_width_fraction",
         "split",
         "\"train\"",
     ],

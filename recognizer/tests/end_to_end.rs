@@ -11,7 +11,7 @@ use sim::camera::Camera;
 use sim::flat_scene::FlatScene;
 use sim::render::{FabricPattern, SensorParams};
 use sim::table_texture::{Surface, TableTexture};
-use sim::template::{GarmentTemplate, Sleeve, pants, shirt, towel};
+use sim::template::{GarmentTemplate, NeckCut, Sleeve, pants, shirt, towel};
 
 /// Mid-range garments of each category, in cm, each within 44 cm of its centre so that it stays
 /// inside the 115×92 cm view at any rotation.
@@ -24,12 +24,14 @@ fn garments() -> Vec<GarmentTemplate> {
             44.0,
             60.0,
             Sleeve::straight(17.0, 25f64.to_radians(), 15.0),
+            NeckCut::CREW,
         ),
         shirt(
             Category::LongSleeved,
             36.0,
             48.0,
             Sleeve::straight(40.0, 62f64.to_radians(), 7.0),
+            NeckCut::CREW,
         ),
     ]
 }

@@ -388,7 +388,7 @@ impl FoldPlan {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::template::{Placement, Sleeve, pants, shirt, towel};
+    use crate::template::{NeckCut, Placement, Sleeve, pants, shirt, towel};
 
     fn placed(landmarks: Vec<[f64; 2]>, placement: Placement) -> Vec<[f64; 2]> {
         landmarks.into_iter().map(|p| placement.apply(p)).collect()
@@ -487,7 +487,13 @@ mod tests {
         // A 40 × 56 cm body with 8 cm sleeves at 0.5 rad: the outer cuff corner is
         // 8 cos 0.5 = 7.0 cm out, less than a quarter of the width, so the lines are the quarters.
         for category in [Category::ShortSleeved, Category::LongSleeved] {
-            let t = shirt(category, 40.0, 56.0, Sleeve::straight(8.0, 0.5, 6.0));
+            let t = shirt(
+                category,
+                40.0,
+                56.0,
+                Sleeve::straight(8.0, 0.5, 6.0),
+                NeckCut::CREW,
+            );
             for placement in PLACEMENTS {
                 let l = placed(t.landmarks_cm(), placement);
                 let plan = plan_folds(category, &l, 0.0).unwrap();
@@ -524,6 +530,7 @@ mod tests {
             40.0,
             56.0,
             Sleeve::straight(50.0, 1.1, 12.0),
+            NeckCut::CREW,
         );
         for placement in PLACEMENTS {
             let l = placed(t.landmarks_cm(), placement);
@@ -603,6 +610,7 @@ mod tests {
             40.0,
             56.0,
             Sleeve::straight(70.0, 1.3, 12.0),
+            NeckCut::CREW,
         )
         .landmarks_cm();
         let plan = plan_folds(Category::LongSleeved, &l, 0.0).unwrap();
@@ -624,6 +632,7 @@ mod tests {
             40.0,
             56.0,
             Sleeve::straight(60.0, 0.2, 12.0),
+            NeckCut::CREW,
         );
         let plan = plan_folds(Category::LongSleeved, &t.landmarks_cm(), 0.0).unwrap();
         assert!(plan.folds[0].line.signed_distance_cm([-15.0, 0.0]).abs() < 1e-9);
@@ -655,6 +664,7 @@ mod tests {
             40.0,
             56.0,
             Sleeve::straight(8.0, 0.5, 6.0),
+            NeckCut::CREW,
         );
         let l = t.landmarks_cm();
         let plan = plan_folds(Category::ShortSleeved, &l, 0.0).unwrap();

@@ -21,7 +21,7 @@ use crate::sample::{CameraParams, SampleParams};
 use crate::spread::SpreadParams;
 use crate::table_texture::Surface;
 use crate::template::{
-    MAX_SQUARE_TOWEL_ASPECT, MIN_INNER_CUFF_GAP_CM, PoseWeights, Range, ShapeRanges,
+    FamilyWeights, MAX_SQUARE_TOWEL_ASPECT, MIN_INNER_CUFF_GAP_CM, Range, ShapeRanges,
 };
 
 /// A data-set split.
@@ -261,7 +261,10 @@ fn check_range(field: &'static str, range: Range, lo: f64, hi: f64) -> Result<()
 }
 
 /// Every weight finite and non-negative, and one of them positive.
-fn check_pose_weights(field: &'static str, poses: &impl PoseWeights) -> Result<(), ScenarioError> {
+fn check_family_weights(
+    field: &'static str,
+    poses: &impl FamilyWeights,
+) -> Result<(), ScenarioError> {
     let weights = poses.weights();
     if let Some(w) = weights.iter().find(|w| !(w.is_finite() && **w >= 0.0)) {
         return Err(invalid(
@@ -476,9 +479,30 @@ impl ScenarioFile {
             20.0,
             85.0,
         )?;
-        check_pose_weights("shapes.short_sleeve_poses", &s.short_sleeve_poses)?;
-        check_pose_weights("shapes.long_sleeve_poses", &s.long_sleeve_poses)?;
-        check_pose_weights("shapes.leg_poses", &s.leg_poses)?;
+        check_family_weights("shapes.short_sleeve_poses", &s.short_sleeve_poses)?;
+        check_family_weights("shapes.long_sleeve_poses", &s.long_sleeve_poses)?;
+        check_family_weights("shapes.leg_poses", &s.leg_poses)?;
+        check_family_weights("shapes.necklines", &s.necklines)?;
+        // A neck narrower than the shoulders, a hood narrower than the body (its width is at
+        // least `MIN_HOOD_OVER_NECK` necks whatever the range).
+        check_range(
+            "shapes.neck_width_fraction",
+            s.neck_width_fraction,
+            0.25,
+            0.5,
+        )?;
+        check_range(
+            "shapes.hood_height_fraction",
+            s.hood_height_fraction,
+            0.2,
+            1.0,
+        )?;
+        check_range(
+            "shapes.hood_width_fraction",
+            s.hood_width_fraction,
+            0.3,
+            0.8,
+        )?;
         // At least half a particle spacing of table between the cloth's parts, at most what
         // keeps a sleeve down beside the body.
         check_range(
@@ -892,6 +916,10 @@ mod tests {
             "{MINIMAL}[shapes]\nleg_poses = {{ crossed = 1.0 }}\n"
         ));
         assert!(e.contains("crossed"), "{e}");
+        let e = error_of(&format!(
+            "{MINIMAL}[shapes]\nnecklines = {{ turtle = 1.0 }}\n"
+        ));
+        assert!(e.contains("turtle"), "{e}");
     }
 
     #[test]
@@ -905,6 +933,12 @@ mod tests {
         // A table left out is the first family alone.
         let legs = s.sample.shapes.leg_poses;
         assert_eq!([legs.apart, legs.together], [1.0, 0.0]);
+        let s = Scenario::from_toml(&format!(
+            "{MINIMAL}[shapes]\nnecklines = {{ v = 1.0, hood = 3.0 }}\n"
+        ))
+        .unwrap();
+        let n = s.sample.shapes.necklines;
+        assert_eq!([n.crew, n.v, n.polo, n.hood], [0.0, 1.0, 0.0, 3.0]);
     }
 
     #[test]
@@ -1006,6 +1040,19 @@ mod tests {
                 "towel_corner_radius_cm",
                 "[-1.0, 2.0]",
                 "shapes.towel_corner_radius_cm",
+            ),
+            ("shapes", "necklines", "{ crew = 0.0 }", "shapes.necklines"),
+            (
+                "shapes",
+                "neck_width_fraction",
+                "[0.3, 0.7]",
+                "shapes.neck_width_fraction",
+            ),
+            (
+                "shapes",
+                "hood_width_fraction",
+                "[0.2, 0.5]",
+                "shapes.hood_width_fraction",
             ),
             (
                 "shapes",

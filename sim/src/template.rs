@@ -13,6 +13,11 @@
 //! - pants legs apart (at `pants_leg_spread_deg`) or together (turned in until the hems' inner
 //!   corners are `legs_together_gap_cm` apart).
 //!
+//! Shirts' necks are cut as crew, V or polo necklines or with a hood ([`NecklineKind`], weighted in
+//! `necklines`): the silhouette keeps the back neck (the back fills the front's opening) or, with
+//! a hood, gains the hood's lobe above it; the deeper front neckline is recorded as the neck's
+//! corners and back ([`Neck`]) and drawn by the photo.
+//!
 //! Towels' corners and shirts' bottom corners may be rounded (`towel_corner_radius_cm`,
 //! `hem_corner_radius_cm`; [`GarmentTemplate::with_rounded_corners`]): the landmark is then the
 //! arc's middle, the point of the cloth nearest the sharp corner, where a hand or a gripper
@@ -142,15 +147,24 @@ pub struct ShapeRanges {
     pub towel_corner_radius_cm: Range,
     /// The radius of a shirt's rounded bottom corners, cm ([0, 0]: square corners).
     pub hem_corner_radius_cm: Range,
+    /// The weights of the shirts' necklines.
+    pub necklines: NecklineKinds,
+    /// The neck's width between the shoulder seams' inner ends, over the body width.
+    pub neck_width_fraction: Range,
+    /// A hood laid flat above the neck: its height above the neck seam, over the body width.
+    pub hood_height_fraction: Range,
+    /// A hood's widest extent, over the body width (more than the neck's width).
+    pub hood_width_fraction: Range,
 }
 
 /// The least gap between the body's side and a sleeve's inner cuff corner, cm: the smallest
 /// `sleeve_down_gap_cm` a scenario may set.
 pub const MIN_INNER_CUFF_GAP_CM: f64 = 0.5;
 
-/// Weights of a garment part's pose families: non-negative, not all zero, used in proportion.
-/// A family left out of a scenario's table weighs 0; a table left out is the first family alone.
-pub trait PoseWeights {
+/// Weights of a garment part's families (its poses, a shirt's necklines): non-negative, not all
+/// zero, used in proportion. A family left out of a scenario's table weighs 0; a table left out
+/// is the first family alone.
+pub trait FamilyWeights {
     /// The weights, in the order of the families' enum.
     fn weights(&self) -> Vec<f64>;
 }
@@ -181,7 +195,7 @@ pub struct ShortSleevePoses {
     pub down: f64,
 }
 
-impl PoseWeights for ShortSleevePoses {
+impl FamilyWeights for ShortSleevePoses {
     fn weights(&self) -> Vec<f64> {
         vec![self.spread, self.down]
     }
@@ -199,7 +213,7 @@ pub struct LongSleevePoses {
     pub bent: f64,
 }
 
-impl PoseWeights for LongSleevePoses {
+impl FamilyWeights for LongSleevePoses {
     fn weights(&self) -> Vec<f64> {
         vec![self.spread, self.down, self.bent]
     }
@@ -215,7 +229,7 @@ pub struct LegPoses {
     pub together: f64,
 }
 
-impl PoseWeights for LegPoses {
+impl FamilyWeights for LegPoses {
     fn weights(&self) -> Vec<f64> {
         vec![self.apart, self.together]
     }
@@ -246,6 +260,46 @@ pub enum LegPose {
 impl LegPose {
     /// In the order of [`LegPoses::weights`].
     pub const ALL: [Self; 2] = [Self::Apart, Self::Together];
+}
+
+/// How a shirt's neck is cut. Lying face up, the back fills the front's opening, so the
+/// silhouette's neckline is the back neck, a shallow dip, whatever the kind, and the kind shows
+/// inside the silhouette: the front neckline, deeper than the back (a crew's round, a V's
+/// straight sides, a polo's short opening under a collar lying flat about the neck and a
+/// buttoned placket), drawn by the photo (`sim/src/photo.rs`). A hood laid flat above the neck
+/// also changes the silhouette: a lobe between the shoulders.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum NecklineKind {
+    Crew,
+    V,
+    Polo,
+    Hood,
+}
+
+impl NecklineKind {
+    /// In the order of [`NecklineKinds::weights`].
+    pub const ALL: [Self; 4] = [Self::Crew, Self::V, Self::Polo, Self::Hood];
+}
+
+/// The weights of every [`NecklineKind`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NecklineKinds {
+    #[serde(default)]
+    pub crew: f64,
+    #[serde(default)]
+    pub v: f64,
+    #[serde(default)]
+    pub polo: f64,
+    #[serde(default)]
+    pub hood: f64,
+}
+
+impl FamilyWeights for NecklineKinds {
+    fn weights(&self) -> Vec<f64> {
+        vec![self.crew, self.v, self.polo, self.hood]
+    }
 }
 
 impl Default for ShapeRanges {
@@ -291,9 +345,25 @@ impl Default for ShapeRanges {
             legs_together_gap_cm: Range::new(1.0, 4.0),
             towel_corner_radius_cm: Range::new(0.0, 0.0),
             hem_corner_radius_cm: Range::new(0.0, 0.0),
+            necklines: NecklineKinds {
+                crew: 1.0,
+                v: 0.0,
+                polo: 0.0,
+                hood: 0.0,
+            },
+            neck_width_fraction: Range::new(
+                DEFAULT_NECK_WIDTH_FRACTION,
+                DEFAULT_NECK_WIDTH_FRACTION,
+            ),
+            // An adult hood laid flat is some 30 cm high and 28 wide on a 50 cm body.
+            hood_height_fraction: Range::new(0.5, 0.7),
+            hood_width_fraction: Range::new(0.5, 0.65),
         }
     }
 }
+
+/// A shirt's neck width over its body width unless a scenario draws it.
+pub const DEFAULT_NECK_WIDTH_FRACTION: f64 = 0.38;
 
 /// Where a garment lies: rotation about the template origin (clockwise on the screen), then an
 /// offset on the table.
@@ -322,6 +392,32 @@ pub struct GarmentTemplate {
     pub outline_cm: Vec<[f64; 2]>,
     /// The outline vertex of each landmark, in landmark order.
     pub landmark_vertices: Vec<usize>,
+    /// A shirt's neck; `None` for towels and pants.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub neck: Option<Neck>,
+}
+
+/// Where a shirt's neck lies on its outline: the kind, the two neck corners (the shoulder seams'
+/// inner ends, outline vertices) and the middle of the back neck between them (on the outline,
+/// or under a hood at the corners' level). What the front neckline looks like follows from
+/// these (`sim/src/photo.rs`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Neck {
+    pub kind: NecklineKind,
+    pub left_corner_cm: [f64; 2],
+    pub right_corner_cm: [f64; 2],
+    pub back_centre_cm: [f64; 2],
+}
+
+impl Neck {
+    fn mapped(&self, f: impl Fn([f64; 2]) -> [f64; 2]) -> Self {
+        Self {
+            kind: self.kind,
+            left_corner_cm: f(self.left_corner_cm),
+            right_corner_cm: f(self.right_corner_cm),
+            back_centre_cm: f(self.back_centre_cm),
+        }
+    }
 }
 
 impl GarmentTemplate {
@@ -348,6 +444,7 @@ impl GarmentTemplate {
                 .map(|&p| placement.apply(p))
                 .collect(),
             landmark_vertices: self.landmark_vertices.clone(),
+            neck: self.neck.map(|n| n.mapped(|p| placement.apply(p))),
         }
     }
 
@@ -454,7 +551,16 @@ impl GarmentTemplate {
                         });
                     }
                 }
-                let shirt = shirt(category, body_width, body_length, sleeve);
+                let kind = NecklineKind::ALL[draw_family(&ranges.necklines.weights(), rng)];
+                let neck = NeckCut {
+                    kind,
+                    width_fraction: ranges.neck_width_fraction.sample(rng),
+                    hood: (kind == NecklineKind::Hood).then(|| Hood {
+                        height_fraction: ranges.hood_height_fraction.sample(rng),
+                        width_fraction: ranges.hood_width_fraction.sample(rng),
+                    }),
+                };
+                let shirt = shirt(category, body_width, body_length, sleeve, neck);
                 let bottom = ["right_bottom", "left_bottom"]
                     .map(|n| category.landmark_index(n).expect("shirt landmark"));
                 rounded_at(shirt, &bottom, ranges.hem_corner_radius_cm, rng)
@@ -530,6 +636,7 @@ impl GarmentTemplate {
                 .iter()
                 .map(|&v| new_index[v])
                 .collect(),
+            neck: self.neck,
         }
     }
 }
@@ -594,6 +701,7 @@ pub fn towel(width_cm: f64, height_cm: f64) -> GarmentTemplate {
         category: Category::Towel,
         outline_cm: vec![[-w, -h], [w, -h], [w, h], [-w, h]],
         landmark_vertices: vec![0, 1, 2, 3],
+        neck: None,
     }
 }
 
@@ -626,6 +734,7 @@ pub fn pants(
             mirror(hem_outer),
         ],
         landmark_vertices: (0..7).collect(),
+        neck: None,
     }
 }
 
@@ -695,16 +804,55 @@ fn turned_about(p: [f64; 2], centre: [f64; 2], angle_rad: f64) -> [f64; 2] {
     [centre[0] + c * dx - s * dy, centre[1] + s * dx + c * dy]
 }
 
-/// A shirt with a shallow curved neckline and two mirrored sleeves.
+/// How a shirt's neck is cut: its kind, its width over the body width and, for a hood, the
+/// hood's size.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NeckCut {
+    pub kind: NecklineKind,
+    pub width_fraction: f64,
+    /// The hood laid flat above the neck; `Some` exactly for [`NecklineKind::Hood`].
+    pub hood: Option<Hood>,
+}
+
+impl NeckCut {
+    /// A crew neck of the default width.
+    pub const CREW: Self = Self {
+        kind: NecklineKind::Crew,
+        width_fraction: DEFAULT_NECK_WIDTH_FRACTION,
+        hood: None,
+    };
+}
+
+/// A hood laid flat above the neck, sizes over the body width.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Hood {
+    /// From the neck seam (the corners' level) to the hood's top.
+    pub height_fraction: f64,
+    /// The hood's widest extent; at least [`MIN_HOOD_OVER_NECK`] times the neck's width.
+    pub width_fraction: f64,
+}
+
+/// The least ratio of a hood's width to the neck's: the hood's outline leaves the neck corners
+/// outwards.
+pub const MIN_HOOD_OVER_NECK: f64 = 1.1;
+
+/// Outline points along a hood's arc.
+const HOOD_POINTS: usize = 25;
+
+/// A shirt with two mirrored sleeves and a neck cut by `neck`: a shallow curved back neck (0.07
+/// of the body wide deep) or a hood's lobe above it. The hood's outline is the part of an ellipse
+/// above the neck corners' level, of half-width w/2 and centre and half-height chosen so that it
+/// passes through both corners and its top lies the hood's height above them.
 pub fn shirt(
     category: Category,
     body_width_cm: f64,
     body_length_cm: f64,
     sleeve: Sleeve,
+    neck: NeckCut,
 ) -> GarmentTemplate {
     let top = -body_length_cm / 2.0;
     let half = body_width_cm / 2.0;
-    let neck_half = 0.19 * body_width_cm;
+    let neck_half = neck.width_fraction / 2.0 * body_width_cm;
     // The silhouette's neckline is the back neck, a shallow dip.
     let neck_depth = 0.07 * body_width_cm;
     let shoulder_drop = 0.07 * body_width_cm;
@@ -754,12 +902,21 @@ pub fn shirt(
     let mirror = |p: [f64; 2]| [-p[0], p[1]];
     let mut outline = vec![mirror(shoulder)];
     let mut landmark_vertices = vec![0];
-    const NECK_POINTS: usize = 9;
-    for k in 0..NECK_POINTS {
-        // A parabola through both neck corners, `neck_depth` deep in the middle.
-        let u = 2.0 * k as f64 / (NECK_POINTS - 1) as f64 - 1.0;
-        outline.push([neck_half * u, top + neck_depth * (1.0 - u * u)]);
-    }
+    let back_centre = match neck.hood {
+        None => {
+            const NECK_POINTS: usize = 9;
+            for k in 0..NECK_POINTS {
+                // A parabola through both neck corners, `neck_depth` deep in the middle.
+                let u = 2.0 * k as f64 / (NECK_POINTS - 1) as f64 - 1.0;
+                outline.push([neck_half * u, top + neck_depth * (1.0 - u * u)]);
+            }
+            [0.0, top + neck_depth]
+        }
+        Some(hood) => {
+            outline.extend(hood_arc(neck_half, top, body_width_cm, hood));
+            [0.0, top]
+        }
+    };
     let left = right[1..]
         .iter()
         .rev()
@@ -774,7 +931,42 @@ pub fn shirt(
         category,
         outline_cm: outline,
         landmark_vertices,
+        neck: Some(Neck {
+            kind: neck.kind,
+            left_corner_cm: [-neck_half, top],
+            right_corner_cm: [neck_half, top],
+            back_centre_cm: back_centre,
+        }),
     }
+}
+
+/// A hood's outline from the left neck corner (−`neck_half`, `top`) over the top to the right
+/// one, corners included: the ellipse of half-width a = hood width / 2 and half-height b with
+/// its centre d above the corners, where a·√(1 − (d/b)²) = neck_half puts the corners on it and
+/// d + b = hood height puts its top there: d = b·√(1 − (neck_half/a)²).
+fn hood_arc(neck_half: f64, top: f64, body_width_cm: f64, hood: Hood) -> Vec<[f64; 2]> {
+    let a = (hood.width_fraction / 2.0 * body_width_cm).max(MIN_HOOD_OVER_NECK * neck_half);
+    let height = hood.height_fraction * body_width_cm;
+    let rise = (1.0 - (neck_half / a).powi(2)).sqrt();
+    let b = height / (1.0 + rise);
+    let d = b * rise;
+    let centre = [0.0, top - d];
+    // Image y points down: the corners lie below the centre, at sin φ = d / b; the arc runs
+    // from the left one (φ in (π/2, π)) up through φ = 3π/2, the top, to the right one.
+    let left = (d / b).atan2(-neck_half / a);
+    let right = TAU + (d / b).atan2(neck_half / a);
+    (0..HOOD_POINTS)
+        .map(|k| {
+            if k == 0 {
+                return [-neck_half, top];
+            }
+            if k == HOOD_POINTS - 1 {
+                return [neck_half, top];
+            }
+            let phi = left + (right - left) * k as f64 / (HOOD_POINTS - 1) as f64;
+            [centre[0] + a * phi.cos(), centre[1] + b * phi.sin()]
+        })
+        .collect()
 }
 
 #[cfg(test)]
@@ -830,6 +1022,15 @@ mod tests {
             legs_together_gap_cm: Range::new(0.5, 10.0),
             towel_corner_radius_cm: Range::new(0.0, 10.0),
             hem_corner_radius_cm: Range::new(0.0, 10.0),
+            necklines: NecklineKinds {
+                crew: 1.0,
+                v: 1.0,
+                polo: 1.0,
+                hood: 1.0,
+            },
+            neck_width_fraction: Range::new(0.25, 0.5),
+            hood_height_fraction: Range::new(0.2, 1.0),
+            hood_width_fraction: Range::new(0.3, 0.8),
             ..ranges_with_shorts()
         }
     }
@@ -962,7 +1163,7 @@ mod tests {
                     angle_rad: straight.angle_for_inner_cuff_gap(gap),
                     ..straight
                 };
-                let t = shirt(category, width, length, sleeve);
+                let t = shirt(category, width, length, sleeve, NeckCut::CREW);
                 // The body's right side is the vertical through the shoulder and the armpit.
                 let side = landmark(&t, "right_shoulder")[0];
                 assert!((landmark(&t, "right_armpit")[0] - side).abs() < 1e-9);
@@ -1005,8 +1206,9 @@ mod tests {
                     elbow: None,
                     ..sleeve
                 },
+                NeckCut::CREW,
             );
-            let t = shirt(Category::LongSleeved, 40.0, 56.0, sleeve);
+            let t = shirt(Category::LongSleeved, 40.0, 56.0, sleeve, NeckCut::CREW);
             assert_eq!(t.outline_cm.len(), straight.outline_cm.len() + 6);
             // The right sleeve: shoulder, elbow, outer and inner cuff corners.
             let shoulder_vertex = t.landmark_vertices[1];
@@ -1167,6 +1369,90 @@ mod tests {
             (share - 0.25).abs() < 4.0 * 0.0097,
             "legs together share {share}"
         );
+    }
+
+    #[test]
+    fn a_hood_is_a_lobe_of_its_size_above_the_neck_and_moves_no_landmark() {
+        // A 40 cm body, a neck 0.4 wide (corners at x = ±8), a hood 0.6 wide (half-width 12)
+        // and 0.75 high (30 cm above the corners, at z = −28 − 30).
+        let sleeve = Sleeve::straight(12.0, 0.4, 13.0);
+        let neck = NeckCut {
+            kind: NecklineKind::Hood,
+            width_fraction: 0.4,
+            hood: Some(Hood {
+                height_fraction: 0.75,
+                width_fraction: 0.6,
+            }),
+        };
+        let crew = shirt(Category::ShortSleeved, 40.0, 56.0, sleeve, NeckCut::CREW);
+        let hooded = shirt(Category::ShortSleeved, 40.0, 56.0, sleeve, neck);
+        assert_eq!(crew.landmarks_cm(), hooded.landmarks_cm());
+        let top = -28.0;
+        let recorded = hooded.neck.unwrap();
+        assert_eq!(recorded.kind, NecklineKind::Hood);
+        assert_eq!(recorded.left_corner_cm, [-8.0, top]);
+        assert_eq!(recorded.right_corner_cm, [8.0, top]);
+        for corner in [recorded.left_corner_cm, recorded.right_corner_cm] {
+            assert!(hooded.outline_cm.contains(&corner));
+        }
+        // Everything between the corners lies above them, up to the hood's top, within its
+        // half-width.
+        let start = hooded
+            .outline_cm
+            .iter()
+            .position(|&p| p == recorded.left_corner_cm)
+            .unwrap();
+        let arc = &hooded.outline_cm[start..start + HOOD_POINTS];
+        assert_eq!(arc[HOOD_POINTS - 1], recorded.right_corner_cm);
+        let highest = arc.iter().map(|p| p[1]).fold(f64::MAX, f64::min);
+        let widest = arc.iter().map(|p| p[0].abs()).fold(0.0, f64::max);
+        assert!(arc[1..HOOD_POINTS - 1].iter().all(|p| p[1] < top));
+        // The arc's points sample the ellipse, so its extremes lie within a point's step of
+        // the analytic ones: at most 25 points round some 80 cm of arc.
+        assert!((highest - (top - 30.0)).abs() < 0.2, "top at {highest}");
+        assert!(
+            widest <= 12.0 + 1e-9 && widest > 11.8,
+            "half-width {widest}"
+        );
+        // The crew shirt's back neck is the outline's dip 0.07 of the body deep.
+        let crew_neck = crew.neck.unwrap();
+        assert_eq!(crew_neck.back_centre_cm, [0.0, top + 2.8]);
+        assert!(crew.outline_cm.contains(&crew_neck.back_centre_cm));
+    }
+
+    #[test]
+    fn necklines_are_drawn_in_their_shares_and_only_hoods_rise_above_the_neck() {
+        let ranges = ShapeRanges {
+            necklines: NecklineKinds {
+                crew: 1.0,
+                v: 1.0,
+                polo: 0.0,
+                hood: 2.0,
+            },
+            ..ShapeRanges::default()
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let n = 2000u32;
+        let mut counts = [0u32; 4];
+        for _ in 0..n {
+            let t = GarmentTemplate::sample(Category::ShortSleeved, &ranges, &mut rng);
+            let neck = t.neck.unwrap();
+            let kind = NecklineKind::ALL
+                .iter()
+                .position(|&k| k == neck.kind)
+                .unwrap();
+            counts[kind] += 1;
+            let rises = t
+                .outline_cm
+                .iter()
+                .any(|p| p[1] < neck.left_corner_cm[1] - 1.0);
+            assert_eq!(rises, neck.kind == NecklineKind::Hood);
+        }
+        for (count, p) in counts.into_iter().zip([0.25, 0.25, 0.0, 0.5]) {
+            let share = f64::from(count) / f64::from(n);
+            let sigma = (p * (1.0 - p) / f64::from(n)).sqrt();
+            assert!((share - p).abs() <= 4.0 * sigma, "share {share} for {p}");
+        }
     }
 
     #[test]

@@ -302,7 +302,7 @@ impl TryFrom<ReleaseOvershootFile> for ReleaseOvershoot {
 mod tests {
     use super::*;
     use crate::fold_plan::plan_folds;
-    use crate::template::{Sleeve, pants, shirt, towel};
+    use crate::template::{NeckCut, Sleeve, pants, shirt, towel};
 
     #[test]
     fn the_release_overshoot_has_one_fraction_for_each_fold_of_each_plan() {
@@ -314,12 +314,14 @@ mod tests {
                 40.0,
                 56.0,
                 Sleeve::straight(8.0, 0.5, 6.0),
+                NeckCut::CREW,
             ),
             shirt(
                 Category::LongSleeved,
                 40.0,
                 56.0,
                 Sleeve::straight(50.0, 0.5, 6.0),
+                NeckCut::CREW,
             ),
         ];
         let overshoot = ReleaseOvershoot::default();
