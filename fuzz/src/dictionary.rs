@@ -180,7 +180,7 @@ const TOML_SYNTAX: [&str; 19] = [
 ];
 
 /// The keys and syntax of a scenario file.
-pub const SCENARIO: &[&str] = &concat_tokens::<{ TOML_SYNTAX.len() + 113 }>(&[
+pub const SCENARIO: &[&str] = &concat_tokens::<{ TOML_SYNTAX.len() + 117 }>(&[
     &TOML_SYNTAX,
     &[
         "name",
@@ -294,6 +294,10 @@ pub const SCENARIO: &[&str] = &concat_tokens::<{ TOML_SYNTAX.len() + 113 }>(&[
         "neck_width_fraction",
         "hood_height_fraction",
         "hood_width_fraction",
+        "neckline_shade",
+        "front_neck_depth_fraction",
+        "collar_width_fraction",
+        "placket_length_fraction",
         "split",
         "\"train\"",
     ],

@@ -1,14 +1,16 @@
 //! Fabric detail drawn in the garment's rest coordinates (cm), so it follows the cloth: knit, weave,
 //! twill and terry micro-texture (a periodic brightness modulation of the yarn structure),
 //! heathered (melange) yarn (light and dark fibre streaks of value noise stretched along the
-//! yarn), dashed stitching along the hems (the points at a fixed distance inside the outline), and
-//! a pocket, a label and buttons placed wholly inside the outline with a margin.
+//! yarn), dashed stitching along the hems (the points at a fixed distance inside the outline), a
+//! pocket, a label and buttons placed wholly inside the outline with a margin, and a shirt's
+//! front neckline: the inside of the back shaded in its opening, a rib band round it or a polo's
+//! collar with its edge's shadow, and a polo's placket.
 //!
 //! Everything here changes the albedo only, at rest points of the cloth; the mask, which comes
 //! from the triangles, never sees it.
 //!
 //! Cost: O(1) per point for the texture, melange, label, pocket and buttons' test per button;
-//! O(outline vertices) per point for the stitching (a bounding-box test per edge, the distance
+//! O(neckline vertices) per point for the neckline; O(outline vertices) per point for the stitching (a bounding-box test per edge, the distance
 //! to the edges near enough to matter).
 
 use serde::{Deserialize, Serialize};
@@ -127,6 +129,80 @@ pub struct Buttons {
     pub colour: [f32; 3],
 }
 
+/// A shirt's front neckline as the camera sees it from above (`sim/src/photo.rs` draws it from
+/// the template's neck).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Neckline {
+    /// Where the inside of the back shows: from the front neckline back to the back neck, a
+    /// closed polygon.
+    pub opening_cm: Vec<[f64; 2]>,
+    /// Brightness factor of the inside (the front's edge shades it).
+    pub inside_shade: f64,
+    /// Width of the rib or binding round the opening, cm, and its brightness factor.
+    pub band_cm: f64,
+    pub band_tone: f64,
+    /// A polo's collar lying flat round the opening: its width, cm (0: none); its outer edge
+    /// casts a thin shadow.
+    pub collar_cm: f64,
+    /// A polo's placket below the opening, a closed polygon (empty: none), seamed round.
+    pub placket_cm: Vec<[f64; 2]>,
+    /// The placket's buttons.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub placket_buttons: Option<Buttons>,
+}
+
+/// Width of a collar edge's shadow and of a placket's seam, cm.
+pub const EDGE_LINE_CM: f64 = 0.25;
+
+impl Neckline {
+    /// The brightness factor at rest point `p`, or `None` where the neckline draws nothing.
+    fn factor(&self, p: [f64; 2]) -> Option<f64> {
+        if inside_polygon(&self.opening_cm, p) {
+            return Some(self.inside_shade);
+        }
+        if !self.placket_cm.is_empty() && inside_polygon(&self.placket_cm, p) {
+            let edge = outline_distance(&self.placket_cm, p).distance_cm;
+            return Some(if edge < EDGE_LINE_CM { 0.55 } else { 1.0 });
+        }
+        let reach = self.band_cm.max(self.collar_cm);
+        let d = outline_distance_within(&self.opening_cm, p, reach)?.distance_cm;
+        if self.collar_cm > 0.0 {
+            Some(if self.collar_cm - d < EDGE_LINE_CM {
+                0.55
+            } else {
+                1.0
+            })
+        } else {
+            (d < self.band_cm).then_some(self.band_tone)
+        }
+    }
+}
+
+impl Buttons {
+    /// The colour at rest point `p` if it lies on a button.
+    fn colour_at(&self, p: [f64; 2]) -> Option<[f64; 3]> {
+        let r2 = self.radius_cm * self.radius_cm;
+        self.centres_cm.iter().find_map(|centre| {
+            let (dx, dy) = (p[0] - centre[0], p[1] - centre[1]);
+            let d2 = dx * dx + dy * dy;
+            (d2 < r2).then(|| {
+                // A rim, and four holes.
+                let hole = [[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]]
+                    .iter()
+                    .any(|h: &[f64; 2]| {
+                        let (hx, hy) = (
+                            dx - 0.3 * self.radius_cm * h[0],
+                            dy - 0.3 * self.radius_cm * h[1],
+                        );
+                        hx * hx + hy * hy < 0.0196 * r2
+                    });
+                let f = if hole || d2 > 0.64 * r2 { 0.6 } else { 1.0 };
+                self.colour.map(|v| f64::from(v) * f)
+            })
+        })
+    }
+}
+
 /// All the detail of one garment; each part is absent unless drawn.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(default)]
@@ -143,6 +219,8 @@ pub struct FabricDetail {
     pub label: Option<Label>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub buttons: Option<Buttons>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub neckline: Option<Neckline>,
 }
 
 /// Where a point is relative to an outline: its distance, and the distance along the nearest
@@ -260,6 +338,7 @@ impl FabricDetail {
             && self.pocket.is_none()
             && self.label.is_none()
             && self.buttons.is_none()
+            && self.neckline.is_none()
     }
 
     /// The albedo `albedo` of the fabric at rest point `p` (cm) with the detail drawn on it.
@@ -293,6 +372,9 @@ impl FabricDetail {
             let f = if seam { 0.55 } else { pocket.tone };
             c = c.map(|v| v * f);
         }
+        if let Some(f) = self.neckline.as_ref().and_then(|n| n.factor(p)) {
+            c = c.map(|v| v * f);
+        }
         if let Some(s) = &self.stitching
             && let Some(o) =
                 outline_distance_within(&s.outline_cm, p, s.inset_cm + STITCH_HALF_WIDTH_CM)
@@ -312,24 +394,17 @@ impl FabricDetail {
             let f = if text { 0.35 } else { 1.0 };
             c = label.colour.map(|v| f64::from(v) * f);
         }
-        if let Some(b) = &self.buttons {
-            let r2 = b.radius_cm * b.radius_cm;
-            for centre in &b.centres_cm {
-                let (dx, dy) = (p[0] - centre[0], p[1] - centre[1]);
-                let d2 = dx * dx + dy * dy;
-                if d2 < r2 {
-                    // A rim, and four holes.
-                    let hole = [[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]]
-                        .iter()
-                        .any(|h: &[f64; 2]| {
-                            let (hx, hy) =
-                                (dx - 0.3 * b.radius_cm * h[0], dy - 0.3 * b.radius_cm * h[1]);
-                            hx * hx + hy * hy < 0.0196 * r2
-                        });
-                    let f = if hole || d2 > 0.64 * r2 { 0.6 } else { 1.0 };
-                    c = b.colour.map(|v| f64::from(v) * f);
-                }
-            }
+        let placket_buttons = self
+            .neckline
+            .as_ref()
+            .and_then(|n| n.placket_buttons.as_ref());
+        if let Some(colour) = self
+            .buttons
+            .iter()
+            .chain(placket_buttons)
+            .find_map(|b| b.colour_at(p))
+        {
+            c = colour;
         }
         c.map(|v| v.clamp(0.0, 1.0) as f32)
     }

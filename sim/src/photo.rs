@@ -1,7 +1,16 @@
 //! The photographic look of one image, drawn from a scenario's `[photo]` ranges: the light's
 //! bright spot on the table, soft shadows, the fabric's sheen, fabric detail (micro-texture,
-//! melange, stitching, pocket, label, buttons) and the camera's defocus, exposure, white balance
-//! and chroma noise.
+//! melange, stitching, pocket, label, buttons, a shirt's front neckline) and the camera's
+//! defocus, exposure, white balance and chroma noise.
+//!
+//! A shirt's front neckline is drawn from the template's neck ([`crate::template::Neck`]) in the
+//! neck's frame: s across from corner (−1) to corner (1), t down into the body. The back neck is
+//! the template's parabola t = b·(1 − s²) (a straight seam under a hood); the front is deeper, a
+//! crew's, a polo's or a hood's round t = f·√(1 − s²) or a V's straight t = f·(1 − |s|), at a
+//! depth drawn per kind in neck widths. Between them the inside of the back shows, shaded; a rib
+//! band runs round it, or a polo's collar lies flat round it with a placket and its buttons
+//! below. A label drawn on a shirt with a neckline sits at the back neck, inside the opening,
+//! where garments have it.
 //!
 //! Every effect is off unless its range is given, draws from its own ChaCha8 stream of the
 //! sample's seed (so switching one effect on or off changes no other effect's draw, and none of
@@ -17,11 +26,12 @@ use serde::{Deserialize, Serialize};
 use crate::camera_effects::{CameraEffects, ChromaNoise};
 use crate::fabric::FabricPreset;
 use crate::fabric_detail::{
-    Buttons, FabricDetail, Label, Melange, MicroTexture, MicroTextureKind, Pocket, RestRect,
-    Stitching, contrasting_thread,
+    Buttons, EDGE_LINE_CM, FabricDetail, Label, Melange, MicroTexture, MicroTextureKind, Neckline,
+    Pocket, RestRect, Stitching, contrasting_thread, inside_polygon,
 };
+use crate::geometry::dist;
 use crate::shadow_map::SoftShadow;
-use crate::template::{GarmentTemplate, Range};
+use crate::template::{GarmentTemplate, Neck, NecklineKind, Range};
 
 /// The ranges each image's look is drawn from; an absent range (or a zero probability) is an
 /// effect that is off.
@@ -62,6 +72,59 @@ pub struct PhotoRanges {
     pub chroma_noise_sigma: Option<Range>,
     /// The chroma noise's correlation length, px.
     pub chroma_noise_scale_px: Range,
+    /// Brightness factor of the inside of the back seen through a shirt's front neckline;
+    /// absent: the front neckline is not drawn.
+    pub neckline_shade: Option<Range>,
+    /// The front neckline's depth below the neck corners, over the neck's width, per kind.
+    pub front_neck_depth_fraction: FrontNeckDepths,
+    /// A polo's collar: its width over the neck's width.
+    pub collar_width_fraction: Range,
+    /// A polo's placket: its length over the neck's width.
+    pub placket_length_fraction: Range,
+}
+
+/// The front neckline's depth of each [`NecklineKind`], over the neck's width.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct FrontNeckDepths {
+    pub crew: Range,
+    pub v: Range,
+    pub polo: Range,
+    pub hood: Range,
+}
+
+impl Default for FrontNeckDepths {
+    fn default() -> Self {
+        // An adult tee's 18 cm neck drops 7-10 cm in front, a V 12-20 cm; a polo's opening
+        // above its placket and a hoodie's at the hood's seam are shallow.
+        Self {
+            crew: Range::new(0.4, 0.55),
+            v: Range::new(0.65, 1.1),
+            polo: Range::new(0.25, 0.35),
+            hood: Range::new(0.3, 0.45),
+        }
+    }
+}
+
+impl FrontNeckDepths {
+    fn of(&self, kind: NecklineKind) -> Range {
+        match kind {
+            NecklineKind::Crew => self.crew,
+            NecklineKind::V => self.v,
+            NecklineKind::Polo => self.polo,
+            NecklineKind::Hood => self.hood,
+        }
+    }
+
+    /// Every range, named as in a scenario file.
+    pub fn named(&self) -> [(&'static str, Range); 4] {
+        [
+            ("photo.front_neck_depth_fraction.crew", self.crew),
+            ("photo.front_neck_depth_fraction.v", self.v),
+            ("photo.front_neck_depth_fraction.polo", self.polo),
+            ("photo.front_neck_depth_fraction.hood", self.hood),
+        ]
+    }
 }
 
 impl Default for PhotoRanges {
@@ -84,6 +147,10 @@ impl Default for PhotoRanges {
             white_balance_gain: None,
             chroma_noise_sigma: None,
             chroma_noise_scale_px: Range::new(2.0, 6.0),
+            neckline_shade: None,
+            front_neck_depth_fraction: FrontNeckDepths::default(),
+            collar_width_fraction: Range::new(0.3, 0.45),
+            placket_length_fraction: Range::new(0.65, 0.85),
         }
     }
 }
@@ -178,6 +245,7 @@ enum Stream {
     Exposure,
     WhiteBalance,
     ChromaNoise,
+    Neckline,
 }
 
 fn stream(seed: u64, which: Stream) -> ChaCha8Rng {
@@ -222,7 +290,148 @@ fn place_rect(
 /// Margin kept between the outline and a pocket, a label or a button, cm.
 const PLACEMENT_MARGIN_CM: f64 = 1.0;
 
+/// Points along each of a neckline's curves.
+const NECKLINE_POINTS: usize = 17;
+
+/// The neck's frame: the corners' midpoint, the unit vector from the left corner to the right
+/// one, the unit normal into the body (a quarter turn clockwise on the screen, as the outline
+/// runs) and the neck's half-width.
+struct NeckFrame {
+    origin: [f64; 2],
+    across: [f64; 2],
+    down: [f64; 2],
+    half_width_cm: f64,
+}
+
+impl NeckFrame {
+    fn new(neck: &Neck) -> Self {
+        let (l, r) = (neck.left_corner_cm, neck.right_corner_cm);
+        let width = dist(l, r);
+        let across = [(r[0] - l[0]) / width, (r[1] - l[1]) / width];
+        Self {
+            origin: [(l[0] + r[0]) / 2.0, (l[1] + r[1]) / 2.0],
+            across,
+            down: [-across[1], across[0]],
+            half_width_cm: width / 2.0,
+        }
+    }
+
+    /// The point at s half-widths across and `t_cm` down.
+    fn point(&self, s: f64, t_cm: f64) -> [f64; 2] {
+        let x = s * self.half_width_cm;
+        [
+            self.origin[0] + x * self.across[0] + t_cm * self.down[0],
+            self.origin[1] + x * self.across[1] + t_cm * self.down[1],
+        ]
+    }
+
+    /// How far `p` lies down from the corners' line, cm.
+    fn depth(&self, p: [f64; 2]) -> f64 {
+        (p[0] - self.origin[0]) * self.down[0] + (p[1] - self.origin[1]) * self.down[1]
+    }
+}
+
+/// A label of `size_cm` centred across the back neck just below it, if it lies inside the
+/// opening.
+fn label_at_back_neck(neckline: &Neckline, neck: Neck, size_cm: [f64; 2]) -> Option<RestRect> {
+    let frame = NeckFrame::new(&neck);
+    let below = frame.depth(neck.back_centre_cm) + 0.3;
+    let centre = frame.point(0.0, below + size_cm[1] / 2.0);
+    let rect = RestRect {
+        min_cm: [centre[0] - size_cm[0] / 2.0, centre[1] - size_cm[1] / 2.0],
+        max_cm: [centre[0] + size_cm[0] / 2.0, centre[1] + size_cm[1] / 2.0],
+    };
+    let corners = [
+        rect.min_cm,
+        [rect.max_cm[0], rect.min_cm[1]],
+        rect.max_cm,
+        [rect.min_cm[0], rect.max_cm[1]],
+    ];
+    corners
+        .iter()
+        .all(|&c| inside_polygon(&neckline.opening_cm, c))
+        .then_some(rect)
+}
+
 impl PhotoRanges {
+    /// A shirt's front neckline (module doc) at inside shade range `shade`.
+    fn neckline(
+        &self,
+        outline: &[[f64; 2]],
+        neck: &Neck,
+        shade: Range,
+        colour: [f32; 3],
+        rng: &mut ChaCha8Rng,
+    ) -> Neckline {
+        let frame = NeckFrame::new(neck);
+        let width = 2.0 * frame.half_width_cm;
+        let back = frame.depth(neck.back_centre_cm);
+        // Deeper than the back everywhere across: a V's straight sides need more than twice
+        // the back's depth, as the back's parabola falls at most twice as fast near a corner.
+        let least = match neck.kind {
+            NecklineKind::V => 2.0 * back,
+            _ => back,
+        } + 0.5;
+        let front = (self.front_neck_depth_fraction.of(neck.kind).sample(rng) * width).max(least);
+        let across = |k: usize| 2.0 * k as f64 / (NECKLINE_POINTS - 1) as f64 - 1.0;
+        let front_depth = |s: f64| match neck.kind {
+            NecklineKind::V => front * (1.0 - s.abs()),
+            _ => front * (1.0 - s * s).max(0.0).sqrt(),
+        };
+        // The front from the left corner to the right one, then back along the outline's back
+        // neck (its vertices between the corners; under a hood, the straight seam).
+        let mut opening_cm: Vec<[f64; 2]> = (0..NECKLINE_POINTS)
+            .map(|k| frame.point(across(k), front_depth(across(k))))
+            .collect();
+        if neck.kind != NecklineKind::Hood {
+            let at = |c: [f64; 2]| outline.iter().position(|&p| p == c);
+            if let (Some(l), Some(r)) = (at(neck.left_corner_cm), at(neck.right_corner_cm)) {
+                opening_cm.extend(outline[l + 1..r].iter().rev());
+            }
+        }
+        let inside_shade = shade.sample(rng);
+        let band_cm = rng.random_range(0.8..1.8);
+        let band_tone = rng.random_range(0.9..1.05);
+        let (collar_cm, placket_cm, placket_buttons) = if neck.kind == NecklineKind::Polo {
+            let collar_cm = self.collar_width_fraction.sample(rng) * width;
+            let length = self.placket_length_fraction.sample(rng) * width;
+            let half = 0.1 * width;
+            let placket_cm = vec![
+                frame.point(-half / frame.half_width_cm, front),
+                frame.point(half / frame.half_width_cm, front),
+                frame.point(half / frame.half_width_cm, front + length),
+                frame.point(-half / frame.half_width_cm, front + length),
+            ];
+            let count = rng.random_range(2..=3);
+            let radius_cm = rng.random_range(0.45..0.65);
+            let centres_cm = (0..count)
+                .map(|k| {
+                    frame.point(
+                        0.0,
+                        front + length * (f64::from(k) + 0.6) / (f64::from(count) + 0.4),
+                    )
+                })
+                .collect();
+            let buttons = Buttons {
+                centres_cm,
+                radius_cm,
+                colour: contrasting_thread(colour),
+            };
+            (collar_cm, placket_cm, Some(buttons))
+        } else {
+            (0.0, Vec::new(), None)
+        };
+        Neckline {
+            opening_cm,
+            inside_shade,
+            band_cm,
+            band_tone,
+            collar_cm,
+            placket_cm,
+            placket_buttons,
+        }
+    }
+
     /// Every effect on at a moderate strength, every chance certain: the stress case of the
     /// photo bench and of the effects' tests.
     pub fn every_effect() -> Self {
@@ -240,6 +449,7 @@ impl PhotoRanges {
             exposure_stops: Some(Range::new(-0.5, 0.5)),
             white_balance_gain: Some(Range::new(0.8, 1.2)),
             chroma_noise_sigma: Some(Range::new(0.01, 0.03)),
+            neckline_shade: Some(Range::new(0.55, 0.85)),
             ..PhotoRanges::default()
         }
     }
@@ -257,6 +467,13 @@ impl PhotoRanges {
             subject.category,
             Category::ShortSleeved | Category::LongSleeved
         );
+        let neckline = self
+            .neckline_shade
+            .zip(subject.template.neck)
+            .map(|(shade, neck)| {
+                let mut rng = stream(seed, Stream::Neckline);
+                self.neckline(outline, &neck, shade, subject.colour, &mut rng)
+            });
         let detail = FabricDetail {
             texture: draw(self.texture_contrast, Stream::Texture).map(|contrast| {
                 let (kind, period_cm) = fabric_texture(subject.fabric);
@@ -302,7 +519,10 @@ impl PhotoRanges {
                 } else {
                     [0.10, 0.12, 0.25]
                 };
-                place_rect(outline, size, PLACEMENT_MARGIN_CM, &mut rng)
+                neckline
+                    .as_ref()
+                    .and_then(|n| label_at_back_neck(n, subject.template.neck?, size))
+                    .or_else(|| place_rect(outline, size, PLACEMENT_MARGIN_CM, &mut rng))
                     .map(|rect| Label { rect, colour })
             }),
             buttons: chance(
@@ -342,6 +562,7 @@ impl PhotoRanges {
                     colour,
                 })
             }),
+            neckline,
         };
         Photo {
             bright_spot: self.bright_spot_gain.map(|gain| {
@@ -440,14 +661,22 @@ mod tests {
             let stitching = p.detail.stitching.unwrap();
             assert!(ranges.stitch_inset_cm.contains(stitching.inset_cm));
             assert_eq!(stitching.outline_cm, t.outline_cm);
-            for rect in [
-                p.detail.pocket.map(|x| x.rect),
-                p.detail.label.map(|x| x.rect),
-            ]
-            .into_iter()
-            .flatten()
-            {
-                assert!(rect.fits_inside(&t.outline_cm, PLACEMENT_MARGIN_CM));
+            if let Some(pocket) = p.detail.pocket {
+                assert!(pocket.rect.fits_inside(&t.outline_cm, PLACEMENT_MARGIN_CM));
+            }
+            // The label sits at the back neck, inside the front neckline's opening.
+            let opening = &p.detail.neckline.as_ref().unwrap().opening_cm;
+            if let Some(label) = p.detail.label {
+                let r = label.rect;
+                assert!((r.min_cm[0] + r.max_cm[0]).abs() < 1e-9);
+                for c in [
+                    r.min_cm,
+                    r.max_cm,
+                    [r.min_cm[0], r.max_cm[1]],
+                    [r.max_cm[0], r.min_cm[1]],
+                ] {
+                    assert!(inside_polygon(opening, c), "{r:?}");
+                }
             }
             for c in p.detail.buttons.iter().flat_map(|b| &b.centres_cm) {
                 assert!(
@@ -489,5 +718,133 @@ mod tests {
             .sample(4, subject(&towel))
             .detail;
         assert!(d.pocket.is_none() && d.buttons.is_none() && d.label.is_some());
+    }
+
+    /// A sampled short-sleeved shirt with the neckline `kind`.
+    fn shirt_with(kind: NecklineKind) -> GarmentTemplate {
+        let weights = NecklineKind::ALL.map(|k| if k == kind { 1.0 } else { 0.0 });
+        let ranges = crate::template::ShapeRanges {
+            necklines: crate::template::NecklineKinds {
+                crew: weights[0],
+                v: weights[1],
+                polo: weights[2],
+                hood: weights[3],
+            },
+            ..crate::template::ShapeRanges::default()
+        };
+        GarmentTemplate::sample(
+            Category::ShortSleeved,
+            &ranges,
+            &mut ChaCha8Rng::seed_from_u64(3),
+        )
+    }
+
+    #[test]
+    fn a_front_neckline_opens_from_the_back_neck_to_its_drawn_depth() {
+        let ranges = PhotoRanges::every_effect();
+        for kind in NecklineKind::ALL {
+            let t = shirt_with(kind);
+            let neck = t.neck.unwrap();
+            let width = dist(neck.left_corner_cm, neck.right_corner_cm);
+            let top = neck.left_corner_cm[1];
+            for seed in 0..10 {
+                let n = ranges.sample(seed, subject(&t)).detail.neckline.unwrap();
+                // The front's deepest point is the middle one, at the drawn depth.
+                let deepest = n.opening_cm[NECKLINE_POINTS / 2];
+                assert!(deepest[0].abs() < 1e-9);
+                let depth = (deepest[1] - top) / width;
+                assert!(
+                    ranges.front_neck_depth_fraction.of(kind).contains(depth),
+                    "{kind:?}: {depth}"
+                );
+                // A V's sides are straight: halfway across, half as deep.
+                let quarter = n.opening_cm[NECKLINE_POINTS / 4];
+                let expected = match kind {
+                    NecklineKind::V => 0.5,
+                    _ => (1.0f64 - 0.25).sqrt(),
+                };
+                assert!(((quarter[1] - top) - expected * (deepest[1] - top)).abs() < 1e-9);
+                // The rest runs back along the outline's back neck through its middle (for a
+                // hood, the straight seam between the corners closes it), and the whole
+                // opening lies on or inside the outline.
+                let back = &n.opening_cm[NECKLINE_POINTS..];
+                if kind == NecklineKind::Hood {
+                    assert!(back.is_empty());
+                } else {
+                    assert!(back.contains(&neck.back_centre_cm));
+                    for p in back {
+                        assert!(t.outline_cm.contains(p), "{kind:?}: {p:?}");
+                    }
+                }
+                for &p in &n.opening_cm[..NECKLINE_POINTS] {
+                    assert!(
+                        inside_polygon(&t.outline_cm, p)
+                            || crate::fabric_detail::outline_distance(&t.outline_cm, p).distance_cm
+                                < 1e-9
+                    );
+                }
+                // Only a polo has a collar, a placket and its buttons.
+                let polo = kind == NecklineKind::Polo;
+                assert_eq!(n.collar_cm > 0.0, polo);
+                assert_eq!(n.placket_cm.len(), if polo { 4 } else { 0 });
+                assert_eq!(n.placket_buttons.is_some(), polo);
+                for b in n.placket_buttons.iter().flat_map(|b| &b.centres_cm) {
+                    assert!(inside_polygon(&n.placket_cm, *b));
+                }
+            }
+        }
+        // Without its shade the neckline is not drawn, and neither towels nor pants have one.
+        let t = shirt_with(NecklineKind::V);
+        let off = PhotoRanges {
+            neckline_shade: None,
+            ..ranges
+        };
+        assert!(off.sample(1, subject(&t)).detail.neckline.is_none());
+        let towel = crate::template::towel(40.0, 60.0);
+        assert!(ranges.sample(1, subject(&towel)).detail.neckline.is_none());
+    }
+
+    #[test]
+    fn a_neckline_shades_its_opening_tones_its_band_and_draws_a_collar_edge() {
+        let ranges = PhotoRanges::every_effect();
+        let t = shirt_with(NecklineKind::Crew);
+        let neck = t.neck.unwrap();
+        let top = neck.left_corner_cm[1];
+        let albedo = [0.5f32, 0.4, 0.3];
+        let detail = FabricDetail {
+            neckline: ranges.sample(2, subject(&t)).detail.neckline,
+            ..FabricDetail::default()
+        };
+        let n = detail.neckline.clone().unwrap();
+        let front = n.opening_cm[NECKLINE_POINTS / 2][1];
+        let back = neck.back_centre_cm[1];
+        let scaled = |f: f64| albedo.map(|v| (f64::from(v) * f) as f32);
+        // Halfway between the back neck and the front: inside the opening.
+        assert_eq!(
+            detail.apply([0.0, (front + back) / 2.0], albedo),
+            scaled(n.inside_shade)
+        );
+        // Below the front, within the band, and below the band.
+        let in_band = [0.0, front + n.band_cm / 2.0];
+        assert_eq!(detail.apply(in_band, albedo), scaled(n.band_tone));
+        assert_eq!(detail.apply([0.0, front + n.band_cm + 0.1], albedo), albedo);
+        assert!(front > top && back > top && front > back);
+        // A polo: its collar's outer edge shadowed, the collar itself untoned.
+        let polo = shirt_with(NecklineKind::Polo);
+        let detail = FabricDetail {
+            neckline: ranges.sample(2, subject(&polo)).detail.neckline,
+            ..FabricDetail::default()
+        };
+        let n = detail.neckline.clone().unwrap();
+        // Beside the opening, off the placket: a quarter across, down from the front curve.
+        let edge = n.opening_cm[NECKLINE_POINTS / 4];
+        let below = |d: f64| [edge[0], edge[1] + d];
+        let distance = |p| crate::fabric_detail::outline_distance(&n.opening_cm, p).distance_cm;
+        let mut d = 0.05;
+        while distance(below(d)) < n.collar_cm - EDGE_LINE_CM / 2.0 {
+            d += 0.01;
+        }
+        assert_eq!(detail.apply(below(d), albedo), scaled(0.55));
+        assert_eq!(detail.apply(below(d / 2.0), albedo), albedo);
     }
 }

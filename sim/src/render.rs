@@ -814,7 +814,7 @@ mod tests {
     }
 
     #[test]
-    fn stitching_pocket_label_and_buttons_change_only_pixels_inside_the_mask() {
+    fn stitching_pocket_label_buttons_and_neckline_change_only_pixels_inside_the_mask() {
         use crate::fabric_detail::*;
         let outline = crate::template::towel(30.0, 40.0).outline_cm;
         let detail = FabricDetail {
@@ -843,17 +843,46 @@ mod tests {
                 radius_cm: 1.0,
                 colour: [0.9, 0.9, 0.2],
             }),
+            // An opening reaching the top edge, as a neckline does, with a collar and placket.
+            neckline: Some(Neckline {
+                opening_cm: vec![[4.0, -20.0], [10.0, -20.0], [7.0, -14.0]],
+                inside_shade: 0.6,
+                band_cm: 1.0,
+                band_tone: 0.9,
+                collar_cm: 3.0,
+                placket_cm: vec![[6.0, -14.0], [8.0, -14.0], [8.0, -6.0], [6.0, -6.0]],
+                placket_buttons: Some(Buttons {
+                    centres_cm: vec![[7.0, -10.0]],
+                    radius_cm: 0.6,
+                    colour: [0.1, 0.1, 0.1],
+                }),
+            }),
             ..FabricDetail::default()
         };
         let plain = render_with(Photo::default(), quiet());
-        let detailed = render_with(
+        let detailed_photo = Photo {
+            detail,
+            ..Photo::default()
+        };
+        let detailed = render_with(detailed_photo.clone(), quiet());
+        let diffs = changed(&detailed, &plain);
+        assert!(diffs.len() > 300, "{}", diffs.len());
+        // The neckline's opening reaches the outline, so the anti-aliased edge beside it
+        // blends its shade; without it every change lies inside the mask.
+        for &(x, y, on_cloth) in &diffs {
+            assert!(on_cloth || near_mask(&plain.mask, x, y), "({x}, {y})");
+        }
+        let without_neckline = render_with(
             Photo {
-                detail,
+                detail: FabricDetail {
+                    neckline: None,
+                    ..detailed_photo.detail
+                },
                 ..Photo::default()
             },
             quiet(),
         );
-        let diffs = changed(&detailed, &plain);
+        let diffs = changed(&without_neckline, &plain);
         assert!(diffs.len() > 300, "{}", diffs.len());
         assert!(diffs.iter().all(|&(_, _, on_cloth)| on_cloth));
     }

@@ -311,6 +311,7 @@ impl PhotoRanges {
                 0.0,
                 0.2,
             ),
+            ("photo.neckline_shade", self.neckline_shade, 0.2, 1.2),
         ];
         for (field, range, lo, hi) in optional {
             if let Some(range) = range {
@@ -335,6 +336,22 @@ impl PhotoRanges {
             self.chroma_noise_scale_px,
             1.0,
             32.0,
+        )?;
+        // Necklines within the shirt: at most one and a half neck widths deep.
+        for (field, range) in self.front_neck_depth_fraction.named() {
+            check_range(field, range, 0.0, 1.5)?;
+        }
+        check_range(
+            "photo.collar_width_fraction",
+            self.collar_width_fraction,
+            0.1,
+            0.8,
+        )?;
+        check_range(
+            "photo.placket_length_fraction",
+            self.placket_length_fraction,
+            0.2,
+            1.5,
         )?;
         for (field, p) in [
             ("photo.stitching_probability", self.stitching_probability),
@@ -1078,6 +1095,18 @@ mod tests {
                 "white_balance_gain",
                 "[0.1, 1.0]",
                 "photo.white_balance_gain",
+            ),
+            (
+                "photo",
+                "front_neck_depth_fraction",
+                "{ v = [0.5, 2.0] }",
+                "photo.front_neck_depth_fraction.v",
+            ),
+            (
+                "photo",
+                "neckline_shade",
+                "[0.1, 0.8]",
+                "photo.neckline_shade",
             ),
             (
                 "photo",
