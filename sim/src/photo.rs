@@ -26,8 +26,8 @@ use serde::{Deserialize, Serialize};
 use crate::camera_effects::{CameraEffects, ChromaNoise};
 use crate::fabric::FabricPreset;
 use crate::fabric_detail::{
-    Buttons, EDGE_LINE_CM, FabricDetail, Label, Melange, MicroTexture, MicroTextureKind, Neckline,
-    Pocket, RestRect, Stitching, contrasting_thread, inside_polygon,
+    Buttons, FabricDetail, Label, Melange, MicroTexture, MicroTextureKind, Neckline, Pocket,
+    RestRect, Stitching, contrasting_thread, inside_polygon,
 };
 use crate::geometry::dist;
 use crate::shadow_map::SoftShadow;
@@ -610,6 +610,7 @@ impl PhotoRanges {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fabric_detail::EDGE_LINE_CM;
 
     fn subject(template: &GarmentTemplate) -> PhotoSubject<'_> {
         PhotoSubject {
