@@ -180,7 +180,7 @@ const TOML_SYNTAX: [&str; 19] = [
 ];
 
 /// The keys and syntax of a scenario file.
-pub const SCENARIO: &[&str] = &concat_tokens::<{ TOML_SYNTAX.len() + 117 }>(&[
+pub const SCENARIO: &[&str] = &concat_tokens::<{ TOML_SYNTAX.len() + 118 }>(&[
     &TOML_SYNTAX,
     &[
         "name",
@@ -298,6 +298,7 @@ pub const SCENARIO: &[&str] = &concat_tokens::<{ TOML_SYNTAX.len() + 117 }>(&[
         "front_neck_depth_fraction",
         "collar_width_fraction",
         "placket_length_fraction",
+        "max_raise_cm",
         "split",
         "\"train\"",
     ],

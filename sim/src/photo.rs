@@ -5,11 +5,11 @@
 //!
 //! A shirt's front neckline is drawn from the template's neck ([`crate::template::Neck`]) in the
 //! neck's frame: s across from corner (−1) to corner (1), t down into the body. The back neck is
-//! the template's parabola t = b·(1 − s²) (a straight seam under a hood); the front is deeper, a
-//! crew's, a polo's or a hood's round t = f·√(1 − s²) or a V's straight t = f·(1 − |s|), at a
-//! depth drawn per kind in neck widths. Between them the inside of the back shows, shaded; a rib
-//! band runs round it, or a polo's collar lies flat round it with a placket and its buttons
-//! below. A label drawn on a shirt with a neckline sits at the back neck, inside the opening,
+//! the outline's; the front is deeper, a crew's or a polo's round t = f·√(1 − s²) or a V's
+//! straight t = f·(1 − |s|), at a depth f drawn per kind in neck widths. Between them the inside
+//! of the back shows, shaded. A hood's opening is its face opening instead, an ellipse f high
+//! just above the seam, where its lining shows. A rib band runs round the opening, or a polo's
+//! collar lies flat round it with a placket and its buttons below. A label drawn on a shirt with a neckline sits at the back neck, inside the opening,
 //! where garments have it.
 //!
 //! Every effect is off unless its range is given, draws from its own ChaCha8 stream of the
@@ -293,6 +293,9 @@ const PLACEMENT_MARGIN_CM: f64 = 1.0;
 /// Points along each of a neckline's curves.
 const NECKLINE_POINTS: usize = 17;
 
+/// How far a hood's face opening lies above the neck seam, cm.
+const HOOD_OPENING_GAP_CM: f64 = 1.0;
+
 /// The neck's frame: the corners' midpoint, the unit vector from the left corner to the right
 /// one, the unit normal into the body (a quarter turn clockwise on the screen, as the outline
 /// runs) and the neck's half-width.
@@ -378,17 +381,32 @@ impl PhotoRanges {
             NecklineKind::V => front * (1.0 - s.abs()),
             _ => front * (1.0 - s * s).max(0.0).sqrt(),
         };
-        // The front from the left corner to the right one, then back along the outline's back
-        // neck (its vertices between the corners; under a hood, the straight seam).
-        let mut opening_cm: Vec<[f64; 2]> = (0..NECKLINE_POINTS)
-            .map(|k| frame.point(across(k), front_depth(across(k))))
-            .collect();
-        if neck.kind != NecklineKind::Hood {
+        let opening_cm = if neck.kind == NecklineKind::Hood {
+            // The hood's face opening, its lining seen: an ellipse narrower than the neck, its
+            // lower end `HOOD_OPENING_GAP_CM` above the seam, `front` high (less than the hood).
+            let hood_cm = outline.iter().map(|&p| -frame.depth(p)).fold(0.0, f64::max);
+            let front = front.min(0.8 * (hood_cm - HOOD_OPENING_GAP_CM));
+            let centre = -(HOOD_OPENING_GAP_CM + front / 2.0);
+            // A multiple of four points, so that the ellipse's ends are among them.
+            let points = 2 * (NECKLINE_POINTS - 1);
+            (0..points)
+                .map(|k| {
+                    let phi = std::f64::consts::TAU * k as f64 / points as f64;
+                    frame.point(0.6 * phi.cos(), centre + front / 2.0 * phi.sin())
+                })
+                .collect()
+        } else {
+            // The front from the left corner to the right one, then back along the outline's
+            // back neck (its vertices between the corners).
+            let mut opening_cm: Vec<[f64; 2]> = (0..NECKLINE_POINTS)
+                .map(|k| frame.point(across(k), front_depth(across(k))))
+                .collect();
             let at = |c: [f64; 2]| outline.iter().position(|&p| p == c);
             if let (Some(l), Some(r)) = (at(neck.left_corner_cm), at(neck.right_corner_cm)) {
                 opening_cm.extend(outline[l + 1..r].iter().rev());
             }
-        }
+            opening_cm
+        };
         let inside_shade = shade.sample(rng);
         let band_cm = rng.random_range(0.8..1.8);
         let band_tone = rng.random_range(0.9..1.05);
@@ -750,39 +768,48 @@ mod tests {
             let top = neck.left_corner_cm[1];
             for seed in 0..10 {
                 let n = ranges.sample(seed, subject(&t)).detail.neckline.unwrap();
-                // The front's deepest point is the middle one, at the drawn depth.
-                let deepest = n.opening_cm[NECKLINE_POINTS / 2];
-                assert!(deepest[0].abs() < 1e-9);
-                let depth = (deepest[1] - top) / width;
-                assert!(
-                    ranges.front_neck_depth_fraction.of(kind).contains(depth),
-                    "{kind:?}: {depth}"
-                );
-                // A V's sides are straight: halfway across, half as deep.
-                let quarter = n.opening_cm[NECKLINE_POINTS / 4];
-                let expected = match kind {
-                    NecklineKind::V => 0.5,
-                    _ => (1.0f64 - 0.25).sqrt(),
+                let on_or_inside = |p: [f64; 2]| {
+                    inside_polygon(&t.outline_cm, p)
+                        || crate::fabric_detail::outline_distance(&t.outline_cm, p).distance_cm
+                            < 1e-9
                 };
-                assert!(((quarter[1] - top) - expected * (deepest[1] - top)).abs() < 1e-9);
-                // The rest runs back along the outline's back neck through its middle (for a
-                // hood, the straight seam between the corners closes it), and the whole
-                // opening lies on or inside the outline.
-                let back = &n.opening_cm[NECKLINE_POINTS..];
+                assert!(n.opening_cm.iter().all(|&p| on_or_inside(p)), "{kind:?}");
+                let depth = |p: [f64; 2]| p[1] - top;
                 if kind == NecklineKind::Hood {
-                    assert!(back.is_empty());
-                } else {
-                    assert!(back.contains(&neck.back_centre_cm));
-                    for p in back {
-                        assert!(t.outline_cm.contains(p), "{kind:?}: {p:?}");
-                    }
-                }
-                for &p in &n.opening_cm[..NECKLINE_POINTS] {
+                    // The face opening: above the seam from 1 cm up to the drawn height.
+                    let lowest = n
+                        .opening_cm
+                        .iter()
+                        .map(|&p| depth(p))
+                        .fold(f64::MIN, f64::max);
+                    let highest = n.opening_cm.iter().map(|&p| depth(p)).fold(0.0, f64::min);
+                    assert!((lowest + HOOD_OPENING_GAP_CM).abs() < 1e-9, "{lowest}");
+                    let height = (lowest - highest) / width;
                     assert!(
-                        inside_polygon(&t.outline_cm, p)
-                            || crate::fabric_detail::outline_distance(&t.outline_cm, p).distance_cm
-                                < 1e-9
+                        ranges.front_neck_depth_fraction.hood.contains(height),
+                        "{height}"
                     );
+                } else {
+                    // The front's deepest point is the middle one, at the drawn depth.
+                    let deepest = n.opening_cm[NECKLINE_POINTS / 2];
+                    assert!(deepest[0].abs() < 1e-9);
+                    let drawn = depth(deepest) / width;
+                    assert!(
+                        ranges.front_neck_depth_fraction.of(kind).contains(drawn),
+                        "{kind:?}: {drawn}"
+                    );
+                    // A V's sides are straight: halfway across, half as deep.
+                    let quarter = n.opening_cm[NECKLINE_POINTS / 4];
+                    let expected = if kind == NecklineKind::V {
+                        0.5
+                    } else {
+                        (1.0f64 - 0.25).sqrt()
+                    };
+                    assert!((depth(quarter) - expected * depth(deepest)).abs() < 1e-9);
+                    // The rest runs back along the outline's back neck, through its middle.
+                    let back = &n.opening_cm[NECKLINE_POINTS..];
+                    assert!(back.contains(&neck.back_centre_cm));
+                    assert!(back.iter().all(|p| t.outline_cm.contains(p)), "{kind:?}");
                 }
                 // Only a polo has a collar, a placket and its buttons.
                 let polo = kind == NecklineKind::Polo;

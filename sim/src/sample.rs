@@ -46,7 +46,15 @@ pub struct CameraParams {
     pub offset_cm: Range,
     /// Tilt about each horizontal axis, degrees.
     pub tilt_deg: Range,
+    /// How far the camera may rise above `height_cm` to fit a garment the view does not hold,
+    /// cm (0: never): it rises by [`CAMERA_RAISE_STEP`] of its height at a time until some
+    /// rotation fits, and its cm per pixel grows with its height (recorded in the annotation's
+    /// camera), as a person raises a camera over a large garment.
+    pub max_raise_cm: f64,
 }
+
+/// A raised camera's step, a share of its nominal height.
+pub const CAMERA_RAISE_STEP: f64 = 0.05;
 
 impl Default for CameraParams {
     fn default() -> Self {
@@ -57,6 +65,7 @@ impl Default for CameraParams {
             height_cm: 150.0,
             offset_cm: Range::new(-3.0, 3.0),
             tilt_deg: Range::new(-1.5, 1.5),
+            max_raise_cm: 0.0,
         }
     }
 }
@@ -277,15 +286,21 @@ fn attempt_sample(
     let attempt_seed = splitmix(seed ^ splitmix(attempt as u64));
     let mut rng = ChaCha8Rng::seed_from_u64(attempt_seed);
     let c = &params.camera;
-    let camera = Camera::overhead(
-        c.width_px,
-        c.height_px,
-        c.cm_per_px,
-        c.height_cm,
-        [c.offset_cm.sample(&mut rng), c.offset_cm.sample(&mut rng)],
-        c.tilt_deg.sample(&mut rng).to_radians(),
-        c.tilt_deg.sample(&mut rng).to_radians(),
-    );
+    let offset_cm = [c.offset_cm.sample(&mut rng), c.offset_cm.sample(&mut rng)];
+    let tilt_x_rad = c.tilt_deg.sample(&mut rng).to_radians();
+    let tilt_z_rad = c.tilt_deg.sample(&mut rng).to_radians();
+    // Raised, the camera sees a view scaled by its height: cm per pixel grows with it.
+    let camera_at = |height_cm: f64| {
+        Camera::overhead(
+            c.width_px,
+            c.height_px,
+            c.cm_per_px * height_cm / c.height_cm,
+            height_cm,
+            offset_cm,
+            tilt_x_rad,
+            tilt_z_rad,
+        )
+    };
     let surface = params.surfaces[rng.random_range(0..params.surfaces.len())];
     let table = TableTexture::new(surface, rng.random(), rng.random_range(-0.3..0.3));
     let pattern = FabricPattern::sample(&params.palette, &mut rng);
@@ -299,10 +314,23 @@ fn attempt_sample(
     // Rotations that fit the view are found by trying: a long garment fits only along the
     // diagonal or the long side.
     const ROTATION_TRIES: usize = 20;
-    let Some((rotation_rad, offset_cm)) = (0..ROTATION_TRIES).find_map(|_| {
-        let rotation_rad = rng.random_range(0.0..std::f64::consts::TAU);
-        fit_in_view(&template, rotation_rad, &camera, &mut rng).map(|o| (rotation_rad, o))
-    }) else {
+    let fitting = |camera: &Camera, rng: &mut ChaCha8Rng| {
+        (0..ROTATION_TRIES).find_map(|_| {
+            let rotation_rad = rng.random_range(0.0..std::f64::consts::TAU);
+            fit_in_view(&template, rotation_rad, camera, rng).map(|o| (rotation_rad, o))
+        })
+    };
+    let mut camera = camera_at(c.height_cm);
+    let mut fit = fitting(&camera, &mut rng);
+    // A garment too large for the view raises the camera, a step at a time, up to its limit.
+    let highest_cm = c.height_cm + c.max_raise_cm;
+    let mut height_cm = c.height_cm;
+    while fit.is_none() && height_cm < highest_cm {
+        height_cm = (height_cm + CAMERA_RAISE_STEP * c.height_cm).min(highest_cm);
+        camera = camera_at(height_cm);
+        fit = fitting(&camera, &mut rng);
+    }
+    let Some((rotation_rad, offset_cm)) = fit else {
         return Ok(Err("the garment does not fit the view".to_string()));
     };
     let placement = Placement {
@@ -563,6 +591,62 @@ mod tests {
         );
         assert_ne!(params.stamp(), SampleParams::default().stamp());
         assert_eq!(back.generator, s.annotation.generator);
+    }
+
+    #[test]
+    fn a_garment_too_large_for_the_view_raises_the_camera_and_only_then() {
+        // A 75 × 120 cm bath towel: the 115 × 92 cm view holds it at no rotation.
+        let big = SampleParams {
+            shapes: ShapeRanges {
+                towel_short_side_cm: Range::new(75.0, 75.0),
+                towel_aspect: Range::new(1.6, 1.6),
+                ..ShapeRanges::default()
+            },
+            max_attempts: 1,
+            ..SampleParams::default()
+        };
+        match generate_sample(Category::Towel, 1, &big) {
+            Err(SampleError::Rejected { last, .. }) => {
+                assert!(last.contains("does not fit the view"), "{last}");
+            }
+            other => panic!(
+                "expected a rejection, got {:?}",
+                other.map(|s| s.annotation.camera)
+            ),
+        }
+        let raised = SampleParams {
+            camera: CameraParams {
+                max_raise_cm: 100.0,
+                ..CameraParams::default()
+            },
+            ..big
+        };
+        let s = generate_sample(Category::Towel, 1, &raised).unwrap();
+        let camera = s.annotation.camera;
+        let height_cm = camera.position_cm[1];
+        assert!(height_cm > 150.0 && height_cm <= 250.0, "{height_cm}");
+        // The height is a whole number of steps up, and cm per pixel grows with it.
+        let steps = (height_cm - 150.0) / (CAMERA_RAISE_STEP * 150.0);
+        assert!((steps - steps.round()).abs() < 1e-9, "{steps}");
+        let expected = 0.09 * height_cm / 150.0;
+        assert!(
+            (camera.cm_per_px_at_centre() / expected - 1.0).abs() < 0.01,
+            "{} against {expected}",
+            camera.cm_per_px_at_centre()
+        );
+        // The towel is whole in the image: its landmarks inside, at the size drawn.
+        for l in &s.annotation.landmarks {
+            assert!(l.x > 0.0 && l.x < 1280.0 && l.y > 0.0 && l.y < 1024.0);
+        }
+        // A garment that fits stays under the camera's own height, drawn as without the raise.
+        let small = generate_sample(Category::Towel, 1, &SampleParams::default()).unwrap();
+        let allowed = SampleParams {
+            camera: raised.camera,
+            ..SampleParams::default()
+        };
+        let same = generate_sample(Category::Towel, 1, &allowed).unwrap();
+        assert_eq!(same.annotation.camera, small.annotation.camera);
+        assert_eq!(same.image, small.image);
     }
 
     #[test]

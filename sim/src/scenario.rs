@@ -599,6 +599,7 @@ impl ScenarioFile {
         check_value("camera.height_cm", c.height_cm, 30.0, 1000.0)?;
         check_range("camera.offset_cm", c.offset_cm, -50.0, 50.0)?;
         check_range("camera.tilt_deg", c.tilt_deg, -10.0, 10.0)?;
+        check_value("camera.max_raise_cm", c.max_raise_cm, 0.0, 1000.0)?;
         let a = &self.appearance;
         if a.surfaces.is_empty() {
             return Err(invalid(
@@ -1014,6 +1015,7 @@ mod tests {
             ),
             ("camera", "tilt_deg", "[-20.0, 0.0]", "camera.tilt_deg"),
             ("camera", "cm_per_px", "nan", "camera.cm_per_px"),
+            ("camera", "max_raise_cm", "-5.0", "camera.max_raise_cm"),
             ("sensor", "noise_sigma", "2.0", "sensor.noise_sigma"),
             (
                 "shapes",

@@ -836,13 +836,14 @@ pub struct Hood {
 /// outwards.
 pub const MIN_HOOD_OVER_NECK: f64 = 1.1;
 
-/// Outline points along a hood's arc.
-const HOOD_POINTS: usize = 25;
+/// Outline points along a hood's crown, odd so that one lies at its top.
+const HOOD_CROWN_POINTS: usize = 21;
+
+/// A hood's crown, the rounded part above its straight sides, as a share of its height.
+pub const HOOD_TOP_SHARE: f64 = 0.6;
 
 /// A shirt with two mirrored sleeves and a neck cut by `neck`: a shallow curved back neck (0.07
-/// of the body wide deep) or a hood's lobe above it. The hood's outline is the part of an ellipse
-/// above the neck corners' level, of half-width w/2 and centre and half-height chosen so that it
-/// passes through both corners and its top lies the hood's height above them.
+/// of the body wide deep) or a hood laid flat above it ([`hood_arc`]).
 pub fn shirt(
     category: Category,
     body_width_cm: f64,
@@ -941,32 +942,24 @@ pub fn shirt(
 }
 
 /// A hood's outline from the left neck corner (−`neck_half`, `top`) over the top to the right
-/// one, corners included: the ellipse of half-width a = hood width / 2 and half-height b with
-/// its centre d above the corners, where a·√(1 − (d/b)²) = neck_half puts the corners on it and
-/// d + b = hood height puts its top there: d = b·√(1 − (neck_half/a)²).
+/// one, corners included, the shape of a hood laid flat: its sides widen straight from the neck
+/// corners to the hood's half-width a, and its top is the upper half of an ellipse of half-width
+/// a and half-height [`HOOD_TOP_SHARE`] of the hood's height, whose top lies the hood's height
+/// above the corners.
 fn hood_arc(neck_half: f64, top: f64, body_width_cm: f64, hood: Hood) -> Vec<[f64; 2]> {
     let a = (hood.width_fraction / 2.0 * body_width_cm).max(MIN_HOOD_OVER_NECK * neck_half);
     let height = hood.height_fraction * body_width_cm;
-    let rise = (1.0 - (neck_half / a).powi(2)).sqrt();
-    let b = height / (1.0 + rise);
-    let d = b * rise;
-    let centre = [0.0, top - d];
-    // Image y points down: the corners lie below the centre, at sin φ = d / b; the arc runs
-    // from the left one (φ in (π/2, π)) up through φ = 3π/2, the top, to the right one.
-    let left = (d / b).atan2(-neck_half / a);
-    let right = TAU + (d / b).atan2(neck_half / a);
-    (0..HOOD_POINTS)
-        .map(|k| {
-            if k == 0 {
-                return [-neck_half, top];
-            }
-            if k == HOOD_POINTS - 1 {
-                return [neck_half, top];
-            }
-            let phi = left + (right - left) * k as f64 / (HOOD_POINTS - 1) as f64;
-            [centre[0] + a * phi.cos(), centre[1] + b * phi.sin()]
-        })
-        .collect()
+    let crown = HOOD_TOP_SHARE * height;
+    // Where the sides reach the full width (image y points down: up is −y).
+    let sides_top = top - (height - crown);
+    let mut outline = vec![[-neck_half, top]];
+    // φ from π (the left end) through 3π/2 (the top) to 2π (the right end).
+    outline.extend((0..HOOD_CROWN_POINTS).map(|k| {
+        let phi = PI * (1.0 + k as f64 / (HOOD_CROWN_POINTS - 1) as f64);
+        [a * phi.cos(), sides_top + crown * phi.sin()]
+    }));
+    outline.push([neck_half, top]);
+    outline
 }
 
 #[cfg(test)]
@@ -1402,18 +1395,20 @@ mod tests {
             .iter()
             .position(|&p| p == recorded.left_corner_cm)
             .unwrap();
-        let arc = &hooded.outline_cm[start..start + HOOD_POINTS];
-        assert_eq!(arc[HOOD_POINTS - 1], recorded.right_corner_cm);
+        let n = HOOD_CROWN_POINTS + 2;
+        let arc = &hooded.outline_cm[start..start + n];
+        assert_eq!(arc[n - 1], recorded.right_corner_cm);
+        assert!(arc[1..n - 1].iter().all(|p| p[1] < top));
+        // The crown's middle point is the top, 30 cm up; its ends are the sides' tops, at the
+        // half-width 12, 30 · (1 − 0.6) = 12 cm up.
+        let crown_top = arc[1 + HOOD_CROWN_POINTS / 2];
+        assert!(crown_top[0].abs() < 1e-9 && (crown_top[1] - (top - 30.0)).abs() < 1e-9);
+        for (end, x) in [(arc[1], -12.0), (arc[n - 2], 12.0)] {
+            assert!((end[0] - x).abs() < 1e-9 && (end[1] - (top - 12.0)).abs() < 1e-9);
+        }
         let highest = arc.iter().map(|p| p[1]).fold(f64::MAX, f64::min);
         let widest = arc.iter().map(|p| p[0].abs()).fold(0.0, f64::max);
-        assert!(arc[1..HOOD_POINTS - 1].iter().all(|p| p[1] < top));
-        // The arc's points sample the ellipse, so its extremes lie within a point's step of
-        // the analytic ones: at most 25 points round some 80 cm of arc.
-        assert!((highest - (top - 30.0)).abs() < 0.2, "top at {highest}");
-        assert!(
-            widest <= 12.0 + 1e-9 && widest > 11.8,
-            "half-width {widest}"
-        );
+        assert!((highest - (top - 30.0)).abs() < 1e-9 && (widest - 12.0).abs() < 1e-9);
         // The crew shirt's back neck is the outline's dip 0.07 of the body deep.
         let crew_neck = crew.neck.unwrap();
         assert_eq!(crew_neck.back_centre_cm, [0.0, top + 2.8]);
