@@ -145,7 +145,48 @@ pub struct GeneratorStamp {
     pub params_fnv: String,
 }
 
+/// Garments drawn when checking that a scenario's garments fit the view.
+pub const FIT_CHECK_DRAWS: usize = 64;
+
 impl SampleParams {
+    /// `None` when some garment of `category` drawn from these parameters' ranges fits the view
+    /// of the highest camera (untilted, centred) at some rotation (in steps of 5° and, where
+    /// none fits, of 0.25°); else the largest upright extent (width, height, cm) of
+    /// [`FIT_CHECK_DRAWS`] garments drawn, none of which fits. Garments that do not fit are
+    /// rejected and drawn again when sampling, so only ranges that draw no fitting garment
+    /// leave every sample rejected.
+    pub fn garments_beyond_the_view(&self, category: Category) -> Option<[f64; 2]> {
+        let c = &self.camera;
+        let height_cm = c.height_cm + c.max_raise_cm;
+        let camera = Camera::overhead(
+            c.width_px,
+            c.height_px,
+            c.cm_per_px * height_cm / c.height_cm,
+            height_cm,
+            [0.0, 0.0],
+            0.0,
+            0.0,
+        );
+        let mut rng = ChaCha8Rng::seed_from_u64(FIT_CHECK_DRAWS as u64);
+        let mut offsets = ChaCha8Rng::seed_from_u64(0);
+        let mut largest = [0.0f64; 2];
+        for _ in 0..FIT_CHECK_DRAWS {
+            let template = GarmentTemplate::sample(category, &self.shapes, &mut rng);
+            let mut fits = |step_deg: f64| {
+                (0..(360.0 / step_deg) as usize).any(|k| {
+                    let rotation_rad = (k as f64 * step_deg).to_radians();
+                    fit_in_view(&template, rotation_rad, &camera, &mut offsets).is_some()
+                })
+            };
+            if fits(5.0) || fits(0.25) {
+                return None;
+            }
+            let extent = template.extent_cm();
+            largest = [largest[0].max(extent[0]), largest[1].max(extent[1])];
+        }
+        Some(largest)
+    }
+
     /// The stamp of the samples these parameters make with this simulator.
     pub fn stamp(&self) -> GeneratorStamp {
         let json = serde_json::to_vec(self).expect("sample parameters serialise");

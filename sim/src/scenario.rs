@@ -785,7 +785,7 @@ impl ScenarioFile {
             1.0,
             64.0,
         )?;
-        Ok(Scenario {
+        let scenario = Scenario {
             name: self.name,
             seed: self.seed,
             counts: self.counts,
@@ -806,7 +806,47 @@ impl ScenarioFile {
                 max_attempts: ph.max_attempts,
             },
             folding: self.folding,
-        })
+        };
+        scenario.check_garments_fit_the_view()?;
+        Ok(scenario)
+    }
+}
+
+impl Scenario {
+    /// Every category the scenario draws has garments that fit the view at some rotation (from
+    /// the highest camera it allows); where none does, every sample would be rejected.
+    fn check_garments_fit_the_view(&self) -> Result<(), ScenarioError> {
+        for category in Category::ALL {
+            if Split::ALL
+                .iter()
+                .all(|&split| self.counts.of(split).get(category) == 0)
+            {
+                continue;
+            }
+            if let Some([w, h]) = self.sample.garments_beyond_the_view(category) {
+                let c = &self.sample.camera;
+                let scale = c.cm_per_px * (c.height_cm + c.max_raise_cm) / c.height_cm;
+                let fields = match category {
+                    Category::Towel => "towel_short_side_cm, towel_aspect",
+                    Category::Pants => "pants_length_cm, pants_waist_cm, pants_leg_spread_deg",
+                    Category::ShortSleeved | Category::LongSleeved => {
+                        "shirt_body_width_cm, shirt_body_length_fraction, the sleeves' ranges"
+                    }
+                };
+                return Err(invalid(
+                    "shapes",
+                    format!(
+                        "draws {category} garments up to {w:.0} × {h:.0} cm, none of {} of which \
+                         the camera's {:.0} × {:.0} cm view holds at any rotation: narrow their \
+                         ranges ({fields}) or let the camera rise (camera.max_raise_cm)",
+                        crate::sample::FIT_CHECK_DRAWS,
+                        f64::from(c.width_px) * scale,
+                        f64::from(c.height_px) * scale,
+                    ),
+                ));
+            }
+        }
+        Ok(())
     }
 }
 
@@ -957,6 +997,31 @@ mod tests {
         .unwrap();
         let n = s.sample.shapes.necklines;
         assert_eq!([n.crew, n.v, n.polo, n.hood], [0.0, 1.0, 0.0, 3.0]);
+    }
+
+    #[test]
+    fn garments_the_view_cannot_hold_are_refused_unless_the_camera_may_rise() {
+        // 75 × 120 cm towels against the 115 × 92 cm view.
+        let big = "[shapes]\ntowel_short_side_cm = [75.0, 75.0]\ntowel_aspect = [1.6, 1.6]\n";
+        let e = error_of(&format!("{MINIMAL}{big}"));
+        assert!(
+            e.contains("`shapes`") && e.contains("towel garments up to 75 × 120 cm"),
+            "{e}"
+        );
+        assert!(
+            e.contains("115 × 92 cm") && e.contains("camera.max_raise_cm"),
+            "{e}"
+        );
+        // A camera that may rise 30 cm sees 138 × 111 cm.
+        Scenario::from_toml(&format!("{MINIMAL}{big}[camera]\nmax_raise_cm = 30.0\n")).unwrap();
+        // Only the categories drawn are checked.
+        let pants_only = "name = \"p\"\nseed = 1\n[counts.test]\npants = 1\n";
+        Scenario::from_toml(&format!("{pants_only}{big}")).unwrap();
+        // Some towels too large among others that fit: those are drawn again when sampling.
+        Scenario::from_toml(&format!(
+            "{MINIMAL}[shapes]\ntowel_short_side_cm = [30.0, 75.0]\ntowel_aspect = [1.6, 1.6]\n"
+        ))
+        .unwrap();
     }
 
     #[test]

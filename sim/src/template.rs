@@ -448,6 +448,20 @@ impl GarmentTemplate {
         }
     }
 
+    /// The outline's bounding box's width and height, cm.
+    pub fn extent_cm(&self) -> [f64; 2] {
+        let span = |k: usize| {
+            let (lo, hi) = self
+                .outline_cm
+                .iter()
+                .fold((f64::MAX, f64::MIN), |(lo, hi), p| {
+                    (lo.min(p[k]), hi.max(p[k]))
+                });
+            hi - lo
+        };
+        [span(0), span(1)]
+    }
+
     /// Twice the signed area, positive when clockwise on the screen.
     pub fn doubled_signed_area(&self) -> f64 {
         let p = &self.outline_cm;
