@@ -420,7 +420,7 @@ impl ScenarioFile {
             "shapes.towel_short_side_cm",
             s.towel_short_side_cm,
             10.0,
-            80.0,
+            100.0,
         )?;
         check_range("shapes.towel_aspect", s.towel_aspect, 1.05, 3.0)?;
         check_value(
@@ -436,7 +436,9 @@ impl ScenarioFile {
             MAX_SQUARE_TOWEL_ASPECT,
         )?;
         check_range("shapes.pants_waist_cm", s.pants_waist_cm, 15.0, 60.0)?;
-        check_range("shapes.pants_length_cm", s.pants_length_cm, 30.0, 90.0)?;
+        // Children's sizes to adult XL: the largest fit the view only from a raised camera
+        // (`camera.max_raise_cm`; checked below).
+        check_range("shapes.pants_length_cm", s.pants_length_cm, 30.0, 120.0)?;
         check_range(
             "shapes.pants_crotch_depth_fraction",
             s.pants_crotch_depth_fraction,
@@ -464,7 +466,7 @@ impl ScenarioFile {
             "shapes.shirt_body_width_cm",
             s.shirt_body_width_cm,
             20.0,
-            60.0,
+            70.0,
         )?;
         check_range(
             "shapes.shirt_body_length_fraction",
@@ -1014,6 +1016,11 @@ mod tests {
         );
         // A camera that may rise 30 cm sees 138 × 111 cm.
         Scenario::from_toml(&format!("{MINIMAL}{big}[camera]\nmax_raise_cm = 30.0\n")).unwrap();
+        // An adult XL long-sleeved shirt, 66 cm wide with its sleeves spread, fits only from a
+        // camera raised by up to two metres.
+        let xl = "name = \"xl\"\nseed = 1\n[counts.test]\nlong_sleeved = 1\n[shapes]\nshirt_body_width_cm = [66.0, 66.0]\nshirt_body_length_fraction = [1.4, 1.4]\n";
+        assert!(error_of(xl).contains("long_sleeved garments up to"));
+        Scenario::from_toml(&format!("{xl}[camera]\nmax_raise_cm = 200.0\n")).unwrap();
         // Only the categories drawn are checked.
         let pants_only = "name = \"p\"\nseed = 1\n[counts.test]\npants = 1\n";
         Scenario::from_toml(&format!("{pants_only}{big}")).unwrap();

@@ -3,8 +3,10 @@
 //!
 //! Outlines are in the table plane as (X, Z), which the untilted camera shows as image (x, y):
 //! canonical pose upright (waist or neck towards −Z, the top of the image), clockwise on the
-//! screen, centred near the origin. Sizes span children's to adult garments that fit the paper's
-//! 115×92 cm view (1280×1024 px at 0.09 cm/px); poses vary by sleeve angle and leg spread, and
+//! screen, centred near the origin. The default sizes span children's to adult garments that fit
+//! the paper's 115×92 cm view (1280×1024 px at 0.09 cm/px); a scenario may draw up to adult XL
+//! (a 70 cm wide shirt, 120 cm trousers, a 100 cm wide bath sheet) with a camera that rises to
+//! fit them (`camera.max_raise_cm`, `sim/src/sample.rs`); poses vary by sleeve angle and leg spread, and
 //! by pose family ([`SleevePose`], [`LegPose`]), each with a weight in the scenario:
 //! - sleeves spread (at the `*_sleeve_angle_deg` ranges), down (turned about the shoulder until
 //!   the inner cuff corner lies `sleeve_down_gap_cm` beside the body's side: the long sleeve along
