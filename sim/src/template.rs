@@ -859,7 +859,9 @@ const HOOD_CROWN_POINTS: usize = 21;
 pub const HOOD_TOP_SHARE: f64 = 0.6;
 
 /// A shirt with two mirrored sleeves and a neck cut by `neck`: a shallow curved back neck (0.07
-/// of the body wide deep) or a hood laid flat above it ([`hood_arc`]).
+/// of the body wide deep) or a hood laid flat above it: straight sides widening from the neck
+/// corners to the hood's half-width, under a crown that is the upper half of an ellipse
+/// [`HOOD_TOP_SHARE`] of the hood's height high.
 pub fn shirt(
     category: Category,
     body_width_cm: f64,
