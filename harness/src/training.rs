@@ -7,10 +7,11 @@
 //! on each image's approximating polygon with the default N at the vertices nearest the true
 //! landmarks, as the matcher sees them: see `recognizer::training`). The floor of the angle
 //! deviations is chosen among [`ANGLE_FLOOR_CANDIDATES_DEG`] by `auto`'s accuracy on the held-out
-//! samples; then N, the number of approximation vertices, is chosen per category as the
-//! candidate with the lowest mean landmark error on the held-out samples (each segmented once,
-//! then fitted with every candidate N; a failed fit counts [`FAILURE_PENALTY_PX`] per landmark).
-//! A category with no held-out sample keeps the embedded N = 2M + 4.
+//! samples; then N, the number of approximation vertices, is chosen per category by the mean
+//! landmark error on the held-out samples (each segmented once, then fitted with every
+//! candidate N; a failed fit counts [`FAILURE_PENALTY_PX`] per landmark): the candidate nearest
+//! the embedded N = 2M + 4 among those within one standard error of the lowest
+//! ([`choose_polygon_vertices`]). A category with no held-out sample keeps the embedded N.
 //!
 //! The procedure works on samples in memory ([`TrainingSample`]); [`load_training_set`] reads
 //! any data set into them ([`crate::sample_set`]: foldbench's own, COCO, CTU; several can be
@@ -180,6 +181,9 @@ pub struct FloorCandidate {
 pub struct Candidate {
     pub polygon_vertices: usize,
     pub mean_error_px: f64,
+    /// The standard error of `mean_error_px` over the held-out samples (each sample's mean
+    /// landmark error one observation).
+    pub standard_error_px: f64,
     pub failures: usize,
 }
 
@@ -464,16 +468,7 @@ pub fn train(samples: &[TrainingSample], background: BackgroundChoice) -> Result
             .collect();
         let candidates = polygon_vertex_candidates(&model, category, &of_category)?;
         let default_n = model.garment(category).polygon_vertices;
-        let chosen = candidates
-            .iter()
-            .min_by(|a, b| {
-                a.mean_error_px.total_cmp(&b.mean_error_px).then(
-                    a.polygon_vertices
-                        .abs_diff(default_n)
-                        .cmp(&b.polygon_vertices.abs_diff(default_n)),
-                )
-            })
-            .map_or(default_n, |c| c.polygon_vertices);
+        let chosen = choose_polygon_vertices(&candidates, default_n);
         model
             .garments
             .get_mut(&category)
@@ -520,6 +515,32 @@ pub fn train(samples: &[TrainingSample], background: BackgroundChoice) -> Result
         model,
         angles,
     })
+}
+
+/// The N to keep: of the candidates whose mean held-out error lies within one standard error
+/// of the lowest (the one-standard-error rule of model selection: Breiman et al., *Classification
+/// and Regression Trees*, 1984, Sec. 3.4.3), the one nearest `default_n`, then the lower error.
+/// A few held-out samples whose fits fail or turn dominate the mean, so candidates that differ
+/// by less than that noise are not told apart by it, and the default N, which fits the real
+/// photographs, is kept unless another is clearly better. `default_n` with no candidates.
+pub fn choose_polygon_vertices(candidates: &[Candidate], default_n: usize) -> usize {
+    let Some(best) = candidates
+        .iter()
+        .min_by(|a, b| a.mean_error_px.total_cmp(&b.mean_error_px))
+    else {
+        return default_n;
+    };
+    let bound = best.mean_error_px + best.standard_error_px;
+    candidates
+        .iter()
+        .filter(|c| c.mean_error_px <= bound)
+        .min_by(|a, b| {
+            a.polygon_vertices
+                .abs_diff(default_n)
+                .cmp(&b.polygon_vertices.abs_diff(default_n))
+                .then(a.mean_error_px.total_cmp(&b.mean_error_px))
+        })
+        .map_or(default_n, |c| c.polygon_vertices)
 }
 
 /// The mean held-out landmark error of every candidate N of `category`.
@@ -581,10 +602,22 @@ fn polygon_vertex_candidates(
     Ok(ns
         .iter()
         .enumerate()
-        .map(|(k, &n)| Candidate {
-            polygon_vertices: n,
-            mean_error_px: per_sample.iter().map(|s| s[k].0).sum::<f64>() / (held.len() * m) as f64,
-            failures: per_sample.iter().filter(|s| s[k].1).count(),
+        .map(|(k, &n)| {
+            // Each sample's mean landmark error, then their mean and its standard error.
+            let errors: Vec<f64> = per_sample.iter().map(|s| s[k].0 / m as f64).collect();
+            let count = errors.len() as f64;
+            let mean = errors.iter().sum::<f64>() / count;
+            let variance = if errors.len() > 1 {
+                errors.iter().map(|e| (e - mean).powi(2)).sum::<f64>() / (count - 1.0)
+            } else {
+                0.0
+            };
+            Candidate {
+                polygon_vertices: n,
+                mean_error_px: mean,
+                standard_error_px: (variance / count).sqrt(),
+                failures: per_sample.iter().filter(|s| s[k].1).count(),
+            }
         })
         .collect())
 }
@@ -661,6 +694,41 @@ mod tests {
             held_out_flags(&samples),
             vec![false, false, false, false, false, true, false]
         );
+    }
+
+    fn candidate(polygon_vertices: usize, mean_error_px: f64, standard_error_px: f64) -> Candidate {
+        Candidate {
+            polygon_vertices,
+            mean_error_px,
+            standard_error_px,
+            failures: 0,
+        }
+    }
+
+    #[test]
+    fn n_is_the_default_unless_another_is_better_by_more_than_a_standard_error() {
+        // The lowest mean, 30 ± 5 px at N = 34: the default's 33 px lies within it, 36 does not.
+        let noisy = [
+            candidate(20, 36.0, 6.0),
+            candidate(24, 33.0, 5.0),
+            candidate(34, 30.0, 5.0),
+        ];
+        assert_eq!(choose_polygon_vertices(&noisy, 24), 24);
+        // Clearly better: 20 ± 1 px against the default's 33.
+        let clear = [candidate(24, 33.0, 5.0), candidate(34, 20.0, 1.0)];
+        assert_eq!(choose_polygon_vertices(&clear, 24), 34);
+        // Within the bound but for the default, the nearest to it wins, then the lower error.
+        let near = [
+            candidate(16, 30.0, 4.0),
+            candidate(22, 32.0, 4.0),
+            candidate(26, 31.0, 4.0),
+            candidate(24, 50.0, 9.0),
+        ];
+        assert_eq!(choose_polygon_vertices(&near, 24), 26);
+        // Without a standard error the lowest mean wins, as no noise hides a difference.
+        let exact = [candidate(24, 33.0, 0.0), candidate(34, 32.9, 0.0)];
+        assert_eq!(choose_polygon_vertices(&exact, 24), 34);
+        assert_eq!(choose_polygon_vertices(&[], 24), 24);
     }
 
     #[test]
