@@ -1,6 +1,7 @@
 //! One data-set sample at the default settings (1.25 cm particle spacing, 1280×1024): the spread
-//! simulation, the render, and both together, per category. The setup prints each garment's
-//! particle count and simulated steps per second of the spread.
+//! simulation, the render, and both together, per category; and the whole sample of the
+//! photographed `scenarios/paper.toml` (its `[photo]` effects, JPEG, necklines). The setup prints
+//! each garment's particle count and simulated steps per second of the spread.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use garment::Category;
@@ -10,12 +11,16 @@ use sim::cloth_mesh::ClothMesh;
 use sim::photo::Photo;
 use sim::render::{ClothSurface, FabricPattern, Light, SensorParams, Stage};
 use sim::sample::{SampleParams, generate_sample};
+use sim::scenario::Scenario;
 use sim::spread::{Perturbation, spread};
 use sim::table_texture::{Surface, TableTexture};
 use sim::template::{GarmentTemplate, Placement};
 
 fn bench(c: &mut Criterion) {
     let params = SampleParams::default();
+    let photographed = Scenario::from_toml(include_str!("../../scenarios/paper.toml"))
+        .expect("the paper scenario parses")
+        .sample;
     let mut group = c.benchmark_group("sample");
     group.sample_size(10);
     for category in Category::ALL {
@@ -78,6 +83,9 @@ fn bench(c: &mut Criterion) {
         });
         group.bench_function(format!("whole/{category}"), |b| {
             b.iter(|| generate_sample(category, 9, &params).unwrap())
+        });
+        group.bench_function(format!("photographed/{category}"), |b| {
+            b.iter(|| generate_sample(category, 9, &photographed).unwrap())
         });
     }
     group.finish();
