@@ -10,8 +10,8 @@
 //! from the triangles, never sees it.
 //!
 //! Cost: O(1) per point for the texture, melange, label, pocket and buttons' test per button;
-//! O(neckline vertices) per point for the neckline; O(outline vertices) per point for the stitching (a bounding-box test per edge, the distance
-//! to the edges near enough to matter).
+//! O(neckline vertices) per point for the neckline; O(outline vertices) per point for the
+//! stitching (a bounding-box test per edge, the distance to the edges near enough to matter).
 
 use serde::{Deserialize, Serialize};
 

@@ -148,16 +148,13 @@ pub(crate) fn fit_in_view(
     let margin_cm = VIEW_MARGIN_PX * camera.cm_per_px_at_centre();
     let lo = camera.table_from_pixel([0.0, 0.0])?;
     let hi = camera.table_from_pixel([f64::from(camera.width_px), f64::from(camera.height_px)])?;
-    let (mut min, mut max) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-    for p in &at_origin.outline_cm {
-        for k in 0..2 {
-            min[k] = min[k].min(p[k]);
-            max[k] = max[k].max(p[k]);
-        }
-    }
+    let bounds = at_origin.bounds();
     let mut offset = [0.0; 2];
     for k in 0..2 {
-        let (from, to) = (lo[k] + margin_cm - min[k], hi[k] - margin_cm - max[k]);
+        let (from, to) = (
+            lo[k] + margin_cm - bounds.min_cm[k],
+            hi[k] - margin_cm - bounds.max_cm[k],
+        );
         if from > to {
             return None;
         }

@@ -1,7 +1,7 @@
 //! Plain geometry shared by the simulator's modules: points on the table plane as (X, Z) cm,
 //! world points as (X, Y, Z) cm (see [`crate::camera`] for the frame).
 //!
-//! - 2-D: [`mid`], [`lerp`], [`dist`], and [`FoldLine`], a line on the table with the side a fold
+//! - 2-D: [`mid`], [`lerp`], [`dist`], [`Bounds`] (the bounding box of points), and [`FoldLine`], a line on the table with the side a fold
 //!   moves (signed distance, mirror image, the ideal fold of a point).
 //! - 3-D: [`dist3`], [`top_view`] (a world point seen from above), and [`segment_distance_cm`],
 //!   the distance between two segments (Ericson, Real-Time Collision Detection, 2005,
@@ -29,6 +29,38 @@ pub fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
 /// The distance between the world points `a` and `b`.
 pub fn dist3(a: [f64; 3], b: [f64; 3]) -> f64 {
     ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}
+
+/// The axis-aligned bounding box of points on the table plane, cm.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bounds {
+    pub min_cm: [f64; 2],
+    pub max_cm: [f64; 2],
+}
+
+impl Bounds {
+    /// The box of `points`; `None` for none.
+    pub fn of(points: &[[f64; 2]]) -> Option<Self> {
+        let (first, rest) = points.split_first()?;
+        Some(rest.iter().fold(
+            Self {
+                min_cm: *first,
+                max_cm: *first,
+            },
+            |b, p| Self {
+                min_cm: [b.min_cm[0].min(p[0]), b.min_cm[1].min(p[1])],
+                max_cm: [b.max_cm[0].max(p[0]), b.max_cm[1].max(p[1])],
+            },
+        ))
+    }
+
+    /// Width and height, cm.
+    pub fn size_cm(&self) -> [f64; 2] {
+        [
+            self.max_cm[0] - self.min_cm[0],
+            self.max_cm[1] - self.min_cm[1],
+        ]
+    }
 }
 
 /// A world point seen from above: (X, Z) on the table plane.

@@ -9,8 +9,8 @@
 //! straight t = f·(1 − |s|), at a depth f drawn per kind in neck widths. Between them the inside
 //! of the back shows, shaded. A hood's opening is its face opening instead, an ellipse f high
 //! just above the seam, where its lining shows. A rib band runs round the opening, or a polo's
-//! collar lies flat round it with a placket and its buttons below. A label drawn on a shirt with a neckline sits at the back neck, inside the opening,
-//! where garments have it.
+//! collar lies flat round it with a placket and its buttons below. A label drawn on a shirt
+//! with a neckline sits at the back neck, inside the opening, where garments have it.
 //!
 //! Every effect is off unless its range is given, draws from its own ChaCha8 stream of the
 //! sample's seed (so switching one effect on or off changes no other effect's draw, and none of
@@ -29,7 +29,7 @@ use crate::fabric_detail::{
     Buttons, FabricDetail, Label, Melange, MicroTexture, MicroTextureKind, Neckline, Pocket,
     RestRect, Stitching, contrasting_thread, inside_polygon,
 };
-use crate::geometry::dist;
+use crate::geometry::{Bounds, dist};
 use crate::shadow_map::SoftShadow;
 use crate::template::{GarmentTemplate, Neck, NecklineKind, Range};
 
@@ -262,14 +262,10 @@ fn place_rect(
     rng: &mut impl Rng,
 ) -> Option<RestRect> {
     const TRIES: usize = 40;
-    let (lo, hi) = outline
-        .iter()
-        .fold(([f64::MAX; 2], [f64::MIN; 2]), |(lo, hi), p| {
-            (
-                [lo[0].min(p[0]), lo[1].min(p[1])],
-                [hi[0].max(p[0]), hi[1].max(p[1])],
-            )
-        });
+    let Bounds {
+        min_cm: lo,
+        max_cm: hi,
+    } = Bounds::of(outline)?;
     (0..TRIES).find_map(|_| {
         let span = [hi[0] - lo[0] - size_cm[0], hi[1] - lo[1] - size_cm[1]];
         if span[0] <= 0.0 || span[1] <= 0.0 {
@@ -413,12 +409,13 @@ impl PhotoRanges {
         let (collar_cm, placket_cm, placket_buttons) = if neck.kind == NecklineKind::Polo {
             let collar_cm = self.collar_width_fraction.sample(rng) * width;
             let length = self.placket_length_fraction.sample(rng) * width;
-            let half = 0.1 * width;
+            // A fifth of the neck wide: a tenth of it either side of the middle.
+            let side = 0.2;
             let placket_cm = vec![
-                frame.point(-half / frame.half_width_cm, front),
-                frame.point(half / frame.half_width_cm, front),
-                frame.point(half / frame.half_width_cm, front + length),
-                frame.point(-half / frame.half_width_cm, front + length),
+                frame.point(-side, front),
+                frame.point(side, front),
+                frame.point(side, front + length),
+                frame.point(-side, front + length),
             ];
             let count = rng.random_range(2..=3);
             let radius_cm = rng.random_range(0.45..0.65);
@@ -555,12 +552,9 @@ impl PhotoRanges {
                 } else {
                     contrasting_thread(subject.colour)
                 };
-                let x = 0.5
-                    * (outline.iter().map(|p| p[0]).fold(f64::MAX, f64::min)
-                        + outline.iter().map(|p| p[0]).fold(f64::MIN, f64::max));
-                let (y0, y1) = outline
-                    .iter()
-                    .fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p[1]), b.max(p[1])));
+                let bounds = Bounds::of(outline)?;
+                let x = 0.5 * (bounds.min_cm[0] + bounds.max_cm[0]);
+                let (y0, y1) = (bounds.min_cm[1], bounds.max_cm[1]);
                 let side = 2.0 * radius_cm;
                 let centres_cm: Vec<[f64; 2]> = (0..)
                     .map(|k| y0 + spacing_cm * (0.5 + f64::from(k)))

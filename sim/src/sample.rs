@@ -56,6 +56,37 @@ pub struct CameraParams {
 /// A raised camera's step, a share of its nominal height.
 pub const CAMERA_RAISE_STEP: f64 = 0.05;
 
+impl CameraParams {
+    /// The highest the camera may stand, cm.
+    pub fn highest_cm(&self) -> f64 {
+        self.height_cm + self.max_raise_cm
+    }
+
+    /// Centimetres per pixel at the table from `height_cm`: the view scales with the height.
+    pub fn cm_per_px_at(&self, height_cm: f64) -> f64 {
+        self.cm_per_px * height_cm / self.height_cm
+    }
+
+    /// The camera at `height_cm` above the table point `offset_cm`, tilted by the angles.
+    pub fn camera_at(
+        &self,
+        height_cm: f64,
+        offset_cm: [f64; 2],
+        tilt_x_rad: f64,
+        tilt_z_rad: f64,
+    ) -> Camera {
+        Camera::overhead(
+            self.width_px,
+            self.height_px,
+            self.cm_per_px_at(height_cm),
+            height_cm,
+            offset_cm,
+            tilt_x_rad,
+            tilt_z_rad,
+        )
+    }
+}
+
 impl Default for CameraParams {
     fn default() -> Self {
         Self {
@@ -156,17 +187,9 @@ impl SampleParams {
     /// rejected and drawn again when sampling, so only ranges that draw no fitting garment
     /// leave every sample rejected.
     pub fn garments_beyond_the_view(&self, category: Category) -> Option<[f64; 2]> {
-        let c = &self.camera;
-        let height_cm = c.height_cm + c.max_raise_cm;
-        let camera = Camera::overhead(
-            c.width_px,
-            c.height_px,
-            c.cm_per_px * height_cm / c.height_cm,
-            height_cm,
-            [0.0, 0.0],
-            0.0,
-            0.0,
-        );
+        let camera = self
+            .camera
+            .camera_at(self.camera.highest_cm(), [0.0, 0.0], 0.0, 0.0);
         let mut rng = ChaCha8Rng::seed_from_u64(FIT_CHECK_DRAWS as u64);
         let mut offsets = ChaCha8Rng::seed_from_u64(0);
         let mut largest = [0.0f64; 2];
@@ -181,7 +204,7 @@ impl SampleParams {
             if fits(5.0) || fits(0.25) {
                 return None;
             }
-            let extent = template.extent_cm();
+            let extent = template.bounds().size_cm();
             largest = [largest[0].max(extent[0]), largest[1].max(extent[1])];
         }
         Some(largest)
@@ -330,18 +353,7 @@ fn attempt_sample(
     let offset_cm = [c.offset_cm.sample(&mut rng), c.offset_cm.sample(&mut rng)];
     let tilt_x_rad = c.tilt_deg.sample(&mut rng).to_radians();
     let tilt_z_rad = c.tilt_deg.sample(&mut rng).to_radians();
-    // Raised, the camera sees a view scaled by its height: cm per pixel grows with it.
-    let camera_at = |height_cm: f64| {
-        Camera::overhead(
-            c.width_px,
-            c.height_px,
-            c.cm_per_px * height_cm / c.height_cm,
-            height_cm,
-            offset_cm,
-            tilt_x_rad,
-            tilt_z_rad,
-        )
-    };
+    let camera_at = |height_cm: f64| c.camera_at(height_cm, offset_cm, tilt_x_rad, tilt_z_rad);
     let surface = params.surfaces[rng.random_range(0..params.surfaces.len())];
     let table = TableTexture::new(surface, rng.random(), rng.random_range(-0.3..0.3));
     let pattern = FabricPattern::sample(&params.palette, &mut rng);
@@ -364,7 +376,7 @@ fn attempt_sample(
     let mut camera = camera_at(c.height_cm);
     let mut fit = fitting(&camera, &mut rng);
     // A garment too large for the view raises the camera, a step at a time, up to its limit.
-    let highest_cm = c.height_cm + c.max_raise_cm;
+    let highest_cm = c.highest_cm();
     let mut height_cm = c.height_cm;
     while fit.is_none() && height_cm < highest_cm {
         height_cm = (height_cm + CAMERA_RAISE_STEP * c.height_cm).min(highest_cm);
@@ -679,7 +691,7 @@ mod tests {
         for l in &s.annotation.landmarks {
             assert!(l.x > 0.0 && l.x < 1280.0 && l.y > 0.0 && l.y < 1024.0);
         }
-        // A garment that fits stays under the camera's own height, drawn as without the raise.
+        // A garment that fits stays at the camera's own height, drawn as without the raise.
         let small = generate_sample(Category::Towel, 1, &SampleParams::default()).unwrap();
         let allowed = SampleParams {
             camera: raised.camera,

@@ -827,7 +827,7 @@ impl Scenario {
             }
             if let Some([w, h]) = self.sample.garments_beyond_the_view(category) {
                 let c = &self.sample.camera;
-                let scale = c.cm_per_px * (c.height_cm + c.max_raise_cm) / c.height_cm;
+                let scale = c.cm_per_px_at(c.highest_cm());
                 let fields = match category {
                     Category::Towel => "towel_short_side_cm, towel_aspect",
                     Category::Pants => "pants_length_cm, pants_waist_cm, pants_leg_spread_deg",

@@ -38,7 +38,7 @@ use garment::Category;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::geometry::{dist, lerp, mid};
+use crate::geometry::{Bounds, dist, lerp, mid};
 
 /// A closed interval to sample from; written `[min, max]` in files.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -450,18 +450,9 @@ impl GarmentTemplate {
         }
     }
 
-    /// The outline's bounding box's width and height, cm.
-    pub fn extent_cm(&self) -> [f64; 2] {
-        let span = |k: usize| {
-            let (lo, hi) = self
-                .outline_cm
-                .iter()
-                .fold((f64::MAX, f64::MIN), |(lo, hi), p| {
-                    (lo.min(p[k]), hi.max(p[k]))
-                });
-            hi - lo
-        };
-        [span(0), span(1)]
+    /// The outline's bounding box.
+    pub fn bounds(&self) -> Bounds {
+        Bounds::of(&self.outline_cm).expect("an outline has vertices")
     }
 
     /// Twice the signed area, positive when clockwise on the screen.
