@@ -4,8 +4,8 @@
 //! to its contour.
 //!
 //! - **The fold is seen done** (the folded-state model fits). When a corner of landmarks is
-//!   found farther than [`REVISE_ABOVE_CM`] from where the plan expects it, the found corners
-//!   become the robot's estimate of the garment's outline and the remaining folds are revised by
+//!   found farther than `revise_above_cm` ([`FoldingSettings`]) from where the plan expects
+//!   it, the found corners become the robot's estimate of the garment's outline and the remaining folds are revised by
 //!   the affine map that takes the expected corners of landmarks to the found ones (least
 //!   squares; a similarity with two or three corners; a translation with one, or when the map
 //!   would stretch or shrink by more than [`MAX_STRETCH`]; a crease's ends are left out, since
@@ -30,6 +30,7 @@ use sim::folding::{FoldObserver, FoldSupervisor, SettledFold, Supervision};
 use sim::geometry::dist;
 use sim::render::ClothSurface;
 use sim::sample::Sample;
+use sim::scenario::FoldingSettings;
 
 use crate::folded_state::{Outline, OutlineCorner, recognize_folded_state};
 use crate::recording::{CameraView, ViewLandmark};
@@ -38,13 +39,6 @@ use crate::report::model::{Look, LookCorner, LookOutcome};
 /// The most an affine revision may stretch or shrink the garment (its singular values lie in
 /// [1 / MAX_STRETCH, MAX_STRETCH]); beyond, only its translation is kept.
 pub const MAX_STRETCH: f64 = 1.15;
-
-/// A look revises the remaining folds only when a corner of landmarks is found farther than this
-/// from where the plan expects it, cm: closer, the difference is within the look's own error
-/// (chosen on the development folds of the train split: there the looks' corners lay a median
-/// 0.4 cm and 90 % within 1.6 cm of their landmarks, and revising on every look moved accurate
-/// plans by that noise and folded worse).
-pub const REVISE_ABOVE_CM: f64 = 1.5;
 
 /// A map of the table plane: `p ↦ m · p + t`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -199,6 +193,7 @@ pub struct ClosedLoop<'a> {
     /// The particle of each landmark, in the order of the landmarks the plan was made from.
     particles: Vec<u32>,
     retries: usize,
+    revise_above_cm: f64,
     /// The outline before the fold being carried out, as last seen (or as planned).
     outline: Outline,
     keep_views: bool,
@@ -208,21 +203,22 @@ pub struct ClosedLoop<'a> {
 
 impl<'a> ClosedLoop<'a> {
     /// The loop for folding the garment of `spread` from `landmarks_cm` (whose particles are
-    /// `particles`), with up to `retries` retries a fold; each look's camera view is kept when
-    /// `keep_views` (a recording shows them).
+    /// `particles`), with the retries and the revision bound of `settings`; each look's camera
+    /// view is kept when `keep_views` (a recording shows them).
     pub fn new(
         recognizer: &'a Recognizer,
         spread: &'a Sample,
         landmarks_cm: &[[f64; 2]],
         particles: Vec<u32>,
-        retries: usize,
+        settings: &FoldingSettings,
         keep_views: bool,
     ) -> Self {
         Self {
             recognizer,
             spread,
             particles,
-            retries,
+            retries: settings.retries,
+            revise_above_cm: settings.revise_above_cm,
             outline: Outline::of_landmarks(landmarks_cm),
             keep_views,
             looks: Vec::new(),
@@ -380,7 +376,7 @@ impl FoldSupervisor for ClosedLoop<'_> {
                     look.outcome = LookOutcome::Done;
                     look.corners = self.corners(expected, Some(&seen.found_cm), positions_cm);
                     let found = moved(expected, &seen.found_cm);
-                    if off_by_more_than(expected, &seen.found_cm, REVISE_ABOVE_CM) {
+                    if off_by_more_than(expected, &seen.found_cm, self.revise_above_cm) {
                         let affine = landmark_fit(expected, &seen.found_cm);
                         let revised: Vec<Fold> = remaining
                             .iter()
@@ -625,7 +621,14 @@ mod tests {
     fn a_fold_seen_not_made_is_retried_from_its_next_grasp_then_given_up() {
         let (spread, landmarks, particles, recognizer) = towel();
         let plan = plan_folds(Category::Towel, &landmarks, 2.0).unwrap();
-        let mut supervisor = ClosedLoop::new(&recognizer, &spread, &landmarks, particles, 1, false);
+        let mut supervisor = ClosedLoop::new(
+            &recognizer,
+            &spread,
+            &landmarks,
+            particles,
+            &settings(),
+            false,
+        );
         // The cloth as it was before the fold: nothing moved.
         let unmoved = &spread.positions_cm;
         let first = after_first_fold(&mut supervisor, &plan, &plan.folds[0], 1, unmoved);
@@ -664,13 +667,25 @@ mod tests {
             .collect()
     }
 
-    /// The look after the towel's first fold laid ideally, then shifted by `shift_cm`: the
-    /// plan, what the supervisor said and its look.
-    fn look_after_first_fold(shift_cm: [f64; 2]) -> (FoldPlan, Supervision, Look) {
+    /// The scenario's folding settings with one retry and the default revision bound.
+    fn settings() -> FoldingSettings {
+        FoldingSettings {
+            retries: 1,
+            ..FoldingSettings::default()
+        }
+    }
+
+    /// The look after the towel's first fold laid ideally, then shifted by `shift_cm`, with
+    /// `settings`: the plan, what the supervisor said and its look.
+    fn look_after_first_fold(
+        shift_cm: [f64; 2],
+        settings: &FoldingSettings,
+    ) -> (FoldPlan, Supervision, Look) {
         let (spread, landmarks, particles, recognizer) = towel();
         let plan = plan_folds(Category::Towel, &landmarks, 2.0).unwrap();
         let folded = ideally_folded(&spread, plan.folds[0].line, shift_cm);
-        let mut supervisor = ClosedLoop::new(&recognizer, &spread, &landmarks, particles, 1, true);
+        let mut supervisor =
+            ClosedLoop::new(&recognizer, &spread, &landmarks, particles, settings, true);
         let next = after_first_fold(&mut supervisor, &plan, &plan.folds[0], 1, &folded);
         let look = supervisor.looks.remove(0);
         // The view kept for the recording shows the model as found, corner for corner.
@@ -683,7 +698,7 @@ mod tests {
 
     #[test]
     fn an_ideal_fold_is_seen_done_with_its_corners_at_their_landmarks_and_the_plan_kept() {
-        let (_, next, look) = look_after_first_fold([0.0, 0.0]);
+        let (_, next, look) = look_after_first_fold([0.0, 0.0], &settings());
         assert_eq!(next, Supervision::Continue, "{look:?}");
         assert_eq!(look.outcome, LookOutcome::Done);
         assert!(!look.revised);
@@ -696,7 +711,7 @@ mod tests {
     #[test]
     fn a_folded_garment_that_slid_is_seen_where_it_lies_and_the_next_fold_follows_it() {
         let shift = [3.0, -2.0];
-        let (plan, next, look) = look_after_first_fold(shift);
+        let (plan, next, look) = look_after_first_fold(shift, &settings());
         let Supervision::Revise(revised) = next else {
             panic!("expected a revision, got {next:?}: {look:?}");
         };
@@ -716,5 +731,21 @@ mod tests {
         let moved_point = [a.point_cm[0] + shift[0], a.point_cm[1] + shift[1]];
         assert!(b.signed_distance_cm(moved_point).abs() < 1.0);
         assert!(a.normal[0] * b.normal[0] + a.normal[1] * b.normal[1] > 0.99);
+    }
+
+    #[test]
+    fn a_slide_within_the_revision_bound_leaves_the_plan_and_one_beyond_it_revises() {
+        // The slide moves every corner √13 ≈ 3.6 cm; the look finds them within 1 cm of that.
+        let shift = [3.0, -2.0];
+        for (bound_cm, revises) in [(5.0, false), (2.5, true)] {
+            let settings = FoldingSettings {
+                revise_above_cm: bound_cm,
+                ..settings()
+            };
+            let (_, next, look) = look_after_first_fold(shift, &settings);
+            assert_eq!(look.outcome, LookOutcome::Done, "{look:?}");
+            assert_eq!(look.revised, revises, "bound {bound_cm} cm: {look:?}");
+            assert_eq!(matches!(next, Supervision::Revise(_)), revises);
+        }
     }
 }

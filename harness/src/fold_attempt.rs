@@ -350,7 +350,7 @@ pub fn attempt(
             spread,
             &landmarks.table_cm,
             particles,
-            settings.retries,
+            settings,
             recordings.is_some(),
         )
     });

@@ -211,6 +211,15 @@ pub enum BackgroundChoice {
     Auto,
 }
 
+impl From<sim::scenario::TrainedBackground> for BackgroundChoice {
+    fn from(background: sim::scenario::TrainedBackground) -> Self {
+        match background {
+            sim::scenario::TrainedBackground::Learned => Self::Learned,
+            sim::scenario::TrainedBackground::Auto => Self::Auto,
+        }
+    }
+}
+
 /// What the learned table's colour model was learned from.
 #[derive(Debug, Clone, Serialize)]
 pub struct BackgroundSummary {

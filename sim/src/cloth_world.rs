@@ -37,12 +37,18 @@ impl Default for Table {
     }
 }
 
+/// Rapier's default bound on a soft body's adaptive extra substeps.
+pub const RAPIER_EXTRA_SUBSTEPS: usize = 4;
+
 /// Step rate and solver effort.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepParams {
     pub rate_hz: f64,
     /// Rapier's solver iterations per step (`num_solver_iterations`, at least 1).
     pub solver_iterations: usize,
+    /// The most substeps rapier adds to `solver_iterations` while the cloth is hit fast or
+    /// loaded (`soft_bodies.max_extra_substeps`; rapier's default is 4, 0 turns them off).
+    pub max_extra_substeps: usize,
     pub self_contacts: bool,
 }
 
@@ -51,6 +57,7 @@ impl Default for StepParams {
         Self {
             rate_hz: 60.0,
             solver_iterations: 4,
+            max_extra_substeps: RAPIER_EXTRA_SUBSTEPS,
             self_contacts: true,
         }
     }
@@ -95,6 +102,7 @@ impl ClothWorld {
         world.integration_parameters.dt = (1.0 / step.rate_hz) as f32;
         world.integration_parameters.num_solver_iterations = step.solver_iterations.max(1);
         world.integration_parameters.normalized_prediction_distance = 0.005;
+        world.integration_parameters.soft_bodies.max_extra_substeps = step.max_extra_substeps;
         const SLAB_HALF_THICKNESS_M: f32 = 0.02;
         world.insert(
             RigidBodyBuilder::fixed().translation(Vector::new(0.0, -SLAB_HALF_THICKNESS_M, 0.0)),

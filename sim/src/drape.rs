@@ -27,7 +27,7 @@
 use image::{Rgb, RgbImage};
 
 use crate::cloth_mesh::{ClothMesh, MeshError};
-use crate::cloth_world::{ClothWorld, StepParams, Table, Unhealthy};
+use crate::cloth_world::{ClothWorld, RAPIER_EXTRA_SUBSTEPS, StepParams, Table, Unhealthy};
 use crate::fabric::FabricPhysics;
 use crate::fold_score::{Raster, top_view_cm};
 use crate::spread::{SettleCriterion, SpreadParams, settle};
@@ -156,6 +156,7 @@ pub fn drape_test(fabric: &FabricPhysics, params: &DrapeParams) -> Result<Drape,
         StepParams {
             rate_hz: params.step_rate_hz,
             solver_iterations: params.solver_iterations,
+            max_extra_substeps: RAPIER_EXTRA_SUBSTEPS,
             self_contacts: params.self_contacts,
         },
         &flat,

@@ -113,6 +113,33 @@ impl Default for Physics {
     }
 }
 
+/// The background of the model that `run` (and `sweep --train-each`) trains on the training
+/// split.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TrainedBackground {
+    /// The table's colour model learned from the training images outside their garments (the
+    /// paper's): for a world of one table under one light.
+    #[default]
+    Learned,
+    /// None: each image's own border strip, for a world of several tables and uneven light,
+    /// which one colour model of all the training tables does not describe; the model learns
+    /// the angle distributions and N alone.
+    Auto,
+}
+
+/// How `run` trains its model.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TrainingSettings {
+    pub background: TrainedBackground,
+}
+
+/// The default of [`FoldingSettings::revise_above_cm`], cm (chosen on the development folds of
+/// the train split: there the looks' corners lay a median 0.4 cm and 90 % within 1.6 cm of their
+/// landmarks, and revising on every look moved accurate plans by that noise and folded worse).
+pub const REVISE_ABOVE_CM: f64 = 1.5;
+
 /// Which garments are folded and how (the folding split's first `count` samples per category).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -131,6 +158,12 @@ pub struct FoldingSettings {
     pub closed_loop: bool,
     /// With the closed loop: how many times a fold seen undone is retried.
     pub retries: usize,
+    /// With the closed loop: a look that sees the fold done revises the remaining folds only
+    /// when a corner of landmarks lies farther than this from where the plan expects it, cm;
+    /// closer, the difference is taken for the look's own error and the plan stands. A bound
+    /// beyond any garment (e.g. 100) never revises. README, "Folding", says how the default
+    /// was chosen.
+    pub revise_above_cm: f64,
     /// With the closed loop: also fold each garment from its recognised landmarks open-loop,
     /// for the comparison.
     pub open_loop_beside: bool,
@@ -148,6 +181,7 @@ impl Default for FoldingSettings {
             reference: true,
             closed_loop: true,
             retries: 1,
+            revise_above_cm: REVISE_ABOVE_CM,
             open_loop_beside: true,
             record_rate_hz: 20.0,
             robot: FoldingParams::default(),
@@ -177,6 +211,8 @@ struct ScenarioFile {
     #[serde(default)]
     photo: PhotoRanges,
     #[serde(default)]
+    training: TrainingSettings,
+    #[serde(default)]
     folding: FoldingSettings,
 }
 
@@ -187,6 +223,7 @@ pub struct Scenario {
     pub seed: u64,
     pub counts: SplitCounts,
     pub sample: SampleParams,
+    pub training: TrainingSettings,
     pub folding: FoldingSettings,
 }
 
@@ -638,6 +675,7 @@ impl ScenarioFile {
             0.0,
             (crate::folding::MAX_TRIES - 1) as f64,
         )?;
+        check_value("folding.revise_above_cm", f.revise_above_cm, 0.0, 1000.0)?;
         let r = &f.robot;
         for (field, base) in [
             ("folding.robot.arm_bases_cm[0]", r.arm_bases_cm[0]),
@@ -787,6 +825,12 @@ impl ScenarioFile {
             1.0,
             64.0,
         )?;
+        check_value(
+            "folding.robot.max_extra_substeps",
+            r.max_extra_substeps as f64,
+            0.0,
+            64.0,
+        )?;
         let scenario = Scenario {
             name: self.name,
             seed: self.seed,
@@ -807,6 +851,7 @@ impl ScenarioFile {
                 },
                 max_attempts: ph.max_attempts,
             },
+            training: self.training,
             folding: self.folding,
         };
         scenario.check_garments_fit_the_view()?;
@@ -872,6 +917,12 @@ mod tests {
         let developing =
             Scenario::from_toml(&format!("{MINIMAL}[folding]\nsplit = \"train\"\n")).unwrap();
         assert_eq!(developing.folding.split, Split::Train);
+        assert_eq!(s.training.background, TrainedBackground::Learned);
+        let auto =
+            Scenario::from_toml(&format!("{MINIMAL}[training]\nbackground = \"auto\"\n")).unwrap();
+        assert_eq!(auto.training.background, TrainedBackground::Auto);
+        let e = error_of(&format!("{MINIMAL}[training]\nbackground = \"sky\"\n"));
+        assert!(e.contains("sky") && e.contains("learned"), "{e}");
         assert_eq!(s.counts.test.total(), 3);
         assert_eq!(
             s.samples(Split::Test).collect::<Vec<_>>(),
@@ -1208,6 +1259,12 @@ mod tests {
             ),
             ("folding", "record_rate_hz", "0.0", "folding.record_rate_hz"),
             ("folding", "retries", "9", "folding.retries"),
+            (
+                "folding",
+                "revise_above_cm",
+                "-1.0",
+                "folding.revise_above_cm",
+            ),
             ("folding", "split", "\"dev\"", "split"),
             ("folding.robot", "reach_cm", "5.0", "folding.robot.reach_cm"),
             (

@@ -17,7 +17,7 @@ use rand::Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::cloth_mesh::ClothMesh;
-use crate::cloth_world::{ClothWorld, StepParams, Table, Unhealthy};
+use crate::cloth_world::{ClothWorld, RAPIER_EXTRA_SUBSTEPS, StepParams, Table, Unhealthy};
 use crate::fabric::FabricPhysics;
 use crate::template::{Placement, Range};
 
@@ -210,6 +210,7 @@ pub fn spread(
         StepParams {
             rate_hz: params.step_rate_hz,
             solver_iterations: params.solver_iterations,
+            max_extra_substeps: RAPIER_EXTRA_SUBSTEPS,
             self_contacts: params.self_contacts,
         },
         released_cm,

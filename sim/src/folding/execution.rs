@@ -119,6 +119,7 @@ pub fn execute(
         StepParams {
             rate_hz: params.step_rate_hz,
             solver_iterations: params.solver_iterations,
+            max_extra_substeps: params.max_extra_substeps,
             self_contacts: true,
         },
         start_cm,

@@ -72,6 +72,9 @@ pub struct FoldingParams {
     pub step_rate_hz: f64,
     /// Rapier's solver iterations per step.
     pub solver_iterations: usize,
+    /// The most substeps rapier adds to `solver_iterations` while the cloth is hit fast or
+    /// loaded (its `soft_bodies.max_extra_substeps`; 4, rapier's default; 0 turns them off).
+    pub max_extra_substeps: usize,
     /// The folded cloth's particle spacing per category, cm: the garment's spread, simulated on
     /// the data set's mesh (`physics.particle_spacing_cm`), is carried onto a mesh of this
     /// spacing before the fold (`crate::sample::Sample::with_particle_spacing`). A step's cost
@@ -110,6 +113,7 @@ impl Default for FoldingParams {
             max_rest_strain: 1.0,
             step_rate_hz: 60.0,
             solver_iterations: 8,
+            max_extra_substeps: crate::cloth_world::RAPIER_EXTRA_SUBSTEPS,
             particle_spacing_cm: PerCategory {
                 towel: 2.0,
                 pants: 1.25,
