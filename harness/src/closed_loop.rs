@@ -711,7 +711,11 @@ mod tests {
     #[test]
     fn a_folded_garment_that_slid_is_seen_where_it_lies_and_the_next_fold_follows_it() {
         let shift = [3.0, -2.0];
-        let (plan, next, look) = look_after_first_fold(shift, &settings());
+        let revising = FoldingSettings {
+            revise_above_cm: 1.5,
+            ..settings()
+        };
+        let (plan, next, look) = look_after_first_fold(shift, &revising);
         let Supervision::Revise(revised) = next else {
             panic!("expected a revision, got {next:?}: {look:?}");
         };

@@ -135,10 +135,12 @@ pub struct TrainingSettings {
     pub background: TrainedBackground,
 }
 
-/// The default of [`FoldingSettings::revise_above_cm`], cm (chosen on the development folds of
-/// the train split: there the looks' corners lay a median 0.4 cm and 90 % within 1.6 cm of their
-/// landmarks, and revising on every look moved accurate plans by that noise and folded worse).
-pub const REVISE_ABOVE_CM: f64 = 1.5;
+/// The default of [`FoldingSettings::revise_above_cm`], cm: the strict score's bound on a flap's
+/// error ([`crate::fold_score::FoldCriteria`]), so that the plan is revised when the garment lies
+/// off it by as much as a failed fold does, and not for the looks' own error (90 % of their
+/// corners lie within 1.75 cm of their landmarks). README, "Folding", gives the train split's
+/// figures for 1.5 cm, 3 cm and no revision.
+pub const REVISE_ABOVE_CM: f64 = 3.0;
 
 /// Which garments are folded and how (the folding split's first `count` samples per category).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -161,8 +163,7 @@ pub struct FoldingSettings {
     /// With the closed loop: a look that sees the fold done revises the remaining folds only
     /// when a corner of landmarks lies farther than this from where the plan expects it, cm;
     /// closer, the difference is taken for the look's own error and the plan stands. A bound
-    /// beyond any garment (e.g. 100) never revises. README, "Folding", says how the default
-    /// was chosen.
+    /// beyond any garment (e.g. 100) never revises. Default [`REVISE_ABOVE_CM`].
     pub revise_above_cm: f64,
     /// With the closed loop: also fold each garment from its recognised landmarks open-loop,
     /// for the comparison.
