@@ -5,8 +5,9 @@
 //!
 //! - **The fold is seen done** (the folded-state model fits). When a corner of landmarks is
 //!   found farther than `revise_above_cm` ([`FoldingSettings`]) from where the plan expects
-//!   it, the found corners become the robot's estimate of the garment's outline and the remaining folds are revised by
-//!   the affine map that takes the expected corners of landmarks to the found ones (least
+//!   it, the found corners become the robot's estimate of the garment's outline and the
+//!   remaining folds are revised by the affine map that takes the expected corners of
+//!   landmarks to the found ones (least
 //!   squares; a similarity with two or three corners; a translation with one, or when the map
 //!   would stretch or shrink by more than [`MAX_STRETCH`]; a crease's ends are left out, since
 //!   the bend of a crease lies beyond its line), so each next fold is planned on the garment as

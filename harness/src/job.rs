@@ -163,7 +163,7 @@ pub fn run(
     progress.note(&format!("[2/{steps}] training on {}", train.display()));
     let trained = training::train(
         &training::load_training_split(&train, progress)?,
-        scenario.training.background.into(),
+        scenario.training.background,
     )?;
     let model = ModelFile::from_model(&trained.model)?;
     progress.note(&format!("[3/{steps}] evaluating on {}", test.display()));

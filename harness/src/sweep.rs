@@ -243,7 +243,7 @@ fn train_on(
     generate_splits(scenario, text, dir, &[Split::Train], progress)?;
     let trained = training::train(
         &training::load_training_split(&split_dir(dir, Split::Train), progress)?,
-        scenario.training.background.into(),
+        scenario.training.background,
     )?;
     let model = ModelFile::from_model(&trained.model)?;
     Ok((trained, model))

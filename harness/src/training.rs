@@ -39,6 +39,7 @@ use recognizer::training::{
 };
 use recognizer::{CategoryChoice, Model, Recognizer, Segmented};
 use serde::Serialize;
+pub use sim::scenario::TrainedBackground;
 
 use crate::dataset::Mask;
 use crate::error::{Error, Result};
@@ -200,26 +201,6 @@ pub struct CategorySummary {
     pub polygon_vertices: usize,
 }
 
-/// The background a learned model segments with.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum BackgroundChoice {
-    /// The table's colour model learned from the training images outside their garments (the
-    /// paper's Sec. 2.1): for photos of the tables the training set shows.
-    Learned,
-    /// None: each image's own border strip (`auto`), for photos of other tables; the model
-    /// learns the angle distributions and N alone.
-    Auto,
-}
-
-impl From<sim::scenario::TrainedBackground> for BackgroundChoice {
-    fn from(background: sim::scenario::TrainedBackground) -> Self {
-        match background {
-            sim::scenario::TrainedBackground::Learned => Self::Learned,
-            sim::scenario::TrainedBackground::Auto => Self::Auto,
-        }
-    }
-}
-
 /// What the learned table's colour model was learned from.
 #[derive(Debug, Clone, Serialize)]
 pub struct BackgroundSummary {
@@ -325,7 +306,7 @@ fn learn_table(fit: &[&TrainingSample], params: &SegmentationParams) -> Result<L
 }
 
 /// Learns a model from `samples` on the current rayon pool, with the background `background`.
-pub fn train(samples: &[TrainingSample], background: BackgroundChoice) -> Result<Trained> {
+pub fn train(samples: &[TrainingSample], background: TrainedBackground) -> Result<Trained> {
     if samples.is_empty() {
         return Err(Error::Invalid("no training samples".to_string()));
     }
@@ -340,12 +321,12 @@ pub fn train(samples: &[TrainingSample], background: BackgroundChoice) -> Result
     let params = model.segmentation;
 
     let background_summary = match background {
-        BackgroundChoice::Learned => {
+        TrainedBackground::Learned => {
             let learned = learn_table(&fit, &params)?;
             model.background = Some(learned.model);
             Some(learned.summary)
         }
-        BackgroundChoice::Auto => None,
+        TrainedBackground::Auto => None,
     };
 
     // Angles at the landmarks as the matcher sees them: on each fit image's approximating
@@ -743,7 +724,7 @@ mod tests {
     #[test]
     fn training_on_drawn_garments_learns_their_angles_and_table_and_recognises_a_new_one() {
         let samples = four_of_each_category();
-        let trained = train(&samples, BackgroundChoice::Learned).unwrap();
+        let trained = train(&samples, TrainedBackground::Learned).unwrap();
         let s = &trained.summary;
         assert_eq!(s.samples, 16);
         for c in Category::ALL {
@@ -786,7 +767,7 @@ mod tests {
     fn a_model_trained_with_the_auto_background_segments_as_the_border_strip_does() {
         // The drawn garments lie on wooden tables; the unseen towel lies on green felt.
         let samples = four_of_each_category();
-        let trained = train(&samples, BackgroundChoice::Auto).unwrap();
+        let trained = train(&samples, TrainedBackground::Auto).unwrap();
         assert!(trained.model.background.is_none() && trained.summary.background.is_none());
         // The angles are learned all the same: a towel's corners are right angles.
         let corner = trained.summary.categories[&Category::Towel].angles[0].mean_deg;
@@ -805,10 +786,10 @@ mod tests {
 
     #[test]
     fn no_samples_or_a_mask_of_another_size_are_errors() {
-        assert!(train(&[], BackgroundChoice::Learned).is_err());
+        assert!(train(&[], TrainedBackground::Learned).is_err());
         let mut bad = drawn(Category::Towel, 1);
         bad.mask.pixels.truncate(10);
-        let e = train(&[bad.clone(), bad.clone(), bad], BackgroundChoice::Learned).unwrap_err();
+        let e = train(&[bad.clone(), bad.clone(), bad], TrainedBackground::Learned).unwrap_err();
         assert!(
             e.to_string().contains("learning the table's colours"),
             "{e}"
@@ -889,7 +870,7 @@ mod tests {
         let set = sample_set::open(dir.path(), &sample_set::SetOptions::default()).unwrap();
         let loaded = load_training_set(&set, &crate::NoProgress).unwrap();
         assert_eq!((loaded.samples.len(), loaded.left_out.len()), (12, 0));
-        let trained = train(&loaded.samples, BackgroundChoice::Learned).unwrap();
+        let trained = train(&loaded.samples, TrainedBackground::Learned).unwrap();
         // The fit samples are all but every fourth: their crotch angles' mean and deviation.
         let fit: Vec<f64> = crotch_deg
             .iter()

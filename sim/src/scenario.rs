@@ -113,18 +113,18 @@ impl Default for Physics {
     }
 }
 
-/// The background of the model that `run` (and `sweep --train-each`) trains on the training
-/// split.
+/// The background a trained model segments with (`[training] background`, the model `run` and
+/// `sweep --train-each` train; `foldbench train --background`).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum TrainedBackground {
     /// The table's colour model learned from the training images outside their garments (the
-    /// paper's): for a world of one table under one light.
+    /// paper's Sec. 2.1): for photos of the tables the training set shows, under its light.
     #[default]
     Learned,
-    /// None: each image's own border strip, for a world of several tables and uneven light,
-    /// which one colour model of all the training tables does not describe; the model learns
-    /// the angle distributions and N alone.
+    /// None: each image's own border strip (`auto`), for photos of other tables, or of several
+    /// tables under uneven light, which one colour model of all the training tables does not
+    /// describe; the model learns the angle distributions and N alone.
     Auto,
 }
 
@@ -1268,6 +1268,12 @@ mod tests {
             ),
             ("folding", "split", "\"dev\"", "split"),
             ("folding.robot", "reach_cm", "5.0", "folding.robot.reach_cm"),
+            (
+                "folding.robot",
+                "max_extra_substeps",
+                "65",
+                "folding.robot.max_extra_substeps",
+            ),
             (
                 "folding.robot",
                 "finger_opening_cm",

@@ -10,7 +10,7 @@ use anyhow::Result;
 use harness::files;
 use harness::model_file::ModelFile;
 use harness::sample_set;
-use harness::training::{BackgroundChoice, load_training_set, train};
+use harness::training::{TrainedBackground, load_training_set, train};
 
 use crate::args::{SetArgs, ThreadArgs};
 use crate::progress_bars::ProgressBars;
@@ -35,14 +35,14 @@ pub struct Args {
     pub threads: ThreadArgs,
 }
 
-/// [`BackgroundChoice`] on the command line.
+/// [`TrainedBackground`] on the command line.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Background {
     Learned,
     Auto,
 }
 
-impl From<Background> for BackgroundChoice {
+impl From<Background> for TrainedBackground {
     fn from(b: Background) -> Self {
         match b {
             Background::Learned => Self::Learned,

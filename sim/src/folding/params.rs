@@ -72,8 +72,7 @@ pub struct FoldingParams {
     pub step_rate_hz: f64,
     /// Rapier's solver iterations per step.
     pub solver_iterations: usize,
-    /// The most substeps rapier adds to `solver_iterations` while the cloth is hit fast or
-    /// loaded (its `soft_bodies.max_extra_substeps`; 4, rapier's default; 0 turns them off).
+    /// [`StepParams::max_extra_substeps`](crate::cloth_world::StepParams::max_extra_substeps).
     pub max_extra_substeps: usize,
     /// The folded cloth's particle spacing per category, cm: the garment's spread, simulated on
     /// the data set's mesh (`physics.particle_spacing_cm`), is carried onto a mesh of this
