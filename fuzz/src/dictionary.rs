@@ -180,7 +180,7 @@ const TOML_SYNTAX: [&str; 19] = [
 ];
 
 /// The keys and syntax of a scenario file.
-pub const SCENARIO: &[&str] = &concat_tokens::<{ TOML_SYNTAX.len() + 123 }>(&[
+pub const SCENARIO: &[&str] = &concat_tokens::<{ TOML_SYNTAX.len() + 131 }>(&[
     &TOML_SYNTAX,
     &[
         "name",
@@ -306,6 +306,14 @@ pub const SCENARIO: &[&str] = &concat_tokens::<{ TOML_SYNTAX.len() + 123 }>(&[
         "max_raise_cm",
         "split",
         "\"train\"",
+        "[spread.fold_over]",
+        "share",
+        "kinds",
+        "corner",
+        "edge",
+        "sleeve",
+        "depth_cm",
+        "under_share",
     ],
 ]);
 

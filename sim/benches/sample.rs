@@ -1,6 +1,7 @@
 //! One data-set sample at the default settings (1.25 cm particle spacing, 1280×1024): the spread
 //! simulation, the render, and both together, per category; and the whole sample of the
-//! photographed `scenarios/paper.toml` (its `[photo]` effects, JPEG, necklines). The setup prints
+//! photographed `scenarios/paper.toml` (its `[photo]` effects, JPEG, necklines), and of the same
+//! with a part of every garment folded over (`[spread.fold_over] share = 1`). The setup prints
 //! each garment's particle count and simulated steps per second of the spread.
 
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -8,6 +9,7 @@ use garment::Category;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use sim::cloth_mesh::ClothMesh;
+use sim::fold_over::FlatLayout;
 use sim::photo::Photo;
 use sim::render::{ClothSurface, FabricPattern, Light, SensorParams, Stage};
 use sim::sample::{SampleParams, generate_sample};
@@ -21,6 +23,8 @@ fn bench(c: &mut Criterion) {
     let photographed = Scenario::from_toml(include_str!("../../scenarios/paper.toml"))
         .expect("the paper scenario parses")
         .sample;
+    let mut folded_over = photographed.clone();
+    folded_over.spread.fold_over.share = 1.0;
     let mut group = c.benchmark_group("sample");
     group.sample_size(10);
     for category in Category::ALL {
@@ -35,11 +39,11 @@ fn bench(c: &mut Criterion) {
                     offset_cm: [0.0, 0.0],
                 };
                 let released = Perturbation::sample(&params.spread, &mut rng)
-                    .released_positions_cm(&mesh, &placement);
+                    .released_positions_cm(&FlatLayout::flat(&mesh), &placement);
                 let fabric = sim::fabric::FabricPreset::typical_for(category)[0].physics();
                 let start = std::time::Instant::now();
                 let settled =
-                    spread(&mesh, &fabric, &params.spread, params.table, &released).ok()?;
+                    spread(&mesh, &fabric, &params.spread, params.table, &released, &[]).ok()?;
                 Some((
                     mesh,
                     fabric,
@@ -56,7 +60,7 @@ fn bench(c: &mut Criterion) {
             settled.stats.steps as f64 / secs
         );
         group.bench_function(format!("spread/{category}"), |b| {
-            b.iter(|| spread(&mesh, &fabric, &params.spread, params.table, &released).unwrap())
+            b.iter(|| spread(&mesh, &fabric, &params.spread, params.table, &released, &[]).unwrap())
         });
         let stage = Stage {
             camera: sim::camera::Camera::overhead(1280, 1024, 0.09, 150.0, [0.0, 0.0], 0.0, 0.0),
@@ -86,6 +90,9 @@ fn bench(c: &mut Criterion) {
         });
         group.bench_function(format!("photographed/{category}"), |b| {
             b.iter(|| generate_sample(category, 9, &photographed).unwrap())
+        });
+        group.bench_function(format!("folded_over/{category}"), |b| {
+            b.iter(|| generate_sample(category, 9, &folded_over).unwrap())
         });
     }
     group.finish();

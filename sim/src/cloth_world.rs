@@ -97,7 +97,22 @@ impl ClothWorld {
         step: StepParams,
         positions_cm: &[[f64; 3]],
     ) -> Self {
+        Self::with_creases(mesh, fabric, table, step, positions_cm, &[])
+    }
+
+    /// [`ClothWorld::new`] with the particles flagged in `crease` (one flag a particle, or none)
+    /// on pressed creases: the bending edges that reach one are left out, so the cloth turns
+    /// there freely, as at a pressed fold, instead of springing back open (`crate::fold_over`).
+    pub fn with_creases(
+        mesh: &ClothMesh,
+        fabric: &FabricPhysics,
+        table: Table,
+        step: StepParams,
+        positions_cm: &[[f64; 3]],
+        crease: &[bool],
+    ) -> Self {
         assert_eq!(positions_cm.len(), mesh.particle_count());
+        assert!(crease.is_empty() || crease.len() == mesh.particle_count());
         let mut world = PhysicsWorld::new();
         world.integration_parameters.dt = (1.0 / step.rate_hz) as f32;
         world.integration_parameters.num_solver_iterations = step.solver_iterations.max(1);
@@ -139,7 +154,12 @@ impl ClothWorld {
         let builder = SoftBodyBuilder::new(rest)
             .surface(mesh.triangles.clone())
             .edges(mesh.structural_edges())
-            .bend_edges(mesh.bending_edges())
+            .bend_edges(
+                mesh.bending_edges()
+                    .into_iter()
+                    .filter(|e| !e.iter().any(|&p| crease.get(p as usize) == Some(&true)))
+                    .collect::<Vec<_>>(),
+            )
             .material(material)
             .masses(masses_kg)
             .particle_radius(radius_m)
@@ -386,6 +406,54 @@ mod tests {
     use super::*;
     use crate::fabric::FabricPreset;
     use crate::template::towel;
+
+    #[test]
+    fn a_crease_leaves_out_exactly_the_bending_edges_that_reach_it() {
+        let mesh = ClothMesh::from_template(&towel(30.0, 40.0), 1.25).unwrap();
+        let flat: Vec<[f64; 3]> = mesh.rest_cm.iter().map(|p| [p[0], 1.0, p[1]]).collect();
+        // A crease along the band 0 <= X < 2 cm.
+        let crease: Vec<bool> = mesh
+            .rest_cm
+            .iter()
+            .map(|p| (0.0..2.0).contains(&p[0]))
+            .collect();
+        let bends = |world: &ClothWorld| -> Vec<[u32; 2]> {
+            let mut e: Vec<[u32; 2]> = world.world.soft_bodies[world.cloth]
+                .edges()
+                .iter()
+                .filter(|e| e.kind == SoftBodyEdgeKind::Bend)
+                .map(|e| {
+                    let [a, b] = e.vertices;
+                    [a.min(b), a.max(b)]
+                })
+                .collect();
+            e.sort_unstable();
+            e
+        };
+        let physics = FabricPreset::Cotton.physics();
+        let all = bends(&ClothWorld::new(
+            &mesh,
+            &physics,
+            Table::default(),
+            StepParams::default(),
+            &flat,
+        ));
+        let creased = bends(&ClothWorld::with_creases(
+            &mesh,
+            &physics,
+            Table::default(),
+            StepParams::default(),
+            &flat,
+            &crease,
+        ));
+        let expected: Vec<[u32; 2]> = all
+            .iter()
+            .copied()
+            .filter(|e| !crease[e[0] as usize] && !crease[e[1] as usize])
+            .collect();
+        assert!(expected.len() < all.len(), "the band holds bending edges");
+        assert_eq!(creased, expected);
+    }
 
     fn towel_world(positions: impl Fn([f64; 2]) -> [f64; 3]) -> ClothWorld {
         let mesh = ClothMesh::from_template(&towel(30.0, 40.0), 1.25).unwrap();

@@ -21,6 +21,14 @@ pub fn lerp(a: [f64; 2], b: [f64; 2], t: f64) -> [f64; 2] {
     [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]
 }
 
+/// Turns `p` about `centre` by `angle_rad` (clockwise on the screen for positive angles: image
+/// y points down).
+pub fn turned_about(p: [f64; 2], centre: [f64; 2], angle_rad: f64) -> [f64; 2] {
+    let (s, c) = angle_rad.sin_cos();
+    let (dx, dy) = (p[0] - centre[0], p[1] - centre[1]);
+    [centre[0] + c * dx - s * dy, centre[1] + s * dx + c * dy]
+}
+
 /// The distance between `a` and `b`.
 pub fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
     (a[0] - b[0]).hypot(a[1] - b[1])

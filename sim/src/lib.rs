@@ -11,6 +11,7 @@ pub mod fabric;
 pub mod fabric_detail;
 pub mod flat_scene;
 pub mod fnv;
+pub mod fold_over;
 pub mod fold_plan;
 pub mod fold_score;
 pub mod folding;

@@ -26,6 +26,7 @@ use crate::cloth_mesh::{ClothMesh, MeshError};
 use crate::cloth_world::Table;
 use crate::fabric::FabricPreset;
 use crate::flat_scene::{VIEW_MARGIN_PX, fit_in_view};
+use crate::fold_over::{FlatLayout, FoldOver, FoldOverKind, layer_gap_cm};
 use crate::photo::{Photo, PhotoRanges, PhotoSubject};
 use crate::render::{ClothSurface, FabricColour, FabricPattern, Light, SensorParams, Stage};
 use crate::spread::{Perturbation, SimStats, SpreadParams, spread};
@@ -239,6 +240,9 @@ pub struct Annotation {
     pub surface: Surface,
     pub camera: Camera,
     pub sim: SimStats,
+    /// The part laid over before the drop, in the template frame; absent when none is.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fold_over: Option<FoldOver>,
     /// The photographic effects as drawn for this image; absent when none is on.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub photo: Option<Photo>,
@@ -314,7 +318,9 @@ fn splitmix(x: u64) -> u64 {
     z ^ (z >> 31)
 }
 
-/// Generates one sample of `category` from `seed`.
+/// Generates one sample of `category` from `seed`: attempts drawn one after another until one
+/// is healthy (at most `max_attempts`), each from its own sub-seed, with the fold-over's kind
+/// drawn once for the sample ([`crate::fold_over::FoldOverParams::draw_kind`]).
 pub fn generate_sample(
     category: Category,
     seed: u64,
@@ -325,9 +331,13 @@ pub fn generate_sample(
             "surfaces and palette must not be empty".to_string(),
         ));
     }
+    let fold_over_kind = params.spread.fold_over.draw_kind(
+        category,
+        &mut ChaCha8Rng::seed_from_u64(splitmix(seed ^ FOLD_OVER_STREAM)),
+    );
     let mut rejected = Vec::new();
     for attempt in 0..params.max_attempts.max(1) {
-        match attempt_sample(category, seed, attempt, &rejected, params)? {
+        match attempt_sample(category, seed, attempt, fold_over_kind, &rejected, params)? {
             Ok(sample) => return Ok(sample),
             Err(reason) => rejected.push(reason),
         }
@@ -338,12 +348,18 @@ pub fn generate_sample(
     })
 }
 
+/// The stream of a sample's draws that hold through its attempts (its fold-over's kind), mixed
+/// into the sample's seed.
+const FOLD_OVER_STREAM: u64 = 0x666f_6c64_6f76_6572;
+
 /// Attempt `attempt` of sample `seed`, drawn from the sub-seed (seed, attempt), after the
-/// `rejected` ones: `Ok(Err(reason))` when it is rejected too.
+/// `rejected` ones, with a part of `fold_over_kind` laid over: `Ok(Err(reason))` when it is
+/// rejected too.
 fn attempt_sample(
     category: Category,
     seed: u64,
     attempt: usize,
+    fold_over_kind: Option<FoldOverKind>,
     rejected: &[String],
     params: &SampleParams,
 ) -> Result<Result<Sample, String>, SampleError> {
@@ -392,12 +408,37 @@ fn attempt_sample(
     };
     let mesh = ClothMesh::from_template(&template, params.particle_spacing_cm)?;
     let perturbation = Perturbation::sample(&params.spread, &mut rng);
-    let released = perturbation.released_positions_cm(&mesh, &placement);
     let physics = fabric.physics();
-    let settled = match spread(&mesh, &physics, &params.spread, params.table, &released) {
+    let fold_over = fold_over_kind.and_then(|kind| {
+        FoldOver::sample(kind, &template, &mesh, &params.spread.fold_over, &mut rng)
+    });
+    let layout = match &fold_over {
+        None => FlatLayout::flat(&mesh),
+        Some(f) => match f.layout(&mesh, layer_gap_cm(physics.thickness_cm, mesh.spacing_cm)) {
+            Ok(layout) => layout,
+            Err(e) => return Ok(Err(format!("fold-over: {e}"))),
+        },
+    };
+    let released = perturbation.released_positions_cm(&layout, &placement);
+    let settled = match spread(
+        &mesh,
+        &physics,
+        &params.spread,
+        params.table,
+        &released,
+        &layout.crease,
+    ) {
         Ok(s) => s,
         Err(unhealthy) => return Ok(Err(format!("physics: {unhealthy}"))),
     };
+    if let Some(l) = fold_over
+        .as_ref()
+        .and_then(|f| f.opened_landmark(&mesh, &placement, &settled.positions_cm))
+    {
+        return Ok(Err(format!(
+            "fold-over: the part fell back open at landmark {l}"
+        )));
+    }
     // Every particle inside the view with half the margin.
     let margin = VIEW_MARGIN_PX / 2.0;
     let (w, h) = (f64::from(c.width_px), f64::from(c.height_px));
@@ -463,6 +504,7 @@ fn attempt_sample(
             surface,
             camera,
             sim: settled.stats,
+            fold_over,
             photo: (photo != Photo::default()).then_some(photo),
             area_px,
             bbox_px,

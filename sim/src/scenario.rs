@@ -623,6 +623,13 @@ impl ScenarioFile {
             1.0,
             64.0,
         )?;
+        let f = &p.fold_over;
+        check_value("spread.fold_over.share", f.share, 0.0, 1.0)?;
+        check_family_weights("spread.fold_over.kinds", &f.kinds)?;
+        // From a centimetre (a particle spacing) to a third of the widest garment.
+        check_range("spread.fold_over.depth_cm", f.depth_cm, 1.0, 40.0)?;
+        check_range("spread.fold_over.tilt_deg", f.tilt_deg, -60.0, 60.0)?;
+        check_value("spread.fold_over.under_share", f.under_share, 0.0, 1.0)?;
         let ph = &self.physics;
         check_value(
             "physics.particle_spacing_cm",
@@ -1035,6 +1042,30 @@ mod tests {
     }
 
     #[test]
+    fn fold_overs_are_read_with_the_kinds_left_out_at_zero_and_none_by_default() {
+        let s = Scenario::from_toml(MINIMAL).unwrap();
+        assert!(s.sample.spread.fold_over.is_off());
+        let s = Scenario::from_toml(&format!(
+            "{MINIMAL}[spread.fold_over]\nshare = 0.4\nkinds = {{ sleeve = 2.0 }}\n"
+        ))
+        .unwrap();
+        let f = s.sample.spread.fold_over;
+        assert_eq!(f.share, 0.4);
+        assert_eq!(
+            [f.kinds.corner, f.kinds.edge, f.kinds.sleeve],
+            [0.0, 0.0, 2.0]
+        );
+        assert_eq!(
+            f.depth_cm,
+            crate::fold_over::FoldOverParams::default().depth_cm
+        );
+        let e = error_of(&format!(
+            "{MINIMAL}[spread.fold_over]\nkinds = {{ collar = 1.0 }}\n"
+        ));
+        assert!(e.contains("collar"), "{e}");
+    }
+
+    #[test]
     fn pose_weights_are_read_with_the_families_left_out_at_zero() {
         let s = Scenario::from_toml(&format!(
             "{MINIMAL}[shapes]\nlong_sleeve_poses = {{ down = 2.0, bent = 1.0 }}\n"
@@ -1257,6 +1288,31 @@ mod tests {
                 "chroma_noise_scale_px",
                 "[0.0, 4.0]",
                 "photo.chroma_noise_scale_px",
+            ),
+            ("spread.fold_over", "share", "1.5", "spread.fold_over.share"),
+            (
+                "spread.fold_over",
+                "kinds",
+                "{ corner = -1.0 }",
+                "spread.fold_over.kinds",
+            ),
+            (
+                "spread.fold_over",
+                "depth_cm",
+                "[0.0, 5.0]",
+                "spread.fold_over.depth_cm",
+            ),
+            (
+                "spread.fold_over",
+                "tilt_deg",
+                "[-90.0, 0.0]",
+                "spread.fold_over.tilt_deg",
+            ),
+            (
+                "spread.fold_over",
+                "under_share",
+                "nan",
+                "spread.fold_over.under_share",
             ),
             ("folding", "record_rate_hz", "0.0", "folding.record_rate_hz"),
             ("folding", "retries", "9", "folding.retries"),

@@ -6,7 +6,9 @@
 //! Perturbation: the rest mesh is compressed along a random in-plane direction by a random
 //! fraction (the cloth's edges are then shorter than their rest length and buckle into wrinkles
 //! across that direction), and lifted by `drop + amplitude · f(x, z)` where `f` is a sum of three
-//! random plane waves of 15–60 cm wavelength scaled into [0, 1].
+//! random plane waves of 15–60 cm wavelength scaled into [0, 1]. A garment with a part laid over
+//! (`crate::fold_over`) is perturbed the same way from its laid-out mesh, each layer lifted by
+//! its height in the layout, so both layers take the same waves.
 //!
 //! Settling ends when the fastest particle is slower than the threshold (or the cloth sleeps), or
 //! at the time cap. The result is rejected, never returned, when the state is unhealthy.
@@ -19,6 +21,7 @@ use serde::{Deserialize, Serialize};
 use crate::cloth_mesh::ClothMesh;
 use crate::cloth_world::{ClothWorld, RAPIER_EXTRA_SUBSTEPS, StepParams, Table, Unhealthy};
 use crate::fabric::FabricPhysics;
+use crate::fold_over::{FlatLayout, FoldOverParams};
 use crate::template::{Placement, Range};
 
 /// The spread procedure's knobs (difficulty and physics).
@@ -43,6 +46,10 @@ pub struct SpreadParams {
     /// Rapier's solver iterations per step.
     pub solver_iterations: usize,
     pub self_contacts: bool,
+    /// Parts laid over before the drop (`crate::fold_over`; none by default, and then left out
+    /// of the parameters' fingerprint).
+    #[serde(skip_serializing_if = "FoldOverParams::is_off")]
+    pub fold_over: FoldOverParams,
 }
 
 impl Default for SpreadParams {
@@ -58,6 +65,7 @@ impl Default for SpreadParams {
             step_rate_hz: 60.0,
             solver_iterations: 4,
             self_contacts: true,
+            fold_over: FoldOverParams::default(),
         }
     }
 }
@@ -154,9 +162,19 @@ impl Perturbation {
         }
     }
 
-    /// The released particle positions of `mesh` placed by `placement`.
-    pub fn released_positions_cm(&self, mesh: &ClothMesh, placement: &Placement) -> Vec<[f64; 3]> {
-        let placed: Vec<[f64; 2]> = mesh.rest_cm.iter().map(|&p| placement.apply(p)).collect();
+    /// The released particle positions of a garment laid out as `layout` (its mesh flat, or
+    /// with a part laid over) and placed by `placement`: each particle lifted by the drop, the
+    /// wave field at its place and its layer's height in the layout.
+    pub fn released_positions_cm(
+        &self,
+        layout: &FlatLayout,
+        placement: &Placement,
+    ) -> Vec<[f64; 3]> {
+        let placed: Vec<[f64; 2]> = layout
+            .plane_cm
+            .iter()
+            .map(|&p| placement.apply(p))
+            .collect();
         let n = placed.len() as f64;
         let centre = [
             placed.iter().map(|p| p[0]).sum::<f64>() / n,
@@ -182,12 +200,13 @@ impl Perturbation {
         placed
             .iter()
             .zip(&heights)
-            .map(|(p, h)| {
+            .zip(&layout.lift_cm)
+            .map(|((p, h), layer_cm)| {
                 let along = (p[0] - centre[0]) * d[0] + (p[1] - centre[1]) * d[1];
                 let squeeze = self.compression * along;
                 [
                     p[0] - squeeze * d[0],
-                    self.drop_height_cm + self.wrinkle_amplitude_cm * (h - lo) / span,
+                    self.drop_height_cm + self.wrinkle_amplitude_cm * (h - lo) / span + layer_cm,
                     p[1] - squeeze * d[1],
                 ]
             })
@@ -195,15 +214,18 @@ impl Perturbation {
     }
 }
 
-/// Drops and settles the cloth of `mesh`; `Err` when the state became unhealthy.
+/// Drops and settles the cloth of `mesh` from `released_cm`, the particles flagged in `crease`
+/// (one flag a particle, or none) on pressed creases ([`FlatLayout::crease`]); `Err` when the
+/// state became unhealthy.
 pub fn spread(
     mesh: &ClothMesh,
     fabric: &FabricPhysics,
     params: &SpreadParams,
     table: Table,
     released_cm: &[[f64; 3]],
+    crease: &[bool],
 ) -> Result<SettledCloth, Unhealthy> {
-    let mut world = ClothWorld::new(
+    let mut world = ClothWorld::with_creases(
         mesh,
         fabric,
         table,
@@ -214,6 +236,7 @@ pub fn spread(
             self_contacts: params.self_contacts,
         },
         released_cm,
+        crease,
     );
     let settled = settle(&mut world, &params.settle(), params.step_rate_hz)?;
     world.check_rest_state(params.max_strain)?;
@@ -254,6 +277,7 @@ mod tests {
             &params,
             Table::default(),
             &flat_drop(&mesh, 5.0),
+            &[],
         )
         .unwrap();
         eprintln!("{:?}", settled.stats);
@@ -282,7 +306,7 @@ mod tests {
             .iter()
             .map(|p| [p[0] + 80.0, 2.0, p[1]])
             .collect();
-        let settled = spread(&mesh, &fabric, &params, Table::default(), &released).unwrap();
+        let settled = spread(&mesh, &fabric, &params, Table::default(), &released, &[]).unwrap();
         let outside: Vec<&[f64; 3]> = settled
             .positions_cm
             .iter()

@@ -27,8 +27,8 @@
 //!
 //! A pose family keeps the landmarks' definitions (Fig. 4): a sleeve's landmarks are its
 //! shoulder, its cuff's two corners and its armpit whatever its pose, and an elbow adds outline
-//! vertices but no landmark. Poses that would lay cloth over cloth (a sleeve across the body,
-//! crossed legs) need two layers and are not drawn.
+//! vertices but no landmark. Poses that lay cloth over cloth (a corner or a cuff turned over, a
+//! sleeve across the body) are drawn by the spread, on the meshed template (`crate::fold_over`).
 //!
 //! Cost: building an outline is O(vertices).
 
@@ -38,7 +38,7 @@ use garment::Category;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::geometry::{Bounds, dist, lerp, mid};
+use crate::geometry::{Bounds, dist, lerp, mid, turned_about};
 
 /// A closed interval to sample from; written `[min, max]` in files.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -173,7 +173,7 @@ pub trait FamilyWeights {
 
 /// Draws a family's index by its weight; no draw when one family has all the weight, so a
 /// scenario of one family draws as it did before families existed.
-fn draw_family(weights: &[f64], rng: &mut impl Rng) -> usize {
+pub(crate) fn draw_family(weights: &[f64], rng: &mut impl Rng) -> usize {
     if weights.iter().filter(|&&w| w > 0.0).count() <= 1 {
         return weights.iter().position(|&w| w > 0.0).unwrap_or(0);
     }
@@ -801,14 +801,6 @@ impl Sleeve {
         let phi = self.cuff_cm.atan2(self.length_cm);
         (gap_cm / r).clamp(-1.0, 1.0).acos() - phi
     }
-}
-
-/// Turns `p` about `centre` by `angle_rad` (clockwise on the screen for positive angles: image
-/// y points down).
-fn turned_about(p: [f64; 2], centre: [f64; 2], angle_rad: f64) -> [f64; 2] {
-    let (s, c) = angle_rad.sin_cos();
-    let (dx, dy) = (p[0] - centre[0], p[1] - centre[1]);
-    [centre[0] + c * dx - s * dy, centre[1] + s * dx + c * dy]
 }
 
 /// How a shirt's neck is cut: its kind, its width over the body width and, for a hood, the
