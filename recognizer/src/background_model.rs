@@ -17,6 +17,10 @@ use crate::color_gmm::{ColorGmm, GmmError};
 use crate::color_image::{ColorImage, Rgb};
 use crate::morphology::erode_square;
 
+/// The level (of 1) from which a channel counts as clipped by the sensor: an 8-bit camera's
+/// 255 less the few levels JPEG's ringing takes off it (247 of 255).
+pub const SENSOR_CEILING: f32 = 0.97;
+
 /// The share of training pixels below P_F (Eq. 3).
 pub const FOREGROUND_FRACTION: f64 = 0.03;
 /// The share of training pixels at or below P_B: 80 % lie above it (Eq. 3).
@@ -255,7 +259,15 @@ impl BackgroundModel {
 
     /// Whether each colour times every one of `gains` has p < P_F: no change of brightness
     /// among them makes it a table colour. Each gain tests only the colours no earlier gain
-    /// explained. O(K·|colours|·|gains|).
+    /// explained. A channel at the sensor's ceiling ([`SENSOR_CEILING`]) was clipped: a lit
+    /// pixel's true value there is at least what the image shows, so under a gain g < 1 (the
+    /// light taken away) that channel may be anything from g times its value up to the
+    /// ceiling, and the colour is explained when some value in that interval makes it a table
+    /// colour ([`ColorGmm::max_log_density_over`]). A lamp's spot on a light table clips its
+    /// brightest channel first and shifts the hue, which no gain of the unclipped colour
+    /// undoes. A colour clipped in every channel is white and says nothing of the light (a
+    /// white garment is so too): it is tested as it is. O(K·|colours|·|gains|), and O(K²) more
+    /// for each clipped colour and gain.
     pub fn unlike_under_every_gain(&self, colours: &[Rgb], gains: &[f64]) -> Vec<bool> {
         let mut unlike = vec![true; colours.len()];
         let mut left: Vec<usize> = (0..colours.len()).collect();
@@ -268,8 +280,17 @@ impl BackgroundModel {
             left = left
                 .into_iter()
                 .zip(densities)
-                .filter_map(|(k, l)| {
-                    let explained = f64::from(l) >= self.log_p_f;
+                .zip(&scaled)
+                .filter_map(|((k, l), &dimmed)| {
+                    let clipped = colours[k].map(|c| c >= SENSOR_CEILING);
+                    let explained = f64::from(l) >= self.log_p_f
+                        || (gain < 1.0
+                            && clipped.contains(&true)
+                            && clipped.contains(&false)
+                            && self.gmm.max_log_density_over(
+                                dimmed,
+                                std::array::from_fn(|c| clipped[c].then_some((dimmed[c], 1.0))),
+                            ) >= self.log_p_f);
                     unlike[k] = !explained;
                     (!explained).then_some(k)
                 })
@@ -444,6 +465,36 @@ mod tests {
             BackgroundModel::learn_from_border(&tiny, 0.1, 3),
             Err(BackgroundError::TooSmall { .. })
         ));
+    }
+
+    #[test]
+    fn a_lit_table_colour_whose_brightest_channel_clipped_is_explained_by_light() {
+        // A light table whose red lies near the ceiling: lit by 1.3 its red clips at 1 and its
+        // other channels rise, a colour that no gain of the clipped colour makes the table's.
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let noise = Normal::new(0.0, 0.01).unwrap();
+        let table = [0.9f32, 0.7, 0.5];
+        let samples: Vec<Rgb> = (0..4000)
+            .map(|_| table.map(|c| c + noise.sample(&mut rng) as f32))
+            .collect();
+        let model = BackgroundModel::learn(&samples, 1).unwrap();
+        let lit = table.map(|c| (c * 1.3).min(1.0));
+        assert_eq!(lit[0], 1.0);
+        let white = [1.0f32; 3];
+        let blue = [0.1f32, 0.2, 0.7];
+        let gains: Vec<f64> = (-4..=4)
+            .filter(|&k| k != 0)
+            .map(|k| 1.6f64.powf(f64::from(k) / 4.0))
+            .collect();
+        // The brute-force truth: the clipped colour under each gain alone is surely garment.
+        for &g in &gains {
+            let dimmed = lit.map(|c| (f64::from(c) * g) as f32);
+            assert_eq!(model.label(dimmed), TrimapLabel::Foreground, "gain {g}");
+        }
+        assert_eq!(
+            model.unlike_under_every_gain(&[lit, white, blue], &gains),
+            [false, true, true]
+        );
     }
 
     #[test]

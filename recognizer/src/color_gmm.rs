@@ -13,7 +13,7 @@
 //! eigen-decompositions aside); one log-density is O(K), with inverses and log-determinants
 //! precomputed.
 
-use nalgebra::{Matrix3, SymmetricEigen, Vector3};
+use nalgebra::{DMatrix, DVector, Matrix3, SymmetricEigen, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::color_image::Rgb;
@@ -189,6 +189,34 @@ impl ColorGmm {
         out
     }
 
+    /// The highest ln p over the colours that agree with `z` on its fixed channels and take any
+    /// value in `free[c]` on a free channel `c` (a channel the sensor clipped, whose true value
+    /// is only bounded): each component proposes the colour whose free channels are its
+    /// conditional mean given the fixed ones, clamped into their intervals, and the mixture's
+    /// density is taken at the best proposal. With one free channel the proposal is the maximum
+    /// of that component's own density along it; in general it is a lower bound of the
+    /// maximum, so a test `≥ threshold` on it errs towards "unlike". With no free channel it is
+    /// [`Self::log_density`]. O(K²) per colour.
+    pub fn max_log_density_over(&self, z: Rgb, free: [Option<(f32, f32)>; 3]) -> f64 {
+        let fixed: Vec<usize> = (0..3).filter(|&c| free[c].is_none()).collect();
+        let loose: Vec<usize> = (0..3).filter(|&c| free[c].is_some()).collect();
+        if loose.is_empty() {
+            return self.log_density(z);
+        }
+        self.components
+            .iter()
+            .map(|g| {
+                let conditional = conditional_mean(g, z, &fixed, &loose);
+                let mut proposal = z;
+                for (&c, &m) in loose.iter().zip(&conditional) {
+                    let (lo, hi) = free[c].expect("loose channels are free");
+                    proposal[c] = (m as f32).clamp(lo, hi);
+                }
+                self.log_density(proposal)
+            })
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+
     /// ln p(z), computed stably as a log-sum-exp in single precision (the per-pixel hot path
     /// of the trimap and of GrabCut's data term; about 1e-6 relative error).
     pub fn log_density(&self, z: Rgb) -> f64 {
@@ -213,6 +241,30 @@ impl ColorGmm {
             best
         })
     }
+}
+
+/// The mean of component `g`'s channels `loose` given `z` on its channels `fixed`:
+/// μ_L + Σ_LF Σ_FF⁻¹ (z_F − μ_F), or μ_L when nothing is fixed.
+fn conditional_mean(g: &Gaussian, z: Rgb, fixed: &[usize], loose: &[usize]) -> Vec<f64> {
+    let (mean, cov) = (g.mean(), g.covariance());
+    let mut out: Vec<f64> = loose.iter().map(|&c| mean[c]).collect();
+    if fixed.is_empty() {
+        return out;
+    }
+    let ff = DMatrix::from_fn(fixed.len(), fixed.len(), |i, j| cov[(fixed[i], fixed[j])]);
+    let residual = DVector::from_fn(fixed.len(), |i, _| f64::from(z[fixed[i]]) - mean[fixed[i]]);
+    // Σ_FF is a principal submatrix of a positive definite matrix, so positive definite.
+    let Some(solved) = ff.cholesky().map(|c| c.solve(&residual)) else {
+        return out;
+    };
+    for (o, &c) in out.iter_mut().zip(loose) {
+        *o += fixed
+            .iter()
+            .zip(solved.iter())
+            .map(|(&f, s)| cov[(c, f)] * s)
+            .sum::<f64>();
+    }
+    out
 }
 
 /// e^x for x in [−30, 0], branch-free: x·log2(e) = n + f with n an integer and |f| ≤ ½,
@@ -487,6 +539,56 @@ mod tests {
         let expected = -1.5 * (2.0 * std::f64::consts::PI * COVARIANCE_FLOOR).ln();
         assert!((at_mean - expected).abs() < 1e-3, "{at_mean} vs {expected}");
         assert!(gmm.log_density([0.9, 0.1, 0.1]).is_finite());
+    }
+
+    #[test]
+    fn the_density_over_a_free_channel_is_the_maximum_a_grid_search_finds() {
+        // Correlated channels (the second follows the first), so the best value of a free
+        // channel depends on the fixed ones: a grid over the free interval is the truth.
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let samples: Vec<Rgb> = (0..3000)
+            .map(|_| {
+                let t: f64 = StandardNormal.sample(&mut rng);
+                let u: f64 = StandardNormal.sample(&mut rng);
+                let v: f64 = StandardNormal.sample(&mut rng);
+                [0.6 + 0.1 * t, 0.5 + 0.08 * t + 0.02 * u, 0.3 + 0.03 * v].map(|c| c as f32)
+            })
+            .collect();
+        let one = ColorGmm::fit_binary_tree(&samples, 1).unwrap();
+        let two = ColorGmm::fit_binary_tree(&samples, 2).unwrap();
+        let grid_max = |gmm: &ColorGmm, z: Rgb, c: usize, (lo, hi): (f32, f32)| {
+            (0..=2000)
+                .map(|k| {
+                    let mut w = z;
+                    w[c] = lo + (hi - lo) * k as f32 / 2000.0;
+                    gmm.log_density(w)
+                })
+                .fold(f64::NEG_INFINITY, f64::max)
+        };
+        for (z, c, interval) in [
+            ([0.7f32, 0.0, 0.3], 1, (0.0f32, 1.0f32)),
+            ([0.45, 0.0, 0.28], 1, (0.2, 1.0)),
+            ([0.0, 0.55, 0.32], 0, (0.75, 1.0)),
+            ([0.62, 0.52, 0.0], 2, (0.0, 0.1)),
+        ] {
+            let mut free = [None; 3];
+            free[c] = Some(interval);
+            // One component: the conditional mean clamped is the exact maximum.
+            let truth = grid_max(&one, z, c, interval);
+            let ours = one.max_log_density_over(z, free);
+            assert!((ours - truth).abs() < 1e-3, "{z:?}: {ours} against {truth}");
+            // A mixture: a proposal is a point of the interval, so it never beats the maximum
+            // (up to the grid's step), and it lies near it.
+            let truth = grid_max(&two, z, c, interval);
+            let ours = two.max_log_density_over(z, free);
+            assert!(
+                ours <= truth + 1e-3 && ours > truth - 1.0,
+                "{z:?}: {ours} against {truth}"
+            );
+        }
+        // No free channel: the plain density.
+        let z = [0.6f32, 0.5, 0.3];
+        assert_eq!(two.max_log_density_over(z, [None; 3]), two.log_density(z));
     }
 
     #[test]

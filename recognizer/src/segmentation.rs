@@ -1089,6 +1089,44 @@ mod tests {
     }
 
     #[test]
+    fn a_spot_that_clips_a_light_tables_red_is_cut_away_from_the_garment() {
+        // A bright table (its light tone's red at 0.97 of the ceiling) and a lamp's spot
+        // (+0.45, σ 60 px) at the garment's right edge: the lit table's red clips at 1 while
+        // its green and blue rise, a hue no gain of the clipped colour gives back.
+        let garment = vec![
+            [80.0, 120.0],
+            [330.0, 100.0],
+            [360.0, 380.0],
+            [110.0, 410.0],
+        ];
+        let scene = Scene::draw(4, 4, 640, 512, garment, [0.15, 0.3, 0.75]);
+        let light = |x: f64, y: f64| {
+            let spot = ((x - 430.0).powi(2) + (y - 250.0).powi(2)) / (2.0 * 60.0 * 60.0);
+            1.35 + 0.45 * (-spot).exp()
+        };
+        let image = scene.lit(light);
+        let clipped = image.pixels().iter().filter(|p| p[0] >= 1.0).count();
+        assert!(clipped > 5000, "{clipped} pixels clipped");
+        let params = SegmentationParams::default();
+        let strip_only = SegmentationParams {
+            recut_under_uneven_light: false,
+            ..params
+        };
+        let paper = segment_garment(&image, None, &strip_only)
+            .map(|g| iou(&g.mask, &scene.mask))
+            .unwrap_or(0.0);
+        assert!(paper < 0.97, "the border strip alone: IoU {paper}");
+        let score = iou(
+            &segment_garment(&image, None, &params).unwrap().mask,
+            &scene.mask,
+        );
+        assert!(
+            score >= 0.97,
+            "cut again: IoU {score} (strip alone {paper})"
+        );
+    }
+
+    #[test]
     fn a_garment_no_light_explains_keeps_the_border_strips_cut() {
         // Blue garments on the brown two-tone table under even light: no gain turns a blue
         // into the table's brown, so the first cut stands, bit for bit.
