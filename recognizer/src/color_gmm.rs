@@ -13,7 +13,7 @@
 //! eigen-decompositions aside); one log-density is O(K), with inverses and log-determinants
 //! precomputed.
 
-use nalgebra::{DMatrix, DVector, Matrix3, SymmetricEigen, Vector3};
+use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::color_image::Rgb;
@@ -198,20 +198,17 @@ impl ColorGmm {
     /// maximum, so a test `≥ threshold` on it errs towards "unlike". With no free channel it is
     /// [`Self::log_density`]. O(K²) per colour.
     pub fn max_log_density_over(&self, z: Rgb, free: [Option<(f32, f32)>; 3]) -> f64 {
-        let fixed: Vec<usize> = (0..3).filter(|&c| free[c].is_none()).collect();
-        let loose: Vec<usize> = (0..3).filter(|&c| free[c].is_some()).collect();
-        if loose.is_empty() {
+        if free.iter().all(Option::is_none) {
             return self.log_density(z);
         }
         self.components
             .iter()
             .map(|g| {
-                let conditional = conditional_mean(g, z, &fixed, &loose);
-                let mut proposal = z;
-                for (&c, &m) in loose.iter().zip(&conditional) {
-                    let (lo, hi) = free[c].expect("loose channels are free");
-                    proposal[c] = (m as f32).clamp(lo, hi);
-                }
+                let conditional = conditional_mean(g, z, free.map(|f| f.is_some()));
+                let proposal: Rgb = std::array::from_fn(|c| match free[c] {
+                    Some((lo, hi)) => (conditional[c] as f32).clamp(lo, hi),
+                    None => z[c],
+                });
                 self.log_density(proposal)
             })
             .fold(f64::NEG_INFINITY, f64::max)
@@ -243,28 +240,43 @@ impl ColorGmm {
     }
 }
 
-/// The mean of component `g`'s channels `loose` given `z` on its channels `fixed`:
-/// μ_L + Σ_LF Σ_FF⁻¹ (z_F − μ_F), or μ_L when nothing is fixed.
-fn conditional_mean(g: &Gaussian, z: Rgb, fixed: &[usize], loose: &[usize]) -> Vec<f64> {
+/// The mean of component `g`'s channels flagged `loose` given `z` on the others (the fixed
+/// channels F): μ_L + Σ_LF Σ_FF⁻¹ (z_F − μ_F), or μ_L when nothing is fixed; the fixed
+/// channels of the result are `z`'s. Σ_FF is a principal submatrix of a positive definite
+/// matrix, so it is invertible (1×1 or 2×2, inverted in closed form).
+fn conditional_mean(g: &Gaussian, z: Rgb, loose: [bool; 3]) -> [f64; 3] {
     let (mean, cov) = (g.mean(), g.covariance());
-    let mut out: Vec<f64> = loose.iter().map(|&c| mean[c]).collect();
-    if fixed.is_empty() {
-        return out;
+    let zf = z.map(f64::from);
+    let (mut fixed_channels, mut n) = ([0usize; 3], 0);
+    for c in (0..3).filter(|&c| !loose[c]) {
+        fixed_channels[n] = c;
+        n += 1;
     }
-    let ff = DMatrix::from_fn(fixed.len(), fixed.len(), |i, j| cov[(fixed[i], fixed[j])]);
-    let residual = DVector::from_fn(fixed.len(), |i, _| f64::from(z[fixed[i]]) - mean[fixed[i]]);
-    // Σ_FF is a principal submatrix of a positive definite matrix, so positive definite.
-    let Some(solved) = ff.cholesky().map(|c| c.solve(&residual)) else {
-        return out;
+    let fixed = &fixed_channels[..n];
+    // Σ_FF⁻¹ (z_F − μ_F), one entry per fixed channel.
+    let solved: [f64; 2] = match *fixed {
+        [] => [0.0; 2],
+        [a] => [(zf[a] - mean[a]) / cov[(a, a)], 0.0],
+        [a, b] => {
+            let (saa, sab, sbb) = (cov[(a, a)], cov[(a, b)], cov[(b, b)]);
+            let det = saa * sbb - sab * sab;
+            let (ra, rb) = (zf[a] - mean[a], zf[b] - mean[b]);
+            [(sbb * ra - sab * rb) / det, (saa * rb - sab * ra) / det]
+        }
+        _ => unreachable!("at least one channel is loose"),
     };
-    for (o, &c) in out.iter_mut().zip(loose) {
-        *o += fixed
-            .iter()
-            .zip(solved.iter())
-            .map(|(&f, s)| cov[(c, f)] * s)
-            .sum::<f64>();
-    }
-    out
+    std::array::from_fn(|c| {
+        if loose[c] {
+            mean[c]
+                + fixed
+                    .iter()
+                    .zip(solved)
+                    .map(|(&f, s)| cov[(c, f)] * s)
+                    .sum::<f64>()
+        } else {
+            zf[c]
+        }
+    })
 }
 
 /// e^x for x in [−30, 0], branch-free: x·log2(e) = n + f with n an integer and |f| ≤ ½,
