@@ -1060,6 +1060,26 @@ mod tests {
         );
     }
 
+    /// The border strip's cut alone (`recut_under_uneven_light` off) misses the garment of
+    /// `truth` in `image` (IoU < 0.97), and the default segmentation, which cuts again under
+    /// uneven light, finds it (IoU ≥ 0.97).
+    fn assert_the_recut_alone_reaches_the_garment(image: &ColorImage, truth: &[bool]) {
+        let params = SegmentationParams::default();
+        let strip_only = SegmentationParams {
+            recut_under_uneven_light: false,
+            ..params
+        };
+        let paper = segment_garment(image, None, &strip_only)
+            .map(|g| iou(&g.mask, truth))
+            .unwrap_or(0.0);
+        assert!(paper < 0.97, "the border strip alone: IoU {paper}");
+        let score = iou(&segment_garment(image, None, &params).unwrap().mask, truth);
+        assert!(
+            score >= 0.97,
+            "cut again: IoU {score} (strip alone {paper})"
+        );
+    }
+
     #[test]
     fn a_garment_under_a_light_gradient_and_a_bright_spot_is_cut_again_without_the_lit_table() {
         // Light rising from 0.6 to 1.0 across the table and a lamp's spot (+0.45, σ 70 px)
@@ -1070,22 +1090,7 @@ mod tests {
             let spot = ((x - 470.0).powi(2) + (y - 300.0).powi(2)) / (2.0 * 70.0 * 70.0);
             0.6 + 0.4 * x / 640.0 + 0.45 * (-spot).exp()
         };
-        let image = scene.lit(light);
-        let params = SegmentationParams::default();
-        let strip_only = SegmentationParams {
-            recut_under_uneven_light: false,
-            ..params
-        };
-        let paper = segment_garment(&image, None, &strip_only)
-            .map(|g| iou(&g.mask, &scene.mask))
-            .unwrap_or(0.0);
-        assert!(paper < 0.97, "the border strip alone: IoU {paper}");
-        let garment = segment_garment(&image, None, &params).unwrap();
-        let score = iou(&garment.mask, &scene.mask);
-        assert!(
-            score >= 0.97,
-            "cut again: IoU {score} (strip alone {paper})"
-        );
+        assert_the_recut_alone_reaches_the_garment(&scene.lit(light), &scene.mask);
     }
 
     #[test]
@@ -1107,23 +1112,7 @@ mod tests {
         let image = scene.lit(light);
         let clipped = image.pixels().iter().filter(|p| p[0] >= 1.0).count();
         assert!(clipped > 5000, "{clipped} pixels clipped");
-        let params = SegmentationParams::default();
-        let strip_only = SegmentationParams {
-            recut_under_uneven_light: false,
-            ..params
-        };
-        let paper = segment_garment(&image, None, &strip_only)
-            .map(|g| iou(&g.mask, &scene.mask))
-            .unwrap_or(0.0);
-        assert!(paper < 0.97, "the border strip alone: IoU {paper}");
-        let score = iou(
-            &segment_garment(&image, None, &params).unwrap().mask,
-            &scene.mask,
-        );
-        assert!(
-            score >= 0.97,
-            "cut again: IoU {score} (strip alone {paper})"
-        );
+        assert_the_recut_alone_reaches_the_garment(&image, &scene.mask);
     }
 
     #[test]
