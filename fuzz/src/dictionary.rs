@@ -180,7 +180,7 @@ const TOML_SYNTAX: [&str; 19] = [
 ];
 
 /// The keys and syntax of a scenario file.
-pub const SCENARIO: &[&str] = &concat_tokens::<{ TOML_SYNTAX.len() + 131 }>(&[
+pub const SCENARIO: &[&str] = &concat_tokens::<{ TOML_SYNTAX.len() + 134 }>(&[
     &TOML_SYNTAX,
     &[
         "name",
@@ -314,6 +314,9 @@ pub const SCENARIO: &[&str] = &concat_tokens::<{ TOML_SYNTAX.len() + 131 }>(&[
         "sleeve",
         "depth_cm",
         "under_share",
+        "[spread.leg_cross]",
+        "past_deg",
+        "lift_fraction",
     ],
 ]);
 

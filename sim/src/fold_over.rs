@@ -30,7 +30,8 @@
 //! A drawn line whose piece would hold another landmark (a depth beyond a short sleeve's armpit)
 //! is drawn again at half the depth, up to [`DEPTH_HALVINGS`] times; a sleeve whose seam line cuts
 //! off more than the sleeve is not laid over. Crossed legs need a turn of one leg about the
-//! crotch, which no isometry of the flat mesh gives, and are not drawn.
+//! hip, which no isometry of the flat mesh gives: the simulation carries the leg across
+//! ([`crate::leg_cross`]).
 //!
 //! Cost: O(P + T) for P particles and T triangles (one flood fill over the mesh's edges).
 

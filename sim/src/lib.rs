@@ -19,6 +19,7 @@ pub mod g_fold;
 pub mod gaussian_blur;
 pub mod geometry;
 pub mod gripper;
+pub mod leg_cross;
 pub mod mesh_transfer;
 pub mod photo;
 pub mod render;

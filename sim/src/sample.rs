@@ -27,9 +27,10 @@ use crate::cloth_world::Table;
 use crate::fabric::FabricPreset;
 use crate::flat_scene::{VIEW_MARGIN_PX, fit_in_view};
 use crate::fold_over::{FlatLayout, FoldOver, FoldOverKind, layer_gap_cm};
+use crate::leg_cross::{LegCross, cross_leg};
 use crate::photo::{Photo, PhotoRanges, PhotoSubject};
 use crate::render::{ClothSurface, FabricColour, FabricPattern, Light, SensorParams, Stage};
-use crate::spread::{Perturbation, SimStats, SpreadParams, spread};
+use crate::spread::{Perturbation, SettledCloth, SimStats, SpreadParams, spread};
 use crate::table_texture::{Surface, TableTexture};
 use crate::template::{GarmentTemplate, Placement, Range, ShapeRanges};
 
@@ -243,6 +244,9 @@ pub struct Annotation {
     /// The part laid over before the drop, in the template frame; absent when none is.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub fold_over: Option<FoldOver>,
+    /// The pants leg carried across the other after the drop; absent when none is.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub leg_cross: Option<LegCross>,
     /// The photographic effects as drawn for this image; absent when none is on.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub photo: Option<Photo>,
@@ -335,9 +339,17 @@ pub fn generate_sample(
         category,
         &mut ChaCha8Rng::seed_from_u64(splitmix(seed ^ FOLD_OVER_STREAM)),
     );
+    let leg_cross = params.spread.leg_cross.draw(
+        category,
+        &mut ChaCha8Rng::seed_from_u64(splitmix(seed ^ LEG_CROSS_STREAM)),
+    );
+    let held = HeldDraws {
+        fold_over_kind,
+        leg_cross,
+    };
     let mut rejected = Vec::new();
     for attempt in 0..params.max_attempts.max(1) {
-        match attempt_sample(category, seed, attempt, fold_over_kind, &rejected, params)? {
+        match attempt_sample(category, seed, attempt, held, &rejected, params)? {
             Ok(sample) => return Ok(sample),
             Err(reason) => rejected.push(reason),
         }
@@ -348,18 +360,27 @@ pub fn generate_sample(
     })
 }
 
-/// The stream of a sample's draws that hold through its attempts (its fold-over's kind), mixed
-/// into the sample's seed.
+/// The streams of a sample's draws that hold through its attempts (its fold-over's kind, its
+/// crossed leg), mixed into the sample's seed.
 const FOLD_OVER_STREAM: u64 = 0x666f_6c64_6f76_6572;
+const LEG_CROSS_STREAM: u64 = 0x6c65_6763_726f_7373;
+
+/// A sample's draws that hold through its attempts.
+#[derive(Debug, Clone, Copy)]
+struct HeldDraws {
+    /// The kind of part laid over before the drop, if any.
+    fold_over_kind: Option<FoldOverKind>,
+    /// The leg carried across after the drop, if any.
+    leg_cross: Option<LegCross>,
+}
 
 /// Attempt `attempt` of sample `seed`, drawn from the sub-seed (seed, attempt), after the
-/// `rejected` ones, with a part of `fold_over_kind` laid over: `Ok(Err(reason))` when it is
-/// rejected too.
+/// `rejected` ones, with the `held` draws: `Ok(Err(reason))` when it is rejected too.
 fn attempt_sample(
     category: Category,
     seed: u64,
     attempt: usize,
-    fold_over_kind: Option<FoldOverKind>,
+    held: HeldDraws,
     rejected: &[String],
     params: &SampleParams,
 ) -> Result<Result<Sample, String>, SampleError> {
@@ -409,7 +430,7 @@ fn attempt_sample(
     let mesh = ClothMesh::from_template(&template, params.particle_spacing_cm)?;
     let perturbation = Perturbation::sample(&params.spread, &mut rng);
     let physics = fabric.physics();
-    let fold_over = fold_over_kind.and_then(|kind| {
+    let fold_over = held.fold_over_kind.and_then(|kind| {
         FoldOver::sample(kind, &template, &mesh, &params.spread.fold_over, &mut rng)
     });
     let layout = match &fold_over {
@@ -430,6 +451,27 @@ fn attempt_sample(
     ) {
         Ok(s) => s,
         Err(unhealthy) => return Ok(Err(format!("physics: {unhealthy}"))),
+    };
+    let settled = match &held.leg_cross {
+        None => settled,
+        Some(cross) => match cross_leg(
+            &mesh,
+            &physics,
+            &params.spread,
+            params.table,
+            &settled.positions_cm,
+            cross,
+        ) {
+            Ok(crossed) => SettledCloth {
+                stats: SimStats {
+                    steps: settled.stats.steps + crossed.stats.steps,
+                    settle_secs: settled.stats.settle_secs + crossed.stats.settle_secs,
+                    ..crossed.stats
+                },
+                ..crossed
+            },
+            Err(unhealthy) => return Ok(Err(format!("leg cross: {unhealthy}"))),
+        },
     };
     if let Some(l) = fold_over
         .as_ref()
@@ -505,6 +547,7 @@ fn attempt_sample(
             camera,
             sim: settled.stats,
             fold_over,
+            leg_cross: held.leg_cross,
             photo: (photo != Photo::default()).then_some(photo),
             area_px,
             bbox_px,

@@ -630,6 +630,11 @@ impl ScenarioFile {
         check_range("spread.fold_over.depth_cm", f.depth_cm, 1.0, 40.0)?;
         check_range("spread.fold_over.tilt_deg", f.tilt_deg, -60.0, 60.0)?;
         check_value("spread.fold_over.under_share", f.under_share, 0.0, 1.0)?;
+        let c = &p.leg_cross;
+        check_value("spread.leg_cross.share", c.share, 0.0, 1.0)?;
+        check_range("spread.leg_cross.past_deg", c.past_deg, 0.0, 60.0)?;
+        // From dragging the leg to lifting it higher than it is long.
+        check_range("spread.leg_cross.lift_fraction", c.lift_fraction, 0.05, 1.5)?;
         let ph = &self.physics;
         check_value(
             "physics.particle_spacing_cm",
@@ -1063,6 +1068,30 @@ mod tests {
             "{MINIMAL}[spread.fold_over]\nkinds = {{ collar = 1.0 }}\n"
         ));
         assert!(e.contains("collar"), "{e}");
+    }
+
+    #[test]
+    fn crossed_legs_are_read_none_by_default_and_out_of_range_values_named() {
+        let s = Scenario::from_toml(MINIMAL).unwrap();
+        assert!(s.sample.spread.leg_cross.is_off());
+        let s = Scenario::from_toml(&format!(
+            "{MINIMAL}[spread.leg_cross]\nshare = 0.3\npast_deg = [10.0, 20.0]\n"
+        ))
+        .unwrap();
+        let c = s.sample.spread.leg_cross;
+        assert_eq!((c.share, c.past_deg), (0.3, Range::new(10.0, 20.0)));
+        assert_eq!(
+            c.lift_fraction,
+            crate::leg_cross::LegCrossParams::default().lift_fraction
+        );
+        for (key, value) in [
+            ("share", "1.5"),
+            ("past_deg", "[0.0, 90.0]"),
+            ("lift_fraction", "[0.0, 0.5]"),
+        ] {
+            let e = error_of(&format!("{MINIMAL}[spread.leg_cross]\n{key} = {value}\n"));
+            assert!(e.contains(&format!("spread.leg_cross.{key}")), "{e}");
+        }
     }
 
     #[test]

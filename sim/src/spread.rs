@@ -22,6 +22,7 @@ use crate::cloth_mesh::ClothMesh;
 use crate::cloth_world::{ClothWorld, RAPIER_EXTRA_SUBSTEPS, StepParams, Table, Unhealthy};
 use crate::fabric::FabricPhysics;
 use crate::fold_over::{FlatLayout, FoldOverParams};
+use crate::leg_cross::LegCrossParams;
 use crate::template::{Placement, Range};
 
 /// The spread procedure's knobs (difficulty and physics).
@@ -50,6 +51,10 @@ pub struct SpreadParams {
     /// of the parameters' fingerprint).
     #[serde(skip_serializing_if = "FoldOverParams::is_off")]
     pub fold_over: FoldOverParams,
+    /// A pants leg carried across the other after the drop (`crate::leg_cross`; none by
+    /// default, and then left out of the parameters' fingerprint).
+    #[serde(skip_serializing_if = "LegCrossParams::is_off")]
+    pub leg_cross: LegCrossParams,
 }
 
 impl Default for SpreadParams {
@@ -66,6 +71,7 @@ impl Default for SpreadParams {
             solver_iterations: 4,
             self_contacts: true,
             fold_over: FoldOverParams::default(),
+            leg_cross: LegCrossParams::default(),
         }
     }
 }
@@ -93,14 +99,16 @@ impl SpreadParams {
 }
 
 /// Steps `world` (at `rate_hz`) until it settles by `criterion` (`Ok(true)`) or reaches the
-/// time cap (`Ok(false)`); `Err` when the state became unhealthy.
+/// time cap (`Ok(false)`), both counted from the world's step at the call; `Err` when the state
+/// became unhealthy.
 pub fn settle(
     world: &mut ClothWorld,
     criterion: &SettleCriterion,
     rate_hz: f64,
 ) -> Result<bool, Unhealthy> {
-    let max_steps = (criterion.max_secs * rate_hz).ceil() as usize;
-    let min_steps = (criterion.min_secs * rate_hz).ceil() as usize;
+    let start = world.steps();
+    let max_steps = start + (criterion.max_secs * rate_hz).ceil() as usize;
+    let min_steps = start + (criterion.min_secs * rate_hz).ceil() as usize;
     while world.steps() < max_steps {
         world.step()?;
         if world.steps() >= min_steps
