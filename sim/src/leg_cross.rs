@@ -32,9 +32,9 @@ use rand::Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::cloth_mesh::ClothMesh;
-use crate::cloth_world::{ClothWorld, RAPIER_EXTRA_SUBSTEPS, StepParams, Table, Turn, Unhealthy};
+use crate::cloth_world::{ClothWorld, Table, Turn, Unhealthy};
 use crate::fabric::FabricPhysics;
-use crate::spread::{SettledCloth, SimStats, SpreadParams, settle};
+use crate::spread::{SettledCloth, SpreadParams, settle_at_rest};
 use crate::template::Range;
 
 /// A pinch takes the particles this close to its hem corner in the top view, cm: a thumb and
@@ -199,12 +199,7 @@ pub fn cross_leg(
         mesh,
         fabric,
         table,
-        StepParams {
-            rate_hz: params.step_rate_hz,
-            solver_iterations: params.solver_iterations * CARRY_SOLVER_FACTOR,
-            max_extra_substeps: RAPIER_EXTRA_SUBSTEPS,
-            self_contacts: params.self_contacts,
-        },
+        params.step_params(CARRY_SOLVER_FACTOR),
         positions_cm,
     );
     let (turn_rad, hip) = carry_turn(mesh, positions_cm, cross);
@@ -295,20 +290,7 @@ pub fn cross_leg(
     for &i in &held {
         world.detach_particle(i);
     }
-    let carried_steps = world.steps();
-    let settled = settle(&mut world, &params.settle(), params.step_rate_hz)?;
-    world.check_rest_state(params.max_strain)?;
-    Ok(SettledCloth {
-        positions_cm: world.positions_cm(),
-        stats: SimStats {
-            particles: mesh.particle_count(),
-            steps: world.steps(),
-            settle_secs: (world.steps() - carried_steps) as f64 * world.dt_secs(),
-            settled,
-            max_strain: world.max_strain(),
-            final_max_speed_cm_per_s: world.max_speed_cm_per_s(),
-        },
-    })
+    settle_at_rest(&mut world, params)
 }
 
 #[cfg(test)]

@@ -88,6 +88,17 @@ pub struct SettleCriterion {
 }
 
 impl SpreadParams {
+    /// The step rate and solver effort of the spread's world, its solver iterations times
+    /// `solver_factor`.
+    pub fn step_params(&self, solver_factor: usize) -> StepParams {
+        StepParams {
+            rate_hz: self.step_rate_hz,
+            solver_iterations: self.solver_iterations * solver_factor,
+            max_extra_substeps: RAPIER_EXTRA_SUBSTEPS,
+            self_contacts: self.self_contacts,
+        }
+    }
+
     /// The spread's settling criterion.
     pub fn settle(&self) -> SettleCriterion {
         SettleCriterion {
@@ -237,27 +248,34 @@ pub fn spread(
         mesh,
         fabric,
         table,
-        StepParams {
-            rate_hz: params.step_rate_hz,
-            solver_iterations: params.solver_iterations,
-            max_extra_substeps: RAPIER_EXTRA_SUBSTEPS,
-            self_contacts: params.self_contacts,
-        },
+        params.step_params(1),
         released_cm,
         crease,
     );
-    let settled = settle(&mut world, &params.settle(), params.step_rate_hz)?;
+    settle_at_rest(&mut world, params)
+}
+
+/// Lets the cloth of `world` settle by the spread's criterion and checks its rest state against
+/// the spread's strain bound: the cloth as it lies, its stats counting every step of the world
+/// and the settle's time; `Err` when the state became unhealthy.
+pub fn settle_at_rest(
+    world: &mut ClothWorld,
+    params: &SpreadParams,
+) -> Result<SettledCloth, Unhealthy> {
+    let start = world.steps();
+    let settled = settle(world, &params.settle(), params.step_rate_hz)?;
     world.check_rest_state(params.max_strain)?;
+    let positions_cm = world.positions_cm();
     Ok(SettledCloth {
-        positions_cm: world.positions_cm(),
         stats: SimStats {
-            particles: mesh.particle_count(),
+            particles: positions_cm.len(),
             steps: world.steps(),
-            settle_secs: world.steps() as f64 * world.dt_secs(),
+            settle_secs: (world.steps() - start) as f64 * world.dt_secs(),
             settled,
             max_strain: world.max_strain(),
             final_max_speed_cm_per_s: world.max_speed_cm_per_s(),
         },
+        positions_cm,
     })
 }
 
